@@ -1,0 +1,37 @@
+//! # splinessm-geometry
+//!
+//! The B-spline geometry kernel of splinessm (Li & Qian, *Covariance Matrix of A Shape
+//! Population: A Tale on Spline Setting*): validated clamped knot vectors and their basis
+//! functions, B-spline curves in any dimension and tensor-product surfaces, knot insertion
+//! and refinement, degree elevation, Bezier extraction, the Bernstein algebra of the paper
+//! (eq. 18-19 and 40-41), and Gauss-Legendre and mid-point quadrature rules.
+//!
+//! This crate knows nothing of statistics or files.
+//!
+//! ```
+//! use splinessm_geometry::{BSplineCurve, KnotVector};
+//! let knots = KnotVector::try_new(2, vec![0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0]).unwrap();
+//! let curve = BSplineCurve::try_new(knots, &[vec![0.0, 0.0], vec![1.0, 2.0], vec![2.0, 2.0], vec![3.0, 0.0]]).unwrap();
+//! let fine = curve.insert_knot(0.25, 1).unwrap();
+//! let (a, b) = (curve.point(0.3), fine.point(0.3));
+//! assert!((a[0] - b[0]).abs() < 1e-14 && (a[1] - b[1]).abs() < 1e-14);
+//! ```
+
+pub mod bernstein;
+mod bezier;
+mod common;
+mod curve;
+mod error;
+mod knot;
+mod net;
+pub mod quadrature;
+mod reparam;
+mod surface;
+
+pub use bezier::{BezierCurve, BezierSurface};
+pub use common::{common_basis_curves, common_basis_surfaces};
+pub use curve::BSplineCurve;
+pub use error::{GeometryError, KnotError};
+pub use knot::KnotVector;
+pub use reparam::{CurveReparam, ReparamError, SurfaceReparam};
+pub use surface::{BSplineSurface, Direction};
