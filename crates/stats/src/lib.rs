@@ -1,0 +1,29 @@
+//! # splinessm-stats
+//!
+//! The statistics of a shape population, knowing nothing of B-splines (statismo's
+//! "representer" idea): a population is a matrix of *samples* (one row per shape) with a
+//! *weight* per sample point. Every covariance of the paper is a weighted Gram matrix of
+//! the mean-removed samples,
+//!
+//! `C[i1][i2] = 1 / (nS - 1) * sum_g w_g (X_i1(g) - Xbar(g)) . (X_i2(g) - Xbar(g)) / W`,
+//!
+//! where the points `g`, weights `w_g` and normalizer `W` come from the formulation:
+//! landmarks with `1 / nP` (eq. 7a, 26-27), landmarks with arc-length or area weights
+//! (eq. 28-30), quadrature points (eq. 10, 12) or, for the analytic formulation I, the
+//! control points with the factor of the B-spline mass matrix (eq. 20, 22).
+//!
+//! [`Features`] holds the centered, weighted samples `F` with `C = F F^T`; [`Spectrum`]
+//! finds the eigenpairs of `C` through the smaller of `F F^T` (nS x nS, eq. 7a) and
+//! `F^T F` (the big covariance of eq. 2), which share their nonzero spectrum (eq. 9).
+
+mod error;
+mod gram;
+mod spectrum;
+
+pub use error::StatsError;
+pub use gram::{frobenius_norm, Features, WeightedSamples};
+pub use spectrum::Spectrum;
+
+/// faer's parallelism setting, re-exported so that callers choose threads without
+/// depending on faer directly.
+pub use faer::Par;

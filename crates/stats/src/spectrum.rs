@@ -1,0 +1,155 @@
+//! Eigenvalues and eigenvectors of the covariance (eq. 6), through whichever of the
+//! nS x nS matrix `C = F F^T` (eq. 7a) or the feature-space matrix `F^T F` (eq. 2) is
+//! smaller. The two share their nonzero eigenvalues and their eigenvectors convert by
+//! `v = F w / sqrt(lambda)`, `w = F^T v / sqrt(lambda)` (eq. 9), so for thousands of shapes
+//! with few coefficients the cost grows linearly in nS.
+
+use faer::{Mat, MatRef, Par, Side};
+
+use crate::error::StatsError;
+use crate::gram::Features;
+
+/// Eigenpairs of a covariance, eigenvalues in descending order.
+#[derive(Debug, Clone)]
+pub struct Spectrum {
+    /// Eigenvalues `lambda_1 >= lambda_2 >= ...`, `min(nS, columns)` of them. Values below
+    /// rounding (`|lambda| <= eps * lambda_1 * size`) are set to 0.
+    pub eigenvalues: Vec<f64>,
+    /// Unit eigenvectors of the nS x nS covariance, one column per eigenvalue (zero
+    /// columns where the eigenvalue is 0 and the feature road was taken).
+    pub shape_vectors: Mat<f64>,
+    /// Unit eigenvectors in feature space (`F^T F w = lambda w`), one column per eigenvalue.
+    pub feature_vectors: Mat<f64>,
+}
+
+/// Eigenpairs of a symmetric matrix, descending.
+fn symmetric_eigen(m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), StatsError> {
+    let evd = m.self_adjoint_eigen(Side::Lower).map_err(|_| StatsError::Eigen)?;
+    let n = m.nrows();
+    let s = evd.S().column_vector();
+    let u = evd.U();
+    let values: Vec<f64> = (0..n).rev().map(|k| s[k]).collect();
+    let vectors = Mat::from_fn(n, n, |i, k| u[(i, n - 1 - k)]);
+    Ok((values, vectors))
+}
+
+impl Spectrum {
+    /// The spectrum of the covariance `F F^T`, computed on the smaller side.
+    ///
+    /// # Errors
+    /// [`StatsError::Eigen`] if the eigensolver fails.
+    pub fn of_features(features: &Features, par: Par) -> Result<Self, StatsError> {
+        let f = features.matrix.as_ref();
+        let (n, m) = (f.nrows(), f.ncols());
+        if n <= m {
+            let (mut values, v) = symmetric_eigen(features.covariance(par).as_ref())?;
+            let cut = cutoff(&values, n.max(m));
+            let mut w = Mat::zeros(m, n);
+            for k in 0..n {
+                if values[k] <= cut {
+                    values[k] = 0.0;
+                    continue;
+                }
+                let s = 1.0 / values[k].sqrt();
+                for j in 0..m {
+                    let mut acc = 0.0;
+                    for i in 0..n {
+                        acc += f[(i, j)] * v[(i, k)];
+                    }
+                    w[(j, k)] = acc * s;
+                }
+            }
+            Ok(Self { eigenvalues: values, shape_vectors: v, feature_vectors: w })
+        } else {
+            let (mut values, w) = symmetric_eigen(features.feature_covariance(par).as_ref())?;
+            let cut = cutoff(&values, n.max(m));
+            let mut v = Mat::zeros(n, m);
+            for k in 0..m {
+                if values[k] <= cut {
+                    values[k] = 0.0;
+                    continue;
+                }
+                let s = 1.0 / values[k].sqrt();
+                for i in 0..n {
+                    let mut acc = 0.0;
+                    for j in 0..m {
+                        acc += f[(i, j)] * w[(j, k)];
+                    }
+                    v[(i, k)] = acc * s;
+                }
+            }
+            Ok(Self { eigenvalues: values, shape_vectors: v, feature_vectors: w })
+        }
+    }
+
+    /// The spectrum of a given symmetric covariance matrix (nS x nS).
+    ///
+    /// # Errors
+    /// [`StatsError::Eigen`] if the eigensolver fails.
+    pub fn of_matrix(c: MatRef<'_, f64>) -> Result<Self, StatsError> {
+        let (mut values, v) = symmetric_eigen(c)?;
+        let cut = cutoff(&values, c.nrows());
+        for x in values.iter_mut() {
+            if *x <= cut {
+                *x = 0.0;
+            }
+        }
+        let n = c.nrows();
+        Ok(Self { eigenvalues: values, shape_vectors: v, feature_vectors: Mat::zeros(0, n) })
+    }
+
+    /// The fraction of the total variance carried by each mode, `lambda_m / sum lambda`.
+    pub fn explained_variance(&self) -> Vec<f64> {
+        let total: f64 = self.eigenvalues.iter().sum();
+        self.eigenvalues.iter().map(|l| if total > 0.0 { l / total } else { 0.0 }).collect()
+    }
+
+    /// The number of nonzero eigenvalues.
+    pub fn rank(&self) -> usize {
+        self.eigenvalues.iter().filter(|&&l| l > 0.0).count()
+    }
+}
+
+/// Eigenvalues at or below this are rounding noise of a rank-deficient Gram matrix.
+fn cutoff(values: &[f64], size: usize) -> f64 {
+    let top = values.first().copied().unwrap_or(0.0).abs();
+    top * f64::EPSILON * (size as f64) * 16.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::WeightedSamples;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+    }
+
+    #[test]
+    fn both_roads_share_the_nonzero_spectrum_eq_9() {
+        let mut seed = 7;
+        for &(n, pts) in &[(5usize, 20usize), (30, 4), (12, 12)] {
+            let values = Mat::from_fn(n, pts * 2, |_, _| lcg(&mut seed));
+            let weights: Vec<f64> = (0..pts).map(|_| lcg(&mut seed) + 0.6).collect();
+            let f = WeightedSamples::try_new(values, 2, weights, 3.0).unwrap().features();
+            let small = Spectrum::of_matrix(f.covariance(Par::Seq).as_ref()).unwrap();
+            let picked = Spectrum::of_features(&f, Par::Seq).unwrap();
+            let big = Spectrum::of_matrix(f.feature_covariance(Par::Seq).as_ref()).unwrap();
+            let k = n.min(pts * 2);
+            for m in 0..k {
+                let scale = small.eigenvalues[0];
+                assert!((small.eigenvalues[m] - big.eigenvalues[m]).abs() <= 1e-13 * scale, "{n}x{pts} mode {m}");
+                assert!((small.eigenvalues[m] - picked.eigenvalues[m]).abs() <= 1e-13 * scale);
+            }
+            // C v = lambda v for the returned shape vectors.
+            let c = f.covariance(Par::Seq);
+            for m in 0..picked.rank() {
+                for i in 0..n {
+                    let cv: f64 = (0..n).map(|j| c[(i, j)] * picked.shape_vectors[(j, m)]).sum();
+                    assert!((cv - picked.eigenvalues[m] * picked.shape_vectors[(i, m)]).abs() <= 1e-12 * picked.eigenvalues[0]);
+                }
+            }
+        }
+    }
+}
