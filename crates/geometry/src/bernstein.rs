@@ -60,7 +60,11 @@ pub fn dot_product(a: &[f64], b: &[f64], dim: usize) -> Vec<f64> {
     let mut c = vec![0.0; p + q + 1];
     for i in 0..=p {
         for j in 0..=q {
-            let dot: f64 = a[i * dim..(i + 1) * dim].iter().zip(&b[j * dim..(j + 1) * dim]).map(|(x, y)| x * y).sum();
+            let dot: f64 = a[i * dim..(i + 1) * dim]
+                .iter()
+                .zip(&b[j * dim..(j + 1) * dim])
+                .map(|(x, y)| x * y)
+                .sum();
             c[i + j] += binomial(p, i) * binomial(q, j) * dot;
         }
     }
@@ -83,7 +87,8 @@ pub fn mass_matrix(p: usize) -> Vec<f64> {
     let mut m = vec![0.0; (p + 1) * (p + 1)];
     for i in 0..=p {
         for j in 0..=p {
-            m[i * (p + 1) + j] = binomial(p, i) * binomial(p, j) / (binomial(2 * p, i + j) * (2 * p + 1) as f64);
+            m[i * (p + 1) + j] =
+                binomial(p, i) * binomial(p, j) / (binomial(2 * p, i + j) * (2 * p + 1) as f64);
         }
     }
     m
@@ -206,4 +211,41 @@ pub fn split_2d(c: &[f64], (p, q): (usize, usize)) -> [Vec<f64>; 4] {
     let (ll, lh) = along_v(&low);
     let (hl, hh) = along_v(&high);
     [ll, lh, hl, hh]
+}
+
+/// Splits a Bernstein form (`dim`-vector coefficients) at local parameter `t` by de
+/// Casteljau's algorithm: `(left, right)` are the same polynomial on `[0, t]` and `[t, 1]`,
+/// each reparameterized to `[0, 1]`.
+pub fn split(coeffs: &[f64], dim: usize, t: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = coeffs.len() / dim;
+    let mut work = coeffs.to_vec();
+    let mut left = vec![0.0; coeffs.len()];
+    let mut right = vec![0.0; coeffs.len()];
+    left[..dim].copy_from_slice(&work[..dim]);
+    right[(n - 1) * dim..].copy_from_slice(&work[(n - 1) * dim..]);
+    for level in 1..n {
+        for j in 0..n - level {
+            for c in 0..dim {
+                work[j * dim + c] = (1.0 - t) * work[j * dim + c] + t * work[(j + 1) * dim + c];
+            }
+        }
+        left[level * dim..(level + 1) * dim].copy_from_slice(&work[..dim]);
+        let k = n - 1 - level;
+        right[k * dim..(k + 1) * dim].copy_from_slice(&work[k * dim..(k + 1) * dim]);
+    }
+    (left, right)
+}
+
+/// The Bernstein coefficients of the same polynomial on the sub-interval `[s0, s1]` of
+/// `[0, 1]` (local parameters, `s0 < s1`), reparameterized to `[0, 1]`.
+pub fn restrict(coeffs: &[f64], dim: usize, s0: f64, s1: f64) -> Vec<f64> {
+    let upto = if s1 < 1.0 {
+        split(coeffs, dim, s1).0
+    } else {
+        coeffs.to_vec()
+    };
+    if s0 <= 0.0 {
+        return upto;
+    }
+    split(&upto, dim, s0 / s1).1
 }

@@ -65,13 +65,20 @@ impl BezierSurface {
         // Collapse v first: each u-row j is a Bezier curve in v.
         let mut rows = Vec::with_capacity((p + 1) * d);
         for j in 0..=p {
-            rows.extend(bernstein::de_casteljau(&self.control[j * (q + 1) * d..(j + 1) * (q + 1) * d], d, t));
+            rows.extend(bernstein::de_casteljau(
+                &self.control[j * (q + 1) * d..(j + 1) * (q + 1) * d],
+                d,
+                t,
+            ));
         }
         bernstein::de_casteljau(&rows, d, s)
     }
 
     /// The point at global parameters `(u, v)`.
     pub fn point(&self, u: f64, v: f64) -> Vec<f64> {
-        self.point_local((u - self.u.0) / (self.u.1 - self.u.0), (v - self.v.0) / (self.v.1 - self.v.0))
+        self.point_local(
+            (u - self.u.0) / (self.u.1 - self.u.0),
+            (v - self.v.0) / (self.v.1 - self.v.0),
+        )
     }
 }

@@ -42,31 +42,48 @@ fn union(vectors: &[&KnotVector]) -> Vec<f64> {
 /// # Errors
 /// [`GeometryError::OutsideDomain`] when the curves do not share one parameter domain.
 pub fn common_basis_curves(curves: &[BSplineCurve]) -> Result<Vec<BSplineCurve>, GeometryError> {
-    let Some(first) = curves.first() else { return Ok(Vec::new()) };
+    let Some(first) = curves.first() else {
+        return Ok(Vec::new());
+    };
     let domain = first.knots().domain();
     for c in curves {
         let (a, b) = c.knots().domain();
         if (a, b) != domain {
-            return Err(GeometryError::OutsideDomain { value: if a != domain.0 { a } else { b }, start: domain.0, end: domain.1 });
+            return Err(GeometryError::OutsideDomain {
+                value: if a != domain.0 { a } else { b },
+                start: domain.0,
+                end: domain.1,
+            });
         }
     }
     let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
     let elevated: Vec<BSplineCurve> = curves.iter().map(|c| c.elevate(p - c.degree())).collect();
     let target = union(&elevated.iter().map(BSplineCurve::knots).collect::<Vec<_>>());
-    elevated.iter().map(|c| c.refine(&missing(c.knots().knots(), &target))).collect()
+    elevated
+        .iter()
+        .map(|c| c.refine(&missing(c.knots().knots(), &target)))
+        .collect()
 }
 
 /// Writes every surface in one basis (per direction, as [`common_basis_curves`]).
 ///
 /// # Errors
 /// [`GeometryError::OutsideDomain`] when the surfaces do not share one parameter domain.
-pub fn common_basis_surfaces(surfaces: &[BSplineSurface]) -> Result<Vec<BSplineSurface>, GeometryError> {
-    let Some(first) = surfaces.first() else { return Ok(Vec::new()) };
+pub fn common_basis_surfaces(
+    surfaces: &[BSplineSurface],
+) -> Result<Vec<BSplineSurface>, GeometryError> {
+    let Some(first) = surfaces.first() else {
+        return Ok(Vec::new());
+    };
     let (du, dv) = (first.knots_u().domain(), first.knots_v().domain());
     for s in surfaces {
         for (got, want) in [(s.knots_u().domain(), du), (s.knots_v().domain(), dv)] {
             if got != want {
-                return Err(GeometryError::OutsideDomain { value: if got.0 != want.0 { got.0 } else { got.1 }, start: want.0, end: want.1 });
+                return Err(GeometryError::OutsideDomain {
+                    value: if got.0 != want.0 { got.0 } else { got.1 },
+                    start: want.0,
+                    end: want.1,
+                });
             }
         }
     }
@@ -74,10 +91,23 @@ pub fn common_basis_surfaces(surfaces: &[BSplineSurface]) -> Result<Vec<BSplineS
     let q = surfaces.iter().map(|s| s.degree().1).max().unwrap_or(1);
     let elevated: Vec<BSplineSurface> = surfaces
         .iter()
-        .map(|s| s.elevate(Direction::U, p - s.degree().0).elevate(Direction::V, q - s.degree().1))
+        .map(|s| {
+            s.elevate(Direction::U, p - s.degree().0)
+                .elevate(Direction::V, q - s.degree().1)
+        })
         .collect();
-    let tu = union(&elevated.iter().map(BSplineSurface::knots_u).collect::<Vec<_>>());
-    let tv = union(&elevated.iter().map(BSplineSurface::knots_v).collect::<Vec<_>>());
+    let tu = union(
+        &elevated
+            .iter()
+            .map(BSplineSurface::knots_u)
+            .collect::<Vec<_>>(),
+    );
+    let tv = union(
+        &elevated
+            .iter()
+            .map(BSplineSurface::knots_v)
+            .collect::<Vec<_>>(),
+    );
     elevated
         .iter()
         .map(|s| {

@@ -31,14 +31,24 @@ impl BSplineCurve {
     ///
     /// # Errors
     /// As [`BSplineCurve::try_new`].
-    pub fn from_flat(knots: KnotVector, dim: usize, control: Vec<f64>) -> Result<Self, GeometryError> {
+    pub fn from_flat(
+        knots: KnotVector,
+        dim: usize,
+        control: Vec<f64>,
+    ) -> Result<Self, GeometryError> {
         if dim == 0 || control.is_empty() {
-            return Err(GeometryError::Empty("a curve needs at least one control point of dimension >= 1"));
+            return Err(GeometryError::Empty(
+                "a curve needs at least one control point of dimension >= 1",
+            ));
         }
         net::check_finite(&control, dim)?;
         let n_control = control.len() / dim;
         net::check_count(&knots, n_control, "")?;
-        Ok(Self { knots, dim, control })
+        Ok(Self {
+            knots,
+            dim,
+            control,
+        })
     }
 
     /// Degree `p`.
@@ -125,7 +135,11 @@ impl BSplineCurve {
     /// [`GeometryError::TooManyInsertions`] when a knot would exceed multiplicity `p`.
     pub fn refine(&self, new_knots: &[f64]) -> Result<Self, GeometryError> {
         let (knots, control) = net::refine(&self.knots, self.dim, &self.control, new_knots)?;
-        Ok(Self { knots, dim: self.dim, control })
+        Ok(Self {
+            knots,
+            dim: self.dim,
+            control,
+        })
     }
 
     /// The same curve with knot `u` inserted `times` times (The NURBS Book A5.1, as a
@@ -141,7 +155,11 @@ impl BSplineCurve {
     /// multiplicity grows by `t`, the geometry is unchanged.
     pub fn elevate(&self, t: usize) -> Self {
         let (knots, control) = net::elevate(&self.knots, self.dim, &self.control, t);
-        Self { knots, dim: self.dim, control }
+        Self {
+            knots,
+            dim: self.dim,
+            control,
+        }
     }
 
     /// The Bezier pieces of the curve, one per non-empty knot span, in order.
@@ -159,7 +177,11 @@ impl BSplineCurve {
     }
 
     /// The curve with each control point replaced by `f(point)` (which must keep finiteness).
-    pub fn map_control(&self, dim: usize, mut f: impl FnMut(&[f64], &mut [f64])) -> Result<Self, GeometryError> {
+    pub fn map_control(
+        &self,
+        dim: usize,
+        mut f: impl FnMut(&[f64], &mut [f64]),
+    ) -> Result<Self, GeometryError> {
         let mut control = vec![0.0; self.n_control() * dim];
         for (src, dst) in self.control.chunks(self.dim).zip(control.chunks_mut(dim)) {
             f(src, dst);

@@ -9,7 +9,9 @@ pub enum KnotError {
     #[error("degree must be at least 1, got 0")]
     ZeroDegree,
     /// Fewer than `2 (p + 1)` knots.
-    #[error("{len} knots are too few for degree {degree}: a clamped knot vector needs at least {min}")]
+    #[error(
+        "{len} knots are too few for degree {degree}: a clamped knot vector needs at least {min}"
+    )]
     TooFew {
         /// Number of knots given.
         len: usize,

@@ -56,6 +56,15 @@ impl KnotVector {
                 });
             }
         }
+        // Non-decreasing knots with an empty domain are all equal: say so, rather than
+        // report the one run of them as an end multiplicity above p + 1.
+        let last = knots.len() - 1;
+        if knots[0] >= knots[last] {
+            return Err(KnotError::EmptyDomain {
+                start: knots[0],
+                end: knots[last],
+            });
+        }
         let mut start = 0;
         while start < knots.len() {
             let mut end = start + 1;
@@ -75,7 +84,6 @@ impl KnotVector {
             }
             start = end;
         }
-        let last = knots.len() - 1;
         let first_clamped = knots[..=degree].iter().all(|&k| k == knots[0]);
         let last_clamped = knots[last - degree..].iter().all(|&k| k == knots[last]);
         if !first_clamped || !last_clamped {
@@ -83,12 +91,6 @@ impl KnotVector {
                 degree,
                 start: knots[..=degree].to_vec(),
                 end: knots[last - degree..].to_vec(),
-            });
-        }
-        if knots[0] >= knots[last] {
-            return Err(KnotError::EmptyDomain {
-                start: knots[0],
-                end: knots[last],
             });
         }
         Ok(Self { degree, knots })

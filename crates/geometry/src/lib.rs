@@ -17,6 +17,10 @@
 //! assert!((a[0] - b[0]).abs() < 1e-14 && (a[1] - b[1]).abs() < 1e-14);
 //! ```
 
+// The algorithms follow The NURBS Book's index notation; index loops keep them checkable
+// line by line against the book.
+#![allow(clippy::needless_range_loop, clippy::explicit_counter_loop)]
+
 pub mod bernstein;
 mod bezier;
 mod common;

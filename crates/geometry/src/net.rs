@@ -12,12 +12,18 @@ use crate::knot::KnotVector;
 pub(crate) fn flatten_points(points: &[Vec<f64>]) -> Result<(usize, Vec<f64>), GeometryError> {
     let dim = points.first().map_or(0, Vec::len);
     if points.is_empty() || dim == 0 {
-        return Err(GeometryError::Empty("at least one control point of dimension >= 1 is needed"));
+        return Err(GeometryError::Empty(
+            "at least one control point of dimension >= 1 is needed",
+        ));
     }
     let mut flat = Vec::with_capacity(points.len() * dim);
     for (index, p) in points.iter().enumerate() {
         if p.len() != dim {
-            return Err(GeometryError::Ragged { index, len: p.len(), expected: dim });
+            return Err(GeometryError::Ragged {
+                index,
+                len: p.len(),
+                expected: dim,
+            });
         }
         flat.extend_from_slice(p);
     }
@@ -27,13 +33,21 @@ pub(crate) fn flatten_points(points: &[Vec<f64>]) -> Result<(usize, Vec<f64>), G
 /// Checks every coordinate for finiteness.
 pub(crate) fn check_finite(control: &[f64], dim: usize) -> Result<(), GeometryError> {
     match control.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(GeometryError::NotFinite { index: k / dim, coordinate: k % dim, value: control[k] }),
+        Some(k) => Err(GeometryError::NotFinite {
+            index: k / dim,
+            coordinate: k % dim,
+            value: control[k],
+        }),
         None => Ok(()),
     }
 }
 
 /// Checks that `knots` has `n_control + p + 1` entries.
-pub(crate) fn check_count(knots: &KnotVector, n_control: usize, direction: &'static str) -> Result<(), GeometryError> {
+pub(crate) fn check_count(
+    knots: &KnotVector,
+    n_control: usize,
+    direction: &'static str,
+) -> Result<(), GeometryError> {
     if knots.n_basis() != n_control {
         return Err(GeometryError::Knots {
             direction,
@@ -71,7 +85,11 @@ pub(crate) fn refine(
     while i < x.len() {
         let times = x[i..].iter().take_while(|&&v| v == x[i]).count();
         if knots.multiplicity(x[i]) + times > p {
-            return Err(GeometryError::TooManyInsertions { value: x[i], times, max: p });
+            return Err(GeometryError::TooManyInsertions {
+                value: x[i],
+                times,
+                max: p,
+            });
         }
         i += times;
     }
@@ -113,16 +131,21 @@ pub(crate) fn refine(
                 let tmp: Vec<f64> = q[row(ind)].to_vec();
                 q[row(ind - 1)].copy_from_slice(&tmp);
             } else {
-                alfa /= ubar[k + l] - u[i - l];
+                // The NURBS Book A5.4: alfa = (Ubar[k+l] - X[j]) / (Ubar[k+l] - U[i-p+l]).
+                alfa /= ubar[k + l] - u[i + l - p];
                 for c in 0..stride {
-                    q[(ind - 1) * stride + c] = alfa * q[(ind - 1) * stride + c] + (1.0 - alfa) * q[ind * stride + c];
+                    q[(ind - 1) * stride + c] =
+                        alfa * q[(ind - 1) * stride + c] + (1.0 - alfa) * q[ind * stride + c];
                 }
             }
         }
         ubar[k] = x[j];
         k = k.saturating_sub(1);
     }
-    let knots = KnotVector::try_new(p, ubar).map_err(|source| GeometryError::Knots { direction: "", source })?;
+    let knots = KnotVector::try_new(p, ubar).map_err(|source| GeometryError::Knots {
+        direction: "",
+        source,
+    })?;
     Ok((knots, q))
 }
 
@@ -142,7 +165,12 @@ pub(crate) fn binomial(n: usize, k: usize) -> f64 {
 /// Degree elevation by `t` (The NURBS Book, A5.9): Bezier pieces are extracted one after
 /// another, elevated, and the knots between them removed again, so each knot's multiplicity
 /// grows by exactly `t`.
-pub(crate) fn elevate(knots: &KnotVector, stride: usize, control: &[f64], t: usize) -> (KnotVector, Vec<f64>) {
+pub(crate) fn elevate(
+    knots: &KnotVector,
+    stride: usize,
+    control: &[f64],
+    t: usize,
+) -> (KnotVector, Vec<f64>) {
     if t == 0 {
         return (knots.clone(), control.to_vec());
     }
@@ -198,8 +226,16 @@ pub(crate) fn elevate(knots: &KnotVector, stride: usize, control: &[f64], t: usi
         let ub = u[b];
         let oldr = r;
         r = p as isize - mul as isize;
-        let lbz = if oldr > 0 { ((oldr + 2) / 2) as usize } else { 1 };
-        let rbz = if r > 0 { ph - ((r + 1) / 2) as usize } else { ph };
+        let lbz = if oldr > 0 {
+            ((oldr + 2) / 2) as usize
+        } else {
+            1
+        };
+        let rbz = if r > 0 {
+            ph - ((r + 1) / 2) as usize
+        } else {
+            ph
+        };
         if r > 0 {
             let numer = ub - ua;
             for k in (mul + 1..=p).rev() {
@@ -252,7 +288,8 @@ pub(crate) fn elevate(knots: &KnotVector, stride: usize, control: &[f64], t: usi
                             bet
                         };
                         for c in 0..s {
-                            ebpts[kj_u * s + c] = w * ebpts[kj_u * s + c] + (1.0 - w) * ebpts[(kj_u + 1) * s + c];
+                            ebpts[kj_u * s + c] =
+                                w * ebpts[kj_u * s + c] + (1.0 - w) * ebpts[(kj_u + 1) * s + c];
                         }
                     }
                     i += 1;
@@ -277,7 +314,8 @@ pub(crate) fn elevate(knots: &KnotVector, stride: usize, control: &[f64], t: usi
             let rr = r.max(0) as usize;
             bpts[..rr * s].copy_from_slice(&next_bpts[..rr * s]);
             for j in rr..=p {
-                bpts[j * s..(j + 1) * s].copy_from_slice(&control[(b - p + j) * s..(b - p + j + 1) * s]);
+                bpts[j * s..(j + 1) * s]
+                    .copy_from_slice(&control[(b - p + j) * s..(b - p + j + 1) * s]);
             }
             a = b;
             b += 1;
@@ -297,7 +335,11 @@ pub(crate) fn elevate(knots: &KnotVector, stride: usize, control: &[f64], t: usi
 
 /// The Bezier segments of a net: `(start, end, rows)` for each non-empty span, where `rows`
 /// holds the `p + 1` Bezier control rows of that span.
-pub(crate) fn bezier_segments(knots: &KnotVector, stride: usize, control: &[f64]) -> Vec<(f64, f64, Vec<f64>)> {
+pub(crate) fn bezier_segments(
+    knots: &KnotVector,
+    stride: usize,
+    control: &[f64],
+) -> Vec<(f64, f64, Vec<f64>)> {
     let p = knots.degree();
     let mut insert = Vec::new();
     let breaks = knots.breakpoints();
@@ -305,12 +347,17 @@ pub(crate) fn bezier_segments(knots: &KnotVector, stride: usize, control: &[f64]
         let mult = knots.multiplicity(x);
         insert.extend(std::iter::repeat_n(x, p.saturating_sub(mult)));
     }
-    let (fine, q) = refine(knots, stride, control, &insert).expect("breakpoints are interior knots below multiplicity p");
+    let (fine, q) = refine(knots, stride, control, &insert)
+        .expect("breakpoints are interior knots below multiplicity p");
     let u = fine.knots();
     let mut out = Vec::with_capacity(breaks.len() - 1);
     for i in p..fine.n_basis() {
         if u[i] < u[i + 1] {
-            out.push((u[i], u[i + 1], q[(i - p) * stride..(i + 1) * stride].to_vec()));
+            out.push((
+                u[i],
+                u[i + 1],
+                q[(i - p) * stride..(i + 1) * stride].to_vec(),
+            ));
         }
     }
     out

@@ -46,14 +46,22 @@ impl Rule {
     pub fn mapped(&self, from: (f64, f64), a: f64, b: f64) -> Rule {
         let scale = (b - a) / (from.1 - from.0);
         Rule {
-            nodes: self.nodes.iter().map(|&x| a + (x - from.0) * scale).collect(),
+            nodes: self
+                .nodes
+                .iter()
+                .map(|&x| a + (x - from.0) * scale)
+                .collect(),
             weights: self.weights.iter().map(|&w| w * scale).collect(),
         }
     }
 
     /// `sum_i w_i f(x_i)`.
     pub fn integrate(&self, mut f: impl FnMut(f64) -> f64) -> f64 {
-        self.nodes.iter().zip(&self.weights).map(|(&x, &w)| w * f(x)).sum()
+        self.nodes
+            .iter()
+            .zip(&self.weights)
+            .map(|(&x, &w)| w * f(x))
+            .sum()
     }
 }
 
@@ -139,28 +147,43 @@ mod tests {
 
     #[test]
     fn small_rules_match_closed_forms() {
+        // The reference values are themselves rounded (1 / sqrt(3) in f64 is one ulp above the
+        // correctly rounded root), so nodes are compared to 2 ulp: 2 eps |x|.
         let r = gauss_legendre(2).unwrap();
         let x = 1.0 / 3f64.sqrt();
-        assert!((r.nodes[0] + x).abs() < 1e-16 && (r.nodes[1] - x).abs() < 1e-16);
+        let tol = 2.0 * f64::EPSILON * x;
+        assert!((r.nodes[0] + x).abs() <= tol && (r.nodes[1] - x).abs() <= tol);
         assert!((r.weights[0] - 1.0).abs() < 1e-15);
         let r = gauss_legendre(3).unwrap();
         let x = (0.6f64).sqrt();
-        assert!((r.nodes[2] - x).abs() < 1e-16 && r.nodes[1] == 0.0);
-        assert!((r.weights[1] - 8.0 / 9.0).abs() < 1e-15 && (r.weights[0] - 5.0 / 9.0).abs() < 1e-15);
+        let tol = 2.0 * f64::EPSILON * x;
+        assert!((r.nodes[2] - x).abs() <= tol && r.nodes[1] == 0.0);
+        assert!(
+            (r.weights[1] - 8.0 / 9.0).abs() < 1e-15 && (r.weights[0] - 5.0 / 9.0).abs() < 1e-15
+        );
     }
 
     #[test]
     fn every_order_is_exact_to_degree_2n_minus_1() {
         for n in 1..=MAX_GAUSS_POINTS {
             let r = gauss_legendre(n).unwrap();
-            assert!((r.weights.iter().sum::<f64>() - 2.0).abs() < 4e-15 * n as f64, "n = {n}");
-            assert!(r.nodes.windows(2).all(|w| w[0] < w[1]), "nodes increase, n = {n}");
+            assert!(
+                (r.weights.iter().sum::<f64>() - 2.0).abs() < 4e-15 * n as f64,
+                "n = {n}"
+            );
+            assert!(
+                r.nodes.windows(2).all(|w| w[0] < w[1]),
+                "nodes increase, n = {n}"
+            );
             // Integrate x^k on [0, 1] (better conditioned than [-1, 1] for high k).
             let r01 = r.mapped((-1.0, 1.0), 0.0, 1.0);
             for k in 0..2 * n {
                 let exact = 1.0 / (k as f64 + 1.0);
                 let got = r01.integrate(|x| x.powi(k as i32));
-                assert!((got - exact).abs() <= 1e-14 * (1.0 + n as f64 / 8.0), "n = {n}, k = {k}: {got} vs {exact}");
+                assert!(
+                    (got - exact).abs() <= 1e-14 * (1.0 + n as f64 / 8.0),
+                    "n = {n}, k = {k}: {got} vs {exact}"
+                );
             }
             // And degree 2n is not integrated exactly (so the test can fail).
             let k = 2 * n;

@@ -94,16 +94,26 @@ impl CurveReparam {
     pub fn try_new(knots: KnotVector, coefficients: Vec<f64>) -> Result<Self, ReparamError> {
         net::check_count(&knots, coefficients.len(), "")?;
         if let Some(index) = coefficients.iter().position(|v| !v.is_finite()) {
-            return Err(ReparamError::NotFinite { index, value: coefficients[index] });
+            return Err(ReparamError::NotFinite {
+                index,
+                value: coefficients[index],
+            });
         }
         let (first, last) = (coefficients[0], coefficients[coefficients.len() - 1]);
         if first.abs() > END_TOLERANCE || (last - 1.0).abs() > END_TOLERANCE {
             return Err(ReparamError::Ends { first, last });
         }
         if let Some(index) = coefficients.windows(2).position(|w| w[0] >= w[1]) {
-            return Err(ReparamError::NotIncreasing { index, value: coefficients[index], next: coefficients[index + 1] });
+            return Err(ReparamError::NotIncreasing {
+                index,
+                value: coefficients[index],
+                next: coefficients[index + 1],
+            });
         }
-        Ok(Self { knots, coefficients })
+        Ok(Self {
+            knots,
+            coefficients,
+        })
     }
 
     /// The identity `R(u) = u` as a degree-`degree` B-spline with `n` coefficients on
@@ -112,9 +122,14 @@ impl CurveReparam {
     /// # Errors
     /// [`ReparamError::Geometry`] when `n <= degree`.
     pub fn identity(degree: usize, n: usize) -> Result<Self, ReparamError> {
-        let knots = KnotVector::uniform(degree, n).map_err(|source| GeometryError::Knots { direction: "", source })?;
+        let knots = KnotVector::uniform(degree, n).map_err(|source| GeometryError::Knots {
+            direction: "",
+            source,
+        })?;
         let k = knots.knots();
-        let coefficients = (0..n).map(|i| k[i + 1..=i + degree].iter().sum::<f64>() / degree as f64).collect();
+        let coefficients = (0..n)
+            .map(|i| k[i + 1..=i + degree].iter().sum::<f64>() / degree as f64)
+            .collect();
         Self::try_new(knots, coefficients)
     }
 
@@ -137,7 +152,11 @@ impl CurveReparam {
     pub fn eval(&self, u: f64) -> f64 {
         let d = self.degree();
         let (span, basis) = self.knots.basis(u.clamp(0.0, 1.0));
-        basis.iter().enumerate().map(|(k, b)| b * self.coefficients[span - d + k]).sum()
+        basis
+            .iter()
+            .enumerate()
+            .map(|(k, b)| b * self.coefficients[span - d + k])
+            .sum()
     }
 
     /// `R(u)` and `R'(u)`.
@@ -176,10 +195,12 @@ impl CurveReparam {
                 hi = u;
             }
             let mut next = u - f / dr;
-            if !(next > lo && next < hi) || !next.is_finite() {
+            if !(next > lo && next < hi && next.is_finite()) {
                 next = 0.5 * (lo + hi);
             }
-            if (next - u).abs() <= 4.0 * f64::EPSILON * u.abs().max(f64::MIN_POSITIVE) || hi - lo <= f64::EPSILON {
+            if (next - u).abs() <= 4.0 * f64::EPSILON * u.abs().max(f64::MIN_POSITIVE)
+                || hi - lo <= f64::EPSILON
+            {
                 return next;
             }
             u = next;
@@ -192,6 +213,9 @@ impl CurveReparam {
         net::bezier_segments(&self.knots, 1, &self.coefficients)
     }
 }
+
+/// One Bezier patch of `det J`: `(u span, v span, degree, u-major Bernstein coefficients)`.
+type JacobianPatch = ((f64, f64), (f64, f64), (usize, usize), Vec<f64>);
 
 /// A validated surface reparameterization `R(u, v)` (eq. 33-34).
 #[derive(Debug, Clone, PartialEq)]
@@ -210,7 +234,11 @@ impl SurfaceReparam {
     /// # Errors
     /// [`ReparamError`] for counts, non-finite values, a boundary coefficient off its side,
     /// a side that is not strictly monotone, or `det J` that cannot be certified positive.
-    pub fn try_new(knots_u: KnotVector, knots_v: KnotVector, coefficients: &[Vec<[f64; 2]>]) -> Result<Self, ReparamError> {
+    pub fn try_new(
+        knots_u: KnotVector,
+        knots_v: KnotVector,
+        coefficients: &[Vec<[f64; 2]>],
+    ) -> Result<Self, ReparamError> {
         let nu = coefficients.len();
         let nv = coefficients.first().map_or(0, Vec::len);
         net::check_count(&knots_u, nu, "u ")?;
@@ -218,16 +246,30 @@ impl SurfaceReparam {
         let mut flat = Vec::with_capacity(2 * nu * nv);
         for (i, row) in coefficients.iter().enumerate() {
             if row.len() != nv {
-                return Err(GeometryError::Ragged { index: i, len: row.len(), expected: nv }.into());
+                return Err(GeometryError::Ragged {
+                    index: i,
+                    len: row.len(),
+                    expected: nv,
+                }
+                .into());
             }
             for b in row {
                 flat.extend_from_slice(b);
             }
         }
         if let Some(index) = flat.iter().position(|v| !v.is_finite()) {
-            return Err(ReparamError::NotFinite { index: index / 2, value: flat[index] });
+            return Err(ReparamError::NotFinite {
+                index: index / 2,
+                value: flat[index],
+            });
         }
-        let r = Self { knots_u, knots_v, nu, nv, coefficients: flat };
+        let r = Self {
+            knots_u,
+            knots_v,
+            nu,
+            nv,
+            coefficients: flat,
+        };
         r.check_boundary()?;
         r.certify()?;
         Ok(r)
@@ -271,7 +313,9 @@ impl SurfaceReparam {
 
     /// Coefficients as `c[i][j] = [bu, bv]`.
     pub fn coefficients(&self) -> Vec<Vec<[f64; 2]>> {
-        (0..self.nu).map(|i| (0..self.nv).map(|j| self.coefficient(i, j)).collect()).collect()
+        (0..self.nu)
+            .map(|i| (0..self.nv).map(|j| self.coefficient(i, j)).collect())
+            .collect()
     }
 
     /// `R(u, v)`.
@@ -315,7 +359,13 @@ impl SurfaceReparam {
             for j in 1..nv {
                 let (a, b) = (self.coefficient(i, j - 1), self.coefficient(i, j));
                 if a[1] >= b[1] {
-                    return Err(ReparamError::Boundary { i, j, bu: b[0], bv: b[1], side: "bv must strictly increase along a u = 0 or u = 1 side" });
+                    return Err(ReparamError::Boundary {
+                        i,
+                        j,
+                        bu: b[0],
+                        bv: b[1],
+                        side: "bv must strictly increase along a u = 0 or u = 1 side",
+                    });
                 }
             }
         }
@@ -323,7 +373,13 @@ impl SurfaceReparam {
             for i in 1..nu {
                 let (a, b) = (self.coefficient(i - 1, j), self.coefficient(i, j));
                 if a[0] >= b[0] {
-                    return Err(ReparamError::Boundary { i, j, bu: b[0], bv: b[1], side: "bu must strictly increase along a v = 0 or v = 1 side" });
+                    return Err(ReparamError::Boundary {
+                        i,
+                        j,
+                        bu: b[0],
+                        bv: b[1],
+                        side: "bu must strictly increase along a v = 0 or v = 1 side",
+                    });
                 }
             }
         }
@@ -331,10 +387,17 @@ impl SurfaceReparam {
     }
 
     /// The Bezier patches of `det J` as `(u span, v span, degree, coefficients)`.
-    fn jacobian_patches(&self) -> Vec<((f64, f64), (f64, f64), (usize, usize), Vec<f64>)> {
+    fn jacobian_patches(&self) -> Vec<JacobianPatch> {
         let (d, e) = (self.knots_u.degree(), self.knots_v.degree());
-        let surface = crate::BSplineSurface::from_flat(self.knots_u.clone(), self.knots_v.clone(), 2, self.nu, self.nv, self.coefficients.clone())
-            .expect("a validated reparameterization is a valid 2-D surface");
+        let surface = crate::BSplineSurface::from_flat(
+            self.knots_u.clone(),
+            self.knots_v.clone(),
+            2,
+            self.nu,
+            self.nv,
+            self.coefficients.clone(),
+        )
+        .expect("a validated reparameterization is a valid 2-D surface");
         let mut out = Vec::new();
         for patch in surface.bezier_patches() {
             let c = |i: usize, j: usize, k: usize| patch.control[(i * (e + 1) + j) * 2 + k];
@@ -373,11 +436,18 @@ impl SurfaceReparam {
             let mut stack = vec![(us, vs, det, 0usize)];
             while let Some((us, vs, c, depth)) = stack.pop() {
                 let (p, q) = deg;
-                let corners = [(0, 0, us.0, vs.0), (0, q, us.0, vs.1), (p, 0, us.1, vs.0), (p, q, us.1, vs.1)];
+                let corners = [
+                    (0, 0, us.0, vs.0),
+                    (0, q, us.0, vs.1),
+                    (p, 0, us.1, vs.0),
+                    (p, q, us.1, vs.1),
+                ];
                 for (i, j, u, v) in corners {
                     let value = c[i * (q + 1) + j];
                     if value <= 0.0 {
-                        return Err(ReparamError::NotBijective { detail: format!("det J = {value:e} at (u, v) = ({u:.6}, {v:.6})") });
+                        return Err(ReparamError::NotBijective {
+                            detail: format!("det J = {value:e} at (u, v) = ({u:.6}, {v:.6})"),
+                        });
                     }
                 }
                 if c.iter().all(|&x| x > 0.0) {
@@ -401,5 +471,21 @@ impl SurfaceReparam {
             }
         }
         Ok(())
+    }
+}
+
+impl SurfaceReparam {
+    /// `R` as a 2-D B-spline surface (component 0 is `R_u`, 1 is `R_v`), for evaluation of
+    /// its partial derivatives.
+    pub fn as_surface(&self) -> crate::BSplineSurface {
+        crate::BSplineSurface::from_flat(
+            self.knots_u.clone(),
+            self.knots_v.clone(),
+            2,
+            self.nu,
+            self.nv,
+            self.coefficients.clone(),
+        )
+        .expect("a validated reparameterization is a valid 2-D surface")
     }
 }

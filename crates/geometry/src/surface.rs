@@ -36,16 +36,26 @@ impl BSplineSurface {
     /// # Errors
     /// [`GeometryError`] for an empty or ragged net, non-finite coordinates or knot counts
     /// that do not fit the net.
-    pub fn try_new(knots_u: KnotVector, knots_v: KnotVector, control: &[Vec<Vec<f64>>]) -> Result<Self, GeometryError> {
+    pub fn try_new(
+        knots_u: KnotVector,
+        knots_v: KnotVector,
+        control: &[Vec<Vec<f64>>],
+    ) -> Result<Self, GeometryError> {
         let nu = control.len();
         let nv = control.first().map_or(0, Vec::len);
         if nu == 0 || nv == 0 {
-            return Err(GeometryError::Empty("a surface needs a non-empty control net"));
+            return Err(GeometryError::Empty(
+                "a surface needs a non-empty control net",
+            ));
         }
         let mut points = Vec::with_capacity(nu * nv);
         for (i, row) in control.iter().enumerate() {
             if row.len() != nv {
-                return Err(GeometryError::Ragged { index: i, len: row.len(), expected: nv });
+                return Err(GeometryError::Ragged {
+                    index: i,
+                    len: row.len(),
+                    expected: nv,
+                });
             }
             points.extend(row.iter().cloned());
         }
@@ -66,12 +76,21 @@ impl BSplineSurface {
         control: Vec<f64>,
     ) -> Result<Self, GeometryError> {
         if dim == 0 || nu == 0 || nv == 0 || control.len() != nu * nv * dim {
-            return Err(GeometryError::Empty("a surface needs nu * nv control points of dimension >= 1"));
+            return Err(GeometryError::Empty(
+                "a surface needs nu * nv control points of dimension >= 1",
+            ));
         }
         net::check_finite(&control, dim)?;
         net::check_count(&knots_u, nu, "u ")?;
         net::check_count(&knots_v, nv, "v ")?;
-        Ok(Self { knots_u, knots_v, dim, nu, nv, control })
+        Ok(Self {
+            knots_u,
+            knots_v,
+            dim,
+            nu,
+            nv,
+            control,
+        })
     }
 
     /// Degrees `(p, q)`.
@@ -113,7 +132,11 @@ impl BSplineSurface {
     /// The control net as `net[i][j] = P_ij`.
     pub fn control_net(&self) -> Vec<Vec<Vec<f64>>> {
         (0..self.nu)
-            .map(|i| (0..self.nv).map(|j| self.control_point(i, j).to_vec()).collect())
+            .map(|i| {
+                (0..self.nv)
+                    .map(|j| self.control_point(i, j).to_vec())
+                    .collect()
+            })
             .collect()
     }
 
@@ -166,11 +189,18 @@ impl BSplineSurface {
     /// [`GeometryError::Dimension`] unless the surface lies in 3-D.
     pub fn normal(&self, u: f64, v: f64) -> Result<[f64; 3], GeometryError> {
         if self.dim != 3 {
-            return Err(GeometryError::Dimension { expected: 3, got: self.dim });
+            return Err(GeometryError::Dimension {
+                expected: 3,
+                got: self.dim,
+            });
         }
         let d = self.partials(u, v, 1);
         let (a, b) = (&d[1][0], &d[0][1]);
-        Ok([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+        Ok([
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ])
     }
 
     /// The unit normal at `(u, v)`, `None` where the surface is singular (`S_u x S_v = 0`).
@@ -214,7 +244,14 @@ impl BSplineSurface {
             Direction::U => {
                 let (knots_u, control) = op(&self.knots_u, self.nv * self.dim, &self.control)?;
                 let nu = knots_u.n_basis();
-                Ok(Self { knots_u, knots_v: self.knots_v.clone(), dim: self.dim, nu, nv: self.nv, control })
+                Ok(Self {
+                    knots_u,
+                    knots_v: self.knots_v.clone(),
+                    dim: self.dim,
+                    nu,
+                    nv: self.nv,
+                    control,
+                })
             }
             Direction::V => Ok(self.transposed().along(Direction::U, op)?.transposed()),
         }
@@ -262,7 +299,13 @@ impl BSplineSurface {
                         control[dst..dst + d].copy_from_slice(&cols[src..src + d]);
                     }
                 }
-                out.push(crate::BezierSurface { u: (u0, u1), v: (v0, v1), degree: (p, q), dim: d, control });
+                out.push(crate::BezierSurface {
+                    u: (u0, u1),
+                    v: (v0, v1),
+                    degree: (p, q),
+                    dim: d,
+                    control,
+                });
             }
         }
         out

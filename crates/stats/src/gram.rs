@@ -24,12 +24,21 @@ impl WeightedSamples {
     /// # Errors
     /// [`StatsError`] for fewer than two shapes, a layout mismatch, negative or non-finite
     /// weights, or a normalizer that is not positive.
-    pub fn try_new(values: Mat<f64>, dim: usize, weights: Vec<f64>, normalizer: f64) -> Result<Self, StatsError> {
+    pub fn try_new(
+        values: Mat<f64>,
+        dim: usize,
+        weights: Vec<f64>,
+        normalizer: f64,
+    ) -> Result<Self, StatsError> {
         if values.nrows() < 2 {
             return Err(StatsError::TooFewShapes(values.nrows()));
         }
         if dim == 0 || values.ncols() != weights.len() * dim {
-            return Err(StatsError::Layout { columns: values.ncols(), n_points: weights.len(), dim });
+            return Err(StatsError::Layout {
+                columns: values.ncols(),
+                n_points: weights.len(),
+                dim,
+            });
         }
         if let Some(w) = weights.iter().find(|w| !w.is_finite() || **w < 0.0) {
             return Err(StatsError::Weights(format!("weight {w}")));
@@ -37,7 +46,12 @@ impl WeightedSamples {
         if !(normalizer.is_finite() && normalizer > 0.0) {
             return Err(StatsError::Weights(format!("normalizer {normalizer}")));
         }
-        Ok(Self { values, dim, weights, normalizer })
+        Ok(Self {
+            values,
+            dim,
+            weights,
+            normalizer,
+        })
     }
 
     /// Number of shapes `nS`.
@@ -70,9 +84,15 @@ impl WeightedSamples {
     pub fn features(&self) -> Features {
         let n = self.n_shapes();
         let mean = self.mean();
-        let scale: Vec<f64> = self.weights.iter().map(|w| (w / (self.normalizer * (n - 1) as f64)).sqrt()).collect();
+        let scale: Vec<f64> = self
+            .weights
+            .iter()
+            .map(|w| (w / (self.normalizer * (n - 1) as f64)).sqrt())
+            .collect();
         let dim = self.dim;
-        let matrix = Mat::from_fn(n, self.values.ncols(), |i, k| (self.values[(i, k)] - mean[k]) * scale[k / dim]);
+        let matrix = Mat::from_fn(n, self.values.ncols(), |i, k| {
+            (self.values[(i, k)] - mean[k]) * scale[k / dim]
+        });
         Features { matrix }
     }
 }
@@ -80,7 +100,9 @@ impl WeightedSamples {
 /// Mean of every column.
 pub(crate) fn column_means(m: MatRef<'_, f64>) -> Vec<f64> {
     let n = m.nrows() as f64;
-    (0..m.ncols()).map(|k| m.col(k).iter().sum::<f64>() / n).collect()
+    (0..m.ncols())
+        .map(|k| m.col(k).iter().sum::<f64>() / n)
+        .collect()
 }
 
 /// Centered, weighted samples `F` with `C = F F^T` (nS rows, one column per weighted
@@ -153,10 +175,22 @@ mod tests {
     #[test]
     fn bad_inputs_are_refused() {
         let one = Mat::<f64>::zeros(1, 2);
-        assert_eq!(WeightedSamples::try_new(one, 1, vec![1.0; 2], 1.0).unwrap_err(), StatsError::TooFewShapes(1));
+        assert_eq!(
+            WeightedSamples::try_new(one, 1, vec![1.0; 2], 1.0).unwrap_err(),
+            StatsError::TooFewShapes(1)
+        );
         let two = Mat::<f64>::zeros(2, 3);
-        assert!(matches!(WeightedSamples::try_new(two.clone(), 2, vec![1.0; 2], 1.0), Err(StatsError::Layout { .. })));
-        assert!(matches!(WeightedSamples::try_new(two.clone(), 1, vec![1.0, -1.0, 1.0], 1.0), Err(StatsError::Weights(_))));
-        assert!(matches!(WeightedSamples::try_new(two, 1, vec![1.0; 3], 0.0), Err(StatsError::Weights(_))));
+        assert!(matches!(
+            WeightedSamples::try_new(two.clone(), 2, vec![1.0; 2], 1.0),
+            Err(StatsError::Layout { .. })
+        ));
+        assert!(matches!(
+            WeightedSamples::try_new(two.clone(), 1, vec![1.0, -1.0, 1.0], 1.0),
+            Err(StatsError::Weights(_))
+        ));
+        assert!(matches!(
+            WeightedSamples::try_new(two, 1, vec![1.0; 3], 0.0),
+            Err(StatsError::Weights(_))
+        ));
     }
 }

@@ -24,7 +24,9 @@ pub struct Spectrum {
 
 /// Eigenpairs of a symmetric matrix, descending.
 fn symmetric_eigen(m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), StatsError> {
-    let evd = m.self_adjoint_eigen(Side::Lower).map_err(|_| StatsError::Eigen)?;
+    let evd = m
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| StatsError::Eigen)?;
     let n = m.nrows();
     let s = evd.S().column_vector();
     let u = evd.U();
@@ -59,7 +61,11 @@ impl Spectrum {
                     w[(j, k)] = acc * s;
                 }
             }
-            Ok(Self { eigenvalues: values, shape_vectors: v, feature_vectors: w })
+            Ok(Self {
+                eigenvalues: values,
+                shape_vectors: v,
+                feature_vectors: w,
+            })
         } else {
             let (mut values, w) = symmetric_eigen(features.feature_covariance(par).as_ref())?;
             let cut = cutoff(&values, n.max(m));
@@ -78,7 +84,11 @@ impl Spectrum {
                     v[(i, k)] = acc * s;
                 }
             }
-            Ok(Self { eigenvalues: values, shape_vectors: v, feature_vectors: w })
+            Ok(Self {
+                eigenvalues: values,
+                shape_vectors: v,
+                feature_vectors: w,
+            })
         }
     }
 
@@ -95,13 +105,20 @@ impl Spectrum {
             }
         }
         let n = c.nrows();
-        Ok(Self { eigenvalues: values, shape_vectors: v, feature_vectors: Mat::zeros(0, n) })
+        Ok(Self {
+            eigenvalues: values,
+            shape_vectors: v,
+            feature_vectors: Mat::zeros(0, n),
+        })
     }
 
     /// The fraction of the total variance carried by each mode, `lambda_m / sum lambda`.
     pub fn explained_variance(&self) -> Vec<f64> {
         let total: f64 = self.eigenvalues.iter().sum();
-        self.eigenvalues.iter().map(|l| if total > 0.0 { l / total } else { 0.0 }).collect()
+        self.eigenvalues
+            .iter()
+            .map(|l| if total > 0.0 { l / total } else { 0.0 })
+            .collect()
     }
 
     /// The number of nonzero eigenvalues.
@@ -122,7 +139,9 @@ mod tests {
     use crate::WeightedSamples;
 
     fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
     }
 
@@ -132,22 +151,32 @@ mod tests {
         for &(n, pts) in &[(5usize, 20usize), (30, 4), (12, 12)] {
             let values = Mat::from_fn(n, pts * 2, |_, _| lcg(&mut seed));
             let weights: Vec<f64> = (0..pts).map(|_| lcg(&mut seed) + 0.6).collect();
-            let f = WeightedSamples::try_new(values, 2, weights, 3.0).unwrap().features();
+            let f = WeightedSamples::try_new(values, 2, weights, 3.0)
+                .unwrap()
+                .features();
             let small = Spectrum::of_matrix(f.covariance(Par::Seq).as_ref()).unwrap();
             let picked = Spectrum::of_features(&f, Par::Seq).unwrap();
             let big = Spectrum::of_matrix(f.feature_covariance(Par::Seq).as_ref()).unwrap();
             let k = n.min(pts * 2);
             for m in 0..k {
                 let scale = small.eigenvalues[0];
-                assert!((small.eigenvalues[m] - big.eigenvalues[m]).abs() <= 1e-13 * scale, "{n}x{pts} mode {m}");
+                assert!(
+                    (small.eigenvalues[m] - big.eigenvalues[m]).abs() <= 1e-13 * scale,
+                    "{n}x{pts} mode {m}"
+                );
                 assert!((small.eigenvalues[m] - picked.eigenvalues[m]).abs() <= 1e-13 * scale);
             }
             // C v = lambda v for the returned shape vectors.
             let c = f.covariance(Par::Seq);
             for m in 0..picked.rank() {
                 for i in 0..n {
-                    let cv: f64 = (0..n).map(|j| c[(i, j)] * picked.shape_vectors[(j, m)]).sum();
-                    assert!((cv - picked.eigenvalues[m] * picked.shape_vectors[(i, m)]).abs() <= 1e-12 * picked.eigenvalues[0]);
+                    let cv: f64 = (0..n)
+                        .map(|j| c[(i, j)] * picked.shape_vectors[(j, m)])
+                        .sum();
+                    assert!(
+                        (cv - picked.eigenvalues[m] * picked.shape_vectors[(i, m)]).abs()
+                            <= 1e-12 * picked.eigenvalues[0]
+                    );
                 }
             }
         }

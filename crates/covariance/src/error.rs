@@ -1,0 +1,64 @@
+//! Errors of the covariance layer.
+
+use thiserror::Error;
+
+/// Why a covariance or a shape model could not be computed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CovarianceError {
+    /// Fewer than two shapes.
+    #[error("a covariance needs at least 2 shapes, got {0}")]
+    TooFewShapes(usize),
+    /// A shape of another dimension than the first.
+    #[error("shape {shape} has dimension {dim}, but shape 0 has {expected}")]
+    MixedDimensions {
+        /// Index of the shape.
+        shape: usize,
+        /// Its dimension.
+        dim: usize,
+        /// The first shape's.
+        expected: usize,
+    },
+    /// Reparameterizations do not match the shapes.
+    #[error("{reparams} reparameterizations for {shapes} shapes")]
+    ReparamCount {
+        /// Number given.
+        reparams: usize,
+        /// Number of shapes.
+        shapes: usize,
+    },
+    /// Landmark sets of different sizes.
+    #[error("shape {shape} has {points} landmarks, but shape 0 has {expected}; landmarks must correspond one to one")]
+    PointCount {
+        /// Index of the shape.
+        shape: usize,
+        /// Its number of points.
+        points: usize,
+        /// The first shape's.
+        expected: usize,
+    },
+    /// A grid that does not fit the landmarks.
+    #[error("a grid of {nu} x {nv} does not hold {points} landmarks (each side needs at least 2)")]
+    Grid {
+        /// Grid rows.
+        nu: usize,
+        /// Grid columns.
+        nv: usize,
+        /// Landmarks per shape.
+        points: usize,
+    },
+    /// The requested method does not exist for this formulation or input.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The mean shape is degenerate where formulation II needs its Jacobian.
+    #[error("formulation II needs a mean shape of positive length/area, but its Jacobian integrates to {0}")]
+    DegenerateMean(f64),
+    /// A quadrature rule could not be built.
+    #[error(transparent)]
+    Quadrature(#[from] splinessm_geometry::quadrature::QuadratureError),
+    /// Bringing shapes to one basis failed.
+    #[error(transparent)]
+    Geometry(#[from] splinessm_geometry::GeometryError),
+    /// The statistics layer failed.
+    #[error(transparent)]
+    Stats(#[from] splinessm_stats::StatsError),
+}

@@ -1,0 +1,315 @@
+//! One entry point per kind of population: the covariance features `F` (with `C = F F^T`)
+//! of a formulation (I or II) by a method (analytic, Gauss, mid-point; discrete for point
+//! populations). Everything below is the pipeline rule -> samples -> weights -> Gram.
+
+use faer::{Mat, Par};
+use splinessm_stats::{frobenius_norm, Features, Spectrum, WeightedSamples};
+
+use crate::analytic;
+use crate::error::CovarianceError;
+use crate::options::{
+    default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
+    DEFAULT_MIDPOINT_POINTS,
+};
+use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
+use crate::rule::{gauss_on_breaks, midpoint, union_breaks, TensorRule};
+use crate::sampling::{sample_curves, sample_surfaces};
+use crate::weights::{curve_jacobian, grid_area_weights, polyline_weights, surface_jacobian};
+
+/// The covariance of a population in factored form, with what produced it.
+#[derive(Debug, Clone)]
+pub struct Covariance {
+    /// `F` with `C = F F^T` (rows: shapes).
+    pub features: Features,
+    /// The formulation used.
+    pub formulation: Formulation,
+    /// The method used (`None` for the discrete forms of point populations).
+    pub method: Option<Method>,
+    /// Gauss points per span or mid-point points per direction actually used.
+    pub points: Option<usize>,
+}
+
+impl Covariance {
+    /// Number of shapes.
+    pub fn n_shapes(&self) -> usize {
+        self.features.matrix.nrows()
+    }
+
+    /// The nS x nS covariance matrix.
+    pub fn matrix(&self, par: Par) -> Mat<f64> {
+        self.features.covariance(par)
+    }
+
+    /// The Frobenius norm (eq. 48), from the smaller of `F F^T` and `F^T F` (equal norms:
+    /// both are `sqrt(sum lambda^2)`).
+    pub fn frobenius(&self, par: Par) -> f64 {
+        let f = &self.features.matrix;
+        if f.nrows() <= f.ncols() {
+            frobenius_norm(self.features.covariance(par).as_ref())
+        } else {
+            frobenius_norm(self.features.feature_covariance(par).as_ref())
+        }
+    }
+
+    /// Eigenvalues and eigenvectors (eq. 6, 9).
+    ///
+    /// # Errors
+    /// [`CovarianceError::Stats`] if the eigensolver fails.
+    pub fn spectrum(&self, par: Par) -> Result<Spectrum, CovarianceError> {
+        Ok(Spectrum::of_features(&self.features, par)?)
+    }
+}
+
+/// Packs per-shape samples into the samples matrix.
+fn samples_matrix(values: &[Vec<f64>]) -> Mat<f64> {
+    Mat::from_fn(values.len(), values[0].len(), |i, k| values[i][k])
+}
+
+/// Column means of per-shape samples.
+fn mean_samples(values: &[Vec<f64>]) -> Vec<f64> {
+    let mut m = vec![0.0; values[0].len()];
+    for v in values {
+        for (a, b) in m.iter_mut().zip(v) {
+            *a += b;
+        }
+    }
+    let inv = 1.0 / values.len() as f64;
+    m.iter_mut().for_each(|x| *x *= inv);
+    m
+}
+
+fn weighted(
+    values: &[Vec<f64>],
+    dim: usize,
+    weights: Vec<f64>,
+) -> Result<Features, CovarianceError> {
+    let total: f64 = weights.iter().sum();
+    if !(total > 0.0) {
+        return Err(CovarianceError::DegenerateMean(total));
+    }
+    Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, total)?.features())
+}
+
+fn plain(values: &[Vec<f64>], dim: usize, weights: Vec<f64>) -> Result<Features, CovarianceError> {
+    Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, 1.0)?.features())
+}
+
+fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
+    match formulation {
+        Formulation::II => Err(CovarianceError::Unsupported(
+            "formulation II has no closed form (its weight |J| is the square root of a polynomial, Sec. 3.2 of the paper); use --method gauss or --method midpoint".into(),
+        )),
+        Formulation::I => Ok(()),
+    }
+}
+
+/// The breakpoints that make every span one polynomial piece of every `S_i(R_i(u))`: the
+/// reparameterizations' knots and the shapes' knots mapped back through `R_i^{-1}` (eq. 45).
+pub fn curve_breaks(pop: &CurvePopulation) -> Vec<f64> {
+    union_breaks(
+        pop.curves()
+            .iter()
+            .zip(pop.reparams())
+            .map(|(c, r)| match r {
+                None => c.knots().breakpoints(),
+                Some(r) => {
+                    let mut b: Vec<f64> = c
+                        .knots()
+                        .breakpoints()
+                        .iter()
+                        .map(|&x| r.inverse(x))
+                        .collect();
+                    b.extend(r.knots().breakpoints());
+                    b
+                }
+            }),
+    )
+}
+
+/// Covariance of a curve population.
+///
+/// # Errors
+/// [`CovarianceError::Unsupported`] for analytic formulation II, [`CovarianceError`] for a
+/// degenerate mean shape (II) or an invalid number of points.
+pub fn curve_covariance(
+    pop: &CurvePopulation,
+    options: &CovarianceOptions,
+) -> Result<Covariance, CovarianceError> {
+    let dim = pop.dim();
+    let ii = options.formulation == Formulation::II;
+    let (features, points) = match options.method {
+        Method::Analytic => {
+            analytic_refused(options.formulation)?;
+            if pop.is_reparameterized() {
+                (crate::reparam_analytic::curve_features(pop)?, None)
+            } else {
+                (analytic::curve_features(pop, options.par)?, None)
+            }
+        }
+        Method::Gauss => {
+            let p = pop.curves().iter().map(|c| c.degree()).max().unwrap_or(1);
+            let d = pop
+                .reparams()
+                .iter()
+                .flatten()
+                .map(|r| r.degree())
+                .max()
+                .unwrap_or(1);
+            let n = options.points.unwrap_or(if ii {
+                default_gauss_points_ii(p, d)
+            } else {
+                exact_gauss_points_i(p, d)
+            });
+            let rule = gauss_on_breaks(&curve_breaks(pop), n)?;
+            let s = sample_curves(pop, &rule.nodes, ii);
+            let f = if ii {
+                let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
+                let w = rule.weights.iter().zip(&j).map(|(a, b)| a * b).collect();
+                weighted(&s.values, dim, w)?
+            } else {
+                plain(&s.values, dim, rule.weights.clone())?
+            };
+            (f, Some(n))
+        }
+        Method::Midpoint => {
+            let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
+            let rule = midpoint(n)?;
+            let s = sample_curves(pop, &rule.nodes, false);
+            let f = if ii {
+                let w = polyline_weights(&mean_samples(&s.values), dim);
+                weighted(&s.values, dim, w)?
+            } else {
+                plain(&s.values, dim, rule.weights.clone())?
+            };
+            (f, Some(n))
+        }
+    };
+    Ok(Covariance {
+        features,
+        formulation: options.formulation,
+        method: Some(options.method),
+        points,
+    })
+}
+
+/// Covariance of a surface population.
+///
+/// # Errors
+/// As [`curve_covariance`]; analytic formulation I under reparameterization is refused
+/// (no closed form: the reparameterized domain of a knot span is not a rectangle, Sec. 4.2.1).
+pub fn surface_covariance(
+    pop: &SurfacePopulation,
+    options: &CovarianceOptions,
+) -> Result<Covariance, CovarianceError> {
+    let dim = pop.dim();
+    let ii = options.formulation == Formulation::II;
+    let (features, points) = match options.method {
+        Method::Analytic => {
+            analytic_refused(options.formulation)?;
+            if pop.is_reparameterized() {
+                return Err(CovarianceError::Unsupported(
+                    "formulation I of reparameterized surfaces has no closed form (the image of a knot span is not a rectangle, Sec. 4.2.1); use --method gauss".into(),
+                ));
+            }
+            (analytic::surface_features(pop, options.par)?, None)
+        }
+        Method::Gauss => {
+            let p = pop
+                .surfaces()
+                .iter()
+                .map(|s| s.degree().0.max(s.degree().1))
+                .max()
+                .unwrap_or(1);
+            let d = pop
+                .reparams()
+                .iter()
+                .flatten()
+                .map(|r| r.knots_u().degree().max(r.knots_v().degree()))
+                .max()
+                .unwrap_or(1);
+            let n = options.points.unwrap_or(if ii {
+                default_gauss_points_ii(p, d)
+            } else {
+                exact_gauss_points_i(p, d)
+            });
+            let (bu, bv): (Vec<Vec<f64>>, Vec<Vec<f64>>) = pop
+                .surfaces()
+                .iter()
+                .zip(pop.reparams())
+                .map(|(s, r)| match r {
+                    None => (s.knots_u().breakpoints(), s.knots_v().breakpoints()),
+                    Some(r) => (r.knots_u().breakpoints(), r.knots_v().breakpoints()),
+                })
+                .unzip();
+            let rule = TensorRule {
+                u: gauss_on_breaks(&union_breaks(bu), n)?,
+                v: gauss_on_breaks(&union_breaks(bv), n)?,
+            };
+            let s = sample_surfaces(pop, &rule, ii);
+            let w = rule.weights();
+            let f = if ii {
+                let j = surface_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
+                weighted(
+                    &s.values,
+                    dim,
+                    w.iter().zip(&j).map(|(a, b)| a * b).collect(),
+                )?
+            } else {
+                plain(&s.values, dim, w)?
+            };
+            (f, Some(n))
+        }
+        Method::Midpoint => {
+            let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
+            let rule = TensorRule {
+                u: midpoint(n)?,
+                v: midpoint(n)?,
+            };
+            let s = sample_surfaces(pop, &rule, false);
+            let f = if ii {
+                let w = grid_area_weights(&mean_samples(&s.values), dim, n, n);
+                weighted(&s.values, dim, w)?
+            } else {
+                plain(&s.values, dim, rule.weights())?
+            };
+            (f, Some(n))
+        }
+    };
+    Ok(Covariance {
+        features,
+        formulation: options.formulation,
+        method: Some(options.method),
+        points,
+    })
+}
+
+/// Covariance of landmark sets by the discrete forms: formulation I is the plain
+/// `D / nP` (eq. 7a, 26-27); formulation II weights each landmark by the arc length
+/// (eq. 28-29) or area (eq. 30) around it on the mean shape.
+///
+/// # Errors
+/// [`CovarianceError::DegenerateMean`] when the mean shape has zero length (II).
+pub fn point_covariance(
+    pop: &PointPopulation,
+    formulation: Formulation,
+) -> Result<Covariance, CovarianceError> {
+    let dim = pop.dim();
+    let np = pop.n_points();
+    let features = match formulation {
+        Formulation::I => plain(pop.shapes(), dim, vec![1.0 / np as f64; np])?,
+        Formulation::II => {
+            let mean = mean_samples(pop.shapes());
+            let w = match pop.grid() {
+                Some((nu, nv)) => grid_area_weights(&mean, dim, nu, nv),
+                None => polyline_weights(&mean, dim),
+            };
+            weighted(pop.shapes(), dim, w)?
+        }
+    };
+    Ok(Covariance {
+        features,
+        formulation,
+        method: None,
+        points: Some(np),
+    })
+}

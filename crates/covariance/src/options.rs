@@ -1,0 +1,73 @@
+//! Typed choices of a covariance computation, with their documented defaults.
+
+/// Which continuous formulation of the covariance (Sec. 2.2 of the paper).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Formulation {
+    /// Formulation I (eq. 10): the plain parameter integral. For point populations, the
+    /// plain discrete form `D / nP` (eq. 7a, 26-27).
+    #[default]
+    I,
+    /// Formulation II (eq. 12): weighted by the Jacobian `|J|` of the mean shape (eq. 13-14)
+    /// and normalized by its integral, so it does not depend on the parameterization. For
+    /// point populations, the length- or area-weighted discrete form (eq. 28-30).
+    II,
+}
+
+/// How the integral of a formulation is evaluated (Sec. 3.1 and 3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Closed form (eq. 20 and 22 summed over Bezier pieces): formulation I only.
+    Analytic,
+    /// Gauss-Legendre quadrature with the given number of points per knot span (per
+    /// direction for surfaces) on the union of all breakpoints; `None` takes the default:
+    /// for formulation I the exact count of the paper's Table 2 (`p + 1`, or `p d + 1`
+    /// under a reparameterization of degree `d`), for formulation II
+    /// [`default_gauss_points_ii`].
+    #[default]
+    Gauss,
+    /// The mid-point rule with `n` points on `[0, 1]` (per direction for surfaces), eq. 26
+    /// for formulation I and eq. 28-30 for formulation II.
+    Midpoint,
+}
+
+/// Options of a covariance computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CovarianceOptions {
+    /// The formulation.
+    pub formulation: Formulation,
+    /// The integration method.
+    pub method: Method,
+    /// Gauss points per span (Gauss) or points per direction (mid-point); `None` for the
+    /// default.
+    pub points: Option<usize>,
+    /// Threads for the matrix products.
+    pub par: splinessm_stats::Par,
+}
+
+impl Default for CovarianceOptions {
+    fn default() -> Self {
+        Self {
+            formulation: Formulation::I,
+            method: Method::Analytic,
+            points: None,
+            par: splinessm_stats::Par::Seq,
+        }
+    }
+}
+
+/// Default number of mid-point samples per direction.
+pub const DEFAULT_MIDPOINT_POINTS: usize = 100;
+
+/// Exact Gauss count for formulation I (Table 2): the integrand of eq. 10 has degree
+/// `2 p d` on each span (`d = 1` without reparameterization), so `p d + 1` points suffice.
+pub fn exact_gauss_points_i(degree: usize, reparam_degree: usize) -> usize {
+    degree * reparam_degree + 1
+}
+
+/// Default Gauss count per span for formulation II: `|J|` is not a polynomial, so no count is
+/// exact. `2 (p d + 1) + 4` points per span reach 1e-10 relative accuracy in the Frobenius
+/// norm on the paper's examples (quarter circles, line-bump, plane-bump; measured in
+/// `tests/formulation_ii_default.rs` and recorded in docs/covariance.md).
+pub fn default_gauss_points_ii(degree: usize, reparam_degree: usize) -> usize {
+    2 * (degree * reparam_degree + 1) + 4
+}

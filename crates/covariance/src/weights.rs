@@ -1,0 +1,113 @@
+//! Weights of formulation II: the Jacobian of the mean shape (eq. 13-14) at quadrature
+//! points, and its discrete stand-ins, arc length (eq. 29) and area (eq. 30) around each
+//! landmark of the mean shape.
+
+/// `|J(u_g)| = |Sbar'(u_g)|` (eq. 13) from the mean shape's derivatives, `dim` per point.
+pub fn curve_jacobian(mean_derivatives: &[f64], dim: usize) -> Vec<f64> {
+    mean_derivatives
+        .chunks(dim)
+        .map(|d| d.iter().map(|x| x * x).sum::<f64>().sqrt())
+        .collect()
+}
+
+/// `|J(u_g, v_g)| = |Sbar_u x Sbar_v|` (eq. 14) from the mean shape's partials (`2 dim` per
+/// point: `S_u` then `S_v`). Written as `sqrt(|S_u|^2 |S_v|^2 - (S_u . S_v)^2)`, which is
+/// the cross product's length in 3-D and the area element in any dimension.
+pub fn surface_jacobian(mean_partials: &[f64], dim: usize) -> Vec<f64> {
+    mean_partials
+        .chunks(2 * dim)
+        .map(|d| {
+            let (a, b) = d.split_at(dim);
+            let aa: f64 = a.iter().map(|x| x * x).sum();
+            let bb: f64 = b.iter().map(|x| x * x).sum();
+            let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+            (aa * bb - ab * ab).max(0.0).sqrt()
+        })
+        .collect()
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Arc length around each landmark of the mean polyline (eq. 29): half of each adjacent
+/// segment, so the weights sum to the polyline's length.
+pub fn polyline_weights(mean: &[f64], dim: usize) -> Vec<f64> {
+    let pts: Vec<&[f64]> = mean.chunks(dim).collect();
+    let n = pts.len();
+    let seg: Vec<f64> = pts.windows(2).map(|w| distance(w[0], w[1])).collect();
+    (0..n)
+        .map(|j| {
+            let before = if j > 0 { seg[j - 1] } else { 0.0 };
+            let after = if j + 1 < n { seg[j] } else { 0.0 };
+            0.5 * (before + after)
+        })
+        .collect()
+}
+
+/// Area around each landmark of a mean grid of `nu x nv` points, u-major (eq. 30): each
+/// quadrangle of the grid, split into two triangles, gives a quarter of its area to each
+/// of its four corners, so the weights sum to the area of the mean grid. This is the
+/// two-dimensional counterpart of eq. 29 (the paper leaves the last row and column of its
+/// quadrangles unspecified).
+pub fn grid_area_weights(mean: &[f64], dim: usize, nu: usize, nv: usize) -> Vec<f64> {
+    let p = |a: usize, b: usize| &mean[(a * nv + b) * dim..(a * nv + b + 1) * dim];
+    let mut w = vec![0.0; nu * nv];
+    for a in 0..nu.saturating_sub(1) {
+        for b in 0..nv.saturating_sub(1) {
+            let area = triangle_area(p(a, b), p(a + 1, b), p(a + 1, b + 1), dim)
+                + triangle_area(p(a, b), p(a + 1, b + 1), p(a, b + 1), dim);
+            for (i, j) in [(a, b), (a + 1, b), (a, b + 1), (a + 1, b + 1)] {
+                w[i * nv + j] += 0.25 * area;
+            }
+        }
+    }
+    w
+}
+
+/// Area of a triangle in any dimension: `|e1| |e2| sin / 2` by the Gram determinant.
+fn triangle_area(a: &[f64], b: &[f64], c: &[f64], dim: usize) -> f64 {
+    let e1: Vec<f64> = (0..dim).map(|k| b[k] - a[k]).collect();
+    let e2: Vec<f64> = (0..dim).map(|k| c[k] - a[k]).collect();
+    let aa: f64 = e1.iter().map(|x| x * x).sum();
+    let bb: f64 = e2.iter().map(|x| x * x).sum();
+    let ab: f64 = e1.iter().zip(&e2).map(|(x, y)| x * y).sum();
+    0.5 * (aa * bb - ab * ab).max(0.0).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polyline_weights_sum_to_length() {
+        let pts = [0.0, 0.0, 3.0, 4.0, 3.0, 5.0];
+        let w = polyline_weights(&pts, 2);
+        assert_eq!(w, vec![2.5, 3.0, 0.5]);
+    }
+
+    #[test]
+    fn grid_weights_sum_to_area() {
+        // A 3 x 3 grid on the square [0, 2]^2 in 3-D.
+        let mut pts = Vec::new();
+        for a in 0..3 {
+            for b in 0..3 {
+                pts.extend([a as f64, b as f64, 0.0]);
+            }
+        }
+        let w = grid_area_weights(&pts, 3, 3, 3);
+        assert!((w.iter().sum::<f64>() - 4.0).abs() < 1e-15);
+        assert!((w[4] - 1.0).abs() < 1e-15 && (w[0] - 0.25).abs() < 1e-15);
+    }
+
+    #[test]
+    fn jacobians() {
+        assert_eq!(curve_jacobian(&[3.0, 4.0], 2), vec![5.0]);
+        let j = surface_jacobian(&[2.0, 0.0, 0.0, 1.0, 3.0, 0.0], 3);
+        assert!((j[0] - 6.0).abs() < 1e-15);
+    }
+}
