@@ -1,1 +1,44 @@
-//! stub
+//! # splinessm-io
+//!
+//! The population file of splinessm: a JSON document `{"shapes": [SHAPE, ...]}` whose
+//! shapes are all B-spline curves, all tensor-product B-spline surfaces, or all point sets,
+//! of one spatial dimension. Curves and surfaces may carry a reparameterization `R` of their
+//! parameter domain (eq. 31-34 of Li & Qian); such a shape stands for `S(R(u))`.
+//! The format, its rules and its error messages are documented in
+//! `docs/population-format.md`.
+//!
+//! * [`read_population`] / [`parse_population`] read and check a file into a typed
+//!   [`Population`]; every error names the shape (index and name) and the field:
+//!   `shape 3 ("hand-04"): field "knots": knots decrease at index 4: 0.5 is followed by 0.25`.
+//! * [`write_population`] / [`write_population_to`] write one that reads back equal.
+//!
+//! Knots given on a range other than `[0, 1]` are mapped affinely onto `[0, 1]` when read
+//! ([`unit_knots`]): the geometry is unchanged, only the parameter is rescaled, and a file
+//! written back has `[0, 1]` knots.
+//!
+//! ```
+//! use splinessm_io::{parse_population, write_population, Population};
+//! let text = r#"{"shapes": [
+//!   {"type": "points", "name": "a", "points": [[0, 0], [1, 0], [1, 1]]},
+//!   {"type": "points", "name": "b", "points": [[0, 0], [2, 0], [2, 2]]}
+//! ]}"#;
+//! let population = parse_population(text).unwrap();
+//! assert!(matches!(&population, Population::Points(p) if p.len() == 2));
+//! let again = parse_population(&write_population(&population).unwrap()).unwrap();
+//! assert_eq!(again, population);
+//! ```
+
+mod error;
+mod json;
+mod locate;
+mod population;
+mod read;
+mod write;
+
+pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
+pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
+pub use read::{parse_population, population_from_json, read_population};
+pub use write::{write_population, write_population_to};
+
+#[cfg(test)]
+mod tests;
