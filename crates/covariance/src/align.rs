@@ -1,1 +1,352 @@
+//! Generalized Procrustes alignment in the continuous sense.
+//!
+//! Each shape is moved by `x -> s R x + t` (rotation `R`, optional scale `s`, translation
+//! `t`) to minimize the integrated squared distance to the mean shape,
+//! `int |s R S_i(u) + t - Sbar(u)|^2 du`. For B-splines on one basis the integral is the
+//! quadratic form of the mass matrix `M` ([`crate::mass`]) in the control points, and a
+//! similarity applied to the control points applies to the whole shape (partition of unity),
+//! so the alignment is an orthogonal Procrustes problem of the control points weighted by
+//! `M` (`int S = w^T P` with `w_j = int N_j` gives the centroid). Landmarks use the
+//! identity metric. The loop is the classical GPA: align all to the current mean,
+//! recompute the mean, until the mean moves less than [`AlignOptions::tolerance`].
 
+use faer::{Mat, MatRef};
+
+use crate::error::CovarianceError;
+
+/// What the alignment may change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlignOptions {
+    /// Also scale the shapes (to the size of the mean, which is fixed to size 1).
+    pub scale: bool,
+    /// Stop when the mean's control points move less than this, relative to its size.
+    pub tolerance: f64,
+    /// Stop after this many iterations at most.
+    pub max_iterations: usize,
+}
+
+impl Default for AlignOptions {
+    fn default() -> Self {
+        Self {
+            scale: false,
+            tolerance: 1e-12,
+            max_iterations: 100,
+        }
+    }
+}
+
+/// The metric in which shapes are compared: `<P, Q> = tr(P^T G Q)` on `n x dim` control
+/// arrays, with `G` the identity (landmarks), the mass matrix `M` (curves) or `Mu (x) Mv`
+/// (surfaces), and `centroid_weights` = `int N_j` (or `1 / n` for landmarks).
+pub struct Metric {
+    kind: MetricKind,
+    centroid_weights: Vec<f64>,
+}
+
+enum MetricKind {
+    Identity,
+    Curve(Mat<f64>),
+    Surface(Mat<f64>, Mat<f64>),
+}
+
+impl Metric {
+    /// Equal weights for `n` landmarks.
+    pub fn landmarks(n: usize) -> Self {
+        Self {
+            kind: MetricKind::Identity,
+            centroid_weights: vec![1.0 / n as f64; n],
+        }
+    }
+
+    /// The mass matrix of a curve basis.
+    pub fn curve(m: Mat<f64>) -> Self {
+        let w = (0..m.nrows())
+            .map(|j| (0..m.ncols()).map(|k| m[(j, k)]).sum())
+            .collect();
+        Self {
+            kind: MetricKind::Curve(m),
+            centroid_weights: w,
+        }
+    }
+
+    /// The mass matrices of a surface basis (`Mu (x) Mv`, control points u-major).
+    pub fn surface(mu: Mat<f64>, mv: Mat<f64>) -> Self {
+        let row = |m: &Mat<f64>| {
+            (0..m.nrows())
+                .map(|j| (0..m.ncols()).map(|k| m[(j, k)]).sum::<f64>())
+                .collect::<Vec<_>>()
+        };
+        let (wu, wv) = (row(&mu), row(&mv));
+        let w = wu
+            .iter()
+            .flat_map(|a| wv.iter().map(move |b| a * b))
+            .collect();
+        Self {
+            kind: MetricKind::Surface(mu, mv),
+            centroid_weights: w,
+        }
+    }
+
+    /// `G P` for a flat `n x dim` array.
+    fn apply(&self, p: &[f64], dim: usize) -> Vec<f64> {
+        let n = p.len() / dim;
+        match &self.kind {
+            MetricKind::Identity => p.to_vec(),
+            MetricKind::Curve(m) => {
+                let mut out = vec![0.0; p.len()];
+                for j in 0..n {
+                    for k in 0..n {
+                        let w = m[(j, k)];
+                        if w != 0.0 {
+                            for c in 0..dim {
+                                out[j * dim + c] += w * p[k * dim + c];
+                            }
+                        }
+                    }
+                }
+                out
+            }
+            MetricKind::Surface(mu, mv) => {
+                let (nu, nv) = (mu.nrows(), mv.nrows());
+                let mut tmp = vec![0.0; p.len()];
+                for a in 0..nu {
+                    for b in 0..nv {
+                        for bb in 0..nv {
+                            let w = mv[(b, bb)];
+                            if w != 0.0 {
+                                for c in 0..dim {
+                                    tmp[(a * nv + b) * dim + c] += w * p[(a * nv + bb) * dim + c];
+                                }
+                            }
+                        }
+                    }
+                }
+                let mut out = vec![0.0; p.len()];
+                for a in 0..nu {
+                    for aa in 0..nu {
+                        let w = mu[(a, aa)];
+                        if w != 0.0 {
+                            for b in 0..nv {
+                                for c in 0..dim {
+                                    out[(a * nv + b) * dim + c] += w * tmp[(aa * nv + b) * dim + c];
+                                }
+                            }
+                        }
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    fn centroid(&self, p: &[f64], dim: usize) -> Vec<f64> {
+        let total: f64 = self.centroid_weights.iter().sum();
+        let mut c = vec![0.0; dim];
+        for (j, w) in self.centroid_weights.iter().enumerate() {
+            for k in 0..dim {
+                c[k] += w * p[j * dim + k];
+            }
+        }
+        c.iter_mut().for_each(|x| *x /= total);
+        c
+    }
+
+    /// `A = P^T G Q` (dim x dim).
+    fn cross(&self, p: &[f64], q: &[f64], dim: usize) -> Mat<f64> {
+        let gq = self.apply(q, dim);
+        let n = p.len() / dim;
+        Mat::from_fn(dim, dim, |a, b| {
+            (0..n).map(|j| p[j * dim + a] * gq[j * dim + b]).sum()
+        })
+    }
+}
+
+/// The outcome of an alignment.
+#[derive(Debug, Clone)]
+pub struct Aligned {
+    /// The aligned shapes (flat control arrays).
+    pub shapes: Vec<Vec<f64>>,
+    /// Iterations done.
+    pub iterations: usize,
+    /// Whether the tolerance was reached.
+    pub converged: bool,
+}
+
+fn translate(p: &mut [f64], t: &[f64]) {
+    let dim = t.len();
+    for (k, x) in p.iter_mut().enumerate() {
+        *x -= t[k % dim];
+    }
+}
+
+/// Rotation (and scale) that best maps `p` onto `q` (both centered) in the metric.
+fn procrustes(
+    metric: &Metric,
+    p: &[f64],
+    q: &[f64],
+    dim: usize,
+    scale: bool,
+) -> Result<(Mat<f64>, f64), CovarianceError> {
+    let a = metric.cross(p, q, dim);
+    let svd = a.svd().map_err(|_| {
+        CovarianceError::Unsupported("the SVD of the Procrustes cross-covariance failed".into())
+    })?;
+    let (u, v, s) = (svd.U(), svd.V(), svd.S().column_vector());
+    // R = V D U^T with D = diag(1, ..., det(V U^T)) so that R is a rotation.
+    let vu = v * u.transpose();
+    let det = determinant(vu.as_ref());
+    let mut d = vec![1.0; dim];
+    d[dim - 1] = det.signum();
+    let r = Mat::from_fn(dim, dim, |i, j| {
+        (0..dim).map(|k| v[(i, k)] * d[k] * u[(j, k)]).sum()
+    });
+    let s_val = if scale {
+        let trace: f64 = (0..dim).map(|k| s[k] * d[k]).sum();
+        let size = inner(metric, p, p, dim);
+        if size > 0.0 {
+            trace / size
+        } else {
+            1.0
+        }
+    } else {
+        1.0
+    };
+    Ok((r, s_val))
+}
+
+fn determinant(m: MatRef<'_, f64>) -> f64 {
+    match m.nrows() {
+        1 => m[(0, 0)],
+        2 => m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
+        3 => {
+            m[(0, 0)] * (m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)])
+                - m[(0, 1)] * (m[(1, 0)] * m[(2, 2)] - m[(1, 2)] * m[(2, 0)])
+                + m[(0, 2)] * (m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)])
+        }
+        _ => m.determinant(),
+    }
+}
+
+fn inner(metric: &Metric, p: &[f64], q: &[f64], dim: usize) -> f64 {
+    let gq = metric.apply(q, dim);
+    p.iter().zip(&gq).map(|(a, b)| a * b).sum()
+}
+
+fn transform(p: &[f64], r: MatRef<'_, f64>, s: f64, dim: usize) -> Vec<f64> {
+    let mut out = vec![0.0; p.len()];
+    for (src, dst) in p.chunks(dim).zip(out.chunks_mut(dim)) {
+        for i in 0..dim {
+            dst[i] = s * (0..dim).map(|k| r[(i, k)] * src[k]).sum::<f64>();
+        }
+    }
+    out
+}
+
+fn mean(shapes: &[Vec<f64>]) -> Vec<f64> {
+    let mut m = vec![0.0; shapes[0].len()];
+    for s in shapes {
+        m.iter_mut().zip(s).for_each(|(a, b)| *a += b);
+    }
+    m.iter_mut().for_each(|x| *x /= shapes.len() as f64);
+    m
+}
+
+/// Generalized Procrustes alignment of shapes given as flat `n x dim` control arrays on one
+/// basis (or landmark sets) in the given metric. The first shape fixes the orientation;
+/// with `scale`, the mean is kept at size 1.
+///
+/// # Errors
+/// [`CovarianceError::Unsupported`] if an SVD fails (not expected for finite input).
+pub fn align(
+    shapes: &[Vec<f64>],
+    dim: usize,
+    metric: &Metric,
+    options: &AlignOptions,
+) -> Result<Aligned, CovarianceError> {
+    let mut cur: Vec<Vec<f64>> = shapes
+        .iter()
+        .map(|s| {
+            let mut p = s.clone();
+            translate(&mut p, &metric.centroid(s, dim));
+            p
+        })
+        .collect();
+    let normalize = |p: &mut Vec<f64>| {
+        let size = inner(metric, p, p, dim).sqrt();
+        if size > 0.0 {
+            p.iter_mut().for_each(|x| *x /= size);
+        }
+    };
+    let mut reference = cur[0].clone();
+    if options.scale {
+        normalize(&mut reference);
+    }
+    let mut converged = false;
+    let mut iterations = 0;
+    for it in 0..options.max_iterations {
+        iterations = it + 1;
+        for p in cur.iter_mut() {
+            let (r, s) = procrustes(metric, p, &reference, dim, options.scale)?;
+            *p = transform(p, r.as_ref(), s, dim);
+        }
+        let mut next = mean(&cur);
+        if options.scale {
+            normalize(&mut next);
+        }
+        // Keep the mean's orientation on the previous reference's (no drift).
+        let (r, _) = procrustes(metric, &next, &reference, dim, false)?;
+        next = transform(&next, r.as_ref(), 1.0, dim);
+        let diff: Vec<f64> = next.iter().zip(&reference).map(|(a, b)| a - b).collect();
+        let change = inner(metric, &diff, &diff, dim).sqrt();
+        let size = inner(metric, &next, &next, dim)
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        reference = next;
+        if change <= options.tolerance * size {
+            converged = true;
+            break;
+        }
+    }
+    // A last pass onto the final reference.
+    for p in cur.iter_mut() {
+        let (r, s) = procrustes(metric, p, &reference, dim, options.scale)?;
+        *p = transform(p, r.as_ref(), s, dim);
+    }
+    Ok(Aligned {
+        shapes: cur,
+        iterations,
+        converged,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotated_translated_copies_align_onto_each_other() {
+        let base = vec![0.0, 0.0, 1.0, 0.2, 2.0, 1.0, 2.5, 3.0];
+        let shapes: Vec<Vec<f64>> = [0.0f64, 0.7, -1.2]
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| {
+                let (c, s) = (a.cos(), a.sin());
+                base.chunks(2)
+                    .flat_map(|p| {
+                        [
+                            c * p[0] - s * p[1] + k as f64,
+                            s * p[0] + c * p[1] - 2.0 * k as f64,
+                        ]
+                    })
+                    .collect()
+            })
+            .collect();
+        let out = align(&shapes, 2, &Metric::landmarks(4), &AlignOptions::default()).unwrap();
+        assert!(out.converged);
+        for s in &out.shapes[1..] {
+            for (a, b) in s.iter().zip(&out.shapes[0]) {
+                assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+            }
+        }
+    }
+}

@@ -1,1 +1,298 @@
+//! The statistical shape model (eq. 6 and 9): mean shape, modes and eigenvalues.
+//!
+//! With the unit eigenvectors `v_m` of the nS x nS covariance and the mean-removed control
+//! points `Xc` on one basis, mode `m` is the B-spline displacement
+//! `phi_m = Xc^T v_m / sqrt((nS - 1) lambda_m)` (eq. 9b). A shape of the model is
+//! `Sbar + sum_m b_m sqrt(lambda_m) phi_m`; shape `i` of the population has
+//! `b_m = sqrt(nS - 1) v_m[i]`, so `b` is measured in standard deviations. For formulations
+//! whose metric is positive definite on the coefficients (analytic, Gauss), the modes are
+//! orthonormal in that metric and the model reproduces every shape of the population.
 
+use splinessm_geometry::{
+    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface,
+};
+
+use crate::align::{align, AlignOptions, Metric};
+use crate::error::CovarianceError;
+use crate::formulation::{curve_covariance, point_covariance, surface_covariance, Covariance};
+use crate::mass::mass_matrix;
+use crate::options::CovarianceOptions;
+use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
+
+/// Options of a shape model.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModelOptions {
+    /// How the covariance is computed.
+    pub covariance: CovarianceOptions,
+    /// Procrustes alignment before the model, or none.
+    pub align: Option<AlignOptions>,
+    /// Keep at most this many modes (all nonzero ones when `None`).
+    pub max_modes: Option<usize>,
+}
+
+/// The geometry of a model: mean and modes, of the population's kind.
+#[derive(Debug, Clone)]
+pub enum ModelGeometry {
+    /// Curves: mean curve and modes as B-spline displacements on the mean's basis.
+    Curves {
+        /// The mean shape.
+        mean: BSplineCurve,
+        /// The modes (control points are displacements).
+        modes: Vec<BSplineCurve>,
+    },
+    /// Surfaces: mean and modes on one basis.
+    Surfaces {
+        /// The mean shape.
+        mean: BSplineSurface,
+        /// The modes.
+        modes: Vec<BSplineSurface>,
+    },
+    /// Landmarks: mean and modes as flat point arrays.
+    Points {
+        /// Coordinates per point.
+        dim: usize,
+        /// The grid of surface landmarks, if any.
+        grid: Option<(usize, usize)>,
+        /// The mean landmarks.
+        mean: Vec<f64>,
+        /// The modes.
+        modes: Vec<Vec<f64>>,
+    },
+}
+
+/// A statistical shape model.
+#[derive(Debug, Clone)]
+pub struct ShapeModel {
+    /// All eigenvalues of the covariance, descending (eq. 6).
+    pub eigenvalues: Vec<f64>,
+    /// `lambda_m / sum lambda`, descending.
+    pub explained_variance: Vec<f64>,
+    /// Mean and modes (one mode per kept nonzero eigenvalue).
+    pub geometry: ModelGeometry,
+    /// The covariance the model was built from (possibly after alignment).
+    pub covariance: Covariance,
+    /// Scores `b[i][m]` of the population's shapes, in standard deviations.
+    pub scores: Vec<Vec<f64>>,
+    /// Procrustes iterations, when aligned.
+    pub align_iterations: Option<usize>,
+}
+
+impl ShapeModel {
+    /// Number of modes kept.
+    pub fn n_modes(&self) -> usize {
+        self.scores.first().map_or(0, Vec::len)
+    }
+
+    /// Flat control points (or landmarks) of `mean + sum_m b_m sqrt(lambda_m) phi_m`;
+    /// missing `b_m` are 0.
+    pub fn synthesize_flat(&self, b: &[f64]) -> Vec<f64> {
+        let (mean, modes): (&[f64], Vec<&[f64]>) = match &self.geometry {
+            ModelGeometry::Curves { mean, modes } => (
+                mean.control_flat(),
+                modes.iter().map(|m| m.control_flat()).collect(),
+            ),
+            ModelGeometry::Surfaces { mean, modes } => (
+                mean.control_flat(),
+                modes.iter().map(|m| m.control_flat()).collect(),
+            ),
+            ModelGeometry::Points { mean, modes, .. } => {
+                (mean, modes.iter().map(Vec::as_slice).collect())
+            }
+        };
+        let mut out = mean.to_vec();
+        for (m, phi) in modes.iter().enumerate() {
+            let w = b.get(m).copied().unwrap_or(0.0) * self.eigenvalues[m].max(0.0).sqrt();
+            for (o, p) in out.iter_mut().zip(phi.iter()) {
+                *o += w * p;
+            }
+        }
+        out
+    }
+}
+
+/// Modes `phi_m = Xc^T v_m / sqrt((nS - 1) lambda_m)` and scores from the covariance.
+fn modes_and_scores(
+    cov: &Covariance,
+    controls: &[&[f64]],
+    opts: &ModelOptions,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>), CovarianceError> {
+    let par = opts.covariance.par;
+    let spectrum = cov.spectrum(par)?;
+    let ns = controls.len();
+    let width = controls[0].len();
+    let mut mean = vec![0.0; width];
+    for c in controls {
+        mean.iter_mut()
+            .zip(c.iter())
+            .for_each(|(m, x)| *m += x / ns as f64);
+    }
+    let keep = spectrum.rank().min(opts.max_modes.unwrap_or(usize::MAX));
+    let mut modes = Vec::with_capacity(keep);
+    for m in 0..keep {
+        let lambda = spectrum.eigenvalues[m];
+        let s = 1.0 / (((ns - 1) as f64) * lambda).sqrt();
+        let mut phi = vec![0.0; width];
+        for (i, c) in controls.iter().enumerate() {
+            let v = spectrum.shape_vectors[(i, m)] * s;
+            for ((p, x), mu) in phi.iter_mut().zip(c.iter()).zip(&mean) {
+                *p += v * (x - mu);
+            }
+        }
+        modes.push(phi);
+    }
+    let root = ((ns - 1) as f64).sqrt();
+    let scores = (0..ns)
+        .map(|i| {
+            (0..keep)
+                .map(|m| root * spectrum.shape_vectors[(i, m)])
+                .collect()
+        })
+        .collect();
+    Ok((mean, modes, scores))
+}
+
+fn explained(eigenvalues: &[f64]) -> Vec<f64> {
+    let total: f64 = eigenvalues.iter().sum();
+    eigenvalues
+        .iter()
+        .map(|l| if total > 0.0 { l / total } else { 0.0 })
+        .collect()
+}
+
+fn refuse_reparam(reparameterized: bool) -> Result<(), CovarianceError> {
+    if reparameterized {
+        return Err(CovarianceError::Unsupported(
+            "a shape model of reparameterized shapes needs their landmarks: write them with `splinessm sample` and build the model of the points".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The shape model of a curve population (on the common basis of its shapes).
+///
+/// # Errors
+/// [`CovarianceError`] from the covariance, or for reparameterized shapes.
+pub fn curve_model(
+    pop: &CurvePopulation,
+    opts: &ModelOptions,
+) -> Result<ShapeModel, CovarianceError> {
+    refuse_reparam(pop.is_reparameterized())?;
+    let dim = pop.dim();
+    let mut common = common_basis_curves(pop.curves())?;
+    let knots = common[0].knots().clone();
+    let mut align_iterations = None;
+    if let Some(a) = &opts.align {
+        let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
+        let out = align(&flat, dim, &Metric::curve(mass_matrix(&knots)), a)?;
+        align_iterations = Some(out.iterations);
+        common = out
+            .shapes
+            .into_iter()
+            .map(|c| BSplineCurve::from_flat(knots.clone(), dim, c))
+            .collect::<Result<_, _>>()?;
+    }
+    let pop = CurvePopulation::try_new(common, vec![])?;
+    let cov = curve_covariance(&pop, &opts.covariance)?;
+    let controls: Vec<&[f64]> = pop.curves().iter().map(|c| c.control_flat()).collect();
+    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
+    let spectrum = cov.spectrum(opts.covariance.par)?;
+    let to_curve = |c: Vec<f64>| BSplineCurve::from_flat(knots.clone(), dim, c);
+    Ok(ShapeModel {
+        explained_variance: explained(&spectrum.eigenvalues),
+        eigenvalues: spectrum.eigenvalues,
+        geometry: ModelGeometry::Curves {
+            mean: to_curve(mean)?,
+            modes: modes.into_iter().map(to_curve).collect::<Result<_, _>>()?,
+        },
+        covariance: cov,
+        scores,
+        align_iterations,
+    })
+}
+
+/// The shape model of a surface population.
+///
+/// # Errors
+/// As [`curve_model`].
+pub fn surface_model(
+    pop: &SurfacePopulation,
+    opts: &ModelOptions,
+) -> Result<ShapeModel, CovarianceError> {
+    refuse_reparam(pop.is_reparameterized())?;
+    let dim = pop.dim();
+    let mut common = common_basis_surfaces(pop.surfaces())?;
+    let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
+    let (nu, nv) = common[0].n_control();
+    let mut align_iterations = None;
+    if let Some(a) = &opts.align {
+        let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
+        let out = align(
+            &flat,
+            dim,
+            &Metric::surface(mass_matrix(&ku), mass_matrix(&kv)),
+            a,
+        )?;
+        align_iterations = Some(out.iterations);
+        common = out
+            .shapes
+            .into_iter()
+            .map(|c| BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c))
+            .collect::<Result<_, _>>()?;
+    }
+    let pop = SurfacePopulation::try_new(common, vec![])?;
+    let cov = surface_covariance(&pop, &opts.covariance)?;
+    let controls: Vec<&[f64]> = pop.surfaces().iter().map(|c| c.control_flat()).collect();
+    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
+    let spectrum = cov.spectrum(opts.covariance.par)?;
+    let to_surface =
+        |c: Vec<f64>| BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c);
+    Ok(ShapeModel {
+        explained_variance: explained(&spectrum.eigenvalues),
+        eigenvalues: spectrum.eigenvalues,
+        geometry: ModelGeometry::Surfaces {
+            mean: to_surface(mean)?,
+            modes: modes
+                .into_iter()
+                .map(to_surface)
+                .collect::<Result<_, _>>()?,
+        },
+        covariance: cov,
+        scores,
+        align_iterations,
+    })
+}
+
+/// The shape model of a landmark population (discrete forms).
+///
+/// # Errors
+/// As [`curve_model`].
+pub fn point_model(
+    pop: &PointPopulation,
+    opts: &ModelOptions,
+) -> Result<ShapeModel, CovarianceError> {
+    let dim = pop.dim();
+    let mut pop = pop.clone();
+    let mut align_iterations = None;
+    if let Some(a) = &opts.align {
+        let out = align(pop.shapes(), dim, &Metric::landmarks(pop.n_points()), a)?;
+        align_iterations = Some(out.iterations);
+        pop = PointPopulation::try_new(dim, out.shapes, pop.grid())?;
+    }
+    let cov = point_covariance(&pop, opts.covariance.formulation)?;
+    let controls: Vec<&[f64]> = pop.shapes().iter().map(Vec::as_slice).collect();
+    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
+    let spectrum = cov.spectrum(opts.covariance.par)?;
+    Ok(ShapeModel {
+        explained_variance: explained(&spectrum.eigenvalues),
+        eigenvalues: spectrum.eigenvalues,
+        geometry: ModelGeometry::Points {
+            dim,
+            grid: pop.grid(),
+            mean,
+            modes,
+        },
+        covariance: cov,
+        scores,
+        align_iterations,
+    })
+}
