@@ -39,32 +39,14 @@ pub(crate) fn centered(rows: &[&[f64]]) -> (Vec<f64>, Vec<Vec<f64>>) {
 /// [`CovarianceError::Geometry`] when the curves do not share a parameter domain.
 pub fn curve_features(pop: &CurvePopulation, par: Par) -> Result<Features, CovarianceError> {
     let common = common_basis_curves(pop.curves())?;
-    let dim = pop.dim();
-    let n = common[0].n_control();
-    let ns = common.len();
     let l = mass_factor(common[0].knots());
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    let (_, xc) = centered(&rows);
-    let scale = 1.0 / ((ns - 1) as f64).sqrt();
-    let mut features = Mat::zeros(ns, n * dim);
-    for c in 0..dim {
-        let xc_c = Mat::from_fn(ns, n, |i, j| xc[i][j * dim + c]);
-        let mut fc = Mat::zeros(ns, n);
-        matmul(
-            fc.as_mut(),
-            Accum::Replace,
-            xc_c.as_ref(),
-            l.as_ref(),
-            scale,
-            par,
-        );
-        for i in 0..ns {
-            for k in 0..n {
-                features[(i, k * dim + c)] = fc[(i, k)];
-            }
-        }
-    }
-    Ok(Features::new(features))
+    Ok(crate::coefficient::features(
+        &rows,
+        pop.dim(),
+        l.as_ref(),
+        par,
+    ))
 }
 
 /// Analytic formulation I features of a surface population without reparameterization:

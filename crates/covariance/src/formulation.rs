@@ -5,7 +5,6 @@
 use faer::{Mat, Par};
 use splinessm_stats::{frobenius_norm, Features, Spectrum, WeightedSamples};
 
-use crate::analytic;
 use crate::error::CovarianceError;
 use crate::options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
@@ -15,6 +14,11 @@ use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::rule::{gauss_on_breaks, midpoint, union_breaks, TensorRule};
 use crate::sampling::{sample_curves, sample_surfaces};
 use crate::weights::{curve_jacobian, grid_area_weights, polyline_weights, surface_jacobian};
+use crate::{analytic, coefficient};
+use splinessm_geometry::quadrature::Rule;
+use splinessm_geometry::{
+    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface,
+};
 
 /// The covariance of a population in factored form, with what produced it.
 #[derive(Debug, Clone)]
@@ -103,6 +107,127 @@ fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
     }
 }
 
+/// How the points of a rule are weighted.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Weighting {
+    /// The rule's own weights, normalizer 1 (formulation I, eq. 10 and 26).
+    Plain,
+    /// Rule weight times `|J|` of the mean shape, normalized by their sum (eq. 12-14).
+    Jacobian,
+    /// Arc length (eq. 29) or area (eq. 30) around each point of the mean shape, normalized.
+    Discrete,
+}
+
+/// Normalizes weights by their sum, refusing a degenerate mean shape.
+fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
+    let total: f64 = w.iter().sum();
+    if !(total > 0.0) {
+        return Err(CovarianceError::DegenerateMean(total));
+    }
+    w.iter_mut().for_each(|x| *x /= total);
+    Ok(w)
+}
+
+/// Features of curves on one basis by a rule, in coefficient space ([`crate::coefficient`]).
+fn curve_coefficient_road(
+    pop: &CurvePopulation,
+    rule: &Rule,
+    weighting: Weighting,
+    par: Par,
+) -> Result<Features, CovarianceError> {
+    let common = common_basis_curves(pop.curves())?;
+    let dim = pop.dim();
+    let knots = common[0].knots().clone();
+    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
+    let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_samples_slices(&rows))?;
+    let weights = match weighting {
+        Weighting::Plain => rule.weights.clone(),
+        Weighting::Jacobian => normalized(
+            rule.nodes
+                .iter()
+                .zip(&rule.weights)
+                .map(|(&u, &w)| w * curve_jacobian(&mean.derivatives(u, 1)[1], dim)[0])
+                .collect(),
+        )?,
+        Weighting::Discrete => {
+            let pts: Vec<f64> = rule.nodes.iter().flat_map(|&u| mean.point(u)).collect();
+            normalized(polyline_weights(&pts, dim))?
+        }
+    };
+    let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
+    Ok(coefficient::features(
+        &rows,
+        dim,
+        coefficient::factor(m.as_ref()).as_ref(),
+        par,
+    ))
+}
+
+/// Features of surfaces on one basis by a tensor rule, in coefficient space.
+fn surface_coefficient_road(
+    pop: &SurfacePopulation,
+    rule: &TensorRule,
+    weighting: Weighting,
+    par: Par,
+) -> Result<Features, CovarianceError> {
+    let common = common_basis_surfaces(pop.surfaces())?;
+    let dim = pop.dim();
+    let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
+    let (nu, nv) = common[0].n_control();
+    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
+    let mean = BSplineSurface::from_flat(
+        ku.clone(),
+        kv.clone(),
+        dim,
+        nu,
+        nv,
+        mean_samples_slices(&rows),
+    )?;
+    let base = rule.weights();
+    let weights = match weighting {
+        Weighting::Plain => base,
+        Weighting::Jacobian => {
+            let mut w = Vec::with_capacity(base.len());
+            for (a, &u) in rule.u.nodes.iter().enumerate() {
+                for (b, &v) in rule.v.nodes.iter().enumerate() {
+                    let d = mean.partials(u, v, 1);
+                    let partials: Vec<f64> = d[1][0].iter().chain(&d[0][1]).copied().collect();
+                    w.push(base[a * rule.v.len() + b] * surface_jacobian(&partials, dim)[0]);
+                }
+            }
+            normalized(w)?
+        }
+        Weighting::Discrete => {
+            let mean = &mean;
+            let pts: Vec<f64> = rule
+                .u
+                .nodes
+                .iter()
+                .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
+                .collect();
+            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
+        }
+    };
+    let m = coefficient::weighted_mass_surface(&ku, &kv, rule, &weights);
+    Ok(coefficient::features(
+        &rows,
+        dim,
+        coefficient::factor(m.as_ref()).as_ref(),
+        par,
+    ))
+}
+
+/// Column means of flat rows.
+fn mean_samples_slices(rows: &[&[f64]]) -> Vec<f64> {
+    let mut m = vec![0.0; rows[0].len()];
+    for r in rows {
+        m.iter_mut()
+            .zip(r.iter())
+            .for_each(|(a, b)| *a += b / rows.len() as f64);
+    }
+    m
+}
+
 /// The breakpoints that make every span one polynomial piece of every `S_i(R_i(u))`: the
 /// reparameterizations' knots and the shapes' knots mapped back through `R_i^{-1}` (eq. 45).
 pub fn curve_breaks(pop: &CurvePopulation) -> Vec<f64> {
@@ -161,6 +286,20 @@ pub fn curve_covariance(
                 exact_gauss_points_i(p, d)
             });
             let rule = gauss_on_breaks(&curve_breaks(pop), n)?;
+            if !pop.is_reparameterized() {
+                let weighting = if ii {
+                    Weighting::Jacobian
+                } else {
+                    Weighting::Plain
+                };
+                let features = curve_coefficient_road(pop, &rule, weighting, options.par)?;
+                return Ok(Covariance {
+                    features,
+                    formulation: options.formulation,
+                    method: Some(options.method),
+                    points: Some(n),
+                });
+            }
             let s = sample_curves(pop, &rule.nodes, ii);
             let f = if ii {
                 let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
@@ -174,6 +313,20 @@ pub fn curve_covariance(
         Method::Midpoint => {
             let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
             let rule = midpoint(n)?;
+            if !pop.is_reparameterized() {
+                let weighting = if ii {
+                    Weighting::Discrete
+                } else {
+                    Weighting::Plain
+                };
+                let features = curve_coefficient_road(pop, &rule, weighting, options.par)?;
+                return Ok(Covariance {
+                    features,
+                    formulation: options.formulation,
+                    method: Some(options.method),
+                    points: Some(n),
+                });
+            }
             let s = sample_curves(pop, &rule.nodes, false);
             let f = if ii {
                 let w = polyline_weights(&mean_samples(&s.values), dim);
@@ -238,13 +391,30 @@ pub fn surface_covariance(
                 .zip(pop.reparams())
                 .map(|(s, r)| match r {
                     None => (s.knots_u().breakpoints(), s.knots_v().breakpoints()),
-                    Some(r) => (r.knots_u().breakpoints(), r.knots_v().breakpoints()),
+                    Some(r) => (
+                        [r.knots_u().breakpoints(), s.knots_u().breakpoints()].concat(),
+                        [r.knots_v().breakpoints(), s.knots_v().breakpoints()].concat(),
+                    ),
                 })
                 .unzip();
             let rule = TensorRule {
                 u: gauss_on_breaks(&union_breaks(bu), n)?,
                 v: gauss_on_breaks(&union_breaks(bv), n)?,
             };
+            if !pop.is_reparameterized() {
+                let weighting = if ii {
+                    Weighting::Jacobian
+                } else {
+                    Weighting::Plain
+                };
+                let features = surface_coefficient_road(pop, &rule, weighting, options.par)?;
+                return Ok(Covariance {
+                    features,
+                    formulation: options.formulation,
+                    method: Some(options.method),
+                    points: Some(n),
+                });
+            }
             let s = sample_surfaces(pop, &rule, ii);
             let w = rule.weights();
             let f = if ii {
@@ -265,6 +435,20 @@ pub fn surface_covariance(
                 u: midpoint(n)?,
                 v: midpoint(n)?,
             };
+            if !pop.is_reparameterized() {
+                let weighting = if ii {
+                    Weighting::Discrete
+                } else {
+                    Weighting::Plain
+                };
+                let features = surface_coefficient_road(pop, &rule, weighting, options.par)?;
+                return Ok(Covariance {
+                    features,
+                    formulation: options.formulation,
+                    method: Some(options.method),
+                    points: Some(n),
+                });
+            }
             let s = sample_surfaces(pop, &rule, false);
             let f = if ii {
                 let w = grid_area_weights(&mean_samples(&s.values), dim, n, n);

@@ -298,3 +298,55 @@ fn analytic_formulation_ii_is_refused() {
     let e = curve_covariance(&pop, &opts(Formulation::II, Method::Analytic, None)).unwrap_err();
     assert!(e.to_string().contains("no closed form"), "{e}");
 }
+
+#[test]
+fn coefficient_road_equals_sample_road() {
+    // Identity reparameterizations send the population down the sample road; without
+    // them it takes the coefficient road. Both must give one matrix.
+    let mut rng = Rng(18);
+    let curves: Vec<_> = (0..4).map(|_| random_curve(&mut rng, 2, 6, 2)).collect();
+    let identity = splinessm_geometry::CurveReparam::identity(1, 2).unwrap();
+    let plain = CurvePopulation::try_new(curves.clone(), vec![]).unwrap();
+    let sampled = CurvePopulation::try_new(curves, vec![Some(identity); 4]).unwrap();
+    for (f, m, n) in [
+        (Formulation::I, Method::Gauss, None),
+        (Formulation::II, Method::Gauss, Some(7)),
+        (Formulation::I, Method::Midpoint, Some(50)),
+        (Formulation::II, Method::Midpoint, Some(50)),
+    ] {
+        let a = curve_covariance(&plain, &opts(f, m, n))
+            .unwrap()
+            .matrix(Par::Seq);
+        let b = curve_covariance(&sampled, &opts(f, m, n))
+            .unwrap()
+            .matrix(Par::Seq);
+        assert!(
+            max_rel_diff(&a, &b) < 1e-12,
+            "{f:?} {m:?}: {:e}",
+            max_rel_diff(&a, &b)
+        );
+    }
+    let surfaces: Vec<_> = (0..3)
+        .map(|_| random_surface(&mut rng, 2, 2, 4, 5))
+        .collect();
+    let id = splinessm_geometry::SurfaceReparam::identity((1, 1), (2, 2)).unwrap();
+    let plain = SurfacePopulation::try_new(surfaces.clone(), vec![]).unwrap();
+    let sampled = SurfacePopulation::try_new(surfaces, vec![Some(id); 3]).unwrap();
+    for (f, m, n) in [
+        (Formulation::I, Method::Gauss, Some(3)),
+        (Formulation::II, Method::Gauss, Some(5)),
+        (Formulation::II, Method::Midpoint, Some(20)),
+    ] {
+        let a = surface_covariance(&plain, &opts(f, m, n))
+            .unwrap()
+            .matrix(Par::Seq);
+        let b = surface_covariance(&sampled, &opts(f, m, n))
+            .unwrap()
+            .matrix(Par::Seq);
+        assert!(
+            max_rel_diff(&a, &b) < 1e-12,
+            "surfaces {f:?} {m:?}: {:e}",
+            max_rel_diff(&a, &b)
+        );
+    }
+}
