@@ -1,1 +1,75 @@
-fn main(){}
+//! `splinessm`: statistical shape models of populations of B-spline curves and surfaces
+//! (Li & Qian, *Covariance Matrix of A Shape Population: A Tale on Spline Setting*).
+//!
+//! This file holds the command line (clap) and the dispatch to one module per subcommand
+//! in `commands/`. To add a command `foo`: write `commands/foo.rs` with a clap
+//! `pub struct Args` and `pub fn run(args: Args) -> anyhow::Result<()>`, declare it in
+//! `commands/mod.rs`, and add a variant `Foo(commands::foo::Args)` to [`Command`] and its arm
+//! to [`Command::run`]. Read populations with [`input::load`] and write results with
+//! [`output::OutputArgs`], so that every command refuses to overwrite without `--force` and
+//! writes atomically.
+//!
+//! Errors print as one line `error: ...` on stderr with exit code 1; usage errors keep
+//! clap's exit code 2.
+
+mod commands;
+mod input;
+mod output;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Statistical shape models of populations of B-spline curves and surfaces.
+#[derive(Parser)]
+#[command(name = "splinessm", version, about, long_about = None)]
+struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands, one module of `commands/` each.
+#[derive(Subcommand)]
+enum Command {
+    /// Sample every curve (N points) or surface (N x N grid) of a population, through its
+    /// reparameterization when it has one, into a points population.
+    Sample(commands::sample::Args),
+}
+
+impl Command {
+    /// Runs the subcommand.
+    fn run(self) -> anyhow::Result<()> {
+        match self {
+            Command::Sample(args) => commands::sample::run(args),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command.run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {}", one_line(&err));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes joined by `": "` on one line. A cause whose message the line
+/// already ends with is left out (errors that print their source in their own message).
+fn one_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let message = cause.to_string();
+        if line.ends_with(&message) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&message);
+    }
+    line.replace(['\n', '\r'], " ")
+}

@@ -1,0 +1,3 @@
+//! One module per subcommand, each with a clap `Args` and a `run(args)`.
+
+pub mod sample;
