@@ -13,6 +13,7 @@
 //! clap's exit code 2.
 
 mod commands;
+mod convert;
 mod input;
 mod output;
 
@@ -35,6 +36,12 @@ enum Command {
     /// Sample every curve (N points) or surface (N x N grid) of a population, through its
     /// reparameterization when it has one, into a points population.
     Sample(commands::sample::Args),
+    /// The nS x nS covariance of a population (formulation I or II; analytic, Gauss or
+    /// mid-point; discrete forms for points), its Frobenius norm and eigenvalues.
+    Covariance(commands::covariance::Args),
+    /// The statistical shape model: eigenvalues, mean and modes as B-splines, optionally
+    /// after Procrustes alignment.
+    Model(commands::model::Args),
 }
 
 impl Command {
@@ -42,6 +49,8 @@ impl Command {
     fn run(self) -> anyhow::Result<()> {
         match self {
             Command::Sample(args) => commands::sample::run(args),
+            Command::Covariance(args) => commands::covariance::run(args),
+            Command::Model(args) => commands::model::run(args),
         }
     }
 }

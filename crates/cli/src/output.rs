@@ -23,6 +23,16 @@ pub struct OutputArgs {
 }
 
 impl OutputArgs {
+    /// Output to `path`, replacing it only when `force` (for a command's second file).
+    pub fn to(path: PathBuf, force: bool) -> Self {
+        Self { path: Some(path), force }
+    }
+
+    /// Whether `--force` was given.
+    pub fn force(&self) -> bool {
+        self.force
+    }
+
     /// The destination, checked before any work is done: an existing file is refused
     /// without `--force`, and a directory always.
     pub fn open(&self) -> Result<Output> {

@@ -173,8 +173,8 @@ pub enum PopulationError {
     NotAnObject {
         /// The entry.
         shape: ShapeId,
-        /// What it is instead (e.g. `an array`).
-        found: &'static str,
+        /// What it is instead (e.g. `an array of 2 entries`).
+        found: String,
     },
     /// A field of a shape is missing, of the wrong JSON type, or its value is invalid.
     #[error("{shape}: field {field:?}: {problem}")]

@@ -28,6 +28,8 @@
 //! assert_eq!(again, population);
 //! ```
 
+#![warn(missing_docs)]
+
 mod error;
 mod json;
 mod locate;

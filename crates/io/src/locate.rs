@@ -179,9 +179,13 @@ fn scan(text: &str, target: usize) -> Scan {
                 match stack.last_mut() {
                     Some(Frame::Object { key, .. }) if key.is_none() => *key = Some(value),
                     _ => {
-                        if let [Step::Key(s), Step::Index(k), Step::Key(n)] =
-                            path_of(&stack).as_slice()
-                        {
+                        // A shape's name is a string at depth 3: shapes[k].name.
+                        let path = if stack.len() == 3 {
+                            path_of(&stack)
+                        } else {
+                            Vec::new()
+                        };
+                        if let [Step::Key(s), Step::Index(k), Step::Key(n)] = path.as_slice() {
                             if s == "shapes" && n == "name" {
                                 out.names.entry(*k).or_insert(value);
                             }

@@ -154,14 +154,7 @@ impl<'a> Fields<'a> {
             .as_object()
             .ok_or_else(|| PopulationError::NotAnObject {
                 shape: ShapeId::new(index, None),
-                found: match entry {
-                    Value::Array(_) => "an array",
-                    Value::String(_) => "a string",
-                    Value::Number(_) => "a number",
-                    Value::Bool(_) => "a boolean",
-                    Value::Null => "null",
-                    Value::Object(_) => "an object",
-                },
+                found: json::describe(entry),
             })?;
         let mut fields = Self {
             id: ShapeId::new(index, None),

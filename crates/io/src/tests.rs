@@ -167,7 +167,7 @@ fn unknown_fields_and_types() {
     let msg = error(&file(&[json!([1, 2])]));
     assert_eq!(
         msg,
-        "shape 0: must be a JSON object with a \"type\", found an array"
+        "shape 0: must be a JSON object with a \"type\", found an array of 2 entries"
     );
     let mut c = curve("a");
     c["name"] = json!(7);
@@ -506,6 +506,21 @@ fn knots_are_mapped_onto_the_unit_interval() {
         written.contains(r#""knots":[0.0,0.0,0.0,0.5,1.0,1.0,1.0]"#),
         "{written}"
     );
+}
+
+#[test]
+fn knots_broken_by_the_mapping_are_refused_not_repaired() {
+    // b - a overflows to infinity: every interior knot would land on 0.
+    let mut c = curve("huge");
+    c["degree"] = json!(1);
+    c["knots"] = json!([-1e308, -1e308, 0, 1e308, 1e308]);
+    c["control_points"] = json!([[0, 0], [1, 1], [2, 0]]);
+    let msg = error(&file(&[c]));
+    assert!(
+        msg.starts_with(r#"shape 0 ("huge"): field "knots": mapping the knots from ["#),
+        "{msg}"
+    );
+    assert!(msg.ends_with("onto [0, 1] breaks them: knot 0 is repeated 3 times, more than 2 allowed for an end (degree + 1) knot"), "{msg}");
 }
 
 #[test]

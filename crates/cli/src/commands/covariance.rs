@@ -1,0 +1,94 @@
+//! `splinessm covariance`: the nS x nS covariance of a population (Sec. 2-4 of the paper)
+//! with its Frobenius norm (eq. 48) and eigenvalues, as a readable summary or JSON.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use serde_json::json;
+use splinessm_covariance::{curve_covariance, point_covariance, surface_covariance, Covariance};
+
+use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
+use crate::input;
+use crate::output::OutputArgs;
+
+/// Shapes up to which the summary prints the whole matrix.
+const PRINT_MATRIX_UP_TO: usize = 12;
+
+/// Arguments of `splinessm covariance`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Population file (curves, surfaces or points).
+    #[arg(value_name = "POP.json")]
+    population: PathBuf,
+    #[command(flatten)]
+    compute: ComputeArgs,
+    /// Print one JSON object (formulation, method, points, n_shapes, matrix, frobenius,
+    /// eigenvalues, explained_variance) instead of a summary.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// Computes the covariance of any population.
+pub fn compute(shapes: &Shapes, compute: &ComputeArgs) -> Result<Covariance> {
+    let options = compute.options(matches!(shapes, Shapes::Points(_)))?;
+    Ok(match shapes {
+        Shapes::Curves(p) => curve_covariance(p, &options)?,
+        Shapes::Surfaces(p) => surface_covariance(p, &options)?,
+        Shapes::Points(p) => point_covariance(p, options.formulation)?,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    let output = args.output.open()?;
+    let pop = input::load(&args.population)?;
+    let shapes = shapes(&pop)?;
+    let cov = compute(&shapes, &args.compute)?;
+    let par = args.compute.options(matches!(shapes, Shapes::Points(_)))?.par;
+    let matrix = cov.matrix(par);
+    let spectrum = cov.spectrum(par)?;
+    let frobenius = cov.frobenius(par);
+    let n = cov.n_shapes();
+    let rows: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| matrix[(i, j)]).collect()).collect();
+    output.write_with(|out: &mut dyn Write| {
+        if args.json {
+            let value = json!({
+                "formulation": formulation_name(cov.formulation),
+                "method": method_name(cov.method),
+                "points": cov.points,
+                "n_shapes": n,
+                "kind": pop.kind().as_str(),
+                "dim": pop.dim(),
+                "frobenius": frobenius,
+                "eigenvalues": spectrum.eigenvalues,
+                "explained_variance": spectrum.explained_variance(),
+                "matrix": rows,
+            });
+            serde_json::to_writer(&mut *out, &value)?;
+            writeln!(out)?;
+        } else {
+            writeln!(out, "population   {} ({} {}s, dimension {})", args.population.display(), n, pop.kind().as_str(), pop.dim())?;
+            let points = cov.points.map_or(String::new(), |p| format!(", {p} points"));
+            writeln!(out, "covariance   formulation {}, {}{points}", formulation_name(cov.formulation), method_name(cov.method))?;
+            writeln!(out, "|C|          {frobenius:.10e}  (Frobenius norm, eq. 48)")?;
+            writeln!(out, "eigenvalues  (descending; share of the total variance)")?;
+            let explained = spectrum.explained_variance();
+            for (m, (l, e)) in spectrum.eigenvalues.iter().zip(&explained).enumerate().take(10) {
+                writeln!(out, "  lambda_{:<3} {l:.10e}  {:5.1} %", m + 1, 100.0 * e)?;
+            }
+            if n <= PRINT_MATRIX_UP_TO {
+                writeln!(out, "matrix")?;
+                for r in &rows {
+                    let line: Vec<String> = r.iter().map(|x| format!("{x:>14.6e}")).collect();
+                    writeln!(out, "  {}", line.join(" "))?;
+                }
+            } else {
+                writeln!(out, "matrix       {n} x {n} (use --json to print it)")?;
+            }
+        }
+        Ok(())
+    })
+}
