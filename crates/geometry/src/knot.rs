@@ -216,9 +216,12 @@ impl KnotVector {
             right[j] = self.knots[span + j] - u;
             let mut saved = 0.0;
             for r in 0..j {
-                let temp = out[r] / (right[r + 1] + left[j - r]);
-                out[r] = saved + right[r + 1] * temp;
-                saved = left[j - r] * temp;
+                // Ratios first: at a knot one of them is exactly 0 and the other exactly 1,
+                // so the basis is exact there (a clamped curve interpolates its ends).
+                let den = right[r + 1] + left[j - r];
+                let value = out[r];
+                out[r] = saved + value * (right[r + 1] / den);
+                saved = value * (left[j - r] / den);
             }
             out[j] = saved;
         }
@@ -248,9 +251,10 @@ impl KnotVector {
             for r in 0..j {
                 // Lower triangle: knot differences; upper triangle: basis functions.
                 ndu[j][r] = right[r + 1] + left[j - r];
-                let temp = ndu[r][j - 1] / ndu[j][r];
-                ndu[r][j] = saved + right[r + 1] * temp;
-                saved = left[j - r] * temp;
+                // As in `basis_into`: ratios first, exact at knots.
+                let value = ndu[r][j - 1];
+                ndu[r][j] = saved + value * (right[r + 1] / ndu[j][r]);
+                saved = value * (left[j - r] / ndu[j][r]);
             }
             ndu[j][j] = saved;
         }

@@ -148,10 +148,11 @@ impl CurveReparam {
         &self.coefficients
     }
 
-    /// `R(u)`.
+    /// `R(u)`; `u` outside the knot domain (normally `[0, 1]`) is clamped to it.
     pub fn eval(&self, u: f64) -> f64 {
         let d = self.degree();
-        let (span, basis) = self.knots.basis(u.clamp(0.0, 1.0));
+        let (a, b) = self.knots.domain();
+        let (span, basis) = self.knots.basis(u.clamp(a, b));
         basis
             .iter()
             .enumerate()
@@ -162,7 +163,8 @@ impl CurveReparam {
     /// `R(u)` and `R'(u)`.
     pub fn eval_with_derivative(&self, u: f64) -> (f64, f64) {
         let d = self.degree();
-        let u = u.clamp(0.0, 1.0);
+        let (a, b) = self.knots.domain();
+        let u = u.clamp(a, b);
         let span = self.knots.find_span(u);
         let ders = self.knots.basis_derivatives(span, u, 1);
         let mut out = (0.0, 0.0);
@@ -173,16 +175,20 @@ impl CurveReparam {
         out
     }
 
-    /// The `u` with `R(u) = x` (eq. 45), by safeguarded Newton iteration, to rounding.
+    /// The `u` with `R(u) = x` (eq. 45), by safeguarded Newton iteration, to rounding. `u`
+    /// lies in the knot domain (normally `[0, 1]`); `x` outside `[0, 1]` gives its ends.
     pub fn inverse(&self, x: f64) -> f64 {
+        let (a, b) = self.knots.domain();
         if x <= 0.0 {
-            return 0.0;
+            return a;
         }
         if x >= 1.0 {
-            return 1.0;
+            return b;
         }
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        let mut u = x;
+        let (mut lo, mut hi) = (a, b);
+        let mut u = a + x * (b - a);
+        // Bracket width below which the bisection stops: one rounding of the domain's size.
+        let width = f64::EPSILON * a.abs().max(b.abs()).max(b - a);
         for _ in 0..200 {
             let (r, dr) = self.eval_with_derivative(u);
             let f = r - x;
@@ -199,7 +205,7 @@ impl CurveReparam {
                 next = 0.5 * (lo + hi);
             }
             if (next - u).abs() <= 4.0 * f64::EPSILON * u.abs().max(f64::MIN_POSITIVE)
-                || hi - lo <= f64::EPSILON
+                || hi - lo <= width
             {
                 return next;
             }
@@ -321,8 +327,9 @@ impl SurfaceReparam {
     /// `R(u, v)`.
     pub fn eval(&self, u: f64, v: f64) -> [f64; 2] {
         let (d, e) = (self.knots_u.degree(), self.knots_v.degree());
-        let (su, bu) = self.knots_u.basis(u.clamp(0.0, 1.0));
-        let (sv, bv) = self.knots_v.basis(v.clamp(0.0, 1.0));
+        let ((ua, ub), (va, vb)) = (self.knots_u.domain(), self.knots_v.domain());
+        let (su, bu) = self.knots_u.basis(u.clamp(ua, ub));
+        let (sv, bv) = self.knots_v.basis(v.clamp(va, vb));
         let mut out = [0.0; 2];
         for (a, &wa) in bu.iter().enumerate() {
             for (b, &wb) in bv.iter().enumerate() {

@@ -129,6 +129,18 @@ proptest! {
         }
     }
 
+    /// A clamped curve interpolates its end control points exactly (the basis at a knot
+    /// is exact: one ratio is 0 and the other 1), so do derivatives' row 0.
+    #[test]
+    fn ends_are_interpolated_exactly(c in curve(3, 1..=6)) {
+        let (a, b) = c.knots().domain();
+        let n = c.n_control() - 1;
+        prop_assert_eq!(c.point(a), c.control_point(0).to_vec());
+        prop_assert_eq!(c.point(b), c.control_point(n).to_vec());
+        prop_assert_eq!(&c.derivatives(a, 1)[0], &c.control_point(0).to_vec());
+        prop_assert_eq!(&c.derivatives(b, 1)[0], &c.control_point(n).to_vec());
+    }
+
     /// Row 0 of `derivatives` is the point; rows beyond `p` are zero.
     #[test]
     fn derivative_rows(c in curve(2, 1..=5)) {
