@@ -3,7 +3,10 @@
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use splinessm_covariance::{CovarianceOptions, CurvePopulation, Formulation, Method, Par, PointPopulation, SurfacePopulation};
+use splinessm_covariance::{
+    CovarianceOptions, CurvePopulation, Formulation, Method, Par, PointPopulation,
+    SurfacePopulation,
+};
 use splinessm_io::Population;
 
 /// A population ready for the covariance layer.
@@ -19,12 +22,19 @@ pub enum Shapes {
 /// Converts a checked population file.
 pub fn shapes(pop: &Population) -> Result<Shapes> {
     Ok(match pop {
-        Population::Curves(c) => Shapes::Curves(CurvePopulation::try_new(c.iter().map(|s| s.curve.clone()).collect(), c.iter().map(|s| s.reparam.clone()).collect())?),
-        Population::Surfaces(s) => Shapes::Surfaces(SurfacePopulation::try_new(s.iter().map(|x| x.surface.clone()).collect(), s.iter().map(|x| x.reparam.clone()).collect())?),
+        Population::Curves(c) => Shapes::Curves(CurvePopulation::try_new(
+            c.iter().map(|s| s.curve.clone()).collect(),
+            c.iter().map(|s| s.reparam.clone()).collect(),
+        )?),
+        Population::Surfaces(s) => Shapes::Surfaces(SurfacePopulation::try_new(
+            s.iter().map(|x| x.surface.clone()).collect(),
+            s.iter().map(|x| x.reparam.clone()).collect(),
+        )?),
         Population::Points(p) => {
             let dim = pop.dim();
             let grid = p[0].grid;
-            PointPopulation::try_new(dim, p.iter().map(|s| s.points.concat()).collect(), grid).map(Shapes::Points)?
+            PointPopulation::try_new(dim, p.iter().map(|s| s.points.concat()).collect(), grid)
+                .map(Shapes::Points)?
         }
     })
 }
@@ -93,7 +103,10 @@ impl ComputeArgs {
         }
         if let Some(n) = self.points {
             if method == Method::Gauss && n > splinessm_geometry::quadrature::MAX_GAUSS_POINTS {
-                bail!("--points {n}: Gauss rules have 1 to {} points per span", splinessm_geometry::quadrature::MAX_GAUSS_POINTS);
+                bail!(
+                    "--points {n}: Gauss rules have 1 to {} points per span",
+                    splinessm_geometry::quadrature::MAX_GAUSS_POINTS
+                );
             }
         }
         let threads = match self.threads {
@@ -102,9 +115,20 @@ impl ComputeArgs {
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
         // The global pool can be set once per process; a second call keeps the first.
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global();
-        let par = if threads > 1 { Par::rayon(threads) } else { Par::Seq };
-        Ok(CovarianceOptions { formulation, method, points: self.points, par })
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global();
+        let par = if threads > 1 {
+            Par::rayon(threads)
+        } else {
+            Par::Seq
+        };
+        Ok(CovarianceOptions {
+            formulation,
+            method,
+            points: self.points,
+            par,
+        })
     }
 }
 

@@ -25,7 +25,10 @@ pub struct OutputArgs {
 impl OutputArgs {
     /// Output to `path`, replacing it only when `force` (for a command's second file).
     pub fn to(path: PathBuf, force: bool) -> Self {
-        Self { path: Some(path), force }
+        Self {
+            path: Some(path),
+            force,
+        }
     }
 
     /// Whether `--force` was given.

@@ -47,12 +47,17 @@ pub fn run(args: Args) -> Result<()> {
     let pop = input::load(&args.population)?;
     let shapes = shapes(&pop)?;
     let cov = compute(&shapes, &args.compute)?;
-    let par = args.compute.options(matches!(shapes, Shapes::Points(_)))?.par;
+    let par = args
+        .compute
+        .options(matches!(shapes, Shapes::Points(_)))?
+        .par;
     let matrix = cov.matrix(par);
     let spectrum = cov.spectrum(par)?;
     let frobenius = cov.frobenius(par);
     let n = cov.n_shapes();
-    let rows: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| matrix[(i, j)]).collect()).collect();
+    let rows: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| matrix[(i, j)]).collect())
+        .collect();
     output.write_with(|out: &mut dyn Write| {
         if args.json {
             let value = json!({
@@ -70,13 +75,39 @@ pub fn run(args: Args) -> Result<()> {
             serde_json::to_writer(&mut *out, &value)?;
             writeln!(out)?;
         } else {
-            writeln!(out, "population   {} ({} {}s, dimension {})", args.population.display(), n, pop.kind().as_str(), pop.dim())?;
-            let points = cov.points.map_or(String::new(), |p| format!(", {p} points"));
-            writeln!(out, "covariance   formulation {}, {}{points}", formulation_name(cov.formulation), method_name(cov.method))?;
-            writeln!(out, "|C|          {frobenius:.10e}  (Frobenius norm, eq. 48)")?;
-            writeln!(out, "eigenvalues  (descending; share of the total variance)")?;
+            writeln!(
+                out,
+                "population   {} ({} {}s, dimension {})",
+                args.population.display(),
+                n,
+                pop.kind().as_str(),
+                pop.dim()
+            )?;
+            let points = cov
+                .points
+                .map_or(String::new(), |p| format!(", {p} points"));
+            writeln!(
+                out,
+                "covariance   formulation {}, {}{points}",
+                formulation_name(cov.formulation),
+                method_name(cov.method)
+            )?;
+            writeln!(
+                out,
+                "|C|          {frobenius:.10e}  (Frobenius norm, eq. 48)"
+            )?;
+            writeln!(
+                out,
+                "eigenvalues  (descending; share of the total variance)"
+            )?;
             let explained = spectrum.explained_variance();
-            for (m, (l, e)) in spectrum.eigenvalues.iter().zip(&explained).enumerate().take(10) {
+            for (m, (l, e)) in spectrum
+                .eigenvalues
+                .iter()
+                .zip(&explained)
+                .enumerate()
+                .take(10)
+            {
                 writeln!(out, "  lambda_{:<3} {l:.10e}  {:5.1} %", m + 1, 100.0 * e)?;
             }
             if n <= PRINT_MATRIX_UP_TO {

@@ -1,5 +1,5 @@
 //! One module per subcommand, each with a clap `Args` and a `run(args)`.
 
-pub mod sample;
 pub mod covariance;
 pub mod model;
+pub mod sample;

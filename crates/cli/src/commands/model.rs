@@ -9,7 +9,9 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 use splinessm_covariance::align::AlignOptions;
-use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry, ModelOptions, ShapeModel};
+use splinessm_covariance::model::{
+    curve_model, point_model, surface_model, ModelGeometry, ModelOptions, ShapeModel,
+};
 use splinessm_geometry::{BSplineCurve, BSplineSurface};
 use splinessm_io::{write_population, CurveShape, PointShape, Population, SurfaceShape};
 
@@ -50,9 +52,18 @@ pub struct Args {
 }
 
 /// Builds the model of any population.
-pub fn build(shapes: &Shapes, compute: &ComputeArgs, align: Option<AlignOptions>, max_modes: Option<usize>) -> Result<ShapeModel> {
+pub fn build(
+    shapes: &Shapes,
+    compute: &ComputeArgs,
+    align: Option<AlignOptions>,
+    max_modes: Option<usize>,
+) -> Result<ShapeModel> {
     let covariance = compute.options(matches!(shapes, Shapes::Points(_)))?;
-    let opts = ModelOptions { covariance, align, max_modes };
+    let opts = ModelOptions {
+        covariance,
+        align,
+        max_modes,
+    };
     Ok(match shapes {
         Shapes::Curves(p) => curve_model(p, &opts)?,
         Shapes::Surfaces(p) => surface_model(p, &opts)?,
@@ -63,13 +74,28 @@ pub fn build(shapes: &Shapes, compute: &ComputeArgs, align: Option<AlignOptions>
 /// A flat control array as a shape of the model's kind.
 fn shape_of(model: &ShapeModel, name: String, flat: Vec<f64>) -> Result<Population> {
     Ok(match &model.geometry {
-        ModelGeometry::Curves { mean, .. } => Population::Curves(vec![CurveShape::new(Some(name), BSplineCurve::from_flat(mean.knots().clone(), mean.dim(), flat)?, None)?]),
+        ModelGeometry::Curves { mean, .. } => Population::Curves(vec![CurveShape::new(
+            Some(name),
+            BSplineCurve::from_flat(mean.knots().clone(), mean.dim(), flat)?,
+            None,
+        )?]),
         ModelGeometry::Surfaces { mean, .. } => {
             let (nu, nv) = mean.n_control();
-            let s = BSplineSurface::from_flat(mean.knots_u().clone(), mean.knots_v().clone(), mean.dim(), nu, nv, flat)?;
+            let s = BSplineSurface::from_flat(
+                mean.knots_u().clone(),
+                mean.knots_v().clone(),
+                mean.dim(),
+                nu,
+                nv,
+                flat,
+            )?;
             Population::Surfaces(vec![SurfaceShape::new(Some(name), s, None)?])
         }
-        ModelGeometry::Points { dim, grid, .. } => Population::Points(vec![PointShape { name: Some(name), points: flat.chunks(*dim).map(<[f64]>::to_vec).collect(), grid: *grid }]),
+        ModelGeometry::Points { dim, grid, .. } => Population::Points(vec![PointShape {
+            name: Some(name),
+            points: flat.chunks(*dim).map(<[f64]>::to_vec).collect(),
+            grid: *grid,
+        }]),
     })
 }
 
@@ -82,8 +108,14 @@ fn shape_json(pop: &Population) -> Result<Value> {
 
 fn flats(model: &ShapeModel) -> (Vec<f64>, Vec<Vec<f64>>) {
     match &model.geometry {
-        ModelGeometry::Curves { mean, modes } => (mean.control_flat().to_vec(), modes.iter().map(|m| m.control_flat().to_vec()).collect()),
-        ModelGeometry::Surfaces { mean, modes } => (mean.control_flat().to_vec(), modes.iter().map(|m| m.control_flat().to_vec()).collect()),
+        ModelGeometry::Curves { mean, modes } => (
+            mean.control_flat().to_vec(),
+            modes.iter().map(|m| m.control_flat().to_vec()).collect(),
+        ),
+        ModelGeometry::Surfaces { mean, modes } => (
+            mean.control_flat().to_vec(),
+            modes.iter().map(|m| m.control_flat().to_vec()).collect(),
+        ),
         ModelGeometry::Points { mean, modes, .. } => (mean.clone(), modes.clone()),
     }
 }
@@ -100,11 +132,18 @@ pub fn run(args: Args) -> Result<()> {
     }
     let pop = input::load(&args.population)?;
     let shapes = shapes(&pop)?;
-    let align = args.align.then_some(AlignOptions { scale: args.scale, ..AlignOptions::default() });
+    let align = args.align.then_some(AlignOptions {
+        scale: args.scale,
+        ..AlignOptions::default()
+    });
     let model = build(&shapes, &args.compute, align, args.modes)?;
     let (mean, modes) = flats(&model);
     let mean_json = shape_json(&shape_of(&model, "mean".into(), mean.clone())?)?;
-    let modes_json: Vec<Value> = modes.iter().enumerate().map(|(m, phi)| shape_json(&shape_of(&model, format!("mode-{}", m + 1), phi.clone())?)).collect::<Result<_>>()?;
+    let modes_json: Vec<Value> = modes
+        .iter()
+        .enumerate()
+        .map(|(m, phi)| shape_json(&shape_of(&model, format!("mode-{}", m + 1), phi.clone())?))
+        .collect::<Result<_>>()?;
     let value = json!({
         "formulation": formulation_name(model.covariance.formulation),
         "method": method_name(model.covariance.method),
@@ -125,12 +164,18 @@ pub fn run(args: Args) -> Result<()> {
             for sign in [1.0, -1.0] {
                 let mut b = vec![0.0; m + 1];
                 b[m] = sign * args.k;
-                let label = format!("mean{}{}sd-mode-{}", if sign > 0.0 { "+" } else { "-" }, args.k, m + 1);
+                let label = format!(
+                    "mean{}{}sd-mode-{}",
+                    if sign > 0.0 { "+" } else { "-" },
+                    args.k,
+                    m + 1
+                );
                 shapes_out.push(shape_of(&model, label, model.synthesize_flat(&b))?);
             }
         }
         let merged = merge(shapes_out);
-        out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &merged)?)).context("writing the variations")?;
+        out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &merged)?))
+            .context("writing the variations")?;
     }
     output.write_with(|out: &mut dyn Write| {
         serde_json::to_writer_pretty(&mut *out, &value)?;
