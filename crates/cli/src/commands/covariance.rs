@@ -51,13 +51,18 @@ pub fn run(args: Args) -> Result<()> {
         .compute
         .options(matches!(shapes, Shapes::Points(_)))?
         .par;
-    let matrix = cov.matrix(par);
     let spectrum = cov.spectrum(par)?;
     let frobenius = cov.frobenius(par);
     let n = cov.n_shapes();
-    let rows: Vec<Vec<f64>> = (0..n)
-        .map(|i| (0..n).map(|j| matrix[(i, j)]).collect())
-        .collect();
+    // The nS x nS matrix only when it is printed (thousands of shapes make it large).
+    let rows: Vec<Vec<f64>> = if args.json || n <= PRINT_MATRIX_UP_TO {
+        let matrix = cov.matrix(par);
+        (0..n)
+            .map(|i| (0..n).map(|j| matrix[(i, j)]).collect())
+            .collect()
+    } else {
+        Vec::new()
+    };
     output.write_with(|out: &mut dyn Write| {
         if args.json {
             let value = json!({
