@@ -42,6 +42,12 @@ enum Command {
     /// The statistical shape model: eigenvalues, mean and modes as B-splines, optionally
     /// after Procrustes alignment.
     Model(commands::model::Args),
+    /// The paper's example populations as population files: quarter-circles (points,
+    /// eq. 49), line-bump (Fig. 9), plane-bump (Fig. 6).
+    Example(commands::example::Args),
+    /// The pipeline on the built-in line-bump population: population, covariance in both
+    /// formulations, shape models, into one folder.
+    Demo(commands::demo::Args),
 }
 
 impl Command {
@@ -51,6 +57,8 @@ impl Command {
             Command::Sample(args) => commands::sample::run(args),
             Command::Covariance(args) => commands::covariance::run(args),
             Command::Model(args) => commands::model::run(args),
+            Command::Example(args) => commands::example::run(args),
+            Command::Demo(args) => commands::demo::run(args),
         }
     }
 }

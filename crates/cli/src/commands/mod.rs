@@ -1,5 +1,7 @@
 //! One module per subcommand, each with a clap `Args` and a `run(args)`.
 
 pub mod covariance;
+pub mod demo;
+pub mod example;
 pub mod model;
 pub mod sample;

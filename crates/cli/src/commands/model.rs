@@ -17,7 +17,7 @@ use splinessm_io::{write_population, CurveShape, PointShape, Population, Surface
 
 use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{Output, OutputArgs};
 
 /// Arguments of `splinessm model`.
 #[derive(clap::Args, Debug)]
@@ -120,31 +120,17 @@ fn flats(model: &ShapeModel) -> (Vec<f64>, Vec<Vec<f64>>) {
     }
 }
 
-/// Runs the command.
-pub fn run(args: Args) -> Result<()> {
-    let output = args.output.open()?;
-    let variations = match &args.variations {
-        Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
-        None => None,
-    };
-    if !(args.k.is_finite()) {
-        bail!("--k must be a finite number");
-    }
-    let pop = input::load(&args.population)?;
-    let shapes = shapes(&pop)?;
-    let align = args.align.then_some(AlignOptions {
-        scale: args.scale,
-        ..AlignOptions::default()
-    });
-    let model = build(&shapes, &args.compute, align, args.modes)?;
-    let (mean, modes) = flats(&model);
-    let mean_json = shape_json(&shape_of(&model, "mean".into(), mean.clone())?)?;
+/// The model as JSON: eigenvalues, explained variance, mean and modes in the population
+/// file's shape format, scores.
+pub fn model_json(model: &ShapeModel) -> Result<Value> {
+    let (mean, modes) = flats(model);
+    let mean_json = shape_json(&shape_of(model, "mean".into(), mean)?)?;
     let modes_json: Vec<Value> = modes
         .iter()
         .enumerate()
-        .map(|(m, phi)| shape_json(&shape_of(&model, format!("mode-{}", m + 1), phi.clone())?))
+        .map(|(m, phi)| shape_json(&shape_of(model, format!("mode-{}", m + 1), phi.clone())?))
         .collect::<Result<_>>()?;
-    let value = json!({
+    Ok(json!({
         "formulation": formulation_name(model.covariance.formulation),
         "method": method_name(model.covariance.method),
         "points": model.covariance.points,
@@ -157,25 +143,62 @@ pub fn run(args: Args) -> Result<()> {
         "modes": modes_json,
         "scores": model.scores,
         "synthesis": "shape = mean + sum_m b_m sqrt(eigenvalues[m]) modes[m] (control points); b_m in standard deviations",
-    });
-    if let Some(out) = variations {
-        let mut shapes_out: Vec<Population> = vec![shape_of(&model, "mean".into(), mean.clone())?];
-        for m in 0..args.variation_modes.min(modes.len()) {
-            for sign in [1.0, -1.0] {
-                let mut b = vec![0.0; m + 1];
-                b[m] = sign * args.k;
-                let label = format!(
-                    "mean{}{}sd-mode-{}",
-                    if sign > 0.0 { "+" } else { "-" },
-                    args.k,
-                    m + 1
-                );
-                shapes_out.push(shape_of(&model, label, model.synthesize_flat(&b))?);
-            }
+    }))
+}
+
+/// Writes the model JSON.
+pub fn write_model(model: &ShapeModel, out: &Output) -> Result<()> {
+    let value = model_json(model)?;
+    out.write_with(|w: &mut dyn Write| {
+        serde_json::to_writer_pretty(&mut *w, &value)?;
+        writeln!(w)?;
+        Ok(())
+    })
+}
+
+/// Writes mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes as a
+/// population file.
+pub fn write_variations(model: &ShapeModel, k: f64, n_modes: usize, out: &Output) -> Result<()> {
+    let (mean, modes) = flats(model);
+    let mut parts: Vec<Population> = vec![shape_of(model, "mean".into(), mean)?];
+    for m in 0..n_modes.min(modes.len()) {
+        for sign in [1.0, -1.0] {
+            let mut b = vec![0.0; m + 1];
+            b[m] = sign * k;
+            let label = format!(
+                "mean{}{}sd-mode-{}",
+                if sign > 0.0 { "+" } else { "-" },
+                k,
+                m + 1
+            );
+            parts.push(shape_of(model, label, model.synthesize_flat(&b))?);
         }
-        let merged = merge(shapes_out);
-        out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &merged)?))
-            .context("writing the variations")?;
+    }
+    let merged = merge(parts);
+    out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &merged)?))
+        .context("writing the variations")
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    let output = args.output.open()?;
+    let variations = match &args.variations {
+        Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
+        None => None,
+    };
+    if !args.k.is_finite() {
+        bail!("--k must be a finite number");
+    }
+    let pop = input::load(&args.population)?;
+    let shapes = shapes(&pop)?;
+    let align = args.align.then_some(AlignOptions {
+        scale: args.scale,
+        ..AlignOptions::default()
+    });
+    let model = build(&shapes, &args.compute, align, args.modes)?;
+    let value = model_json(&model)?;
+    if let Some(out) = variations {
+        write_variations(&model, args.k, args.variation_modes, &out)?;
     }
     output.write_with(|out: &mut dyn Write| {
         serde_json::to_writer_pretty(&mut *out, &value)?;

@@ -1,0 +1,89 @@
+//! `splinessm demo`: the pipeline on a built-in population (the paper's line-bump, Fig. 9):
+//! the population file, its covariance in formulation I (analytic, eq. 20) and II (Gauss,
+//! eq. 12), and the shape model with its mean +- 2 sd variations, written into one folder.
+
+use std::fs;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use splinessm_examples::{ExampleName, SamplingScheme};
+use splinessm_io::write_population_to;
+
+use crate::convert::{shapes, ComputeArgs, FormulationArg};
+use crate::output::OutputArgs;
+
+/// Arguments of `splinessm demo`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Folder for the results (created; refused if it exists and is not empty, unless
+    /// --force).
+    #[arg(long, default_value = "splinessm-demo", value_name = "DIR")]
+    dir: PathBuf,
+    /// Replace files of an earlier demo in DIR.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    if args.dir.is_file() {
+        bail!("{} is a file, not a folder", args.dir.display());
+    }
+    if args.dir.is_dir() && fs::read_dir(&args.dir)?.next().is_some() && !args.force {
+        bail!("{} exists and is not empty: refusing to write into it (use --force, or --dir another folder)", args.dir.display());
+    }
+    fs::create_dir_all(&args.dir)
+        .with_context(|| format!("cannot create {}", args.dir.display()))?;
+    let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
+    let pop = super::example::population(ExampleName::LineBump, None, SamplingScheme::Angle)?;
+    let pop_path = args.dir.join("line-bump.json");
+    file("line-bump.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &pop)?))?;
+    let s = shapes(&pop)?;
+    let mut report = String::new();
+    report.push_str(&format!(
+        "population  {} (4 quadratic B-spline curves, 12 control points each)\n",
+        pop_path.display()
+    ));
+    for (formulation, label) in [
+        (FormulationArg::I, "I (analytic, eq. 20)"),
+        (FormulationArg::II, "II (Gauss, eq. 12)"),
+    ] {
+        let compute = ComputeArgs {
+            formulation,
+            method: None,
+            points: None,
+            threads: None,
+        };
+        let cov = super::covariance::compute(&s, &compute)?;
+        let spectrum = cov.spectrum(compute.options(false)?.par)?;
+        let tag = if formulation == FormulationArg::I {
+            "I"
+        } else {
+            "II"
+        };
+        let model = super::model::build(&s, &compute, None, None)?;
+        let model_name = format!("model-{tag}.json");
+        let variations_name = format!("variations-{tag}.json");
+        super::model::write_model(&model, &file(&model_name).open()?)?;
+        super::model::write_variations(&model, 2.0, 3, &file(&variations_name).open()?)?;
+        report.push_str(&format!(
+            "formulation {label}: |C| = {:.6}, lambda_1 = {:.6} ({:.1} % of the variance)\n  model       {}\n  variations  {} (mean, mean +- 2 sd of modes 1-3)\n",
+            cov.frobenius(compute.options(false)?.par),
+            spectrum.eigenvalues[0],
+            100.0 * spectrum.explained_variance()[0],
+            args.dir.join(&model_name).display(),
+            args.dir.join(&variations_name).display(),
+        ));
+    }
+    report.push_str("Formulation II does not depend on the parameterization (Sec. 6.3); see docs/examples.md.\n");
+    fs::write(args.dir.join("summary.txt"), &report)?;
+    print!("{report}");
+    println!(
+        "results in {}/ (summary.txt, line-bump.json, model-*.json, variations-*.json)",
+        args.dir.display()
+    );
+    Ok(())
+}
