@@ -325,7 +325,7 @@ mod tests {
 
     #[test]
     fn rotated_translated_copies_align_onto_each_other() {
-        let base = vec![0.0, 0.0, 1.0, 0.2, 2.0, 1.0, 2.5, 3.0];
+        let base = [0.0, 0.0, 1.0, 0.2, 2.0, 1.0, 2.5, 3.0];
         let shapes: Vec<Vec<f64>> = [0.0f64, 0.7, -1.2]
             .iter()
             .enumerate()

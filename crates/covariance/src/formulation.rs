@@ -88,7 +88,7 @@ fn weighted(
     weights: Vec<f64>,
 ) -> Result<Features, CovarianceError> {
     let total: f64 = weights.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return Err(CovarianceError::DegenerateMean(total));
     }
     Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, total)?.features())
@@ -121,7 +121,7 @@ enum Weighting {
 /// Normalizes weights by their sum, refusing a degenerate mean shape.
 fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
     let total: f64 = w.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return Err(CovarianceError::DegenerateMean(total));
     }
     w.iter_mut().for_each(|x| *x /= total);

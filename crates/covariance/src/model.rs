@@ -110,12 +110,15 @@ impl ShapeModel {
     }
 }
 
+/// Mean, modes and scores.
+type ModesAndScores = (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>);
+
 /// Modes `phi_m = Xc^T v_m / sqrt((nS - 1) lambda_m)` and scores from the covariance.
 fn modes_and_scores(
     cov: &Covariance,
     controls: &[&[f64]],
     opts: &ModelOptions,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>), CovarianceError> {
+) -> Result<ModesAndScores, CovarianceError> {
     let par = opts.covariance.par;
     let spectrum = cov.spectrum(par)?;
     let ns = controls.len();

@@ -184,7 +184,7 @@ impl PointPopulation {
             return Err(CovarianceError::TooFewShapes(shapes.len()));
         }
         let len = shapes[0].len();
-        if dim == 0 || len == 0 || len % dim != 0 {
+        if dim == 0 || len == 0 || !len.is_multiple_of(dim) {
             return Err(CovarianceError::PointCount {
                 shape: 0,
                 points: len / dim.max(1),

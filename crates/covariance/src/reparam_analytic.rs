@@ -16,9 +16,12 @@ use crate::error::CovarianceError;
 use crate::formulation::curve_breaks;
 use crate::population::CurvePopulation;
 
+/// A reparameterization with its Bezier pieces `(start, end, coefficients)`.
+type ReparamPieces = (CurveReparam, Vec<(f64, f64, Vec<f64>)>);
+
 /// The Bernstein form of `R` (or of the identity) on `[t0, t1]`, as local parameters of
 /// the Bezier piece `[a, b]` of the shape.
-fn local_map(r: Option<&(CurveReparam, Vec<(f64, f64, Vec<f64>)>)>, t0: f64, t1: f64) -> Vec<f64> {
+fn local_map(r: Option<&ReparamPieces>, t0: f64, t1: f64) -> Vec<f64> {
     match r {
         None => vec![t0, t1],
         Some((_, pieces)) => {

@@ -222,12 +222,9 @@ fn sample_surface_reparam(
             values.extend_from_slice(&partials[0][0]);
             if derivs {
                 let (ru, rv) = (&rp[1][0], &rp[0][1]);
-                for k in 0..dim {
-                    d.push(partials[1][0][k] * ru[0] + partials[0][1][k] * ru[1]);
-                }
-                for k in 0..dim {
-                    d.push(partials[1][0][k] * rv[0] + partials[0][1][k] * rv[1]);
-                }
+                let (sx, sy) = (&partials[1][0], &partials[0][1]);
+                d.extend(sx.iter().zip(sy).map(|(x, y)| x * ru[0] + y * ru[1]));
+                d.extend(sx.iter().zip(sy).map(|(x, y)| x * rv[0] + y * rv[1]));
             }
         }
     }
