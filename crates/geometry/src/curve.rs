@@ -30,7 +30,8 @@ impl BSplineCurve {
     /// A curve from flat control coordinates (`control.len() == n_control * dim`).
     ///
     /// # Errors
-    /// As [`BSplineCurve::try_new`].
+    /// As [`BSplineCurve::try_new`]; [`GeometryError::Ragged`] when `control.len()` is not a
+    /// multiple of `dim`.
     pub fn from_flat(
         knots: KnotVector,
         dim: usize,
@@ -40,6 +41,14 @@ impl BSplineCurve {
             return Err(GeometryError::Empty(
                 "a curve needs at least one control point of dimension >= 1",
             ));
+        }
+        if control.len() % dim != 0 {
+            // A trailing partial point.
+            return Err(GeometryError::Ragged {
+                index: control.len() / dim,
+                len: control.len() % dim,
+                expected: dim,
+            });
         }
         net::check_finite(&control, dim)?;
         let n_control = control.len() / dim;

@@ -185,14 +185,16 @@ impl KnotVector {
 
     /// The index `i` of the non-empty span `[u_i, u_{i+1})` that holds `u` (The NURBS Book,
     /// algorithm A2.1). `u` outside the domain is clamped to it; `u` equal to the last knot
-    /// belongs to the last non-empty span.
+    /// belongs to the last non-empty span; NaN gets the first span.
     pub fn find_span(&self, u: f64) -> usize {
         let p = self.degree;
         let n = self.n_basis() - 1;
         if u >= self.knots[n + 1] {
             return n;
         }
-        if u <= self.knots[p] {
+        // NaN gets the first span (whose basis then evaluates to NaN), not the invalid
+        // index `p - 1` the search below would give it.
+        if u <= self.knots[p] || u.is_nan() {
             return p;
         }
         // Largest i in [p, n] with knots[i] <= u: binary search on the sorted slice.

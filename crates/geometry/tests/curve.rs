@@ -249,3 +249,38 @@ fn map_control_refuses_non_finite_results() {
         })
     );
 }
+
+#[test]
+fn flat_control_must_be_whole_points() {
+    assert_eq!(
+        BSplineCurve::from_flat(quadratic_knots(), 2, vec![0.0; 9]),
+        Err(GeometryError::Ragged {
+            index: 4,
+            len: 1,
+            expected: 2
+        })
+    );
+}
+
+/// A NaN parameter is not a panic: it gives NaN points and derivatives.
+#[test]
+fn nan_parameter_gives_nan() {
+    let c = BSplineCurve::try_new(
+        quadratic_knots(),
+        &[
+            vec![0.0, 0.0],
+            vec![1.0, 2.0],
+            vec![2.0, 2.0],
+            vec![3.0, 0.0],
+        ],
+    )
+    .unwrap();
+    assert_eq!(c.knots().find_span(f64::NAN), 2);
+    assert!(c.point(f64::NAN).iter().all(|x| x.is_nan()));
+    assert!(c
+        .derivatives(f64::NAN, 2)
+        .iter()
+        .flatten()
+        .all(|x| x.is_nan()));
+    assert!(c.knots().basis(f64::NAN).1.iter().all(|x| x.is_nan()));
+}

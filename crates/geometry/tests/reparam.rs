@@ -514,3 +514,14 @@ fn swapped_map_is_refused() {
         })
     ));
 }
+
+/// NaN parameters are not a panic.
+#[test]
+fn nan_parameters_give_nan() {
+    let r = CurveReparam::identity(2, 5).unwrap();
+    assert!(r.eval(f64::NAN).is_nan());
+    assert!(r.eval_with_derivative(f64::NAN).0.is_nan());
+    assert!(r.inverse(f64::NAN).is_nan());
+    let s = SurfaceReparam::identity((2, 2), (4, 4)).unwrap();
+    assert!(s.eval(f64::NAN, 0.5)[0].is_nan());
+}

@@ -423,3 +423,16 @@ fn normal_of_a_plane_and_of_a_degenerate_surface() {
     assert_eq!(flat.normal(0.5, 0.5).unwrap(), [0.0, 0.0, 0.0]);
     assert_eq!(flat.unit_normal(0.5, 0.5).unwrap(), None);
 }
+
+/// A NaN parameter is not a panic: it gives NaN points, partials and normals.
+#[test]
+fn nan_parameter_gives_nan() {
+    let (ku, kv) = bilinear();
+    let s = BSplineSurface::from_flat(ku, kv, 3, 2, 2, (0..12).map(f64::from).collect()).unwrap();
+    assert!(s.point(f64::NAN, 0.5).iter().all(|x| x.is_nan()));
+    assert!(s.point(0.5, f64::NAN).iter().all(|x| x.is_nan()));
+    assert!(s.partials(f64::NAN, f64::NAN, 1)[1][0]
+        .iter()
+        .all(|x| x.is_nan()));
+    assert!(s.normal(f64::NAN, 0.5).unwrap().iter().all(|x| x.is_nan()));
+}
