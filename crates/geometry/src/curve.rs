@@ -42,8 +42,8 @@ impl BSplineCurve {
                 "a curve needs at least one control point of dimension >= 1",
             ));
         }
-        if control.len() % dim != 0 {
-            // A trailing partial point.
+        // A trailing partial point (`is_multiple_of` would need Rust 1.87; MSRV is 1.80).
+        if control.len() / dim * dim != control.len() {
             return Err(GeometryError::Ragged {
                 index: control.len() / dim,
                 len: control.len() % dim,
