@@ -1,0 +1,19 @@
+//! # splinessm-mdl
+//!
+//! Correspondence optimization by minimum description length (Sec. 5 of Li & Qian): every
+//! shape but the first gets a B-spline reparameterization `R_i`, and the coefficients are
+//! chosen to minimize Thodberg's description length (eq. 47a) of the covariance of the
+//! reparameterized shapes, with analytic gradients (eigenvalue derivatives `v^T dC v`) and
+//! every iterate a valid reparameterization (eq. 32 by construction for curves, eq. 34 by a
+//! certificate for surfaces).
+
+pub mod curve_objective;
+mod eigen;
+pub mod objective;
+pub mod param;
+
+pub use curve_objective::{CurveObjective, Evaluation, Integration};
+pub use objective::{
+    default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
+};
+pub use param::{CurveParam, SurfaceParam};

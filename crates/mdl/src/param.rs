@@ -1,0 +1,197 @@
+//! Free variables of the optimization and the reparameterizations they define.
+//!
+//! Curves (eq. 31-32): `R(u) = sum_k N_{k,d}(u) b_k` with `b_0 = 0`, `b_n = 1` and
+//! `b_k < b_{k+1}`. The increments are a softmax of free variables,
+//! `b_{k+1} - b_k = exp(z_k) / sum_j exp(z_j)`, so every `z` in `R^n` is a valid, strictly
+//! increasing reparameterization: the constrained problem becomes unconstrained. The
+//! Jacobian is `db_k / dz_j = delta_j ([j < k] - b_k)`.
+//!
+//! Surfaces (eq. 33-34): the boundary coefficients stay at the identity's (the boundary of
+//! the square is kept on itself, pointwise) and the interior coefficients `(bu, bv)` are the
+//! free variables; validity (`det J > 0`) is certified for every iterate
+//! (`SurfaceReparam::try_new`), and an invalid step has infinite cost, so the line search
+//! steps back.
+
+use splinessm_geometry::{CurveReparam, KnotVector, ReparamError, SurfaceReparam};
+
+/// The softmax map `z -> b` for one curve reparameterization.
+#[derive(Debug, Clone)]
+pub struct CurveParam {
+    knots: KnotVector,
+}
+
+impl CurveParam {
+    /// A parameterization on the given reparameterization knots (degree `d`, `n + 1`
+    /// coefficients, `n` free variables).
+    pub fn new(knots: KnotVector) -> Self {
+        Self { knots }
+    }
+
+    /// The knots.
+    pub fn knots(&self) -> &KnotVector {
+        &self.knots
+    }
+
+    /// Number of free variables `n` (one per increment).
+    pub fn n_free(&self) -> usize {
+        self.knots.n_basis() - 1
+    }
+
+    /// Coefficients `b` and increments `delta` of `z`.
+    pub fn coefficients(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let top = z.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let e: Vec<f64> = z.iter().map(|x| (x - top).exp()).collect();
+        let total: f64 = e.iter().sum();
+        let delta: Vec<f64> = e.iter().map(|x| x / total).collect();
+        let mut b = Vec::with_capacity(z.len() + 1);
+        b.push(0.0);
+        let mut acc = 0.0;
+        for d in &delta[..delta.len() - 1] {
+            acc += d;
+            b.push(acc);
+        }
+        b.push(1.0);
+        (b, delta)
+    }
+
+    /// The reparameterization of `z`.
+    ///
+    /// # Errors
+    /// [`ReparamError`] only when an increment underflows to 0 (z spread over ~700).
+    pub fn reparam(&self, z: &[f64]) -> Result<CurveReparam, ReparamError> {
+        CurveReparam::try_new(self.knots.clone(), self.coefficients(z).0)
+    }
+
+    /// Free variables of a given strictly increasing reparameterization on these knots:
+    /// `z_k = log(b_{k+1} - b_k)`.
+    pub fn free_of(&self, r: &CurveReparam) -> Vec<f64> {
+        r.coefficients()
+            .windows(2)
+            .map(|w| (w[1] - w[0]).ln())
+            .collect()
+    }
+
+    /// Chain rule: the gradient in `z` of a function whose gradient in `b` is `grad_b`.
+    pub fn pull_back(&self, z: &[f64], grad_b: &[f64]) -> Vec<f64> {
+        let (b, delta) = self.coefficients(z);
+        // dF/dz_j = delta_j (sum_{k > j} g_k - sum_k g_k b_k).
+        let weighted: f64 = grad_b.iter().zip(&b).map(|(g, b)| g * b).sum();
+        let mut tail = 0.0;
+        let mut out = vec![0.0; z.len()];
+        for j in (0..z.len()).rev() {
+            tail += grad_b[j + 1];
+            out[j] = delta[j] * (tail - weighted);
+        }
+        out
+    }
+}
+
+/// Interior coefficients of a surface reparameterization as free variables.
+#[derive(Debug, Clone)]
+pub struct SurfaceParam {
+    identity: SurfaceReparam,
+}
+
+impl SurfaceParam {
+    /// A parameterization around the identity of degree `degree` with `n` coefficients per
+    /// direction.
+    ///
+    /// # Errors
+    /// [`ReparamError`] when a count does not exceed its degree.
+    pub fn new(degree: (usize, usize), n: (usize, usize)) -> Result<Self, ReparamError> {
+        Ok(Self {
+            identity: SurfaceReparam::identity(degree, n)?,
+        })
+    }
+
+    /// The identity reparameterization.
+    pub fn identity(&self) -> &SurfaceReparam {
+        &self.identity
+    }
+
+    /// Number of free variables: `2 (nu - 2) (nv - 2)`.
+    pub fn n_free(&self) -> usize {
+        let (nu, nv) = self.identity.n_coefficients();
+        2 * nu.saturating_sub(2) * nv.saturating_sub(2)
+    }
+
+    /// Free variables of the identity.
+    pub fn identity_free(&self) -> Vec<f64> {
+        self.free_of(&self.identity)
+    }
+
+    /// Free variables of a reparameterization on these knots.
+    pub fn free_of(&self, r: &SurfaceReparam) -> Vec<f64> {
+        let (nu, nv) = self.identity.n_coefficients();
+        let mut out = Vec::with_capacity(self.n_free());
+        for i in 1..nu - 1 {
+            for j in 1..nv - 1 {
+                out.extend(r.coefficient(i, j));
+            }
+        }
+        out
+    }
+
+    /// The coefficient grid of `x` (boundary from the identity).
+    pub fn grid(&self, x: &[f64]) -> Vec<Vec<[f64; 2]>> {
+        let mut c = self.identity.coefficients();
+        let (nu, nv) = self.identity.n_coefficients();
+        let mut k = 0;
+        for row in c.iter_mut().take(nu - 1).skip(1) {
+            for b in row.iter_mut().take(nv - 1).skip(1) {
+                *b = [x[k], x[k + 1]];
+                k += 2;
+            }
+        }
+        c
+    }
+
+    /// The reparameterization of `x`, certified bijective.
+    ///
+    /// # Errors
+    /// [`ReparamError::NotBijective`] when `det J > 0` cannot be certified.
+    pub fn reparam(&self, x: &[f64]) -> Result<SurfaceReparam, ReparamError> {
+        SurfaceReparam::try_new(
+            self.identity.knots_u().clone(),
+            self.identity.knots_v().clone(),
+            &self.grid(x),
+        )
+    }
+
+    /// Index of the free variable of coefficient `(i, j)`, component `c`, if it is free.
+    pub fn free_index(&self, i: usize, j: usize, c: usize) -> Option<usize> {
+        let (nu, nv) = self.identity.n_coefficients();
+        (i > 0 && i < nu - 1 && j > 0 && j < nv - 1).then(|| 2 * ((i - 1) * (nv - 2) + (j - 1)) + c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn softmax_pull_back_matches_finite_differences() {
+        let p = CurveParam::new(KnotVector::uniform(2, 6).unwrap());
+        let z = vec![0.3, -0.2, 0.5, 0.0, -1.0];
+        let g = vec![0.7, -1.1, 0.4, 2.0, -0.3, 0.9];
+        let f = |z: &[f64]| {
+            p.coefficients(z)
+                .0
+                .iter()
+                .zip(&g)
+                .map(|(b, g)| b * g)
+                .sum::<f64>()
+        };
+        let grad = p.pull_back(&z, &g);
+        for j in 0..z.len() {
+            let h = 1e-6;
+            let (mut a, mut b) = (z.clone(), z.clone());
+            a[j] += h;
+            b[j] -= h;
+            let fd = (f(&a) - f(&b)) / (2.0 * h);
+            assert!((fd - grad[j]).abs() < 1e-8, "j = {j}: {fd} vs {}", grad[j]);
+        }
+        let (b, _) = p.coefficients(&z);
+        assert!(b.windows(2).all(|w| w[0] < w[1]) && b[0] == 0.0 && b[5] == 1.0);
+    }
+}
