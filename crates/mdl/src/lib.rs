@@ -9,7 +9,9 @@
 
 pub mod curve_objective;
 mod eigen;
+pub mod lbfgs;
 pub mod objective;
+pub mod optimize;
 pub mod param;
 
 pub use curve_objective::{CurveObjective, Evaluation, Integration};
@@ -17,3 +19,5 @@ pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
 };
 pub use param::{CurveParam, SurfaceParam};
+pub use lbfgs::{Record, Stopping, Termination};
+pub use optimize::{optimize_curves, CurveOptimization, CurveOptions, OptimizeError};

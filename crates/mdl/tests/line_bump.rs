@@ -1,0 +1,55 @@
+//! Sec. 6.4.1: line-bump (nS = 4, nb = 16) optimized with formulation II (continuous, by
+//! Gauss quadrature) makes the bumps correspond: the parameter of each shape's bump apex, mapped back through
+//! its reparameterization, agrees across shapes to 0.03.
+
+use splinessm_covariance::Formulation;
+use splinessm_mdl::{optimize_curves, CurveOptions, Integration, Stopping};
+
+/// Parameter of the highest point of a curve (y is the bump's height), by dense search.
+fn apex(curve: &splinessm_geometry::BSplineCurve) -> f64 {
+    let n = 20000;
+    (0..=n)
+        .map(|j| j as f64 / n as f64)
+        .max_by(|a, b| curve.point(*a)[1].total_cmp(&curve.point(*b)[1]))
+        .unwrap()
+}
+
+#[test]
+fn formulation_ii_makes_the_bumps_correspond() {
+    let curves = splinessm_examples::line_bump(4).unwrap();
+    let options = CurveOptions {
+        formulation: Formulation::II,
+        integration: Integration::Gauss(4),
+        reparam_degree: 2,
+        reparam_coefficients: 16,
+        lambda_cut: None,
+        stopping: Stopping {
+            max_iterations: 4000,
+            ..Stopping::default()
+        },
+        memory: 10,
+    };
+    let out = optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap();
+    assert!(
+        out.last.description_length < out.initial.description_length - 1.0,
+        "{} -> {}",
+        out.initial.description_length,
+        out.last.description_length
+    );
+    let apexes: Vec<f64> = curves
+        .iter()
+        .zip(&out.reparams)
+        .map(|(c, r)| r.inverse(apex(c)))
+        .collect();
+    let spread = apexes.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - apexes.iter().cloned().fold(f64::INFINITY, f64::min);
+    let before: Vec<f64> = curves.iter().map(apex).collect();
+    eprintln!(
+        "apex parameters before {before:?}, after {apexes:?}, DL {} -> {}, {} iterations, {:.3} s",
+        out.initial.description_length,
+        out.last.description_length,
+        out.history.len() - 1,
+        out.seconds
+    );
+    assert!(spread < 0.03, "apex parameters {apexes:?} spread {spread}");
+}
