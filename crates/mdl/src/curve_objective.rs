@@ -22,6 +22,7 @@ use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
 use crate::eigen::{eigen_descending, gradient_kernel};
 use crate::objective::{description_length, description_length_derivative};
+use crate::piecewise::Piecewise;
 
 /// How the integral of the covariance is evaluated during the optimization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,6 +49,7 @@ pub struct Evaluation {
 #[derive(Debug, Clone)]
 pub struct CurveObjective {
     curves: Vec<BSplineCurve>,
+    pieces: Vec<Piecewise>,
     knots: KnotVector,
     formulation: Formulation,
     integration: Integration,
@@ -70,8 +72,10 @@ impl CurveObjective {
         integration: Integration,
         lambda_cut: f64,
     ) -> Self {
+        let pieces = curves.iter().map(Piecewise::new).collect();
         Self {
             curves,
+            pieces,
             knots,
             formulation,
             integration,
@@ -144,6 +148,7 @@ impl CurveObjective {
         let mut s1 = vec![vec![0.0; ng * dim]; ns];
         let mut s2 = vec![vec![0.0; ng * dim]; ns];
         let mut rp = vec![vec![0.0; ng]; ns];
+        let mut ders = vec![0.0; 3 * dim];
         for i in 0..ns {
             let b = reparams[i].coefficients();
             for (g, nb) in basis.iter().enumerate() {
@@ -158,10 +163,10 @@ impl CurveObjective {
                     .enumerate()
                     .map(|(k, n)| n * b[nb.first + k])
                     .sum();
-                let ders = self.curves[i].derivatives(r, 2);
-                x[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[0]);
-                s1[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[1]);
-                s2[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[2]);
+                self.pieces[i].eval2(r, &mut ders);
+                x[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[..dim]);
+                s1[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[dim..2 * dim]);
+                s2[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[2 * dim..]);
             }
         }
         let mean: Vec<f64> = (0..ng * dim)

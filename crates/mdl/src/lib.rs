@@ -13,11 +13,13 @@ pub mod lbfgs;
 pub mod objective;
 pub mod optimize;
 pub mod param;
+pub mod piecewise;
 
 pub use curve_objective::{CurveObjective, Evaluation, Integration};
+pub use lbfgs::{Record, Stopping, Termination};
 pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
 };
-pub use param::{CurveParam, SurfaceParam};
-pub use lbfgs::{Record, Stopping, Termination};
 pub use optimize::{optimize_curves, CurveOptimization, CurveOptions, OptimizeError};
+pub use param::{CurveParam, SurfaceParam};
+};
