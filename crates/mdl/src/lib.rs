@@ -14,12 +14,16 @@ pub mod objective;
 pub mod optimize;
 pub mod param;
 pub mod piecewise;
+pub mod surface_objective;
 
 pub use curve_objective::{CurveObjective, Evaluation, Integration};
 pub use lbfgs::{Record, Stopping, Termination};
 pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
 };
-pub use optimize::{optimize_curves, CurveOptimization, CurveOptions, OptimizeError};
+pub use optimize::{
+    optimize_curves, optimize_surfaces, CurveOptimization, CurveOptions, OptimizeError,
+    SurfaceOptimization,
+};
 pub use param::{CurveParam, SurfaceParam};
 };

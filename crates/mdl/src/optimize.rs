@@ -6,12 +6,15 @@
 use std::time::Instant;
 
 use splinessm_covariance::Formulation;
-use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector, ReparamError};
+use splinessm_geometry::{
+    BSplineCurve, BSplineSurface, CurveReparam, KnotVector, ReparamError, SurfaceReparam,
+};
 
 use crate::curve_objective::{CurveObjective, Evaluation, Integration};
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
-use crate::param::CurveParam;
+use crate::param::{CurveParam, SurfaceParam};
+use crate::surface_objective::SurfaceObjective;
 
 /// Options of a curve optimization.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,6 +216,174 @@ pub fn optimize_curves(
         .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
     let last = objective.evaluate(&reparams, false);
     Ok(CurveOptimization {
+        reparams,
+        initial,
+        last,
+        history: result.history,
+        termination: result.termination,
+        lambda_cut,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The outcome of a surface optimization.
+#[derive(Debug, Clone)]
+pub struct SurfaceOptimization {
+    /// The optimized reparameterization of every shape (the first one the identity).
+    pub reparams: Vec<SurfaceReparam>,
+    /// The objective at the start (identity reparameterizations).
+    pub initial: Evaluation,
+    /// The objective at the end.
+    pub last: Evaluation,
+    /// One record per iteration.
+    pub history: Vec<Record>,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// `lambda_cut` used.
+    pub lambda_cut: f64,
+    /// Wall time in seconds.
+    pub seconds: f64,
+}
+
+struct SurfaceProblem<'a> {
+    objective: &'a SurfaceObjective,
+    param: &'a SurfaceParam,
+    n: usize,
+}
+
+impl SurfaceProblem<'_> {
+    fn reparams(&self, x: &[f64]) -> Option<Vec<SurfaceReparam>> {
+        let mut out = vec![self.param.identity().clone()];
+        for xi in x.chunks(self.n) {
+            out.push(self.param.reparam(xi).ok()?);
+        }
+        Some(out)
+    }
+}
+
+impl Objective for SurfaceProblem<'_> {
+    fn value_gradient(&self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
+        // An uncertified (possibly folded) reparameterization is not a valid point.
+        let reparams = self.reparams(x)?;
+        let ev = self.objective.evaluate(&reparams, true);
+        if !ev.description_length.is_finite() {
+            return None;
+        }
+        let grad = ev.gradient?;
+        let (nu, nv) = self.param.identity().n_coefficients();
+        let mut g = vec![0.0; x.len()];
+        for (s, gi) in grad.iter().enumerate().skip(1) {
+            for a in 0..nu {
+                for b in 0..nv {
+                    for c in 0..2 {
+                        if let Some(k) = self.param.free_index(a, b, c) {
+                            g[(s - 1) * self.n + k] = gi[(a * nv + b) * 2 + c];
+                        }
+                    }
+                }
+            }
+        }
+        Some((ev.description_length, g))
+    }
+}
+
+/// Optimizes the correspondence of `surfaces` with `nb x nb` reparameterization
+/// coefficients of degree `d x d` (boundary fixed, interior free, every iterate certified
+/// bijective).
+///
+/// # Errors
+/// [`OptimizeError`] for fewer than two surfaces, invalid options, or formulation II by Gauss.
+pub fn optimize_surfaces(
+    surfaces: Vec<BSplineSurface>,
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<SurfaceOptimization, OptimizeError> {
+    let start = Instant::now();
+    if surfaces.len() < 2 {
+        return Err(OptimizeError::Options(format!(
+            "optimization needs at least 2 shapes, got {}",
+            surfaces.len()
+        )));
+    }
+    let (d, n) = (options.reparam_degree, options.reparam_coefficients);
+    if n < d + 2 || d == 0 {
+        return Err(OptimizeError::Options(format!("a surface reparameterization of degree {d} needs at least {} coefficients per direction (free interior ones), got {n}", d + 2)));
+    }
+    let param = SurfaceParam::new((d, d), (n, n))?;
+    let knots = (
+        param.identity().knots_u().clone(),
+        param.identity().knots_v().clone(),
+    );
+    let ns = surfaces.len();
+    let lambda_cut = match options.lambda_cut {
+        Some(l) if l.is_finite() && l > 0.0 => l,
+        Some(l) => {
+            return Err(OptimizeError::Options(format!(
+                "lambda_cut must be a positive number, got {l}"
+            )))
+        }
+        None => {
+            let probe = SurfaceObjective::new(
+                surfaces.clone(),
+                knots.clone(),
+                Formulation::I,
+                options.integration,
+                1.0,
+            )
+            .map_err(|e| OptimizeError::Options(e.to_string()))?;
+            let samples = probe.samples(&vec![param.identity().clone(); ns]);
+            let weights = probe.rule().weights();
+            let dim = surfaces[0].dim();
+            let mean: Vec<f64> = (0..samples[0].len())
+                .map(|k| samples.iter().map(|s| s[k]).sum::<f64>() / ns as f64)
+                .collect();
+            let total: f64 = weights.iter().sum();
+            let centroid: Vec<f64> = (0..dim)
+                .map(|c| {
+                    mean.chunks(dim)
+                        .zip(&weights)
+                        .map(|(p, w)| p[c] * w)
+                        .sum::<f64>()
+                        / total
+                })
+                .collect();
+            let ms: f64 = mean
+                .chunks(dim)
+                .zip(&weights)
+                .map(|(p, w)| {
+                    w * p
+                        .iter()
+                        .zip(&centroid)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                / total;
+            default_lambda_cut(ms.sqrt())
+        }
+    };
+    let objective = SurfaceObjective::new(
+        surfaces,
+        knots,
+        options.formulation,
+        options.integration,
+        lambda_cut,
+    )
+    .map_err(|e| OptimizeError::Options(e.to_string()))?;
+    let nfree = param.n_free();
+    let problem = SurfaceProblem {
+        objective: &objective,
+        param: &param,
+        n: nfree,
+    };
+    let x0: Vec<f64> = (1..ns).flat_map(|_| param.identity_free()).collect();
+    let initial = objective.evaluate(&vec![param.identity().clone(); ns], false);
+    let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
+    let reparams = problem
+        .reparams(&result.x)
+        .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
+    let last = objective.evaluate(&reparams, false);
+    Ok(SurfaceOptimization {
         reparams,
         initial,
         last,
