@@ -50,17 +50,32 @@ pub struct Evaluation {
 pub struct CurveObjective {
     curves: Vec<BSplineCurve>,
     pieces: Vec<Piecewise>,
+    /// The reparameterization basis as one piecewise polynomial of dimension `nb`.
+    basis: Piecewise,
     knots: KnotVector,
     formulation: Formulation,
     integration: Integration,
     lambda_cut: f64,
 }
 
-/// Per node: span of the reparameterization knots, `N_k` and `N_k'` there.
+/// Per node: first nonzero reparameterization basis function, `N_k` and `N_k'` there
+/// (`d + 1` values each per node, flat).
 struct NodeBasis {
-    first: usize,
+    first: Vec<usize>,
     n: Vec<f64>,
     dn: Vec<f64>,
+    width: usize,
+}
+
+impl NodeBasis {
+    fn row(&self, g: usize) -> (usize, &[f64], &[f64]) {
+        let w = self.width;
+        (
+            self.first[g],
+            &self.n[g * w..(g + 1) * w],
+            &self.dn[g * w..(g + 1) * w],
+        )
+    }
 }
 
 impl CurveObjective {
@@ -73,9 +88,17 @@ impl CurveObjective {
         lambda_cut: f64,
     ) -> Self {
         let pieces = curves.iter().map(Piecewise::new).collect();
+        let nb = knots.n_basis();
+        let mut identity = vec![0.0; nb * nb];
+        (0..nb).for_each(|k| identity[k * nb + k] = 1.0);
+        let basis = Piecewise::new(
+            &BSplineCurve::from_flat(knots.clone(), nb, identity)
+                .expect("the identity net fits its knots"),
+        );
         Self {
             curves,
             pieces,
+            basis,
             knots,
             formulation,
             integration,
@@ -108,7 +131,12 @@ impl CurveObjective {
             Integration::Gauss(n) => {
                 let mut breaks: Vec<f64> = self.knots.breakpoints();
                 for (c, r) in self.curves.iter().zip(reparams) {
-                    breaks.extend(c.knots().breakpoints().iter().map(|&x| r.inverse(x)));
+                    breaks.extend(
+                        c.knots()
+                            .breakpoints()
+                            .iter()
+                            .map(|&x| self.inverse(r.coefficients(), x)),
+                    );
                 }
                 let breaks = splinessm_covariance::rule::union_breaks([breaks]);
                 let reference = gauss_legendre(n.clamp(1, 64)).expect("clamped to 1..=64");
@@ -124,6 +152,65 @@ impl CurveObjective {
         }
     }
 
+    /// The reparameterization basis and its derivative at the nodes, without allocating per
+    /// node.
+    fn node_basis(&self, nodes: &[f64]) -> NodeBasis {
+        let d = self.knots.degree();
+        let nb = self.knots.n_basis();
+        let mut buf = vec![0.0; 3 * nb];
+        let mut out = NodeBasis {
+            first: Vec::with_capacity(nodes.len()),
+            n: Vec::with_capacity(nodes.len() * (d + 1)),
+            dn: Vec::with_capacity(nodes.len() * (d + 1)),
+            width: d + 1,
+        };
+        for &u in nodes {
+            let first = self.knots.find_span(u) - d;
+            self.basis.eval2(u, &mut buf);
+            out.first.push(first);
+            out.n.extend_from_slice(&buf[first..first + d + 1]);
+            out.dn
+                .extend_from_slice(&buf[nb + first..nb + first + d + 1]);
+        }
+        out
+    }
+
+    /// `R^{-1}(x)` for coefficients `b` (eq. 45), by safeguarded Newton iteration.
+    fn inverse(&self, b: &[f64], x: f64) -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        if x >= 1.0 {
+            return 1.0;
+        }
+        let nb = self.knots.n_basis();
+        let mut buf = vec![0.0; 3 * nb];
+        let (mut lo, mut hi, mut u) = (0.0f64, 1.0f64, x);
+        for _ in 0..100 {
+            self.basis.eval2(u, &mut buf);
+            let r: f64 = buf[..nb].iter().zip(b).map(|(n, b)| n * b).sum();
+            let dr: f64 = buf[nb..2 * nb].iter().zip(b).map(|(n, b)| n * b).sum();
+            let f = r - x;
+            if f == 0.0 {
+                return u;
+            }
+            if f < 0.0 {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            let mut next = u - f / dr;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - u).abs() <= 4.0 * f64::EPSILON || hi - lo <= f64::EPSILON {
+                return next;
+            }
+            u = next;
+        }
+        u
+    }
+
     /// The description length, eigenvalues and (optionally) the gradient in the coefficients.
     pub fn evaluate(&self, reparams: &[CurveReparam], with_gradient: bool) -> Evaluation {
         let ns = self.curves.len();
@@ -131,18 +218,7 @@ impl CurveObjective {
         let d = self.knots.degree();
         let (nodes, w) = self.rule(reparams);
         let ng = nodes.len();
-        let basis: Vec<NodeBasis> = nodes
-            .iter()
-            .map(|&u| {
-                let span = self.knots.find_span(u);
-                let ders = self.knots.basis_derivatives(span, u, 1);
-                NodeBasis {
-                    first: span - d,
-                    n: ders[0].clone(),
-                    dn: ders[1].clone(),
-                }
-            })
-            .collect();
+        let basis = self.node_basis(&nodes);
         // Samples, first and second derivatives of each shape at R_i(u_g), and R_i'(u_g).
         let mut x = vec![vec![0.0; ng * dim]; ns];
         let mut s1 = vec![vec![0.0; ng * dim]; ns];
@@ -151,18 +227,10 @@ impl CurveObjective {
         let mut ders = vec![0.0; 3 * dim];
         for i in 0..ns {
             let b = reparams[i].coefficients();
-            for (g, nb) in basis.iter().enumerate() {
-                let r: f64 =
-                    nb.n.iter()
-                        .enumerate()
-                        .map(|(k, n)| n * b[nb.first + k])
-                        .sum();
-                rp[i][g] = nb
-                    .dn
-                    .iter()
-                    .enumerate()
-                    .map(|(k, n)| n * b[nb.first + k])
-                    .sum();
+            for g in 0..ng {
+                let (first, n, dn) = basis.row(g);
+                let r: f64 = n.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
+                rp[i][g] = dn.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
                 self.pieces[i].eval2(r, &mut ders);
                 x[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[..dim]);
                 s1[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[dim..2 * dim]);
@@ -255,7 +323,8 @@ impl CurveObjective {
                 ..
             } => {
                 for i in 0..ns {
-                    for (g, nbg) in basis.iter().enumerate() {
+                    for g in 0..ng {
+                        let (first, n, dn) = basis.row(g);
                         if j[g] == 0.0 {
                             continue;
                         }
@@ -265,19 +334,20 @@ impl CurveObjective {
                             (0..dim).map(|c| t[c] * s2[i][g * dim + c]).sum::<f64>() * rp[i][g];
                         let bterm: f64 = (0..dim).map(|c| t[c] * s1[i][g * dim + c]).sum();
                         for k in 0..=d {
-                            grad[i][nbg.first + k] += coef * (a * nbg.n[k] + bterm * nbg.dn[k]);
+                            grad[i][first + k] += coef * (a * n[k] + bterm * dn[k]);
                         }
                     }
                 }
             }
         }
         for i in 0..ns {
-            for (g, nbg) in basis.iter().enumerate() {
+            for g in 0..ng {
+                let (first, n, _) = basis.row(g);
                 let dot: f64 = (0..dim)
                     .map(|c| dx[i][g * dim + c] * s1[i][g * dim + c])
                     .sum();
                 for k in 0..=d {
-                    grad[i][nbg.first + k] += dot * nbg.n[k];
+                    grad[i][first + k] += dot * n[k];
                 }
             }
         }

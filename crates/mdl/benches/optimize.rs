@@ -1,0 +1,57 @@
+//! Speed targets of issue 6 on this machine: line-bump FII to convergence (< 0.5 s), the
+//! surface case (< 120 s). `cargo bench -p splinessm-mdl`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use splinessm_covariance::Formulation;
+use splinessm_examples::PlaneBumpDesign;
+use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Integration, Stopping};
+
+fn line_bump(c: &mut Criterion) {
+    let curves = splinessm_examples::line_bump(4).unwrap();
+    let mut group = c.benchmark_group("optimize");
+    group.sample_size(10);
+    for (name, integration) in [
+        ("line-bump FII gauss", Integration::Gauss(5)),
+        ("line-bump FII midpoint nP=19", Integration::Midpoint(19)),
+    ] {
+        let options = CurveOptions {
+            formulation: Formulation::II,
+            integration,
+            stopping: Stopping {
+                max_iterations: 5000,
+                ..Stopping::default()
+            },
+            ..CurveOptions::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap())
+        });
+    }
+    let design = PlaneBumpDesign {
+        n_control: 20,
+        top_u: 6,
+        top_v: 5,
+        first_u: 3,
+        first_v: 7,
+        travel: 6.0,
+        ..PlaneBumpDesign::PAPER
+    };
+    let surfaces = design.build(6).unwrap();
+    let options = CurveOptions {
+        formulation: Formulation::II,
+        integration: Integration::Midpoint(31),
+        reparam_coefficients: 8,
+        stopping: Stopping {
+            max_iterations: 1000,
+            ..Stopping::default()
+        },
+        ..CurveOptions::default()
+    };
+    group.bench_function("plane-bump 6 x 20x20, 8x8 reparam, FII nP=31x31", |b| {
+        b.iter(|| optimize_surfaces(surfaces.clone(), &options, &mut |_| {}).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, line_bump);
+criterion_main!(benches);
