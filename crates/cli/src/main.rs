@@ -48,6 +48,10 @@ enum Command {
     /// The pipeline on the built-in line-bump population: population, covariance in both
     /// formulations, shape models, into one folder.
     Demo(commands::demo::Args),
+    /// The paper's studies, tables (CSV) and plots (SVG) into a folder: `reparam` (Fig.
+    /// 11-12, line-bump under three parameterizations), `surface` (Gauss error of
+    /// reparameterized surfaces against the points per span).
+    Study(commands::study::Args),
 }
 
 impl Command {
@@ -59,6 +63,7 @@ impl Command {
             Command::Model(args) => commands::model::run(args),
             Command::Example(args) => commands::example::run(args),
             Command::Demo(args) => commands::demo::run(args),
+            Command::Study(args) => commands::study::run(args),
         }
     }
 }

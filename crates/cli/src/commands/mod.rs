@@ -5,3 +5,4 @@ pub mod demo;
 pub mod example;
 pub mod model;
 pub mod sample;
+pub mod study;

@@ -1,0 +1,370 @@
+//! `splinessm study surface`: Gauss quadrature of reparameterized surfaces against the
+//! number of points per span (Sec. 4.2.1: no closed form exists, and no count is exact in
+//! general).
+//!
+//! The plane-bump population (Fig. 6) with one reparameterization per shape, of two kinds
+//! (the same as in `crates/covariance/tests/reparam_surfaces.rs`, which holds the numbers):
+//!
+//! * `smooth`: bi-quadratic on 4 x 4 uniform spans, the identity's interior coefficients
+//!   moved by `0.06 sin(pi g_i) sin(pi g_j)` along a direction that turns from shape to
+//!   shape. The shapes' knot lines pulled back through `R_i` are curves across the rule's
+//!   cells, where `S_i(R_i)` is only C^1: Gauss converges algebraically.
+//! * `cell-preserving`: bi-quadratic on the shapes' own knots, with a perturbation
+//!   (amplitude 0.04) that vanishes on every knot line, so each knot rectangle is mapped
+//!   onto itself and `S_i(R_i)` is one polynomial per cell: formulation I is exact with
+//!   `(p + q) d + 1` points, formulation II converges geometrically.
+//!
+//! For each kind and formulation, the error `|C_n - C_ref|_F / |C_ref|_F` of `n = 1 ..
+//! --max-points` Gauss points per span (per direction) against `--reference` points.
+
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use splinessm_covariance::{
+    surface_covariance, Covariance, CovarianceOptions, Formulation, Method, Par, SurfacePopulation,
+};
+use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
+use splinessm_geometry::{KnotVector, SurfaceReparam};
+use splinessm_plot::{chart, Chart, Legend, Mark, Series};
+
+use super::{cell, norm_and_lambda1, prepare_dir, write_csv, write_text};
+
+/// Amplitude of the smooth reparameterizations (in parameter units).
+const SMOOTH_AMPLITUDE: f64 = 0.06;
+/// Amplitude of the cell-preserving reparameterizations (at most 0.02 inside a span of
+/// 1/9; `det J > 0` holds up to about 0.055).
+const CELLWISE_AMPLITUDE: f64 = 0.04;
+
+/// Arguments of `splinessm study surface`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Largest number of Gauss points per span (per direction).
+    #[arg(long, default_value_t = 20, value_name = "N")]
+    max_points: usize,
+    /// Gauss points per span of the reference.
+    #[arg(long, default_value_t = 40, value_name = "N")]
+    reference: usize,
+    /// Folder for the tables and plots (created; refused if not empty, unless --force).
+    #[arg(
+        short = 'o',
+        long = "output",
+        default_value = "study-surface",
+        value_name = "DIR"
+    )]
+    dir: PathBuf,
+    /// Write into DIR even if it is not empty, replacing files of an earlier run.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Greville abscissae of a knot vector (the identity's coefficients).
+fn greville(knots: &KnotVector) -> Vec<f64> {
+    let (k, d) = (knots.knots(), knots.degree());
+    (0..k.len() - d - 1)
+        .map(|i| k[i + 1..=i + d].iter().sum::<f64>() / d as f64)
+        .collect()
+}
+
+/// Direction `(cos, sin)` of shape `k`'s perturbation among `n`.
+fn direction(k: usize, n: usize) -> (f64, f64) {
+    let theta = 2.0 * PI * k as f64 / n as f64 + 0.3;
+    (theta.cos(), theta.sin())
+}
+
+/// Smooth reparameterization of shape `k` of `n` (see the module's doc).
+fn smooth(k: usize, n: usize) -> Result<SurfaceReparam> {
+    let knots = KnotVector::uniform(2, 6)?;
+    let g = greville(&knots);
+    let (c, s) = direction(k, n);
+    let coefficients: Vec<Vec<[f64; 2]>> = g
+        .iter()
+        .map(|&a| {
+            g.iter()
+                .map(|&b| {
+                    let bump = SMOOTH_AMPLITUDE * (PI * a).sin() * (PI * b).sin();
+                    [a + c * bump, b + s * bump]
+                })
+                .collect()
+        })
+        .collect();
+    Ok(SurfaceReparam::try_new(
+        knots.clone(),
+        knots,
+        &coefficients,
+    )?)
+}
+
+/// Cell-preserving reparameterization of shape `k` of `n` on the shapes' uniform quadratic
+/// knots: `bu_ij = g_i + a c f_i sin(pi g_j)`, `bv_ij = g_j + a s f_j sin(pi g_i)` with `f =
+/// (0, 1, -1, 1, ..., 0)`, which `sum_i N_i(u_k) f_i = 0` at every knot (the two nonzero
+/// basis functions are 1/2 each there) turns into `R_u(u_k, v) = u_k`, `R_v(u, v_l) = v_l`.
+fn cellwise(knots: &KnotVector, k: usize, n: usize) -> Result<SurfaceReparam> {
+    let g = greville(knots);
+    let m = g.len();
+    let f: Vec<f64> = (0..m)
+        .map(|i| {
+            if i == 0 || i == m - 1 {
+                0.0
+            } else if i % 2 == 1 {
+                1.0
+            } else {
+                -1.0
+            }
+        })
+        .collect();
+    let (c, s) = direction(k, n);
+    let a = CELLWISE_AMPLITUDE;
+    let coefficients: Vec<Vec<[f64; 2]>> = (0..m)
+        .map(|i| {
+            (0..m)
+                .map(|j| {
+                    [
+                        g[i] + a * c * f[i] * (PI * g[j]).sin(),
+                        g[j] + a * s * f[j] * (PI * g[i]).sin(),
+                    ]
+                })
+                .collect()
+        })
+        .collect();
+    Ok(SurfaceReparam::try_new(
+        knots.clone(),
+        knots.clone(),
+        &coefficients,
+    )?)
+}
+
+/// One row of the results.
+struct Row {
+    case: &'static str,
+    formulation: Formulation,
+    points: usize,
+    norm: f64,
+    lambda1: f64,
+    error: f64,
+}
+
+fn gauss(pop: &SurfacePopulation, formulation: Formulation, n: usize) -> Result<Covariance> {
+    let options = CovarianceOptions {
+        formulation,
+        method: Method::Gauss,
+        points: Some(n),
+        par: Par::Seq,
+    };
+    Ok(surface_covariance(pop, &options)?)
+}
+
+/// Runs the study.
+pub fn run(args: Args) -> Result<()> {
+    if args.max_points == 0 || args.reference > MAX_GAUSS_POINTS {
+        bail!("--max-points must be at least 1 and --reference at most {MAX_GAUSS_POINTS}");
+    }
+    if args.reference <= args.max_points {
+        bail!(
+            "--reference {} must exceed --max-points {}",
+            args.reference,
+            args.max_points
+        );
+    }
+    let max = args.max_points.min(MAX_GAUSS_POINTS);
+    prepare_dir(&args.dir, args.force)?;
+    let surfaces = splinessm_examples::plane_bump(splinessm_examples::PAPER_N_SHAPES)?;
+    let ns = surfaces.len();
+    let knots = surfaces[0].knots_u().clone();
+    let cases: [(&'static str, Vec<Option<SurfaceReparam>>); 2] = [
+        (
+            "smooth",
+            (0..ns)
+                .map(|k| smooth(k, ns).map(Some))
+                .collect::<Result<_>>()?,
+        ),
+        (
+            "cell-preserving",
+            (0..ns)
+                .map(|k| cellwise(&knots, k, ns).map(Some))
+                .collect::<Result<_>>()?,
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (name, reparams) in &cases {
+        let pop = SurfacePopulation::try_new(surfaces.clone(), reparams.clone())?;
+        for formulation in [Formulation::I, Formulation::II] {
+            eprintln!(
+                "{name}, formulation {}: reference with {} points per span, then 1 .. {max}",
+                crate::convert::formulation_name(formulation),
+                args.reference
+            );
+            let reference = gauss(&pop, formulation, args.reference)?;
+            let (norm, lambda1) = norm_and_lambda1(&reference)?;
+            rows.push(Row {
+                case: name,
+                formulation,
+                points: args.reference,
+                norm,
+                lambda1,
+                error: 0.0,
+            });
+            for n in 1..=max {
+                let c = gauss(&pop, formulation, n)?;
+                let error = relative_difference(&reference, &c);
+                let (norm, lambda1) = norm_and_lambda1(&c)?;
+                rows.push(Row {
+                    case: name,
+                    formulation,
+                    points: n,
+                    norm,
+                    lambda1,
+                    error,
+                });
+            }
+        }
+    }
+    let dir = &args.dir;
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.case.to_string(),
+                crate::convert::formulation_name(r.formulation).to_string(),
+                r.points.to_string(),
+                cell(r.norm),
+                cell(r.lambda1),
+                cell(r.error),
+            ]
+        })
+        .collect();
+    write_csv(
+        &dir.join("surface.csv"),
+        &[
+            "reparameterization",
+            "formulation",
+            "points",
+            "norm",
+            "lambda1",
+            "error",
+        ],
+        &table,
+    )?;
+    let mut c = Chart::new(
+        &format!(
+            "plane-bump, one reparameterization per shape: Gauss error against {} points",
+            args.reference
+        ),
+        "Gauss points per span (per direction)",
+        "|C_n - C_ref| / |C_ref|",
+    )
+    .log_y(true)
+    .legend(Legend::UpperRight);
+    for (k, (name, _)) in cases.iter().enumerate() {
+        for (j, formulation) in [Formulation::I, Formulation::II].into_iter().enumerate() {
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.case == *name && r.formulation == formulation)
+                .filter(|r| r.points != args.reference)
+                .map(|r| (r.points as f64, r.error))
+                .collect();
+            let tag = crate::convert::formulation_name(formulation);
+            c = c.with_color(
+                Series::new(format!("F{tag}, {name}"), points),
+                Mark::LineMarkers,
+                2 * k + j,
+            );
+        }
+    }
+    chart(&dir.join("surface-errors.svg"), &c)?;
+    for (name, reparams) in &cases {
+        if let Some(Some(r)) = reparams.first() {
+            plot_grid(&dir.join(format!("reparam-{name}.svg")), name, r)?;
+        }
+    }
+    let summary = summary(&rows, args.reference, max);
+    write_text(&dir.join("summary.txt"), &summary)?;
+    print!("{summary}");
+    println!(
+        "results in {}/ (surface.csv, summary.txt, surface-errors.svg, reparam-*.svg)",
+        dir.display()
+    );
+    Ok(())
+}
+
+/// The image under `R` of the lines `u = k/18` and `v = k/18` (the shapes' knot lines are
+/// those of even `k`).
+fn plot_grid(path: &std::path::Path, name: &str, r: &SurfaceReparam) -> Result<()> {
+    let t: Vec<f64> = (0..=200).map(|k| k as f64 / 200.0).collect();
+    let mut c = Chart::new(
+        &format!("R of shape 1 ({name}): images of u, v = k/18"),
+        "R_u",
+        "R_v",
+    )
+    .x_range(0.0, 1.0)
+    .y_range(0.0, 1.0)
+    .size(640, 640)
+    .legend(Legend::Hidden);
+    for k in 0..=18 {
+        let a = k as f64 / 18.0;
+        let line = |f: &dyn Fn(f64) -> [f64; 2]| {
+            Series::new("", t.iter().map(|&x| f(x)).map(|p| (p[0], p[1])).collect())
+        };
+        c = c
+            .with_color(line(&|x| r.eval(a, x)), Mark::Line, 0)
+            .with_color(line(&|x| r.eval(x, a)), Mark::Line, 1);
+    }
+    Ok(chart(path, &c)?)
+}
+
+/// `|A - B|_F / |A|_F` of two covariance matrices.
+fn relative_difference(a: &Covariance, b: &Covariance) -> f64 {
+    let (a, b) = (a.matrix(Par::Seq), b.matrix(Par::Seq));
+    let (mut diff, mut norm) = (0.0f64, 0.0f64);
+    for i in 0..a.nrows() {
+        for j in 0..a.ncols() {
+            diff += (a[(i, j)] - b[(i, j)]).powi(2);
+            norm += a[(i, j)].powi(2);
+        }
+    }
+    (diff / norm).sqrt()
+}
+
+/// The error table printed at the end.
+fn summary(rows: &[Row], reference: usize, max: usize) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "plane-bump (Fig. 6), one reparameterization per shape: relative Frobenius error of Gauss with n points per span against {reference} points"
+    );
+    let keys = [
+        ("smooth", Formulation::I),
+        ("smooth", Formulation::II),
+        ("cell-preserving", Formulation::I),
+        ("cell-preserving", Formulation::II),
+    ];
+    let _ = write!(s, "{:>3}", "n");
+    for (case, f) in keys {
+        let _ = write!(
+            s,
+            " {:>22}",
+            format!("{case} F{}", crate::convert::formulation_name(f))
+        );
+    }
+    let _ = writeln!(s);
+    let find = |case: &str, f: Formulation, n: usize| {
+        rows.iter()
+            .find(|r| r.case == case && r.formulation == f && r.points == n)
+    };
+    for n in 1..=max {
+        let _ = write!(s, "{n:>3}");
+        for (case, f) in keys {
+            let e = find(case, f, n).map_or(f64::NAN, |r| r.error);
+            let _ = write!(s, " {e:>22.2e}");
+        }
+        let _ = writeln!(s);
+    }
+    let _ = write!(s, "ref");
+    for (case, f) in keys {
+        let v = find(case, f, reference).map_or(f64::NAN, |r| r.norm);
+        let _ = write!(s, " {:>22}", format!("|C| = {v:.6}"));
+    }
+    let _ = writeln!(s);
+    s
+}

@@ -1,0 +1,106 @@
+//! Shapes drawn in the plane: curves as polylines, with their landmarks as dots, on axes
+//! of equal scale so that the shapes are not distorted.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::chart::color;
+use crate::data::{range, runs, tick};
+use crate::error::PlotError;
+use crate::svg::write_svg;
+
+/// Width of a shapes figure in pixels.
+const WIDTH: u32 = 800;
+/// Margin, label areas and caption in pixels (see [`curves_plot`]'s layout).
+const MARGIN: u32 = 16;
+const Y_LABELS: u32 = 56;
+const X_LABELS: u32 = 36;
+const CAPTION: u32 = 40;
+/// Height of the plotting area in pixels, at least and at most.
+const MIN_PLOT: f64 = 160.0;
+const MAX_PLOT: f64 = 640.0;
+
+/// 2-D curves (each a polyline of points) and, optionally, landmarks on them (`markers[i]`
+/// drawn as dots in the colour of curve `i`), with equal scales on both axes, into the SVG
+/// file `path`. Curves are named `shape 1, shape 2, ...` in the legend (up to 12 curves).
+///
+/// # Errors
+/// [`PlotError`] when the file cannot be written.
+pub fn curves_plot(
+    path: &Path,
+    title: &str,
+    curves: &[Vec<[f64; 2]>],
+    markers: Option<&[Vec<[f64; 2]>]>,
+) -> Result<(), PlotError> {
+    let markers = markers.unwrap_or(&[]);
+    let all = || curves.iter().chain(markers).flatten();
+    let (mut x0, mut x1) = range(all().map(|p| p[0]), false, 0.04);
+    let (mut y0, mut y1) = range(all().map(|p| p[1]), false, 0.08);
+    // Equal scales: the plot's height follows the data's aspect within bounds, and beyond
+    // them the shorter range is widened about its centre.
+    let plot_w = f64::from(WIDTH - 2 * MARGIN - Y_LABELS);
+    let scale = plot_w / (x1 - x0);
+    let plot_h = ((y1 - y0) * scale).clamp(MIN_PLOT, MAX_PLOT);
+    if plot_h > (y1 - y0) * scale {
+        let half = 0.5 * plot_h / scale;
+        let mid = 0.5 * (y0 + y1);
+        (y0, y1) = (mid - half, mid + half);
+    } else if plot_h < (y1 - y0) * scale {
+        let half = 0.5 * plot_w * (y1 - y0) / plot_h;
+        let mid = 0.5 * (x0 + x1);
+        (x0, x1) = (mid - half, mid + half);
+    }
+    let height = plot_h.round() as u32 + 2 * MARGIN + X_LABELS + CAPTION;
+    write_svg(path, (WIDTH, height), |root| {
+        let e = |err: DrawingAreaErrorKind<_>| err.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let mut ctx = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 22))
+            .margin(MARGIN)
+            .x_label_area_size(X_LABELS)
+            .y_label_area_size(Y_LABELS)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        ctx.configure_mesh()
+            .label_style(("sans-serif", 14))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .light_line_style(RGBColor(240, 240, 240))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .draw()
+            .map_err(e)?;
+        let named = curves.len() <= 12;
+        for (i, curve) in curves.iter().enumerate() {
+            let style = color(i).stroke_width(2);
+            let pts: Vec<(f64, f64)> = curve.iter().map(|p| (p[0], p[1])).collect();
+            let runs = runs(&pts, false, false);
+            let runs = if runs.is_empty() { vec![vec![]] } else { runs };
+            for (k, run) in runs.into_iter().enumerate() {
+                let anno = ctx.draw_series(LineSeries::new(run, style)).map_err(e)?;
+                if k == 0 && named {
+                    anno.label(format!("shape {}", i + 1))
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                }
+            }
+        }
+        for (i, set) in markers.iter().enumerate() {
+            let style = color(i).filled();
+            let dots = set
+                .iter()
+                .filter(|p| p[0].is_finite() && p[1].is_finite())
+                .map(|p| Circle::new((p[0], p[1]), 3, style));
+            ctx.draw_series(dots).map_err(e)?;
+        }
+        if named && !curves.is_empty() {
+            ctx.configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(160, 160, 160))
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(e)?;
+        }
+        Ok(())
+    })
+}
