@@ -26,4 +26,3 @@ pub use optimize::{
     SurfaceOptimization,
 };
 pub use param::{CurveParam, SurfaceParam};
-};
