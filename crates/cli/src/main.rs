@@ -36,6 +36,9 @@ enum Command {
     /// Sample every curve (N points) or surface (N x N grid) of a population, through its
     /// reparameterization when it has one, into a points population.
     Sample(commands::sample::Args),
+    /// Least-squares B-spline fits of point data (.json, .npy or .csv): a curve per point
+    /// list, a surface per grid; prints the fitting error of every shape.
+    Fit(commands::fit::Args),
     /// The nS x nS covariance of a population (formulation I or II; analytic, Gauss or
     /// mid-point; discrete forms for points), its Frobenius norm and eigenvalues.
     Covariance(commands::covariance::Args),
@@ -59,6 +62,7 @@ impl Command {
     fn run(self) -> anyhow::Result<()> {
         match self {
             Command::Sample(args) => commands::sample::run(args),
+            Command::Fit(args) => commands::fit::run(args),
             Command::Covariance(args) => commands::covariance::run(args),
             Command::Model(args) => commands::model::run(args),
             Command::Example(args) => commands::example::run(args),

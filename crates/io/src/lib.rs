@@ -11,6 +11,8 @@
 //!   [`Population`]; every error names the shape (index and name) and the field:
 //!   `shape 3 ("hand-04"): field "knots": knots decrease at index 4: 0.5 is followed by 0.25`.
 //! * [`write_population`] / [`write_population_to`] write one that reads back equal.
+//! * [`read_points`] / [`read_input`] read point data by extension: a numpy `.npy` array
+//!   ([`read_npy_points`]), a CSV landmark table ([`read_csv_points`]) or a population file.
 //!
 //! Knots given on a range other than `[0, 1]` are mapped affinely onto `[0, 1]` when read
 //! ([`unit_knots`]): the geometry is unchanged, only the parameter is rescaled, and a file
@@ -30,14 +32,20 @@
 
 #![warn(missing_docs)]
 
+mod csv;
 mod error;
 mod json;
 mod locate;
+mod npy;
+mod points;
 mod population;
 mod read;
 mod write;
 
+pub use csv::{parse_csv_points, read_csv_points, CsvError};
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
+pub use npy::{parse_npy_points, read_npy_points, NpyError};
+pub use points::{read_input, read_points, PointsError, PointsFormat};
 pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
 pub use read::{parse_population, population_from_json, read_population};
 pub use write::{write_population, write_population_to};

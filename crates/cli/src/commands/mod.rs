@@ -3,6 +3,7 @@
 pub mod covariance;
 pub mod demo;
 pub mod example;
+pub mod fit;
 pub mod model;
 pub mod sample;
 pub mod study;

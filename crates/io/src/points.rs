@@ -1,0 +1,114 @@
+//! Reading point data in any of the formats users have, chosen by the file's extension:
+//!
+//! | extension | format | reader |
+//! |---|---|---|
+//! | `.npy` | numpy array `(nS, nP, d)` or `(nS, nu, nv, d)`, float64/float32 | [`crate::read_npy_points`] |
+//! | `.csv` | one row per landmark, `shape,x,y[,z]` | [`crate::read_csv_points`] |
+//! | anything else (`.json`) | the population file, `"type": "points"` | [`crate::read_population`] |
+//!
+//! [`read_points`] wants point data; [`read_input`] takes any population (curves and
+//! surfaces from a population file, points from any of the three), which is what a command
+//! that accepts every kind of population reads.
+
+use std::path::Path;
+
+use thiserror::Error;
+
+use crate::csv::{read_csv_points, CsvError};
+use crate::error::{PopulationError, ShapeKind};
+use crate::npy::{read_npy_points, NpyError};
+use crate::population::Population;
+use crate::read::read_population;
+
+/// The file formats of point data, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PointsFormat {
+    /// The population file (JSON): every extension other than the two below.
+    Json,
+    /// A numpy `.npy` array.
+    Npy,
+    /// A `.csv` landmark table.
+    Csv,
+}
+
+impl PointsFormat {
+    /// The format of `path` by its extension (case-insensitive): `.npy`, `.csv`, else JSON.
+    pub fn of_path(path: &Path) -> Self {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("npy") => Self::Npy,
+            Some("csv") => Self::Csv,
+            _ => Self::Json,
+        }
+    }
+}
+
+/// Why point data could not be read.
+#[derive(Debug, Error)]
+pub enum PointsError {
+    /// The population file could not be read or is not valid.
+    #[error(transparent)]
+    Population(#[from] PopulationError),
+    /// The `.npy` file could not be read as point data.
+    #[error(transparent)]
+    Npy(#[from] NpyError),
+    /// The `.csv` file could not be read as point data.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    /// A population file of curves or surfaces where points are needed.
+    #[error(
+        "the population holds {}s, not point sets: this needs \"type\": \"points\"",
+        kind.as_str()
+    )]
+    NotPoints {
+        /// What the file holds.
+        kind: ShapeKind,
+    },
+}
+
+impl PointsError {
+    /// Whether the error is that the file could not be read at all (its message then names
+    /// the path already).
+    pub fn is_read(&self) -> bool {
+        matches!(
+            self,
+            Self::Population(PopulationError::Read { .. })
+                | Self::Npy(NpyError::Read { .. })
+                | Self::Csv(CsvError::Read { .. })
+        )
+    }
+}
+
+/// Reads any population: a population file of any type, or point data from `.npy` or
+/// `.csv` (see the module docs). Every population it returns passes
+/// [`Population::validate`].
+///
+/// # Errors
+/// The reader's error, as a [`PointsError`].
+pub fn read_input(path: impl AsRef<Path>) -> Result<Population, PointsError> {
+    let path = path.as_ref();
+    let population = match PointsFormat::of_path(path) {
+        PointsFormat::Json => return Ok(read_population(path)?),
+        PointsFormat::Npy => read_npy_points(path)?,
+        PointsFormat::Csv => read_csv_points(path)?,
+    };
+    population.validate()?;
+    Ok(population)
+}
+
+/// Reads point data from a `.npy`, `.csv` or population file (see the module docs).
+///
+/// # Errors
+/// As [`read_input`], and [`PointsError::NotPoints`] for a population file of curves or
+/// surfaces.
+pub fn read_points(path: impl AsRef<Path>) -> Result<Population, PointsError> {
+    let population = read_input(path)?;
+    match population.kind() {
+        ShapeKind::Points => Ok(population),
+        kind => Err(PointsError::NotPoints { kind }),
+    }
+}
