@@ -181,3 +181,35 @@ fn grid_parameters_average_the_lines() {
     let (_, v) = grid_parameters(&pole, nu, nv, Parameterization::ChordLength).unwrap();
     assert!(max_diff(&[v], &[vec![0.0, 1.0 / 9.0, 4.0 / 9.0, 1.0]]) < 1e-15);
 }
+
+/// `between` of a surface: zero for a bilinear interpolant of a grid (the surface is the
+/// cells' bilinear patches), positive for a smooth surface through a coarse grid.
+#[test]
+fn between_measures_the_surface_inside_the_cells() {
+    let (nu, nv) = (5, 4);
+    let mut rng = Rng::new(15);
+    let points: Vec<Vec<f64>> = (0..nu * nv).map(|_| rng.point(3)).collect();
+    let options = SurfaceFitOptions {
+        degree: (1, 1),
+        n_control: (nu, nv),
+        knots: KnotPlacement::Average,
+        ..SurfaceFitOptions::default()
+    };
+    let fit = fit_surface(&points, nu, nv, &options).unwrap();
+    assert!(
+        fit.residuals.max < 1e-14 && fit.between < 1e-14,
+        "{}",
+        fit.between
+    );
+    let options = SurfaceFitOptions {
+        degree: (3, 3),
+        n_control: (nu, nv),
+        ..options
+    };
+    let fit = fit_surface(&points, nu, nv, &options).unwrap();
+    assert!(
+        fit.residuals.max < 1e-12 && fit.between > 1e-3,
+        "{}",
+        fit.between
+    );
+}
