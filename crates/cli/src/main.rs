@@ -51,6 +51,9 @@ enum Command {
     /// The pipeline on the built-in line-bump population: population, covariance in both
     /// formulations, shape models, into one folder.
     Demo(commands::demo::Args),
+    /// Quality of the shape model on landmarks (Davies et al. 2002): compactness,
+    /// generalization (leave one out) and specificity against the number of modes.
+    Evaluate(commands::evaluate::Args),
     /// The paper's studies, tables (CSV) and plots (SVG) into a folder: `reparam` (Fig.
     /// 11-12, line-bump under three parameterizations), `surface` (Gauss error of
     /// reparameterized surfaces against the points per span).
@@ -67,6 +70,7 @@ impl Command {
             Command::Model(args) => commands::model::run(args),
             Command::Example(args) => commands::example::run(args),
             Command::Demo(args) => commands::demo::run(args),
+            Command::Evaluate(args) => commands::evaluate::run(args),
             Command::Study(args) => commands::study::run(args),
         }
     }

@@ -14,6 +14,7 @@ pub mod objective;
 pub mod optimize;
 pub mod param;
 pub mod piecewise;
+pub mod quality;
 pub mod surface_objective;
 
 pub use curve_objective::{CurveObjective, Evaluation, Integration};
@@ -26,3 +27,6 @@ pub use optimize::{
     SurfaceOptimization,
 };
 pub use param::{CurveParam, SurfaceParam};
+pub use quality::{
+    landmark_weights, quality, Measure, Quality, QualityError, QualityOptions, Weighting,
+};

@@ -2,6 +2,7 @@
 
 pub mod covariance;
 pub mod demo;
+pub mod evaluate;
 pub mod example;
 pub mod fit;
 pub mod model;

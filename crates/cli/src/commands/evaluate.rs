@@ -1,0 +1,223 @@
+//! `splinessm evaluate`: the quality of the shape model of a population (Davies et al.,
+//! IEEE TMI 2002): compactness, generalization (leave one out) and specificity (seeded
+//! random shapes), each for `M = 1 .. nS - 1` modes with its standard error, on landmarks
+//! (see `splinessm_mdl::quality` and docs/quality.md).
+//!
+//! * points: the population's own landmarks;
+//! * curves: `N` landmarks per curve at `u_j = (j + 1/2) / N`, through each shape's
+//!   reparameterization (`S_i(R_i(u_j))`);
+//! * surfaces: an `N x N` grid of them per surface.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::ValueEnum;
+use serde_json::json;
+use splinessm_covariance::PointPopulation;
+use splinessm_io::Population;
+use splinessm_mdl::quality::{
+    landmark_weights, quality, Measure, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
+};
+
+use crate::commands::sample::{sample, Scheme, MAX_COORDINATES};
+use crate::convert::{shapes, Shapes};
+use crate::input;
+use crate::output::OutputArgs;
+
+/// Landmarks per curve (per direction on a surface) unless `--landmarks` is given.
+pub const DEFAULT_LANDMARKS: usize = 64;
+
+/// Arguments of `splinessm evaluate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Population file (curves, surfaces or points).
+    #[arg(value_name = "POP.json")]
+    population: PathBuf,
+    /// N: landmarks per curve, or an N x N grid per surface, at the mid-points
+    /// u_j = (j + 1/2)/N through each shape's reparameterization [default: 64]. Not for
+    /// a points population, whose own landmarks are used.
+    #[arg(long, value_name = "N")]
+    landmarks: Option<usize>,
+    /// K: random shapes drawn from the model for the specificity.
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_SAMPLES)]
+    samples: usize,
+    /// Seed of the random shapes (ChaCha8): the same seed gives the same numbers.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_SEED)]
+    seed: u64,
+    /// Weight of each landmark in the distances: uniform 1/nP (the plain discrete
+    /// covariance, eq. 7a), or arclength around each landmark of the mean shape (eq. 29;
+    /// area, eq. 30, for surfaces), as formulation II.
+    #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
+    weights: WeightsArg,
+    /// Evaluate M = 1 .. min(nS - 1, this) modes [default: all nS - 1].
+    #[arg(long, value_name = "M")]
+    modes: Option<usize>,
+    /// Print one JSON object (population, kind, n_shapes, dim, landmarks, grid, weights,
+    /// samples, seed, compactness, generalization, specificity) instead of a table.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// `--weights`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum WeightsArg {
+    /// 1/nP: distances are mean squared landmark distances.
+    Uniform,
+    /// Arc length (curves, eq. 29) or area (surfaces, eq. 30) around each landmark of the
+    /// mean shape, normalized.
+    Arclength,
+}
+
+impl WeightsArg {
+    fn weighting(self) -> Weighting {
+        match self {
+            WeightsArg::Uniform => Weighting::Uniform,
+            WeightsArg::Arclength => Weighting::ArcLength,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            WeightsArg::Uniform => "uniform",
+            WeightsArg::Arclength => "arclength",
+        }
+    }
+}
+
+/// The landmarks of `pop` (see the module docs).
+pub fn landmarks(pop: &Population, count: Option<usize>) -> Result<PointPopulation> {
+    let points = match pop {
+        Population::Points(_) => {
+            if let Some(n) = count {
+                bail!(
+                    "--landmarks {n}: a points population is evaluated on its own landmarks; \
+                     leave --landmarks out"
+                );
+            }
+            shapes(pop)?
+        }
+        Population::Curves(_) | Population::Surfaces(_) => {
+            let n = count.unwrap_or(DEFAULT_LANDMARKS);
+            if n == 0 {
+                bail!("--landmarks must be at least 1");
+            }
+            let per_shape = match pop {
+                Population::Surfaces(_) => n.checked_mul(n),
+                _ => Some(n),
+            };
+            let total = per_shape
+                .and_then(|p| p.checked_mul(pop.len()))
+                .and_then(|p| p.checked_mul(pop.dim()));
+            if total.is_none_or(|t| t > MAX_COORDINATES) {
+                bail!(
+                    "--landmarks {n} would sample more than {MAX_COORDINATES} coordinates in \
+                     all ({} shapes of dimension {}): choose a smaller --landmarks",
+                    pop.len(),
+                    pop.dim()
+                );
+            }
+            shapes(&sample(pop, Scheme::Midpoint, n)?)?
+        }
+    };
+    match points {
+        Shapes::Points(p) => Ok(p),
+        _ => unreachable!("landmarks are a points population"),
+    }
+}
+
+/// Runs `splinessm evaluate`.
+pub fn run(args: Args) -> Result<()> {
+    let output = args.output.open()?;
+    let pop = input::load(&args.population)?;
+    let points = landmarks(&pop, args.landmarks)?;
+    let weights = landmark_weights(&points, args.weights.weighting());
+    let options = QualityOptions {
+        samples: args.samples,
+        seed: args.seed,
+        max_modes: args.modes,
+    };
+    let q = quality(&points, &weights, &options)?;
+    output.write_with(|out: &mut dyn Write| {
+        if args.json {
+            let value = json!({
+                "population": args.population.display().to_string(),
+                "kind": pop.kind().as_str(),
+                "n_shapes": points.len(),
+                "dim": points.dim(),
+                "landmarks": points.n_points(),
+                "grid": points.grid().map(|(u, v)| [u, v]),
+                "weights": args.weights.name(),
+                "samples": args.samples,
+                "seed": args.seed,
+                "compactness": q.compactness,
+                "generalization": q.generalization,
+                "specificity": q.specificity,
+            });
+            serde_json::to_writer(&mut *out, &value)?;
+            writeln!(out)?;
+            return Ok(());
+        }
+        let kind = match pop {
+            Population::Curves(_) => "curves",
+            Population::Surfaces(_) => "surfaces",
+            Population::Points(_) => "point sets",
+        };
+        writeln!(
+            out,
+            "population   {} ({} {kind}, dimension {})",
+            args.population.display(),
+            points.len(),
+            points.dim()
+        )?;
+        let landmarks = match (&pop, points.grid()) {
+            (Population::Points(_), _) => {
+                format!("{} per shape (the population's own)", points.n_points())
+            }
+            (_, Some((n, _))) => format!(
+                "{n} x {n} per surface at (u_i, v_j), u_j = (j + 1/2)/{n}, through each \
+                 shape's reparameterization"
+            ),
+            _ => format!(
+                "{n} per curve at u_j = (j + 1/2)/{n}, through each shape's reparameterization",
+                n = points.n_points()
+            ),
+        };
+        writeln!(out, "landmarks    {landmarks}")?;
+        let weights = match args.weights {
+            WeightsArg::Uniform => "uniform 1/nP",
+            WeightsArg::Arclength if points.grid().is_some() => {
+                "area around each landmark of the mean (eq. 30)"
+            }
+            WeightsArg::Arclength => "arc length around each landmark of the mean (eq. 29)",
+        };
+        writeln!(out, "distances    weighted mean squared, weights {weights}")?;
+        writeln!(
+            out,
+            "specificity  {} random shapes, seed {}",
+            args.samples, args.seed
+        )?;
+        writeln!(
+            out,
+            "modes  {:<27} {:<27} specificity S(M)",
+            "compactness C(M)", "generalization G(M)"
+        )?;
+        for ((c, g), s) in q
+            .compactness
+            .iter()
+            .zip(&q.generalization)
+            .zip(&q.specificity)
+        {
+            let row = format!("{:>5}  {} {} {}", c.modes, cell(c), cell(g), cell(s));
+            writeln!(out, "{}", row.trim_end())?;
+        }
+        Ok(())
+    })
+}
+
+/// `value ± std_error`, 27 characters.
+fn cell(m: &Measure) -> String {
+    format!("{:<27}", format!("{:.6e} ± {:.2e}", m.value, m.std_error))
+}
