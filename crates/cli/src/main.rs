@@ -51,13 +51,17 @@ enum Command {
     /// The pipeline on the built-in line-bump population: population, covariance in both
     /// formulations, shape models, into one folder.
     Demo(commands::demo::Args),
-    /// Quality of the shape model on landmarks (Davies et al. 2002): compactness,
-    /// generalization (leave one out) and specificity against the number of modes.
-    Evaluate(commands::evaluate::Args),
     /// The paper's studies, tables (CSV) and plots (SVG) into a folder: `reparam` (Fig.
     /// 11-12, line-bump under three parameterizations), `surface` (Gauss error of
     /// reparameterized surfaces against the points per span).
     Study(commands::study::Args),
+    /// Quality of the shape model on landmarks (Davies et al. 2002): compactness,
+    /// generalization (leave one out) and specificity against the number of modes.
+    Evaluate(commands::evaluate::Args),
+    /// Correspondence optimization by minimum description length (eq. 47): reparameterize
+    /// every curve but the first; writes the optimized population, history, landmarks,
+    /// report and plots into a folder.
+    Optimize(commands::optimize::Args),
 }
 
 impl Command {
@@ -70,8 +74,9 @@ impl Command {
             Command::Model(args) => commands::model::run(args),
             Command::Example(args) => commands::example::run(args),
             Command::Demo(args) => commands::demo::run(args),
-            Command::Evaluate(args) => commands::evaluate::run(args),
             Command::Study(args) => commands::study::run(args),
+            Command::Evaluate(args) => commands::evaluate::run(args),
+            Command::Optimize(args) => commands::optimize::run(args),
         }
     }
 }
@@ -80,11 +85,21 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command.run() {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of standard output went away (`splinessm ... | head`): not an error.
+        Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// Whether the error comes from writing to a closed pipe.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// The error and its causes joined by `": "` on one line. A cause whose message the line

@@ -21,7 +21,7 @@ fn main() {
             Integration::Gauss(4),
         ] {
             for lambda_cut in [None] {
-                for max_iterations in [1000, 4000] {
+                for max_iterations in [1000, 5000] {
                     let options = CurveOptions {
                         formulation,
                         integration,

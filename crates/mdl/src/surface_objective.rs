@@ -203,10 +203,8 @@ impl SurfaceObjective {
         }
         let mut grad = vec![vec![0.0; nu_r * nv_r * 2]; ns];
         for i in 0..ns {
-            for a in 0..nu {
-                let (su, nbu) = &bu[a];
-                for b in 0..nv {
-                    let (sv, nbv) = &bv[b];
+            for (a, (su, nbu)) in bu.iter().enumerate() {
+                for (b, (sv, nbv)) in bv.iter().enumerate() {
                     let g = a * nv + b;
                     let gx: f64 = (0..dim)
                         .map(|c| dx[i][g * dim + c] * sx[i][g * dim + c])

@@ -1,6 +1,7 @@
 //! `splinessm demo`: the pipeline on a built-in population (the paper's line-bump, Fig. 9):
 //! the population file, its covariance in formulation I (analytic, eq. 20) and II (Gauss,
-//! eq. 12), and the shape model with its mean +- 2 sd variations, written into one folder.
+//! eq. 12), the shape model with its mean +- 2 sd variations, and the correspondence
+//! optimization by minimum description length (eq. 47, formulation II), into one folder.
 
 use std::fs;
 use std::io::Write;
@@ -80,10 +81,19 @@ pub fn run(args: Args) -> Result<()> {
     }
     report.push_str("Formulation II does not depend on the parameterization (Sec. 6.3); see docs/examples.md.\n");
     fs::write(args.dir.join("summary.txt"), &report)?;
-    print!("{report}");
-    println!(
-        "results in {}/ (summary.txt, line-bump.json, model-*.json, variations-*.json)",
+    write!(std::io::stdout(), "{report}")?;
+    writeln!(
+        std::io::stdout(),
+        "correspondence optimization (formulation II, eq. 47):"
+    )?;
+    super::optimize::run(super::optimize::Args::defaults(
+        pop_path.clone(),
+        args.dir.join("optimize"),
+    ))?;
+    writeln!(
+        std::io::stdout(),
+        "all results in {}/ (summary.txt, line-bump.json, model-*.json, variations-*.json, optimize/)",
         args.dir.display()
-    );
+    )?;
     Ok(())
 }

@@ -6,5 +6,6 @@ pub mod evaluate;
 pub mod example;
 pub mod fit;
 pub mod model;
+pub mod optimize;
 pub mod sample;
 pub mod study;

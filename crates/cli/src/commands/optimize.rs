@@ -1,0 +1,606 @@
+//! `splinessm optimize`: correspondence optimization by minimum description length (Sec. 5
+//! of the paper, eq. 47): every curve but the first gets a B-spline reparameterization
+//! `R_i` (eq. 31-32) chosen to minimize the description length of the covariance of the
+//! shapes `S_i(R_i(u))`. Writes into DIR:
+//!
+//! * `optimized.json`: the population with each shape's `reparam`;
+//! * `history.csv`: iteration, description length, gradient norm, seconds;
+//! * `landmarks.json`: N landmarks per shape at the optimized correspondence
+//!   (`S_i(R_i(u_j))`, `u_j = (j + 1/2) / N`);
+//! * `report.json`: initial and final description length, iterations, wall time,
+//!   eigenvalues before and after, `compactness`, `generalization`, `specificity` of the
+//!   landmark models before and after;
+//! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14).
+
+use std::fs;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use splinessm_covariance::{Formulation, PointPopulation};
+use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
+use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
+use splinessm_mdl::quality::{landmark_weights, quality, QualityOptions, Weighting};
+use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Integration, Stopping};
+use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
+
+use crate::convert::FormulationArg;
+use crate::input;
+use crate::output::OutputArgs;
+
+/// `--method` of the optimization.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OptMethod {
+    /// Gauss-Legendre on the spans of the reparameterized shapes (eq. 45).
+    Gauss,
+    /// N landmarks at the mid-points (eq. 26, 28), as in the paper's Sec. 6.4.
+    Midpoint,
+}
+
+/// Arguments of `splinessm optimize`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Population file of curves.
+    #[arg(value_name = "POP.json")]
+    population: PathBuf,
+    /// Formulation of the covariance (II, eq. 12, resists the collapse of landmarks).
+    #[arg(long, value_enum, default_value = "II")]
+    formulation: FormulationArg,
+    /// How the covariance's integral is evaluated.
+    #[arg(long, value_enum, default_value_t = OptMethod::Gauss)]
+    method: OptMethod,
+    /// Gauss points per span (default p d + 1, exact for formulation I by Table 2).
+    #[arg(long, value_name = "N")]
+    points: Option<usize>,
+    /// Landmarks per shape: the mid-point rule's nP, and the landmarks written.
+    #[arg(long, default_value_t = 64, value_name = "N")]
+    landmarks: usize,
+    /// Coefficients nb of each reparameterization.
+    #[arg(long, default_value_t = 16, value_name = "NB")]
+    reparam_coefficients: usize,
+    /// Degree d of the reparameterizations.
+    #[arg(long, default_value_t = 2, value_name = "D")]
+    reparam_degree: usize,
+    /// lambda_cut of eq. 47a, a variance in the shapes' units squared. Default
+    /// (0.002 s)^2, s the RMS radius of the mean shape (a noise of 0.2 % of its size).
+    #[arg(long, value_name = "X")]
+    lambda_cut: Option<f64>,
+    /// Most iterations.
+    #[arg(long, default_value_t = 3000, value_name = "K")]
+    max_iterations: usize,
+    /// Output folder (created; refused if not empty, unless --force).
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    dir: PathBuf,
+    /// Replace the files of an earlier run in DIR.
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl Args {
+    /// The defaults for `population`, writing into `dir` (the demo's optimization step).
+    pub fn defaults(population: PathBuf, dir: PathBuf) -> Self {
+        Self {
+            population,
+            formulation: FormulationArg::II,
+            method: OptMethod::Gauss,
+            points: None,
+            landmarks: 19,
+            reparam_coefficients: 16,
+            reparam_degree: 2,
+            lambda_cut: None,
+            max_iterations: 3000,
+            dir,
+            force: true,
+            quiet: false,
+        }
+    }
+}
+
+fn progress_bar(args: &Args) -> ProgressBar {
+    if args.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(args.max_iterations as u64);
+    b.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} iterations  {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    b
+}
+
+/// Refuses a non-empty output folder without `--force`, before any work.
+fn check_dir(args: &Args) -> Result<()> {
+    if args.dir.is_file() {
+        bail!("{} is a file, not a folder", args.dir.display());
+    }
+    if args.dir.is_dir() && fs::read_dir(&args.dir)?.next().is_some() && !args.force {
+        bail!("{} exists and is not empty: refusing to write into it (use --force, or another folder)", args.dir.display());
+    }
+    Ok(())
+}
+
+fn options_of(args: &Args, p: usize, surfaces: bool) -> CurveOptions {
+    let formulation = match args.formulation {
+        FormulationArg::I => Formulation::I,
+        FormulationArg::II => Formulation::II,
+    };
+    // Surfaces: formulation II is optimized on mid-point landmarks (eq. 30).
+    let method = if surfaces && formulation == Formulation::II {
+        OptMethod::Midpoint
+    } else {
+        args.method
+    };
+    let integration = match method {
+        OptMethod::Gauss => Integration::Gauss(
+            args.points
+                .unwrap_or(p * args.reparam_degree + 1)
+                .clamp(1, 64),
+        ),
+        OptMethod::Midpoint => Integration::Midpoint(if surfaces {
+            args.landmarks.min(64)
+        } else {
+            args.landmarks
+        }),
+    };
+    CurveOptions {
+        formulation,
+        integration,
+        reparam_degree: args.reparam_degree,
+        reparam_coefficients: args.reparam_coefficients,
+        lambda_cut: args.lambda_cut,
+        stopping: Stopping {
+            max_iterations: args.max_iterations,
+            ..Stopping::default()
+        },
+        memory: 10,
+    }
+}
+
+fn landmarks_of(
+    curves: &[BSplineCurve],
+    reparams: &[CurveReparam],
+    n: usize,
+) -> Vec<Vec<Vec<f64>>> {
+    curves
+        .iter()
+        .zip(reparams)
+        .map(|(c, r)| {
+            (0..n)
+                .map(|j| c.point(r.eval((j as f64 + 0.5) / n as f64)))
+                .collect()
+        })
+        .collect()
+}
+
+fn model_quality(points: &[Vec<Vec<f64>>], weighting: Weighting) -> Result<serde_json::Value> {
+    let dim = points[0][0].len();
+    let pop = PointPopulation::try_new(dim, points.iter().map(|s| s.concat()).collect(), None)?;
+    let w = landmark_weights(&pop, weighting);
+    Ok(serde_json::to_value(quality(
+        &pop,
+        &w,
+        &QualityOptions::default(),
+    )?)?)
+}
+
+fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
+    points
+        .iter()
+        .map(|p| [p[0], p.get(1).copied().unwrap_or(0.0)])
+        .collect()
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    check_dir(&args)?;
+    if args.landmarks < 2 {
+        bail!("--landmarks must be at least 2");
+    }
+    let pop = input::load(&args.population)?;
+    let shapes = match &pop {
+        Population::Curves(shapes) => shapes,
+        Population::Surfaces(shapes) => return run_surfaces(&args, shapes),
+        Population::Points(_) => {
+            bail!("optimize needs curves or surfaces: fit the points first with `splinessm fit`")
+        }
+    };
+    let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
+    if shapes.iter().any(|s| s.reparam.is_some()) {
+        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
+    }
+    let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
+    let options = options_of(&args, p, false);
+    let (formulation, integration) = (options.formulation, options.integration);
+    let bar = progress_bar(&args);
+    let result = optimize_curves(curves.clone(), &options, &mut |r| {
+        bar.set_position(r.iteration as u64);
+        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+    })?;
+    bar.finish_and_clear();
+
+    fs::create_dir_all(&args.dir)
+        .with_context(|| format!("cannot create {}", args.dir.display()))?;
+    let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
+    let optimized = Population::Curves(
+        shapes
+            .iter()
+            .zip(&result.reparams)
+            .map(|(s, r)| CurveShape::new(s.name.clone(), s.curve.clone(), Some(r.clone())))
+            .collect::<Result<_, _>>()?,
+    );
+    file("optimized.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &optimized)?))?;
+    write_history(&file("history.csv").open()?, &result.history)?;
+    let n = args.landmarks;
+    let identity: Vec<CurveReparam> = vec![CurveReparam::identity(1, 2)?; curves.len()];
+    let before = landmarks_of(&curves, &identity, n);
+    let after = landmarks_of(&curves, &result.reparams, n);
+    let landmarks = Population::Points(
+        shapes
+            .iter()
+            .zip(&after)
+            .map(|(s, pts)| PointShape {
+                name: s.name.clone(),
+                points: pts.clone(),
+                grid: None,
+            })
+            .collect(),
+    );
+    file("landmarks.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
+    let weighting = if formulation == Formulation::II {
+        Weighting::ArcLength
+    } else {
+        Weighting::Uniform
+    };
+    let quality_before = model_quality(&before, weighting)?;
+    let quality_after = model_quality(&after, weighting)?;
+    let report = json!({
+        "population": args.population.display().to_string(),
+        "n_shapes": curves.len(),
+        "formulation": if formulation == Formulation::I { "I" } else { "II" },
+        "method": match integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
+        "points": match integration { Integration::Gauss(k) => k, Integration::Midpoint(k) => k },
+        "reparam_degree": args.reparam_degree,
+        "reparam_coefficients": args.reparam_coefficients,
+        "lambda_cut": result.lambda_cut,
+        "initial_description_length": result.initial.description_length,
+        "final_description_length": result.last.description_length,
+        "iterations": result.history.len().saturating_sub(1),
+        "termination": result.termination.describe(),
+        "wall_seconds": result.seconds,
+        "eigenvalues_before": result.initial.eigenvalues,
+        "eigenvalues_after": result.last.eigenvalues,
+        "landmarks": n,
+        "quality_weighting": if weighting == Weighting::Uniform { "uniform" } else { "arclength" },
+        "compactness": {"before": quality_before["compactness"], "after": quality_after["compactness"]},
+        "generalization": {"before": quality_before["generalization"], "after": quality_after["generalization"]},
+        "specificity": {"before": quality_before["specificity"], "after": quality_after["specificity"]},
+    });
+    file("report.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| {
+            serde_json::to_writer_pretty(&mut *w, &report)?;
+            writeln!(w)?;
+            Ok(())
+        })?;
+    plots(&args.dir, &result, &curves, &before, &after)?;
+    writeln!(
+        std::io::stdout(),
+        "description length {:.6} -> {:.6} in {} iterations ({}), {:.2} s",
+        result.initial.description_length,
+        result.last.description_length,
+        result.history.len().saturating_sub(1),
+        result.termination.describe(),
+        result.seconds
+    )?;
+    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg)", args.dir.display())?;
+    Ok(())
+}
+
+fn plots(
+    dir: &Path,
+    result: &splinessm_mdl::CurveOptimization,
+    curves: &[BSplineCurve],
+    before: &[Vec<Vec<f64>>],
+    after: &[Vec<Vec<f64>>],
+) -> Result<()> {
+    let dl = Series::new(
+        "description length",
+        result
+            .history
+            .iter()
+            .map(|r| (r.iteration as f64, r.value))
+            .collect(),
+    );
+    line_chart(
+        &dir.join("dl.svg"),
+        "Description length (eq. 47a)",
+        "iteration",
+        "DL",
+        &[dl],
+        false,
+    )?;
+    let fns: Vec<Series> = result
+        .reparams
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            Series::new(
+                format!("R_{}(u)", i + 1),
+                (0..=200)
+                    .map(|k| k as f64 / 200.0)
+                    .map(|u| (u, r.eval(u)))
+                    .collect(),
+            )
+        })
+        .collect();
+    functions_plot(
+        &dir.join("reparams.svg"),
+        "Optimized reparameterizations",
+        &fns,
+    )?;
+    let dense: Vec<Vec<[f64; 2]>> = curves
+        .iter()
+        .map(|c| {
+            xy(&(0..=400)
+                .map(|k| c.point(k as f64 / 400.0))
+                .collect::<Vec<_>>())
+        })
+        .collect();
+    // The first shapes side by side, three to a row, so that their landmarks can be compared.
+    let shown = dense.len().min(6);
+    let extent = |k: usize| {
+        let v = || dense.iter().take(shown).flatten().map(move |p| p[k]);
+        v().fold(f64::MIN, f64::max) - v().fold(f64::MAX, f64::min)
+    };
+    let (width, height) = (extent(0), extent(1));
+    let cols = if width > 2.0 * height { 1 } else { 3 };
+    let shift = |pts: &[[f64; 2]], i: usize| {
+        pts.iter()
+            .map(|p| {
+                [
+                    p[0] + 1.2 * width * (i % cols) as f64,
+                    p[1] - 1.3 * height * (i / cols) as f64,
+                ]
+            })
+            .collect::<Vec<_>>()
+    };
+    let stacked: Vec<Vec<[f64; 2]>> = dense
+        .iter()
+        .take(shown)
+        .enumerate()
+        .map(|(i, c)| shift(c, i))
+        .collect();
+    let marks = |lm: &[Vec<Vec<f64>>]| -> Vec<Vec<[f64; 2]>> {
+        lm.iter()
+            .take(shown)
+            .enumerate()
+            .map(|(i, l)| shift(&xy(l), i))
+            .collect()
+    };
+    curves_plot(
+        &dir.join("landmarks.svg"),
+        "Landmarks at the optimized correspondence (first shapes)",
+        &stacked,
+        Some(&marks(after)),
+    )?;
+    curves_plot(
+        &dir.join("landmarks-initial.svg"),
+        "Landmarks before the optimization (first shapes)",
+        &stacked,
+        Some(&marks(before)),
+    )?;
+    Ok(())
+}
+
+/// The surface branch: interior coefficients of `nb x nb` reparameterizations, every iterate
+/// certified bijective (eq. 34); landmarks are `N x N` grids.
+fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
+    let surfaces: Vec<BSplineSurface> = shapes.iter().map(|s| s.surface.clone()).collect();
+    let p = surfaces
+        .iter()
+        .map(|s| s.degree().0.max(s.degree().1))
+        .max()
+        .unwrap_or(1);
+    let options = options_of(args, p, true);
+    let bar = progress_bar(args);
+    let result = optimize_surfaces(surfaces.clone(), &options, &mut |r| {
+        bar.set_position(r.iteration as u64);
+        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+    })?;
+    bar.finish_and_clear();
+    fs::create_dir_all(&args.dir)
+        .with_context(|| format!("cannot create {}", args.dir.display()))?;
+    let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
+    let optimized = Population::Surfaces(
+        shapes
+            .iter()
+            .zip(&result.reparams)
+            .map(|(s, r)| SurfaceShape::new(s.name.clone(), s.surface.clone(), Some(r.clone())))
+            .collect::<Result<_, _>>()?,
+    );
+    file("optimized.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &optimized)?))?;
+    write_history(&file("history.csv").open()?, &result.history)?;
+    let n = args.landmarks.clamp(2, 64);
+    let grid = |r: &SurfaceReparam, s: &BSplineSurface| -> Vec<Vec<f64>> {
+        let t = |j: usize| (j as f64 + 0.5) / n as f64;
+        (0..n)
+            .flat_map(|a| (0..n).map(move |b| (t(a), t(b))))
+            .map(|(u, v)| {
+                let [x, y] = r.eval(u, v);
+                s.point(x, y)
+            })
+            .collect()
+    };
+    let identity = &result.reparams[0];
+    let before: Vec<Vec<Vec<f64>>> = surfaces.iter().map(|s| grid(identity, s)).collect();
+    let after: Vec<Vec<Vec<f64>>> = surfaces
+        .iter()
+        .zip(&result.reparams)
+        .map(|(s, r)| grid(r, s))
+        .collect();
+    let landmarks = Population::Points(
+        shapes
+            .iter()
+            .zip(&after)
+            .map(|(s, pts)| PointShape {
+                name: s.name.clone(),
+                points: pts.clone(),
+                grid: Some((n, n)),
+            })
+            .collect(),
+    );
+    file("landmarks.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
+    let weighting = if options.formulation == Formulation::II {
+        Weighting::ArcLength
+    } else {
+        Weighting::Uniform
+    };
+    let quality_of = |pts: &[Vec<Vec<f64>>]| -> Result<serde_json::Value> {
+        let dim = pts[0][0].len();
+        let pop =
+            PointPopulation::try_new(dim, pts.iter().map(|s| s.concat()).collect(), Some((n, n)))?;
+        let w = landmark_weights(&pop, weighting);
+        Ok(serde_json::to_value(quality(
+            &pop,
+            &w,
+            &QualityOptions::default(),
+        )?)?)
+    };
+    let (qb, qa) = (quality_of(&before)?, quality_of(&after)?);
+    let report = json!({
+        "population": args.population.display().to_string(),
+        "n_shapes": surfaces.len(),
+        "formulation": if options.formulation == Formulation::I { "I" } else { "II" },
+        "method": match options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
+        "points": match options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
+        "reparam_degree": [args.reparam_degree, args.reparam_degree],
+        "reparam_coefficients": [args.reparam_coefficients, args.reparam_coefficients],
+        "lambda_cut": result.lambda_cut,
+        "initial_description_length": result.initial.description_length,
+        "final_description_length": result.last.description_length,
+        "iterations": result.history.len().saturating_sub(1),
+        "termination": result.termination.describe(),
+        "wall_seconds": result.seconds,
+        "eigenvalues_before": result.initial.eigenvalues,
+        "eigenvalues_after": result.last.eigenvalues,
+        "landmarks": [n, n],
+        "quality_weighting": if weighting == Weighting::Uniform { "uniform" } else { "area" },
+        "compactness": {"before": qb["compactness"], "after": qa["compactness"]},
+        "generalization": {"before": qb["generalization"], "after": qa["generalization"]},
+        "specificity": {"before": qb["specificity"], "after": qa["specificity"]},
+    });
+    file("report.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| {
+            serde_json::to_writer_pretty(&mut *w, &report)?;
+            writeln!(w)?;
+            Ok(())
+        })?;
+    let dl = Series::new(
+        "description length",
+        result
+            .history
+            .iter()
+            .map(|r| (r.iteration as f64, r.value))
+            .collect(),
+    );
+    line_chart(
+        &args.dir.join("dl.svg"),
+        "Description length (eq. 47a)",
+        "iteration",
+        "DL",
+        &[dl],
+        false,
+    )?;
+    // Fig. 15(d-e): the parameter grid of each R_i (shape 2's and on), iso-lines side by side.
+    let mut lines: Vec<Vec<[f64; 2]>> = Vec::new();
+    for (i, r) in result.reparams.iter().enumerate().skip(1).take(4) {
+        let off = 1.2 * (i - 1) as f64;
+        for k in 0..=10 {
+            let c = k as f64 / 10.0;
+            lines.push(
+                (0..=50)
+                    .map(|j| r.eval(c, j as f64 / 50.0))
+                    .map(|[x, y]| [x + off, y])
+                    .collect(),
+            );
+            lines.push(
+                (0..=50)
+                    .map(|j| r.eval(j as f64 / 50.0, c))
+                    .map(|[x, y]| [x + off, y])
+                    .collect(),
+            );
+        }
+    }
+    curves_plot(
+        &args.dir.join("reparams.svg"),
+        "Optimized reparameterizations R_i (shapes 2-5), iso-parameter lines",
+        &lines,
+        None,
+    )?;
+    let span = surfaces[0]
+        .control_flat()
+        .chunks(surfaces[0].dim())
+        .map(|p| p[0])
+        .fold(f64::MIN, f64::max)
+        - surfaces[0]
+            .control_flat()
+            .chunks(surfaces[0].dim())
+            .map(|p| p[0])
+            .fold(f64::MAX, f64::min);
+    let marks: Vec<Vec<[f64; 2]>> = after
+        .iter()
+        .take(4)
+        .enumerate()
+        .map(|(i, l)| {
+            l.iter()
+                .map(|p| [p[0] + 1.15 * span * i as f64, p[1]])
+                .collect()
+        })
+        .collect();
+    curves_plot(
+        &args.dir.join("landmarks.svg"),
+        "Landmarks at the optimized correspondence (x-y, shapes 1-4)",
+        &[],
+        Some(&marks),
+    )?;
+    writeln!(
+        std::io::stdout(),
+        "description length {:.6} -> {:.6} in {} iterations ({}), {:.2} s",
+        result.initial.description_length,
+        result.last.description_length,
+        result.history.len().saturating_sub(1),
+        result.termination.describe(),
+        result.seconds
+    )?;
+    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg)", args.dir.display())?;
+    Ok(())
+}
+
+fn write_history(out: &crate::output::Output, history: &[splinessm_mdl::Record]) -> Result<()> {
+    out.write_with(|w: &mut dyn Write| {
+        writeln!(w, "iteration,description_length,gradient_norm,seconds")?;
+        for r in history {
+            writeln!(
+                w,
+                "{},{},{},{}",
+                r.iteration, r.value, r.gradient_norm, r.seconds
+            )?;
+        }
+        Ok(())
+    })
+}

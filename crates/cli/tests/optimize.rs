@@ -1,0 +1,144 @@
+//! `splinessm optimize`: the folder it writes, what the files hold, and its refusals.
+
+mod common;
+
+use common::splinessm;
+use predicates::prelude::*;
+use splinessm_io::{read_population, Population};
+
+fn line_bump(dir: &std::path::Path) {
+    splinessm(dir)
+        .args(["example", "line-bump", "-o", "lb.json"])
+        .assert()
+        .success();
+}
+
+#[test]
+fn optimize_writes_every_result_and_lowers_the_description_length() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    splinessm(dir.path())
+        .args([
+            "optimize",
+            "lb.json",
+            "--max-iterations",
+            "60",
+            "--landmarks",
+            "19",
+            "-o",
+            "out",
+        ])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("description length"));
+    let out = dir.path().join("out");
+    for f in [
+        "optimized.json",
+        "history.csv",
+        "landmarks.json",
+        "report.json",
+        "dl.svg",
+        "reparams.svg",
+        "landmarks.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let Population::Curves(shapes) = read_population(out.join("optimized.json")).unwrap() else {
+        panic!("curves")
+    };
+    assert_eq!(shapes.len(), 4);
+    assert!(shapes.iter().all(|s| s.reparam.is_some()));
+    let Population::Points(lm) = read_population(out.join("landmarks.json")).unwrap() else {
+        panic!("points")
+    };
+    assert!(lm.iter().all(|s| s.points.len() == 19));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let (a, b) = (
+        report["initial_description_length"].as_f64().unwrap(),
+        report["final_description_length"].as_f64().unwrap(),
+    );
+    assert!(b < a, "{a} -> {b}");
+    for key in ["compactness", "generalization", "specificity"] {
+        assert!(
+            report[key]["before"].is_array() && report[key]["after"].is_array(),
+            "{key}"
+        );
+    }
+    let ev = report["eigenvalues_after"].as_array().unwrap();
+    assert!(ev.windows(2).all(|w| w[0].as_f64() >= w[1].as_f64()));
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = history.lines();
+    assert_eq!(
+        lines.next(),
+        Some("iteration,description_length,gradient_norm,seconds")
+    );
+    let values: Vec<f64> = lines
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        values.windows(2).all(|w| w[1] <= w[0]),
+        "description length never increases"
+    );
+    assert!(std::fs::read_to_string(out.join("dl.svg"))
+        .unwrap()
+        .starts_with("<svg"));
+}
+
+#[test]
+fn optimize_refuses_a_folder_with_results_and_points() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    std::fs::create_dir(dir.path().join("full")).unwrap();
+    std::fs::write(dir.path().join("full/keep.txt"), "mine").unwrap();
+    splinessm(dir.path())
+        .args(["optimize", "lb.json", "-o", "full"])
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("not empty"));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("full/keep.txt")).unwrap(),
+        "mine"
+    );
+    splinessm(dir.path())
+        .args(["example", "quarter-circles", "-o", "qc.json"])
+        .assert()
+        .success();
+    splinessm(dir.path())
+        .args(["optimize", "qc.json", "-o", "o2"])
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("fit the points first"));
+    assert!(!dir.path().join("o2").exists());
+}
+
+#[test]
+fn optimize_surfaces_keeps_every_reparameterization_bijective() {
+    let dir = tempfile::tempdir().unwrap();
+    splinessm(dir.path())
+        .args(["example", "plane-bump", "-o", "pb.json"])
+        .assert()
+        .success();
+    splinessm(dir.path())
+        .args([
+            "optimize",
+            "pb.json",
+            "--reparam-coefficients",
+            "5",
+            "--landmarks",
+            "15",
+            "--max-iterations",
+            "15",
+            "-o",
+            "out",
+        ])
+        .assert()
+        .success();
+    // Reading the result re-certifies every reparameterization (det J > 0, eq. 34).
+    let Population::Surfaces(shapes) =
+        read_population(dir.path().join("out/optimized.json")).unwrap()
+    else {
+        panic!("surfaces")
+    };
+    assert!(shapes.iter().all(|s| s.reparam.is_some()));
+}
