@@ -47,6 +47,32 @@ fn line_bump(c: &mut Criterion) {
         },
         ..CurveOptions::default()
     };
+    // The hands (../shared/data), fitted as in docs/optimization.md, when the data is there.
+    let hands = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/hands/hands.points.json");
+    if let Ok(splinessm_io::Population::Points(shapes)) = splinessm_io::read_population(&hands) {
+        let fit = splinessm_fit::CurveFitOptions {
+            degree: 3,
+            n_control: 24,
+            ..splinessm_fit::CurveFitOptions::default()
+        };
+        let curves: Vec<_> = shapes
+            .iter()
+            .map(|s| splinessm_fit::fit_curve(&s.points, &fit).unwrap().curve)
+            .collect();
+        let options = CurveOptions {
+            formulation: Formulation::II,
+            integration: Integration::Midpoint(128),
+            stopping: Stopping {
+                max_iterations: 5000,
+                ..Stopping::default()
+            },
+            ..CurveOptions::default()
+        };
+        group.bench_function("hands 40 x cubic 24, FII nP=128", |b| {
+            b.iter(|| optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap())
+        });
+    }
     group.bench_function("plane-bump 6 x 20x20, 8x8 reparam, FII nP=31x31", |b| {
         b.iter(|| optimize_surfaces(surfaces.clone(), &options, &mut |_| {}).unwrap())
     });
