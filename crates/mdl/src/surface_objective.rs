@@ -9,8 +9,13 @@
 //!
 //! * `dDL/dx_ig = 2 omega_g Z_ig / (nS - 1)` and
 //!   `dx_ig / d(b_ik)_c = dS_i/dx_c (R_i(u_g, v_g)) N_k(u_g, v_g)`;
-//! * formulation II: `dDL/domega_g = q_g / (nS - 1)` through the quadrangle areas of the mean
-//!   grid, each split into two triangles, differentiated in their corners.
+//! * formulation II, mid-point: `dDL/domega_g = q_g / (nS - 1)` through the quadrangle areas
+//!   of the mean grid, each split into two triangles, differentiated in their corners;
+//! * formulation II, Gauss: `omega_g = w_g J_g / sum_h w_h J_h` with `J = |T_u x T_v|` of the
+//!   mean tangents `T_u = 1/nS sum_i (S_x X_u + S_y Y_u)` (and `T_v`), `R_i = (X, Y)`;
+//!   `dJ = alpha . dT_u + beta . dT_v` with `alpha = (|T_v|^2 T_u - (T_u.T_v) T_v) / J`,
+//!   `beta = (|T_u|^2 T_v - (T_u.T_v) T_u) / J`, and `dT_u` needs the second partials of `S_i`
+//!   and the derivatives `N_k,u`, `N_k,v` of the reparameterization basis.
 
 use splinessm_covariance::rule::{gauss_on_breaks, midpoint, union_breaks, TensorRule};
 use splinessm_covariance::Formulation;
@@ -27,15 +32,14 @@ pub struct SurfaceObjective {
     knots: (KnotVector, KnotVector),
     formulation: Formulation,
     rule: TensorRule,
+    /// Formulation II by Gauss: weights `|J|` of the mean shape at the rule's points.
+    jacobian: bool,
     lambda_cut: f64,
 }
 
 /// Why a surface objective cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SurfaceObjectiveError {
-    /// Formulation II by Gauss needs second derivatives of the shapes through `R`: not offered.
-    #[error("formulation II of surfaces is optimized with the mid-point rule (eq. 30): use --method midpoint")]
-    GaussII,
     /// A rule with no points.
     #[error("{0}")]
     Rule(String),
@@ -62,9 +66,6 @@ impl SurfaceObjective {
                 v: midpoint(n).map_err(rule_err)?,
             },
             Integration::Gauss(n) => {
-                if formulation == Formulation::II {
-                    return Err(SurfaceObjectiveError::GaussII);
-                }
                 let bu = union_breaks(
                     surfaces
                         .iter()
@@ -83,11 +84,14 @@ impl SurfaceObjective {
                 }
             }
         };
+        let jacobian =
+            formulation == Formulation::II && matches!(integration, Integration::Gauss(_));
         Ok(Self {
             surfaces,
             knots,
             formulation,
             rule,
+            jacobian,
             lambda_cut,
         })
     }
@@ -130,21 +134,58 @@ impl SurfaceObjective {
         let (nu_r, nv_r) = (ku.n_basis(), kv.n_basis());
         let (nu, nv) = (self.rule.u.len(), self.rule.v.len());
         let ng = nu * nv;
-        let bu: Vec<(usize, Vec<f64>)> = self.rule.u.nodes.iter().map(|&u| ku.basis(u)).collect();
-        let bv: Vec<(usize, Vec<f64>)> = self.rule.v.nodes.iter().map(|&v| kv.basis(v)).collect();
+        // Basis of the reparameterization knots and its derivative at the rule's nodes.
+        let basis_at = |k: &KnotVector, t: f64| {
+            let span = k.find_span(t);
+            let ders = k.basis_derivatives(span, t, 1);
+            (span, ders[0].clone(), ders[1].clone())
+        };
+        let bu: Vec<(usize, Vec<f64>, Vec<f64>)> =
+            self.rule.u.nodes.iter().map(|&u| basis_at(ku, u)).collect();
+        let bv: Vec<(usize, Vec<f64>, Vec<f64>)> =
+            self.rule.v.nodes.iter().map(|&v| basis_at(kv, v)).collect();
+        let jac = self.jacobian;
+        let order = if jac && with_gradient {
+            2
+        } else {
+            usize::from(with_gradient || jac)
+        };
         let mut x = vec![vec![0.0; ng * dim]; ns];
         let mut sx = vec![vec![0.0; ng * dim]; ns];
         let mut sy = vec![vec![0.0; ng * dim]; ns];
+        // Formulation II by Gauss: per shape and node, the chain-rule tangents A = dS(R)/du,
+        // B = dS(R)/dv, the second partials of S, and the partials of R.
+        let mut tan = vec![vec![0.0; ng * 2 * dim]; if jac { ns } else { 0 }];
+        let mut second = vec![vec![0.0; ng * 3 * dim]; if jac && with_gradient { ns } else { 0 }];
+        let mut rjac = vec![vec![0.0; ng * 4]; if jac { ns } else { 0 }];
         for i in 0..ns {
+            let map = reparams[i].as_surface();
             for a in 0..nu {
                 for b in 0..nv {
-                    let [rx, ry] = reparams[i].eval(self.rule.u.nodes[a], self.rule.v.nodes[b]);
-                    let p = self.surfaces[i].partials(rx, ry, usize::from(with_gradient));
+                    let rp =
+                        map.partials(self.rule.u.nodes[a], self.rule.v.nodes[b], usize::from(jac));
+                    let (rx, ry) = (rp[0][0][0], rp[0][0][1]);
+                    let p = self.surfaces[i].partials(rx, ry, order);
                     let g = a * nv + b;
                     x[i][g * dim..(g + 1) * dim].copy_from_slice(&p[0][0]);
-                    if with_gradient {
+                    if order >= 1 {
                         sx[i][g * dim..(g + 1) * dim].copy_from_slice(&p[1][0]);
                         sy[i][g * dim..(g + 1) * dim].copy_from_slice(&p[0][1]);
+                    }
+                    if jac {
+                        let (xu, yu, xv, yv) = (rp[1][0][0], rp[1][0][1], rp[0][1][0], rp[0][1][1]);
+                        rjac[i][g * 4..g * 4 + 4].copy_from_slice(&[xu, yu, xv, yv]);
+                        for c in 0..dim {
+                            tan[i][g * 2 * dim + c] = p[1][0][c] * xu + p[0][1][c] * yu;
+                            tan[i][g * 2 * dim + dim + c] = p[1][0][c] * xv + p[0][1][c] * yv;
+                        }
+                        if with_gradient {
+                            for c in 0..dim {
+                                second[i][g * 3 * dim + c] = p[2][0][c];
+                                second[i][g * 3 * dim + dim + c] = p[1][1][c];
+                                second[i][g * 3 * dim + 2 * dim + c] = p[0][2][c];
+                            }
+                        }
                     }
                 }
             }
@@ -156,10 +197,33 @@ impl SurfaceObjective {
             .iter()
             .map(|r| r.iter().zip(&mean).map(|(a, m)| a - m).collect())
             .collect();
-        let grid = (self.formulation == Formulation::II).then(|| AreaGrid::new(&mean, dim, nu, nv));
+        let grid = (self.formulation == Formulation::II && !jac)
+            .then(|| AreaGrid::new(&mean, dim, nu, nv));
+        // Formulation II by Gauss: mean tangents T_u, T_v and J = |T_u x T_v| (eq. 14).
+        let base = self.rule.weights();
+        let mut mean_tan = vec![0.0; ng * 2 * dim];
+        let mut jv = vec![0.0; ng];
+        let mut total = 1.0;
+        if jac {
+            for t in &tan {
+                mean_tan
+                    .iter_mut()
+                    .zip(t)
+                    .for_each(|(m, v)| *m += v / ns as f64);
+            }
+            for g in 0..ng {
+                let (tu, tv) = mean_tan[g * 2 * dim..(g + 1) * 2 * dim].split_at(dim);
+                let uu: f64 = tu.iter().map(|x| x * x).sum();
+                let vv: f64 = tv.iter().map(|x| x * x).sum();
+                let uv: f64 = tu.iter().zip(tv).map(|(a, b)| a * b).sum();
+                jv[g] = (uu * vv - uv * uv).max(0.0).sqrt();
+            }
+            total = base.iter().zip(&jv).map(|(w, j)| w * j).sum();
+        }
         let omega = match &grid {
             Some(g) => g.omega.clone(),
-            None => self.rule.weights(),
+            None if jac => base.iter().zip(&jv).map(|(w, j)| w * j / total).collect(),
+            None => base.clone(),
         };
         let (lambda, v) = eigen_descending(&xc, &omega, dim, ns);
         let dl = description_length(&lambda, self.lambda_cut);
@@ -202,9 +266,75 @@ impl SurfaceObjective {
             }
         }
         let mut grad = vec![vec![0.0; nu_r * nv_r * 2]; ns];
+        if jac {
+            let q: Vec<f64> = (0..ng)
+                .map(|g| {
+                    (0..ns)
+                        .map(|i| {
+                            (0..dim)
+                                .map(|c| xc[i][g * dim + c] * z[i][g * dim + c])
+                                .sum::<f64>()
+                        })
+                        .sum()
+                })
+                .collect();
+            let qbar: f64 = q.iter().zip(&omega).map(|(a, b)| a * b).sum();
+            for i in 0..ns {
+                for (a, (su, nu_v, nu_d)) in bu.iter().enumerate() {
+                    for (b, (sv, nv_v, nv_d)) in bv.iter().enumerate() {
+                        let g = a * nv + b;
+                        if jv[g] == 0.0 {
+                            continue;
+                        }
+                        let coef = scale * base[g] / total * (q[g] - qbar) / ns as f64;
+                        // dJ = alpha . dT_u + beta . dT_v.
+                        let (tu, tv) = mean_tan[g * 2 * dim..(g + 1) * 2 * dim].split_at(dim);
+                        let uu: f64 = tu.iter().map(|x| x * x).sum();
+                        let vv: f64 = tv.iter().map(|x| x * x).sum();
+                        let uv: f64 = tu.iter().zip(tv).map(|(a, b)| a * b).sum();
+                        let alpha: Vec<f64> = (0..dim)
+                            .map(|c| (vv * tu[c] - uv * tv[c]) / jv[g])
+                            .collect();
+                        let beta: Vec<f64> = (0..dim)
+                            .map(|c| (uu * tv[c] - uv * tu[c]) / jv[g])
+                            .collect();
+                        let [xu, yu, xv, yv] = [
+                            rjac[i][g * 4],
+                            rjac[i][g * 4 + 1],
+                            rjac[i][g * 4 + 2],
+                            rjac[i][g * 4 + 3],
+                        ];
+                        let sec = &second[i][g * 3 * dim..(g + 1) * 3 * dim];
+                        let (sxx, sxy, syy) = (&sec[..dim], &sec[dim..2 * dim], &sec[2 * dim..]);
+                        let (gx, gy) = (
+                            &sx[i][g * dim..(g + 1) * dim],
+                            &sy[i][g * dim..(g + 1) * dim],
+                        );
+                        let dot = |w: &[f64], f: &dyn Fn(usize) -> f64| {
+                            (0..dim).map(|c| w[c] * f(c)).sum::<f64>()
+                        };
+                        // Component 0 (the x coefficient of b_k) and 1 (the y coefficient).
+                        let n0 = dot(&alpha, &|c| sxx[c] * xu + sxy[c] * yu)
+                            + dot(&beta, &|c| sxx[c] * xv + sxy[c] * yv);
+                        let n1 = dot(&alpha, &|c| sxy[c] * xu + syy[c] * yu)
+                            + dot(&beta, &|c| sxy[c] * xv + syy[c] * yv);
+                        let (u0, u1) = (dot(&alpha, &|c| gx[c]), dot(&alpha, &|c| gy[c]));
+                        let (v0, v1) = (dot(&beta, &|c| gx[c]), dot(&beta, &|c| gy[c]));
+                        for (r, (wu, du)) in nu_v.iter().zip(nu_d).enumerate() {
+                            for (t, (wv, dv)) in nv_v.iter().zip(nv_d).enumerate() {
+                                let k = (su - d + r) * nv_r + (sv - e + t);
+                                let (n, nu_k, nv_k) = (wu * wv, du * wv, wu * dv);
+                                grad[i][2 * k] += coef * (n0 * n + u0 * nu_k + v0 * nv_k);
+                                grad[i][2 * k + 1] += coef * (n1 * n + u1 * nu_k + v1 * nv_k);
+                            }
+                        }
+                    }
+                }
+            }
+        }
         for i in 0..ns {
-            for (a, (su, nbu)) in bu.iter().enumerate() {
-                for (b, (sv, nbv)) in bv.iter().enumerate() {
+            for (a, (su, nbu, _)) in bu.iter().enumerate() {
+                for (b, (sv, nbv, _)) in bv.iter().enumerate() {
                     let g = a * nv + b;
                     let gx: f64 = (0..dim)
                         .map(|c| dx[i][g * dim + c] * sx[i][g * dim + c])

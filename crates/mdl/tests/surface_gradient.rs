@@ -76,3 +76,8 @@ fn formulation_i_midpoint() {
 fn formulation_ii_midpoint() {
     check(Formulation::II, Integration::Midpoint(15));
 }
+
+#[test]
+fn formulation_ii_gauss() {
+    check(Formulation::II, Integration::Gauss(3));
+}

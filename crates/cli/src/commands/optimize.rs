@@ -48,9 +48,10 @@ pub struct Args {
     /// Formulation of the covariance (II, eq. 12, resists the collapse of landmarks).
     #[arg(long, value_enum, default_value = "II")]
     formulation: FormulationArg,
-    /// How the covariance's integral is evaluated.
-    #[arg(long, value_enum, default_value_t = OptMethod::Gauss)]
-    method: OptMethod,
+    /// How the covariance's integral is evaluated. Default: gauss for curves, midpoint
+    /// (the landmarks of --landmarks, as the paper's Sec. 6.4) for surfaces.
+    #[arg(long, value_enum)]
+    method: Option<OptMethod>,
     /// Gauss points per span (default p d + 1, exact for formulation I by Table 2).
     #[arg(long, value_name = "N")]
     points: Option<usize>,
@@ -87,7 +88,7 @@ impl Args {
         Self {
             population,
             formulation: FormulationArg::II,
-            method: OptMethod::Gauss,
+            method: None,
             points: None,
             landmarks: 19,
             reparam_coefficients: 16,
@@ -130,12 +131,11 @@ fn options_of(args: &Args, p: usize, surfaces: bool) -> CurveOptions {
         FormulationArg::I => Formulation::I,
         FormulationArg::II => Formulation::II,
     };
-    // Surfaces: formulation II is optimized on mid-point landmarks (eq. 30).
-    let method = if surfaces && formulation == Formulation::II {
+    let method = args.method.unwrap_or(if surfaces {
         OptMethod::Midpoint
     } else {
-        args.method
-    };
+        OptMethod::Gauss
+    });
     let integration = match method {
         OptMethod::Gauss => Integration::Gauss(
             args.points
