@@ -13,7 +13,9 @@ use crate::options::{
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::rule::{gauss_on_breaks, midpoint, union_breaks, TensorRule};
 use crate::sampling::{sample_curves, sample_surfaces};
-use crate::weights::{curve_jacobian, grid_area_weights, polyline_weights, surface_jacobian};
+use crate::weights::{
+    curve_jacobian, grid_area_weights, polyline_weights, surface_jacobian, surface_jacobian_on_grid,
+};
 use crate::{analytic, coefficient};
 use splinessm_geometry::quadrature::Rule;
 use splinessm_geometry::{
@@ -186,17 +188,13 @@ fn surface_coefficient_road(
     let base = rule.weights();
     let weights = match weighting {
         Weighting::Plain => base,
-        Weighting::Jacobian => {
-            let mut w = Vec::with_capacity(base.len());
-            for (a, &u) in rule.u.nodes.iter().enumerate() {
-                for (b, &v) in rule.v.nodes.iter().enumerate() {
-                    let d = mean.partials(u, v, 1);
-                    let partials: Vec<f64> = d[1][0].iter().chain(&d[0][1]).copied().collect();
-                    w.push(base[a * rule.v.len() + b] * surface_jacobian(&partials, dim)[0]);
-                }
-            }
-            normalized(w)?
-        }
+        Weighting::Jacobian => normalized(
+            surface_jacobian_on_grid(&mean, &rule.u.nodes, &rule.v.nodes)
+                .iter()
+                .zip(&base)
+                .map(|(j, w)| w * j)
+                .collect(),
+        )?,
         Weighting::Discrete => {
             let mean = &mean;
             let pts: Vec<f64> = rule

@@ -2,12 +2,72 @@
 //! points, and its discrete stand-ins, arc length (eq. 29) and area (eq. 30) around each
 //! landmark of the mean shape.
 
+use splinessm_geometry::BSplineSurface;
+
 /// `|J(u_g)| = |Sbar'(u_g)|` (eq. 13) from the mean shape's derivatives, `dim` per point.
 pub fn curve_jacobian(mean_derivatives: &[f64], dim: usize) -> Vec<f64> {
     mean_derivatives
         .chunks(dim)
         .map(|d| d.iter().map(|x| x * x).sum::<f64>().sqrt())
         .collect()
+}
+
+/// `|J|` (eq. 14) of a surface at every point of the tensor grid `u x v` (u-major), the
+/// same numbers as [`surface_jacobian`] of `BSplineSurface::partials` at each point but at
+/// the cost of the grid's rows: the contraction in `u` is done once per `u` node for every
+/// column of the net, then each point only contracts in `v`.
+pub fn surface_jacobian_on_grid(surface: &BSplineSurface, u: &[f64], v: &[f64]) -> Vec<f64> {
+    let (p, q) = surface.degree();
+    let (ku, kv) = (surface.knots_u(), surface.knots_v());
+    let (ua, ub) = ku.domain();
+    let (va, vb) = kv.domain();
+    let dim = surface.dim();
+    let (_, nv) = surface.n_control();
+    let net = surface.control_flat();
+    let v_basis: Vec<(usize, Vec<Vec<f64>>)> = v
+        .iter()
+        .map(|&v| {
+            let v = v.clamp(va, vb);
+            let span = kv.find_span(v);
+            (span, kv.basis_derivatives(span, v, 1))
+        })
+        .collect();
+    let mut out = Vec::with_capacity(u.len() * v.len());
+    // row[k][j * dim + c]: sum_r N^(k)_r(u) P[su - p + r][j][c], for k = 0 (value), 1 (d/du).
+    let mut row = [vec![0.0; nv * dim], vec![0.0; nv * dim]];
+    let mut partials = vec![0.0; 2 * dim];
+    for &u in u {
+        let u = u.clamp(ua, ub);
+        let su = ku.find_span(u);
+        let nu_d = ku.basis_derivatives(su, u, 1);
+        for (k, row) in row.iter_mut().enumerate() {
+            row.iter_mut().for_each(|x| *x = 0.0);
+            for r in 0..=p {
+                let w = nu_d[k][r];
+                let line = &net[(su - p + r) * nv * dim..(su - p + r + 1) * nv * dim];
+                for (o, &c) in row.iter_mut().zip(line) {
+                    *o += w * c;
+                }
+            }
+        }
+        for (sv, nv_d) in &v_basis {
+            partials.iter_mut().for_each(|x| *x = 0.0);
+            // S_u = sum_s N_s(v) row[1][sv - q + s], S_v = sum_s N'_s(v) row[0][sv - q + s].
+            let (du, dv) = partials.split_at_mut(dim);
+            for (s, &w) in nv_d[0].iter().enumerate() {
+                let j = (sv - q + s) * dim;
+                let pt = &row[1][j..j + dim];
+                du.iter_mut().zip(pt).for_each(|(o, &c)| *o += w * c);
+            }
+            for (s, &w) in nv_d[1].iter().enumerate() {
+                let j = (sv - q + s) * dim;
+                let pt = &row[0][j..j + dim];
+                dv.iter_mut().zip(pt).for_each(|(o, &c)| *o += w * c);
+            }
+            out.push(surface_jacobian(&partials, dim)[0]);
+        }
+    }
+    out
 }
 
 /// `|J(u_g, v_g)| = |Sbar_u x Sbar_v|` (eq. 14) from the mean shape's partials (`2 dim` per
@@ -82,6 +142,7 @@ fn triangle_area(a: &[f64], b: &[f64], c: &[f64], dim: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use splinessm_geometry::KnotVector;
 
     #[test]
     fn polyline_weights_sum_to_length() {
@@ -102,6 +163,36 @@ mod tests {
         let w = grid_area_weights(&pts, 3, 3, 3);
         assert!((w.iter().sum::<f64>() - 4.0).abs() < 1e-15);
         assert!((w[4] - 1.0).abs() < 1e-15 && (w[0] - 0.25).abs() < 1e-15);
+    }
+
+    #[test]
+    fn grid_jacobian_is_the_pointwise_one() {
+        // A bi-quadratic by cubic surface on uneven knots, in 3-D.
+        let ku = KnotVector::try_new(2, vec![0., 0., 0., 0.3, 0.5, 1., 1., 1.]).unwrap();
+        let kv = KnotVector::try_new(3, vec![0., 0., 0., 0., 0.6, 1., 1., 1., 1.]).unwrap();
+        let net: Vec<Vec<Vec<f64>>> = (0..5)
+            .map(|a| {
+                (0..5)
+                    .map(|b| {
+                        let (x, y) = (a as f64, b as f64);
+                        vec![x + 0.1 * y * y, y - 0.2 * x, (x * y).sin()]
+                    })
+                    .collect()
+            })
+            .collect();
+        let s = BSplineSurface::try_new(ku, kv, &net).unwrap();
+        let u = [0.0, 0.1, 0.3, 0.45, 0.9, 1.0];
+        let v = [0.0, 0.2, 0.6, 0.61, 1.0];
+        let grid = surface_jacobian_on_grid(&s, &u, &v);
+        let mut k = 0;
+        for &a in &u {
+            for &b in &v {
+                let d = s.partials(a, b, 1);
+                let partials: Vec<f64> = d[1][0].iter().chain(&d[0][1]).copied().collect();
+                assert_eq!(grid[k], surface_jacobian(&partials, 3)[0], "({a}, {b})");
+                k += 1;
+            }
+        }
     }
 
     #[test]

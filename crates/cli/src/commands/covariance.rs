@@ -1,16 +1,18 @@
 //! `splinessm covariance`: the nS x nS covariance of a population (Sec. 2-4 of the paper)
-//! with its Frobenius norm (eq. 48) and eigenvalues, as a readable summary or JSON.
+//! with its Frobenius norm (eq. 48) and eigenvalues, as a readable summary or JSON, and
+//! optionally the matrix as a NumPy `.npy` file (`--npy`, float64, C order, nS x nS).
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
+use npyz::WriterBuilder;
 use serde_json::json;
 use splinessm_covariance::{curve_covariance, point_covariance, surface_covariance, Covariance};
 
 use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{Output, OutputArgs};
 
 /// Shapes up to which the summary prints the whole matrix.
 const PRINT_MATRIX_UP_TO: usize = 12;
@@ -27,6 +29,10 @@ pub struct Args {
     /// eigenvalues, explained_variance) instead of a summary.
     #[arg(long)]
     json: bool,
+    /// Also write the nS x nS matrix to this NumPy file (float64, C order; refused if it
+    /// exists, unless --force).
+    #[arg(long, value_name = "C.npy")]
+    npy: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -41,9 +47,32 @@ pub fn compute(shapes: &Shapes, compute: &ComputeArgs) -> Result<Covariance> {
     })
 }
 
+/// Writes the rows of a square matrix as a float64 `.npy` (NPY format, C order).
+fn write_npy(rows: &[Vec<f64>], out: &Output) -> Result<()> {
+    let n = rows.len() as u64;
+    out.write_with(|w: &mut dyn Write| {
+        let mut npy = npyz::WriteOptions::<f64>::new()
+            .default_dtype()
+            .shape(&[n, n])
+            .writer(w)
+            .begin_nd()?;
+        npy.extend(rows.iter().flatten().copied())?;
+        npy.finish()?;
+        Ok(())
+    })
+    .context("writing the .npy matrix")
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     let output = args.output.open()?;
+    let npy = match &args.npy {
+        Some(p) if p.as_os_str() == "-" => {
+            bail!("--npy needs a file name (the .npy is binary, not for standard output)")
+        }
+        Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
+        None => None,
+    };
     let pop = input::load(&args.population)?;
     let shapes = shapes(&pop)?;
     let cov = compute(&shapes, &args.compute)?;
@@ -55,7 +84,7 @@ pub fn run(args: Args) -> Result<()> {
     let frobenius = cov.frobenius(par);
     let n = cov.n_shapes();
     // The nS x nS matrix only when it is printed (thousands of shapes make it large).
-    let rows: Vec<Vec<f64>> = if args.json || n <= PRINT_MATRIX_UP_TO {
+    let rows: Vec<Vec<f64>> = if args.json || n <= PRINT_MATRIX_UP_TO || npy.is_some() {
         let matrix = cov.matrix(par);
         (0..n)
             .map(|i| (0..n).map(|j| matrix[(i, j)]).collect())
@@ -63,6 +92,9 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         Vec::new()
     };
+    if let Some(out) = &npy {
+        write_npy(&rows, out)?;
+    }
     output.write_with(|out: &mut dyn Write| {
         if args.json {
             let value = json!({
