@@ -114,10 +114,14 @@ pub fn run(args: Args) -> Result<()> {
         } else {
             writeln!(
                 out,
-                "population   {} ({} {}s, dimension {})",
+                "population   {} ({} {}, dimension {})",
                 args.population.display(),
                 n,
-                pop.kind().as_str(),
+                match pop.kind() {
+                    splinessm_io::ShapeKind::Curve => "curves",
+                    splinessm_io::ShapeKind::Surface => "surfaces",
+                    splinessm_io::ShapeKind::Points => "point sets",
+                },
                 pop.dim()
             )?;
             let points = cov

@@ -302,7 +302,7 @@ pub fn run(args: Args) -> Result<()> {
         result.termination.describe(),
         result.seconds
     )?;
-    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg)", args.dir.display())?;
+    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg, landmarks-initial.svg)", args.dir.display())?;
     Ok(())
 }
 
@@ -587,7 +587,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         result.termination.describe(),
         result.seconds
     )?;
-    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg)", args.dir.display())?;
+    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg, landmarks-initial.svg)", args.dir.display())?;
     Ok(())
 }
 

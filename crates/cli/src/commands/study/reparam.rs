@@ -12,6 +12,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use std::io::Write;
+
 use anyhow::{bail, Result};
 use splinessm_covariance::{
     curve_covariance, CovarianceOptions, CurvePopulation, Formulation, Method, Par,
@@ -226,11 +228,12 @@ pub fn run(args: Args) -> Result<()> {
     plot_reparams(dir, &cases)?;
     let summary = summary(&rows, &counts);
     write_text(&dir.join("summary.txt"), &summary)?;
-    print!("{summary}");
-    println!(
+    write!(std::io::stdout(), "{summary}")?;
+    writeln!(
+        std::io::stdout(),
         "results in {}/ (reparam.csv, summary.txt, fig10*.svg, fig11*.svg, fig12*.svg)",
         dir.display()
-    );
+    )?;
     Ok(())
 }
 

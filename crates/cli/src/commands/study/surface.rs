@@ -21,6 +21,8 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use std::io::Write;
+
 use anyhow::{bail, Result};
 use splinessm_covariance::{
     surface_covariance, Covariance, CovarianceOptions, Formulation, Method, Par, SurfacePopulation,
@@ -280,11 +282,12 @@ pub fn run(args: Args) -> Result<()> {
     }
     let summary = summary(&rows, args.reference, max);
     write_text(&dir.join("summary.txt"), &summary)?;
-    print!("{summary}");
-    println!(
+    write!(std::io::stdout(), "{summary}")?;
+    writeln!(
+        std::io::stdout(),
         "results in {}/ (surface.csv, summary.txt, surface-errors.svg, reparam-*.svg)",
         dir.display()
-    );
+    )?;
     Ok(())
 }
 
