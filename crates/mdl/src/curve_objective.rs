@@ -20,8 +20,7 @@ use splinessm_covariance::Formulation;
 use splinessm_geometry::quadrature::gauss_legendre;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
-use crate::eigen::{eigen_descending, gradient_kernel};
-use crate::objective::{description_length, description_length_derivative};
+use crate::eigen::{spectral, SpectralGradient};
 use crate::piecewise::Piecewise;
 
 /// How the integral of the covariance is evaluated during the optimization.
@@ -271,47 +270,27 @@ impl CurveObjective {
             },
         };
         let omega = weights.omega();
-        let (lambda, v) = eigen_descending(&xc, &omega, dim, ns);
-        let dl = description_length(&lambda, self.lambda_cut);
-        if !with_gradient {
+        let (lambda, dl, spectral_gradient) =
+            spectral(&xc, &omega, dim, self.lambda_cut, with_gradient);
+        let Some(SpectralGradient {
+            mut dx,
+            q,
+            qbar,
+            scale,
+        }) = spectral_gradient
+        else {
             return Evaluation {
                 description_length: dl,
                 eigenvalues: lambda,
                 gradient: None,
             };
-        }
-        let phi = description_length_derivative(&lambda, self.lambda_cut);
-        let z = gradient_kernel(&xc, &v, &phi);
-        let scale = 1.0 / (ns - 1) as f64;
+        };
         let nb = self.knots.n_basis();
-        // dDL/dx_ig from the samples, and from the weights where they depend on landmarks.
-        let mut dx: Vec<Vec<f64>> = z
-            .iter()
-            .map(|zi| {
-                zi.iter()
-                    .enumerate()
-                    .map(|(k, v)| 2.0 * scale * omega[k / dim] * v)
-                    .collect()
-            })
-            .collect();
-        let q: Vec<f64> = (0..ng)
-            .map(|g| {
-                (0..ns)
-                    .map(|i| {
-                        (0..dim)
-                            .map(|c| xc[i][g * dim + c] * z[i][g * dim + c])
-                            .sum::<f64>()
-                    })
-                    .sum()
-            })
-            .collect();
-        let qbar: f64 = q.iter().zip(&omega).map(|(a, b)| a * b).sum();
         let mut grad = vec![vec![0.0; nb]; ns];
         match &weights {
             Weights::Plain(_) => {}
             Weights::Polyline(poly) => {
-                for (i, dxi) in dx.iter_mut().enumerate() {
-                    let _ = i;
+                for dxi in dx.iter_mut() {
                     poly.add_landmark_gradient(&q, qbar, scale / ns as f64, dxi);
                 }
             }

@@ -71,3 +71,57 @@ pub fn gradient_kernel(xc: &[Vec<f64>], v: &[Vec<f64>], phi: &[f64]) -> Vec<Vec<
     }
     z
 }
+
+/// What the eigenvalue derivatives give every objective, curves and surfaces alike.
+pub struct SpectralGradient {
+    /// `dDL/dx_ig` from the samples: `2 omega_g Z_ig / (nS - 1)`.
+    pub dx: Vec<Vec<f64>>,
+    /// `q_g = sum_i Xc_ig . Z_ig`, so that `dDL/domega_g = q_g / (nS - 1)`.
+    pub q: Vec<f64>,
+    /// `sum_g omega_g q_g`, which the normalizer of formulation II's weights subtracts.
+    pub qbar: f64,
+    /// `1 / (nS - 1)`.
+    pub scale: f64,
+}
+
+/// The eigenvalues (descending), the description length of eq. 47a and, when asked for, the
+/// gradient's sample and weight parts, for centered samples `xc` with weights `omega`.
+pub fn spectral(
+    xc: &[Vec<f64>],
+    omega: &[f64],
+    dim: usize,
+    lambda_cut: f64,
+    with_gradient: bool,
+) -> (Vec<f64>, f64, Option<SpectralGradient>) {
+    let ns = xc.len();
+    let (lambda, v) = eigen_descending(xc, omega, dim, ns);
+    let dl = crate::objective::description_length(&lambda, lambda_cut);
+    if !with_gradient {
+        return (lambda, dl, None);
+    }
+    let phi = crate::objective::description_length_derivative(&lambda, lambda_cut);
+    let z = gradient_kernel(xc, &v, &phi);
+    let scale = 1.0 / (ns - 1) as f64;
+    let dx = z
+        .iter()
+        .map(|zi| {
+            zi.iter()
+                .enumerate()
+                .map(|(k, v)| 2.0 * scale * omega[k / dim] * v)
+                .collect()
+        })
+        .collect();
+    let q: Vec<f64> = (0..omega.len())
+        .map(|g| {
+            (0..ns)
+                .map(|i| {
+                    (0..dim)
+                        .map(|c| xc[i][g * dim + c] * z[i][g * dim + c])
+                        .sum::<f64>()
+                })
+                .sum()
+        })
+        .collect();
+    let qbar = q.iter().zip(omega).map(|(a, b)| a * b).sum();
+    (lambda, dl, Some(SpectralGradient { dx, q, qbar, scale }))
+}

@@ -22,8 +22,7 @@ use splinessm_covariance::Formulation;
 use splinessm_geometry::{BSplineSurface, KnotVector, SurfaceReparam};
 
 use crate::curve_objective::{Evaluation, Integration};
-use crate::eigen::{eigen_descending, gradient_kernel};
-use crate::objective::{description_length, description_length_derivative};
+use crate::eigen::{spectral, SpectralGradient};
 
 /// The description length of a surface population as a function of its reparameterizations.
 #[derive(Debug, Clone)]
@@ -225,40 +224,22 @@ impl SurfaceObjective {
             None if jac => base.iter().zip(&jv).map(|(w, j)| w * j / total).collect(),
             None => base.clone(),
         };
-        let (lambda, v) = eigen_descending(&xc, &omega, dim, ns);
-        let dl = description_length(&lambda, self.lambda_cut);
-        if !with_gradient {
+        let (lambda, dl, spectral_gradient) =
+            spectral(&xc, &omega, dim, self.lambda_cut, with_gradient);
+        let Some(SpectralGradient {
+            mut dx,
+            q,
+            qbar,
+            scale,
+        }) = spectral_gradient
+        else {
             return Evaluation {
                 description_length: dl,
                 eigenvalues: lambda,
                 gradient: None,
             };
-        }
-        let phi = description_length_derivative(&lambda, self.lambda_cut);
-        let z = gradient_kernel(&xc, &v, &phi);
-        let scale = 1.0 / (ns - 1) as f64;
-        let mut dx: Vec<Vec<f64>> = z
-            .iter()
-            .map(|zi| {
-                zi.iter()
-                    .enumerate()
-                    .map(|(k, v)| 2.0 * scale * omega[k / dim] * v)
-                    .collect()
-            })
-            .collect();
+        };
         if let Some(grid) = &grid {
-            let q: Vec<f64> = (0..ng)
-                .map(|g| {
-                    (0..ns)
-                        .map(|i| {
-                            (0..dim)
-                                .map(|c| xc[i][g * dim + c] * z[i][g * dim + c])
-                                .sum::<f64>()
-                        })
-                        .sum()
-                })
-                .collect();
-            let qbar: f64 = q.iter().zip(&omega).map(|(a, b)| a * b).sum();
             let mut common = vec![0.0; ng * dim];
             grid.add_landmark_gradient(&q, qbar, scale / ns as f64, &mut common);
             for dxi in dx.iter_mut() {
@@ -267,18 +248,6 @@ impl SurfaceObjective {
         }
         let mut grad = vec![vec![0.0; nu_r * nv_r * 2]; ns];
         if jac {
-            let q: Vec<f64> = (0..ng)
-                .map(|g| {
-                    (0..ns)
-                        .map(|i| {
-                            (0..dim)
-                                .map(|c| xc[i][g * dim + c] * z[i][g * dim + c])
-                                .sum::<f64>()
-                        })
-                        .sum()
-                })
-                .collect();
-            let qbar: f64 = q.iter().zip(&omega).map(|(a, b)| a * b).sum();
             for i in 0..ns {
                 for (a, (su, nu_v, nu_d)) in bu.iter().enumerate() {
                     for (b, (sv, nv_v, nv_d)) in bv.iter().enumerate() {
