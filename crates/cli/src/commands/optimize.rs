@@ -216,7 +216,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
     let options = options_of(&args, p, false);
-    let (formulation, integration) = (options.formulation, options.integration);
+    let formulation = options.formulation;
     let bar = progress_bar(&args);
     let result = optimize_curves(curves.clone(), &options, &mut |r| {
         bar.set_position(r.iteration as u64);
@@ -263,46 +263,32 @@ pub fn run(args: Args) -> Result<()> {
     };
     let quality_before = model_quality(&before, weighting)?;
     let quality_after = model_quality(&after, weighting)?;
-    let report = json!({
-        "population": args.population.display().to_string(),
-        "n_shapes": curves.len(),
-        "formulation": if formulation == Formulation::I { "I" } else { "II" },
-        "method": match integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
-        "points": match integration { Integration::Gauss(k) => k, Integration::Midpoint(k) => k },
-        "reparam_degree": args.reparam_degree,
-        "reparam_coefficients": args.reparam_coefficients,
-        "lambda_cut": result.lambda_cut,
-        "initial_description_length": result.initial.description_length,
-        "final_description_length": result.last.description_length,
-        "iterations": result.history.len().saturating_sub(1),
-        "termination": result.termination.describe(),
-        "wall_seconds": result.seconds,
-        "eigenvalues_before": result.initial.eigenvalues,
-        "eigenvalues_after": result.last.eigenvalues,
-        "landmarks": n,
-        "quality_weighting": if weighting == Weighting::Uniform { "uniform" } else { "arclength" },
-        "compactness": {"before": quality_before["compactness"], "after": quality_after["compactness"]},
-        "generalization": {"before": quality_before["generalization"], "after": quality_after["generalization"]},
-        "specificity": {"before": quality_before["specificity"], "after": quality_after["specificity"]},
-    });
-    file("report.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| {
-            serde_json::to_writer_pretty(&mut *w, &report)?;
-            writeln!(w)?;
-            Ok(())
-        })?;
-    plots(&args.dir, &result, &curves, &before, &after)?;
-    writeln!(
-        std::io::stdout(),
-        "description length {:.6} -> {:.6} in {} iterations ({}), {:.2} s",
-        result.initial.description_length,
-        result.last.description_length,
-        result.history.len().saturating_sub(1),
-        result.termination.describe(),
-        result.seconds
+    let outcome = Outcome {
+        n_shapes: curves.len(),
+        options: &options,
+        lambda_cut: result.lambda_cut,
+        initial: &result.initial,
+        last: &result.last,
+        history: &result.history,
+        termination: result.termination,
+        seconds: result.seconds,
+    };
+    write_report(
+        &args,
+        &outcome,
+        json!(args.reparam_degree),
+        json!(args.reparam_coefficients),
+        json!(n),
+        if weighting == Weighting::Uniform {
+            "uniform"
+        } else {
+            "arclength"
+        },
+        &quality_before,
+        &quality_after,
     )?;
-    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg, landmarks-initial.svg)", args.dir.display())?;
+    plots(&args.dir, &result, &curves, &before, &after)?;
+    print_summary(&args, &outcome, "landmarks.svg, landmarks-initial.svg")?;
     Ok(())
 }
 
@@ -481,35 +467,31 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         )?)?)
     };
     let (qb, qa) = (quality_of(&before)?, quality_of(&after)?);
-    let report = json!({
-        "population": args.population.display().to_string(),
-        "n_shapes": surfaces.len(),
-        "formulation": if options.formulation == Formulation::I { "I" } else { "II" },
-        "method": match options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
-        "points": match options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
-        "reparam_degree": [args.reparam_degree, args.reparam_degree],
-        "reparam_coefficients": [args.reparam_coefficients, args.reparam_coefficients],
-        "lambda_cut": result.lambda_cut,
-        "initial_description_length": result.initial.description_length,
-        "final_description_length": result.last.description_length,
-        "iterations": result.history.len().saturating_sub(1),
-        "termination": result.termination.describe(),
-        "wall_seconds": result.seconds,
-        "eigenvalues_before": result.initial.eigenvalues,
-        "eigenvalues_after": result.last.eigenvalues,
-        "landmarks": [n, n],
-        "quality_weighting": if weighting == Weighting::Uniform { "uniform" } else { "area" },
-        "compactness": {"before": qb["compactness"], "after": qa["compactness"]},
-        "generalization": {"before": qb["generalization"], "after": qa["generalization"]},
-        "specificity": {"before": qb["specificity"], "after": qa["specificity"]},
-    });
-    file("report.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| {
-            serde_json::to_writer_pretty(&mut *w, &report)?;
-            writeln!(w)?;
-            Ok(())
-        })?;
+    let outcome = Outcome {
+        n_shapes: surfaces.len(),
+        options: &options,
+        lambda_cut: result.lambda_cut,
+        initial: &result.initial,
+        last: &result.last,
+        history: &result.history,
+        termination: result.termination,
+        seconds: result.seconds,
+    };
+    let (d, nb) = (args.reparam_degree, args.reparam_coefficients);
+    write_report(
+        args,
+        &outcome,
+        json!([d, d]),
+        json!([nb, nb]),
+        json!([n, n]),
+        if weighting == Weighting::Uniform {
+            "uniform"
+        } else {
+            "area"
+        },
+        &qb,
+        &qa,
+    )?;
     let dl = Series::new(
         "description length",
         result
@@ -578,16 +560,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         &[],
         Some(&marks),
     )?;
-    writeln!(
-        std::io::stdout(),
-        "description length {:.6} -> {:.6} in {} iterations ({}), {:.2} s",
-        result.initial.description_length,
-        result.last.description_length,
-        result.history.len().saturating_sub(1),
-        result.termination.describe(),
-        result.seconds
-    )?;
-    writeln!(std::io::stdout(), "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, landmarks.svg, landmarks-initial.svg)", args.dir.display())?;
+    print_summary(args, &outcome, "landmarks.svg")?;
     Ok(())
 }
 
@@ -603,4 +576,75 @@ fn write_history(out: &crate::output::Output, history: &[splinessm_mdl::Record])
         }
         Ok(())
     })
+}
+
+/// What both branches report.
+struct Outcome<'a> {
+    n_shapes: usize,
+    options: &'a CurveOptions,
+    lambda_cut: f64,
+    initial: &'a splinessm_mdl::Evaluation,
+    last: &'a splinessm_mdl::Evaluation,
+    history: &'a [splinessm_mdl::Record],
+    termination: splinessm_mdl::Termination,
+    seconds: f64,
+}
+
+/// Writes `report.json`.
+#[allow(clippy::too_many_arguments)]
+fn write_report(
+    args: &Args,
+    o: &Outcome<'_>,
+    degree: serde_json::Value,
+    coefficients: serde_json::Value,
+    landmarks: serde_json::Value,
+    weighting: &str,
+    before: &serde_json::Value,
+    after: &serde_json::Value,
+) -> Result<()> {
+    let report = json!({
+        "population": args.population.display().to_string(),
+        "n_shapes": o.n_shapes,
+        "formulation": if o.options.formulation == Formulation::I { "I" } else { "II" },
+        "method": match o.options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
+        "points": match o.options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
+        "reparam_degree": degree,
+        "reparam_coefficients": coefficients,
+        "lambda_cut": o.lambda_cut,
+        "initial_description_length": o.initial.description_length,
+        "final_description_length": o.last.description_length,
+        "iterations": o.history.len().saturating_sub(1),
+        "termination": o.termination.describe(),
+        "wall_seconds": o.seconds,
+        "eigenvalues_before": o.initial.eigenvalues,
+        "eigenvalues_after": o.last.eigenvalues,
+        "landmarks": landmarks,
+        "quality_weighting": weighting,
+        "compactness": {"before": before["compactness"], "after": after["compactness"]},
+        "generalization": {"before": before["generalization"], "after": after["generalization"]},
+        "specificity": {"before": before["specificity"], "after": after["specificity"]},
+    });
+    OutputArgs::to(args.dir.join("report.json"), true)
+        .open()?
+        .write_with(|w: &mut dyn Write| {
+            serde_json::to_writer_pretty(&mut *w, &report)?;
+            writeln!(w)?;
+            Ok(())
+        })
+}
+
+/// The two lines printed at the end; `plots` names the landmark plots written.
+fn print_summary(args: &Args, o: &Outcome<'_>, plots: &str) -> Result<()> {
+    let mut out = std::io::stdout();
+    writeln!(
+        out,
+        "description length {:.6} -> {:.6} in {} iterations ({}), {:.2} s",
+        o.initial.description_length,
+        o.last.description_length,
+        o.history.len().saturating_sub(1),
+        o.termination.describe(),
+        o.seconds
+    )?;
+    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, {plots})", args.dir.display())?;
+    Ok(())
 }
