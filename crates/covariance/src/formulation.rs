@@ -290,23 +290,21 @@ pub fn curve_covariance(
                 } else {
                     Weighting::Plain
                 };
-                let features = curve_coefficient_road(pop, &rule, weighting, options.par)?;
-                return Ok(Covariance {
-                    features,
-                    formulation: options.formulation,
-                    method: Some(options.method),
-                    points: Some(n),
-                });
-            }
-            let s = sample_curves(pop, &rule.nodes, ii);
-            let f = if ii {
-                let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
-                let w = rule.weights.iter().zip(&j).map(|(a, b)| a * b).collect();
-                weighted(&s.values, dim, w)?
+                (
+                    curve_coefficient_road(pop, &rule, weighting, options.par)?,
+                    Some(n),
+                )
             } else {
-                plain(&s.values, dim, rule.weights.clone())?
-            };
-            (f, Some(n))
+                let s = sample_curves(pop, &rule.nodes, ii);
+                let f = if ii {
+                    let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
+                    let w = rule.weights.iter().zip(&j).map(|(a, b)| a * b).collect();
+                    weighted(&s.values, dim, w)?
+                } else {
+                    plain(&s.values, dim, rule.weights.clone())?
+                };
+                (f, Some(n))
+            }
         }
         Method::Midpoint => {
             let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
@@ -317,22 +315,20 @@ pub fn curve_covariance(
                 } else {
                     Weighting::Plain
                 };
-                let features = curve_coefficient_road(pop, &rule, weighting, options.par)?;
-                return Ok(Covariance {
-                    features,
-                    formulation: options.formulation,
-                    method: Some(options.method),
-                    points: Some(n),
-                });
-            }
-            let s = sample_curves(pop, &rule.nodes, false);
-            let f = if ii {
-                let w = polyline_weights(&mean_samples(&s.values), dim);
-                weighted(&s.values, dim, w)?
+                (
+                    curve_coefficient_road(pop, &rule, weighting, options.par)?,
+                    Some(n),
+                )
             } else {
-                plain(&s.values, dim, rule.weights.clone())?
-            };
-            (f, Some(n))
+                let s = sample_curves(pop, &rule.nodes, false);
+                let f = if ii {
+                    let w = polyline_weights(&mean_samples(&s.values), dim);
+                    weighted(&s.values, dim, w)?
+                } else {
+                    plain(&s.values, dim, rule.weights.clone())?
+                };
+                (f, Some(n))
+            }
         }
     };
     Ok(Covariance {
@@ -405,27 +401,26 @@ pub fn surface_covariance(
                 } else {
                     Weighting::Plain
                 };
-                let features = surface_coefficient_road(pop, &rule, weighting, options.par)?;
-                return Ok(Covariance {
-                    features,
-                    formulation: options.formulation,
-                    method: Some(options.method),
-                    points: Some(n),
-                });
-            }
-            let s = sample_surfaces(pop, &rule, ii);
-            let w = rule.weights();
-            let f = if ii {
-                let j = surface_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
-                weighted(
-                    &s.values,
-                    dim,
-                    w.iter().zip(&j).map(|(a, b)| a * b).collect(),
-                )?
+                (
+                    surface_coefficient_road(pop, &rule, weighting, options.par)?,
+                    Some(n),
+                )
             } else {
-                plain(&s.values, dim, w)?
-            };
-            (f, Some(n))
+                let s = sample_surfaces(pop, &rule, ii);
+                let w = rule.weights();
+                let f = if ii {
+                    let j =
+                        surface_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
+                    weighted(
+                        &s.values,
+                        dim,
+                        w.iter().zip(&j).map(|(a, b)| a * b).collect(),
+                    )?
+                } else {
+                    plain(&s.values, dim, w)?
+                };
+                (f, Some(n))
+            }
         }
         Method::Midpoint => {
             let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
@@ -439,22 +434,20 @@ pub fn surface_covariance(
                 } else {
                     Weighting::Plain
                 };
-                let features = surface_coefficient_road(pop, &rule, weighting, options.par)?;
-                return Ok(Covariance {
-                    features,
-                    formulation: options.formulation,
-                    method: Some(options.method),
-                    points: Some(n),
-                });
-            }
-            let s = sample_surfaces(pop, &rule, false);
-            let f = if ii {
-                let w = grid_area_weights(&mean_samples(&s.values), dim, n, n);
-                weighted(&s.values, dim, w)?
+                (
+                    surface_coefficient_road(pop, &rule, weighting, options.par)?,
+                    Some(n),
+                )
             } else {
-                plain(&s.values, dim, rule.weights())?
-            };
-            (f, Some(n))
+                let s = sample_surfaces(pop, &rule, false);
+                let f = if ii {
+                    let w = grid_area_weights(&mean_samples(&s.values), dim, n, n);
+                    weighted(&s.values, dim, w)?
+                } else {
+                    plain(&s.values, dim, rule.weights())?
+                };
+                (f, Some(n))
+            }
         }
     };
     Ok(Covariance {
