@@ -23,8 +23,8 @@ pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
 };
 pub use optimize::{
-    optimize_curves, optimize_surfaces, CurveOptimization, CurveOptions, OptimizeError,
-    SurfaceOptimization,
+    optimize_curves, optimize_surfaces, CurveOptimization, CurveOptions, Optimization,
+    OptimizeError, SurfaceOptimization,
 };
 pub use param::{CurveParam, SurfaceParam};
 pub use quality::{

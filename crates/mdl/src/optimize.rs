@@ -50,11 +50,11 @@ impl Default for CurveOptions {
     }
 }
 
-/// The outcome of a curve optimization.
+/// The outcome of an optimization, with `R` the reparameterization type.
 #[derive(Debug, Clone)]
-pub struct CurveOptimization {
+pub struct Optimization<R> {
     /// The optimized reparameterization of every shape (the first one unchanged).
-    pub reparams: Vec<CurveReparam>,
+    pub reparams: Vec<R>,
     /// The objective at the start (identity reparameterizations).
     pub initial: Evaluation,
     /// The objective at the end.
@@ -67,6 +67,26 @@ pub struct CurveOptimization {
     pub lambda_cut: f64,
     /// Wall time in seconds.
     pub seconds: f64,
+}
+
+/// The outcome of a curve optimization.
+pub type CurveOptimization = Optimization<CurveReparam>;
+
+/// The outcome of a surface optimization.
+pub type SurfaceOptimization = Optimization<SurfaceReparam>;
+
+/// `lambda_cut` as given (checked) or, when absent, by the default rule.
+fn checked_lambda_cut(
+    given: Option<f64>,
+    default: impl FnOnce() -> Result<f64, OptimizeError>,
+) -> Result<f64, OptimizeError> {
+    match given {
+        Some(l) if l.is_finite() && l > 0.0 => Ok(l),
+        Some(l) => Err(OptimizeError::Options(format!(
+            "lambda_cut must be a positive number, got {l}"
+        ))),
+        None => default(),
+    }
 }
 
 /// Why an optimization could not start.
@@ -113,26 +133,33 @@ impl Objective for Problem<'_> {
     }
 }
 
-/// RMS distance of the mean shape's samples from their centroid, with the rule's weights.
-fn mean_rms_radius(curves: &[BSplineCurve], nodes: &[f64], weights: &[f64]) -> f64 {
-    let dim = curves[0].dim();
-    let ns = curves.len() as f64;
-    let pts: Vec<Vec<f64>> = nodes
-        .iter()
-        .map(|&u| {
-            let mut p = vec![0.0; dim];
-            for c in curves {
-                p.iter_mut().zip(c.point(u)).for_each(|(a, b)| *a += b / ns);
-            }
-            p
-        })
-        .collect();
+/// The mean of the curves' points at `u`.
+fn mean_point(curves: &[BSplineCurve], u: f64) -> Vec<f64> {
+    let mut p = vec![0.0; curves[0].dim()];
+    for c in curves {
+        p.iter_mut()
+            .zip(c.point(u))
+            .for_each(|(a, b)| *a += b / curves.len() as f64);
+    }
+    p
+}
+
+/// RMS distance of points (flat, `dim` each) from their centroid, with weights: the size
+/// `s` of the mean shape in [`default_lambda_cut`].
+fn rms_radius(points: &[f64], dim: usize, weights: &[f64]) -> f64 {
     let total: f64 = weights.iter().sum();
     let centroid: Vec<f64> = (0..dim)
-        .map(|k| pts.iter().zip(weights).map(|(p, w)| p[k] * w).sum::<f64>() / total)
+        .map(|c| {
+            points
+                .chunks(dim)
+                .zip(weights)
+                .map(|(p, w)| p[c] * w)
+                .sum::<f64>()
+                / total
+        })
         .collect();
-    let ms: f64 = pts
-        .iter()
+    let ms: f64 = points
+        .chunks(dim)
         .zip(weights)
         .map(|(p, w)| {
             w * p
@@ -175,25 +202,22 @@ pub fn optimize_curves(
     let param = CurveParam::new(knots.clone());
     let identity = CurveReparam::identity(options.reparam_degree, options.reparam_coefficients)?;
     let ns = curves.len();
-    let lambda_cut = match options.lambda_cut {
-        Some(l) if l.is_finite() && l > 0.0 => l,
-        Some(l) => {
-            return Err(OptimizeError::Options(format!(
-                "lambda_cut must be a positive number, got {l}"
-            )))
-        }
-        None => {
-            let probe = CurveObjective::new(
-                curves.clone(),
-                knots.clone(),
-                options.formulation,
-                options.integration,
-                1.0,
-            );
-            let (nodes, weights) = probe.rule(&vec![identity.clone(); ns]);
-            default_lambda_cut(mean_rms_radius(&curves, &nodes, &weights))
-        }
-    };
+    let lambda_cut = checked_lambda_cut(options.lambda_cut, || {
+        let probe = CurveObjective::new(
+            curves.clone(),
+            knots.clone(),
+            options.formulation,
+            options.integration,
+            1.0,
+        );
+        let (nodes, weights) = probe.rule(&vec![identity.clone(); ns]);
+        let mean: Vec<f64> = nodes.iter().flat_map(|&u| mean_point(&curves, u)).collect();
+        Ok(default_lambda_cut(rms_radius(
+            &mean,
+            curves[0].dim(),
+            &weights,
+        )))
+    })?;
     let objective = CurveObjective::new(
         curves,
         knots,
@@ -215,7 +239,7 @@ pub fn optimize_curves(
         .reparams(&result.x)
         .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
     let last = objective.evaluate(&reparams, false);
-    Ok(CurveOptimization {
+    Ok(Optimization {
         reparams,
         initial,
         last,
@@ -224,25 +248,6 @@ pub fn optimize_curves(
         lambda_cut,
         seconds: start.elapsed().as_secs_f64(),
     })
-}
-
-/// The outcome of a surface optimization.
-#[derive(Debug, Clone)]
-pub struct SurfaceOptimization {
-    /// The optimized reparameterization of every shape (the first one the identity).
-    pub reparams: Vec<SurfaceReparam>,
-    /// The objective at the start (identity reparameterizations).
-    pub initial: Evaluation,
-    /// The objective at the end.
-    pub last: Evaluation,
-    /// One record per iteration.
-    pub history: Vec<Record>,
-    /// Why it stopped.
-    pub termination: Termination,
-    /// `lambda_cut` used.
-    pub lambda_cut: f64,
-    /// Wall time in seconds.
-    pub seconds: f64,
 }
 
 struct SurfaceProblem<'a> {
@@ -315,53 +320,25 @@ pub fn optimize_surfaces(
         param.identity().knots_v().clone(),
     );
     let ns = surfaces.len();
-    let lambda_cut = match options.lambda_cut {
-        Some(l) if l.is_finite() && l > 0.0 => l,
-        Some(l) => {
-            return Err(OptimizeError::Options(format!(
-                "lambda_cut must be a positive number, got {l}"
-            )))
-        }
-        None => {
-            let probe = SurfaceObjective::new(
-                surfaces.clone(),
-                knots.clone(),
-                Formulation::I,
-                options.integration,
-                1.0,
-            )
-            .map_err(|e| OptimizeError::Options(e.to_string()))?;
-            let samples = probe.samples(&vec![param.identity().clone(); ns]);
-            let weights = probe.rule().weights();
-            let dim = surfaces[0].dim();
-            let mean: Vec<f64> = (0..samples[0].len())
-                .map(|k| samples.iter().map(|s| s[k]).sum::<f64>() / ns as f64)
-                .collect();
-            let total: f64 = weights.iter().sum();
-            let centroid: Vec<f64> = (0..dim)
-                .map(|c| {
-                    mean.chunks(dim)
-                        .zip(&weights)
-                        .map(|(p, w)| p[c] * w)
-                        .sum::<f64>()
-                        / total
-                })
-                .collect();
-            let ms: f64 = mean
-                .chunks(dim)
-                .zip(&weights)
-                .map(|(p, w)| {
-                    w * p
-                        .iter()
-                        .zip(&centroid)
-                        .map(|(a, b)| (a - b) * (a - b))
-                        .sum::<f64>()
-                })
-                .sum::<f64>()
-                / total;
-            default_lambda_cut(ms.sqrt())
-        }
-    };
+    let lambda_cut = checked_lambda_cut(options.lambda_cut, || {
+        let probe = SurfaceObjective::new(
+            surfaces.clone(),
+            knots.clone(),
+            Formulation::I,
+            options.integration,
+            1.0,
+        )
+        .map_err(|e| OptimizeError::Options(e.to_string()))?;
+        let samples = probe.samples(&vec![param.identity().clone(); ns]);
+        let mean: Vec<f64> = (0..samples[0].len())
+            .map(|k| samples.iter().map(|s| s[k]).sum::<f64>() / ns as f64)
+            .collect();
+        Ok(default_lambda_cut(rms_radius(
+            &mean,
+            surfaces[0].dim(),
+            &probe.rule().weights(),
+        )))
+    })?;
     let objective = SurfaceObjective::new(
         surfaces,
         knots,
@@ -383,7 +360,7 @@ pub fn optimize_surfaces(
         .reparams(&result.x)
         .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
     let last = objective.evaluate(&reparams, false);
-    Ok(SurfaceOptimization {
+    Ok(Optimization {
         reparams,
         initial,
         last,

@@ -23,7 +23,9 @@ use splinessm_covariance::{Formulation, PointPopulation};
 use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
 use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
 use splinessm_mdl::quality::{landmark_weights, quality, QualityOptions, Weighting};
-use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Integration, Stopping};
+use splinessm_mdl::{
+    optimize_curves, optimize_surfaces, CurveOptions, Integration, Optimization, Stopping,
+};
 use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
 use crate::convert::FormulationArg;
@@ -263,19 +265,10 @@ pub fn run(args: Args) -> Result<()> {
     };
     let quality_before = model_quality(&before, weighting)?;
     let quality_after = model_quality(&after, weighting)?;
-    let outcome = Outcome {
-        n_shapes: curves.len(),
-        options: &options,
-        lambda_cut: result.lambda_cut,
-        initial: &result.initial,
-        last: &result.last,
-        history: &result.history,
-        termination: result.termination,
-        seconds: result.seconds,
-    };
     write_report(
         &args,
-        &outcome,
+        &options,
+        &result,
         json!(args.reparam_degree),
         json!(args.reparam_coefficients),
         json!(n),
@@ -288,7 +281,7 @@ pub fn run(args: Args) -> Result<()> {
         &quality_after,
     )?;
     plots(&args.dir, &result, &curves, &before, &after)?;
-    print_summary(&args, &outcome, "landmarks.svg, landmarks-initial.svg")?;
+    print_summary(&args, &result, "landmarks.svg, landmarks-initial.svg")?;
     Ok(())
 }
 
@@ -467,20 +460,11 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         )?)?)
     };
     let (qb, qa) = (quality_of(&before)?, quality_of(&after)?);
-    let outcome = Outcome {
-        n_shapes: surfaces.len(),
-        options: &options,
-        lambda_cut: result.lambda_cut,
-        initial: &result.initial,
-        last: &result.last,
-        history: &result.history,
-        termination: result.termination,
-        seconds: result.seconds,
-    };
     let (d, nb) = (args.reparam_degree, args.reparam_coefficients);
     write_report(
         args,
-        &outcome,
+        &options,
+        &result,
         json!([d, d]),
         json!([nb, nb]),
         json!([n, n]),
@@ -560,7 +544,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         &[],
         Some(&marks),
     )?;
-    print_summary(args, &outcome, "landmarks.svg")?;
+    print_summary(args, &result, "landmarks.svg")?;
     Ok(())
 }
 
@@ -578,23 +562,12 @@ fn write_history(out: &crate::output::Output, history: &[splinessm_mdl::Record])
     })
 }
 
-/// What both branches report.
-struct Outcome<'a> {
-    n_shapes: usize,
-    options: &'a CurveOptions,
-    lambda_cut: f64,
-    initial: &'a splinessm_mdl::Evaluation,
-    last: &'a splinessm_mdl::Evaluation,
-    history: &'a [splinessm_mdl::Record],
-    termination: splinessm_mdl::Termination,
-    seconds: f64,
-}
-
 /// Writes `report.json`.
 #[allow(clippy::too_many_arguments)]
-fn write_report(
+fn write_report<R>(
     args: &Args,
-    o: &Outcome<'_>,
+    options: &CurveOptions,
+    o: &Optimization<R>,
     degree: serde_json::Value,
     coefficients: serde_json::Value,
     landmarks: serde_json::Value,
@@ -604,10 +577,10 @@ fn write_report(
 ) -> Result<()> {
     let report = json!({
         "population": args.population.display().to_string(),
-        "n_shapes": o.n_shapes,
-        "formulation": if o.options.formulation == Formulation::I { "I" } else { "II" },
-        "method": match o.options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
-        "points": match o.options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
+        "n_shapes": o.reparams.len(),
+        "formulation": if options.formulation == Formulation::I { "I" } else { "II" },
+        "method": match options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
+        "points": match options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
         "reparam_degree": degree,
         "reparam_coefficients": coefficients,
         "lambda_cut": o.lambda_cut,
@@ -634,7 +607,7 @@ fn write_report(
 }
 
 /// The two lines printed at the end; `plots` names the landmark plots written.
-fn print_summary(args: &Args, o: &Outcome<'_>, plots: &str) -> Result<()> {
+fn print_summary<R>(args: &Args, o: &Optimization<R>, plots: &str) -> Result<()> {
     let mut out = std::io::stdout();
     writeln!(
         out,
