@@ -6,7 +6,7 @@
 //! Two kinds of reparameterization, because they converge in two different ways
 //! (`splinessm study surface` prints the whole tables; docs/reparameterization.md):
 //!
-//! * *cell-preserving* ([`cellwise`]): `R_i` has the shapes' knots and maps every knot
+//! * *cell-preserving* ([`splinessm_examples::cellwise_reparam`]): `R_i` has the shapes' knots and maps every knot
 //!   rectangle onto itself, so `S_i(R_i(u, v))` is one polynomial on each cell of the rule.
 //!   Formulation I is then exact with `(p + q) d + 1` points per direction (the integrand
 //!   has degree `2 (p + q) d` in each variable, because both components of `R` depend on
@@ -14,7 +14,7 @@
 //!   geometrically. Measured: FI error 1e-15 from 6 points (it is exact at 9), FII 1.5e-8
 //!   at 6, 3.4e-11 at 8 and 7e-14 from 11 points; the test requires FI < 1e-12 at 9, FII
 //!   < 1e-8 at 8 and < 1e-11 at 12.
-//! * *smooth* ([`smooth`]): a smooth perturbation of the identity on its own 4 x 4 spans.
+//! * *smooth* ([`splinessm_examples::smooth_reparam`]): a smooth perturbation of the identity on its own 4 x 4 spans.
 //!   The shapes' knot lines, mapped back through `R_i`, are curves that cut the rule's
 //!   cells, and `S_i` is only C^1 across them: Gauss converges algebraically (about `n^-3`
 //!   for FI, `n^-2` for FII), not geometrically. Measured against 24 points, at 2, 4, 8 and
@@ -28,9 +28,8 @@
 //! while formulation I changes (measured 1.9e-2; required 1e-3).
 
 use splinessm_covariance::*;
-use splinessm_geometry::{KnotVector, SurfaceReparam};
+use splinessm_examples::{cellwise_reparam, smooth_reparam};
 use splinessm_stats::frobenius_norm;
-use std::f64::consts::PI;
 
 fn gauss(formulation: Formulation, points: usize) -> CovarianceOptions {
     CovarianceOptions {
@@ -46,72 +45,6 @@ fn rel(a: &faer::Mat<f64>, b: &faer::Mat<f64>) -> f64 {
     frobenius_norm((a - b).as_ref()) / frobenius_norm(a.as_ref())
 }
 
-/// Greville abscissae of a knot vector (the identity's coefficients).
-fn greville(knots: &KnotVector) -> Vec<f64> {
-    let (k, d) = (knots.knots(), knots.degree());
-    (0..k.len() - d - 1)
-        .map(|i| k[i + 1..=i + d].iter().sum::<f64>() / d as f64)
-        .collect()
-}
-
-/// Direction of shape `k`'s perturbation among `n`.
-fn direction(k: usize, n: usize) -> (f64, f64) {
-    let theta = 2.0 * PI * k as f64 / n as f64 + 0.3;
-    (theta.cos(), theta.sin())
-}
-
-/// Shape `k` of `n`: bi-quadratic on 4 x 4 uniform spans, the identity's interior
-/// coefficients moved by `amp sin(pi g_i) sin(pi g_j)` along the shape's direction.
-fn smooth(k: usize, n: usize, amp: f64) -> SurfaceReparam {
-    let knots = KnotVector::uniform(2, 6).unwrap();
-    let g = greville(&knots);
-    let (c, s) = direction(k, n);
-    let coefficients: Vec<Vec<[f64; 2]>> = g
-        .iter()
-        .map(|&a| {
-            g.iter()
-                .map(|&b| {
-                    let bump = amp * (PI * a).sin() * (PI * b).sin();
-                    [a + c * bump, b + s * bump]
-                })
-                .collect()
-        })
-        .collect();
-    SurfaceReparam::try_new(knots.clone(), knots, &coefficients).unwrap()
-}
-
-/// Shape `k` of `n`: bi-quadratic on the shapes' knots (uniform, simple), `bu_ij = g_i + amp
-/// c f_i sin(pi g_j)` and `bv_ij = g_j + amp s f_j sin(pi g_i)` with `f = (0, 1, -1, 1, ...,
-/// 0)`. At a simple interior knot of a uniform quadratic B-spline the two nonzero basis
-/// functions are 1/2 each, so `sum_i N_i(u_k) f_i = 0`: `R_u(u_k, v) = u_k` and `R_v(u, v_l)
-/// = v_l`, and every knot rectangle is mapped onto itself.
-fn cellwise(knots: &KnotVector, k: usize, n: usize, amp: f64) -> SurfaceReparam {
-    let g = greville(knots);
-    let m = g.len();
-    let f: Vec<f64> = (0..m)
-        .map(|i| match i {
-            0 => 0.0,
-            i if i == m - 1 => 0.0,
-            i if i % 2 == 1 => 1.0,
-            _ => -1.0,
-        })
-        .collect();
-    let (c, s) = direction(k, n);
-    let coefficients: Vec<Vec<[f64; 2]>> = (0..m)
-        .map(|i| {
-            (0..m)
-                .map(|j| {
-                    [
-                        g[i] + amp * c * f[i] * (PI * g[j]).sin(),
-                        g[j] + amp * s * f[j] * (PI * g[i]).sin(),
-                    ]
-                })
-                .collect()
-        })
-        .collect();
-    SurfaceReparam::try_new(knots.clone(), knots.clone(), &coefficients).unwrap()
-}
-
 fn plane_bump() -> Vec<splinessm_geometry::BSplineSurface> {
     splinessm_examples::plane_bump(4).unwrap()
 }
@@ -120,7 +53,9 @@ fn plane_bump() -> Vec<splinessm_geometry::BSplineSurface> {
 fn cell_preserving_reparameterizations_converge_geometrically() {
     let surfaces = plane_bump();
     let knots = surfaces[0].knots_u().clone();
-    let reparams: Vec<_> = (0..4).map(|k| cellwise(&knots, k, 4, 0.04)).collect();
+    let reparams: Vec<_> = (0..4)
+        .map(|k| cellwise_reparam(&knots, k, 4, 0.04).unwrap())
+        .collect();
     // Every knot line is kept on itself (to rounding).
     for r in &reparams {
         for &t in &knots.breakpoints() {
@@ -165,7 +100,9 @@ fn cell_preserving_reparameterizations_converge_geometrically() {
 
 #[test]
 fn smooth_reparameterizations_converge_algebraically() {
-    let reparams = (0..4).map(|k| Some(smooth(k, 4, 0.06))).collect();
+    let reparams = (0..4)
+        .map(|k| Some(smooth_reparam(k, 4, 0.06).unwrap()))
+        .collect();
     let pop = SurfacePopulation::try_new(plane_bump(), reparams).unwrap();
     for f in [Formulation::I, Formulation::II] {
         let at = |n| {
@@ -194,7 +131,7 @@ fn smooth_reparameterizations_converge_algebraically() {
 fn a_common_reparameterization_leaves_formulation_ii_of_surfaces() {
     let surfaces = plane_bump();
     let knots = surfaces[0].knots_u().clone();
-    let r = cellwise(&knots, 1, 4, 0.04);
+    let r = cellwise_reparam(&knots, 1, 4, 0.04).unwrap();
     let plain = SurfacePopulation::try_new(surfaces.clone(), vec![]).unwrap();
     let moved = SurfacePopulation::try_new(surfaces, vec![Some(r); 4]).unwrap();
     let ii = gauss(Formulation::II, 16);

@@ -22,15 +22,7 @@ fn box_profile(t: f64, top: usize) -> f64 {
     (t + 1.0).min(top as f64 - t).clamp(0.0, 1.0)
 }
 
-/// Greville abscissae of a knot vector (the control point positions that reproduce
-/// `x = u`).
-fn greville(knots: &KnotVector) -> Vec<f64> {
-    let p = knots.degree();
-    let k = knots.knots();
-    (0..knots.n_basis())
-        .map(|i| k[i + 1..=i + p].iter().sum::<f64>() / p as f64)
-        .collect()
-}
+use crate::surface_reparams::greville;
 
 /// The bump offset (in control points) of shape `k` of `n`: `0, ..., travel` evenly, or
 /// the middle of the travel for a single shape.

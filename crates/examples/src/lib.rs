@@ -32,6 +32,7 @@ use thiserror::Error;
 
 mod bump;
 mod quarter;
+mod surface_reparams;
 
 pub use bump::{
     line_bump, line_bump_reparams, plane_bump, LineBumpDesign, LineBumpReparams, PlaneBumpDesign,
@@ -41,6 +42,7 @@ pub use quarter::{
     quarter_circle_parameters, quarter_circle_points_population, quarter_circles, PlaneCurveFn,
     PointSets, SamplingScheme, CUBIC_ARC_ARM,
 };
+pub use surface_reparams::{cellwise_reparam, smooth_reparam};
 
 /// Number of shapes of every example of the paper (`nS = 4` in Fig. 3, 6 and 9).
 pub const PAPER_N_SHAPES: usize = 4;

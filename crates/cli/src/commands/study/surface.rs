@@ -17,7 +17,6 @@
 //! For each kind and formulation, the error `|C_n - C_ref|_F / |C_ref|_F` of `n = 1 ..
 //! --max-points` Gauss points per span (per direction) against `--reference` points.
 
-use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -27,8 +26,9 @@ use anyhow::{bail, Result};
 use splinessm_covariance::{
     surface_covariance, Covariance, CovarianceOptions, Formulation, Method, Par, SurfacePopulation,
 };
+use splinessm_examples::{cellwise_reparam, smooth_reparam};
 use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
-use splinessm_geometry::{KnotVector, SurfaceReparam};
+use splinessm_geometry::SurfaceReparam;
 use splinessm_plot::{chart, Chart, Legend, Mark, Series};
 
 use super::{cell, norm_and_lambda1, prepare_dir, write_csv, write_text};
@@ -59,82 +59,6 @@ pub struct Args {
     /// Write into DIR even if it is not empty, replacing files of an earlier run.
     #[arg(long)]
     force: bool,
-}
-
-/// Greville abscissae of a knot vector (the identity's coefficients).
-fn greville(knots: &KnotVector) -> Vec<f64> {
-    let (k, d) = (knots.knots(), knots.degree());
-    (0..k.len() - d - 1)
-        .map(|i| k[i + 1..=i + d].iter().sum::<f64>() / d as f64)
-        .collect()
-}
-
-/// Direction `(cos, sin)` of shape `k`'s perturbation among `n`.
-fn direction(k: usize, n: usize) -> (f64, f64) {
-    let theta = 2.0 * PI * k as f64 / n as f64 + 0.3;
-    (theta.cos(), theta.sin())
-}
-
-/// Smooth reparameterization of shape `k` of `n` (see the module's doc).
-fn smooth(k: usize, n: usize) -> Result<SurfaceReparam> {
-    let knots = KnotVector::uniform(2, 6)?;
-    let g = greville(&knots);
-    let (c, s) = direction(k, n);
-    let coefficients: Vec<Vec<[f64; 2]>> = g
-        .iter()
-        .map(|&a| {
-            g.iter()
-                .map(|&b| {
-                    let bump = SMOOTH_AMPLITUDE * (PI * a).sin() * (PI * b).sin();
-                    [a + c * bump, b + s * bump]
-                })
-                .collect()
-        })
-        .collect();
-    Ok(SurfaceReparam::try_new(
-        knots.clone(),
-        knots,
-        &coefficients,
-    )?)
-}
-
-/// Cell-preserving reparameterization of shape `k` of `n` on the shapes' uniform quadratic
-/// knots: `bu_ij = g_i + a c f_i sin(pi g_j)`, `bv_ij = g_j + a s f_j sin(pi g_i)` with `f =
-/// (0, 1, -1, 1, ..., 0)`, which `sum_i N_i(u_k) f_i = 0` at every knot (the two nonzero
-/// basis functions are 1/2 each there) turns into `R_u(u_k, v) = u_k`, `R_v(u, v_l) = v_l`.
-fn cellwise(knots: &KnotVector, k: usize, n: usize) -> Result<SurfaceReparam> {
-    let g = greville(knots);
-    let m = g.len();
-    let f: Vec<f64> = (0..m)
-        .map(|i| {
-            if i == 0 || i == m - 1 {
-                0.0
-            } else if i % 2 == 1 {
-                1.0
-            } else {
-                -1.0
-            }
-        })
-        .collect();
-    let (c, s) = direction(k, n);
-    let a = CELLWISE_AMPLITUDE;
-    let coefficients: Vec<Vec<[f64; 2]>> = (0..m)
-        .map(|i| {
-            (0..m)
-                .map(|j| {
-                    [
-                        g[i] + a * c * f[i] * (PI * g[j]).sin(),
-                        g[j] + a * s * f[j] * (PI * g[i]).sin(),
-                    ]
-                })
-                .collect()
-        })
-        .collect();
-    Ok(SurfaceReparam::try_new(
-        knots.clone(),
-        knots.clone(),
-        &coefficients,
-    )?)
 }
 
 /// One row of the results.
@@ -178,13 +102,13 @@ pub fn run(args: Args) -> Result<()> {
         (
             "smooth",
             (0..ns)
-                .map(|k| smooth(k, ns).map(Some))
+                .map(|k| Ok(Some(smooth_reparam(k, ns, SMOOTH_AMPLITUDE)?)))
                 .collect::<Result<_>>()?,
         ),
         (
             "cell-preserving",
             (0..ns)
-                .map(|k| cellwise(&knots, k, ns).map(Some))
+                .map(|k| Ok(Some(cellwise_reparam(&knots, k, ns, CELLWISE_AMPLITUDE)?)))
                 .collect::<Result<_>>()?,
         ),
     ];

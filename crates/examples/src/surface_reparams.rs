@@ -1,0 +1,93 @@
+//! Surface reparameterizations for the studies of reparameterized plane-bumps (Sec. 4.2.1:
+//! Gauss is not exact for surfaces in general), used by `splinessm study surface` and the
+//! convergence tests.
+//!
+//! * [`smooth_reparam`]: bi-quadratic on 4 x 4 uniform spans, the identity's interior
+//!   coefficients moved by `amp sin(pi g_i) sin(pi g_j)` along a direction that turns with
+//!   the shape; both components of `R` depend on both variables.
+//! * [`cellwise_reparam`]: on the shapes' own uniform quadratic knots,
+//!   `bu_ij = g_i + amp c f_i sin(pi g_j)`, `bv_ij = g_j + amp s f_j sin(pi g_i)` with
+//!   `f = (0, 1, -1, 1, ..., 0)`. At a simple interior knot of a uniform quadratic B-spline
+//!   the two nonzero basis functions are 1/2 each, so `sum_i N_i(u_k) f_i = 0`:
+//!   `R_u(u_k, v) = u_k`, `R_v(u, v_l) = v_l`, every knot rectangle maps onto itself.
+
+use std::f64::consts::PI;
+
+use splinessm_geometry::{KnotVector, ReparamError, SurfaceReparam};
+
+/// Greville abscissae of a knot vector (the identity's coefficients).
+pub(crate) fn greville(knots: &KnotVector) -> Vec<f64> {
+    let p = knots.degree();
+    let k = knots.knots();
+    (0..knots.n_basis())
+        .map(|i| k[i + 1..=i + p].iter().sum::<f64>() / p as f64)
+        .collect()
+}
+
+/// Direction `(cos, sin)` of shape `k`'s perturbation among `n`.
+fn direction(k: usize, n: usize) -> (f64, f64) {
+    let theta = 2.0 * PI * k as f64 / n as f64 + 0.3;
+    (theta.cos(), theta.sin())
+}
+
+/// The smooth reparameterization of shape `k` of `n` with amplitude `amp`.
+///
+/// # Errors
+/// [`ReparamError`] when `amp` is too large for `det J > 0` to be certified.
+pub fn smooth_reparam(k: usize, n: usize, amp: f64) -> Result<SurfaceReparam, ReparamError> {
+    let knots = KnotVector::uniform(2, 6).expect("6 > 2");
+    let g = greville(&knots);
+    let (c, s) = direction(k, n);
+    let coefficients: Vec<Vec<[f64; 2]>> = g
+        .iter()
+        .map(|&a| {
+            g.iter()
+                .map(|&b| {
+                    let bump = amp * (PI * a).sin() * (PI * b).sin();
+                    [a + c * bump, b + s * bump]
+                })
+                .collect()
+        })
+        .collect();
+    SurfaceReparam::try_new(knots.clone(), knots, &coefficients)
+}
+
+/// The cell-preserving reparameterization of shape `k` of `n` on `knots` (uniform, simple,
+/// quadratic) with amplitude `amp`.
+///
+/// # Errors
+/// [`ReparamError`] when `amp` is too large for `det J > 0` to be certified.
+pub fn cellwise_reparam(
+    knots: &KnotVector,
+    k: usize,
+    n: usize,
+    amp: f64,
+) -> Result<SurfaceReparam, ReparamError> {
+    let g = greville(knots);
+    let m = g.len();
+    let f: Vec<f64> = (0..m)
+        .map(|i| {
+            if i == 0 || i == m - 1 {
+                0.0
+            } else if i % 2 == 1 {
+                1.0
+            } else {
+                -1.0
+            }
+        })
+        .collect();
+    let (c, s) = direction(k, n);
+    let coefficients: Vec<Vec<[f64; 2]>> = (0..m)
+        .map(|i| {
+            (0..m)
+                .map(|j| {
+                    [
+                        g[i] + amp * c * f[i] * (PI * g[j]).sin(),
+                        g[j] + amp * s * f[j] * (PI * g[i]).sin(),
+                    ]
+                })
+                .collect()
+        })
+        .collect();
+    SurfaceReparam::try_new(knots.clone(), knots.clone(), &coefficients)
+}
