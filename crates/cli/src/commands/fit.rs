@@ -202,6 +202,9 @@ fn fit(
             .par_iter()
             .enumerate()
             .map(|(i, s)| fit_curve(&s.points, options).with_context(|| at(i)))
+            .collect::<Vec<_>>()
+            .into_iter()
+            // In shape order, so that the error reported is the first shape's, every run.
             .collect::<Result<_>>()?;
         let report = fits
             .iter()
@@ -229,6 +232,8 @@ fn fit(
             let (nu, nv) = s.grid.expect("all shapes are grids");
             fit_surface(&s.points, nu, nv, &surface_options).with_context(|| at(i))
         })
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<_>>()?;
     let report = fits
         .iter()
