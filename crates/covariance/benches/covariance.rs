@@ -142,8 +142,9 @@ fn bench_surfaces(c: &mut Criterion) {
     group.finish();
 }
 
-/// How formulation II's road scales with the control net: its weighted mass matrix is
-/// `(nu nv)^2` and its factor costs `(nu nv)^3 / 3` (10 surfaces, nets of 15, 30 and 60).
+/// How formulation II's road scales with the control net: its weighted mass matrix has
+/// half-bandwidth `p nv + q`, and its band factor costs `nu nv (p nv + q)^2` (10 surfaces,
+/// nets of 15 to 100).
 fn bench_net(c: &mut Criterion) {
     let mut group = c.benchmark_group("net");
     group
@@ -152,7 +153,7 @@ fn bench_net(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(2));
     let par = all_cores();
     let opts = options(Formulation::II, Method::Gauss);
-    for net in [15, 30, 60] {
+    for net in [15, 30, 60, 100] {
         let pop = surfaces(10, net, 99 + net as u64);
         group.bench_with_input(BenchmarkId::new("fii_gauss_10", net), &pop, |b, pop| {
             b.iter(|| {

@@ -44,7 +44,7 @@ pub fn curve_features(pop: &CurvePopulation, par: Par) -> Result<Features, Covar
     Ok(crate::coefficient::features(
         &rows,
         pop.dim(),
-        l.as_ref(),
+        &crate::coefficient::Factor::Dense(l),
         par,
     ))
 }

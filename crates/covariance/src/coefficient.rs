@@ -18,20 +18,22 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 use splinessm_geometry::KnotVector;
 use splinessm_stats::Features;
 
+use crate::banded::{LowerBand, SymmetricBand};
 use crate::rule::TensorRule;
 
-/// `M_w[j][k] = sum_g w_g N_j(u_g) N_k(u_g)` for the basis of `knots`.
-pub fn weighted_mass_curve(knots: &KnotVector, nodes: &[f64], weights: &[f64]) -> Mat<f64> {
+/// `M_w[j][k] = sum_g w_g N_j(u_g) N_k(u_g)` for the basis of `knots`, in band storage
+/// (half-bandwidth `p`).
+pub fn weighted_mass_curve(knots: &KnotVector, nodes: &[f64], weights: &[f64]) -> SymmetricBand {
     let n = knots.n_basis();
     let p = knots.degree();
-    let mut m = Mat::zeros(n, n);
+    let mut m = SymmetricBand::zeros(n, p);
     let mut basis = vec![0.0; p + 1];
     for (&u, &w) in nodes.iter().zip(weights) {
         let span = knots.find_span(u);
         knots.basis_into(span, u, &mut basis);
         for (a, &na) in basis.iter().enumerate() {
-            for (b, &nb) in basis.iter().enumerate() {
-                m[(span - p + a, span - p + b)] += w * na * nb;
+            for (b, &nb) in basis.iter().enumerate().take(a + 1) {
+                m.add_lower(span - p + a, span - p + b, w * na * nb);
             }
         }
     }
@@ -39,18 +41,21 @@ pub fn weighted_mass_curve(knots: &KnotVector, nodes: &[f64], weights: &[f64]) -
 }
 
 /// `M_w` of a tensor-product basis at the points of a tensor rule, with one weight per
-/// point (u-major). Control index `i * nv + j`.
+/// point (u-major), in band storage. Control index `i * nv + j`, so the half-bandwidth is
+/// `p nv + q`.
 pub fn weighted_mass_surface(
     ku: &KnotVector,
     kv: &KnotVector,
     rule: &TensorRule,
     weights: &[f64],
-) -> Mat<f64> {
+) -> SymmetricBand {
     let (nu, nv) = (ku.n_basis(), kv.n_basis());
     let (p, q) = (ku.degree(), kv.degree());
     let bu: Vec<(usize, Vec<f64>)> = rule.u.nodes.iter().map(|&u| ku.basis(u)).collect();
     let bv: Vec<(usize, Vec<f64>)> = rule.v.nodes.iter().map(|&v| kv.basis(v)).collect();
-    let mut m = Mat::zeros(nu * nv, nu * nv);
+    let mut m = SymmetricBand::zeros(nu * nv, p * nv + q);
+    // The local basis functions in increasing index, so `local[..=a]` are those at or
+    // below `local[a]`: the lower triangle of the local outer product.
     let mut local = vec![(0usize, 0.0f64); (p + 1) * (q + 1)];
     for (a, (su, nu_vals)) in bu.iter().enumerate() {
         for (b, (sv, nv_vals)) in bv.iter().enumerate() {
@@ -65,9 +70,9 @@ pub fn weighted_mass_surface(
                     k += 1;
                 }
             }
-            for &(i, x) in &local {
-                for &(j, y) in &local {
-                    m[(i, j)] += w * x * y;
+            for (t, &(i, x)) in local.iter().enumerate() {
+                for &(j, y) in &local[..=t] {
+                    m.add_lower(i, j, w * x * y);
                 }
             }
         }
@@ -75,65 +80,97 @@ pub fn weighted_mass_surface(
     m
 }
 
-/// A factor `L` with `L L^T = m` for a symmetric positive semidefinite `m`: the Cholesky
-/// factor when `m` is definite, else `Q sqrt(max(Lambda, 0))` from its eigendecomposition
-/// (a rule with fewer points than basis functions gives a singular `M_w`).
-pub fn factor(m: MatRef<'_, f64>) -> Mat<f64> {
-    if let Ok(llt) = m.llt(Side::Lower) {
-        return llt.L().to_owned();
+/// A factor `L` with `L L^T = M`: the Cholesky factor, banded like the mass matrix it
+/// comes from, or any dense one.
+#[derive(Debug, Clone)]
+pub enum Factor {
+    /// Lower band factor (the Cholesky factor of a definite band matrix).
+    Band(LowerBand),
+    /// Dense factor.
+    Dense(Mat<f64>),
+}
+
+impl Factor {
+    /// The order `n` of `M`.
+    pub fn n(&self) -> usize {
+        match self {
+            Factor::Band(l) => l.n(),
+            Factor::Dense(l) => l.nrows(),
+        }
     }
-    match m.self_adjoint_eigen(Side::Lower) {
+
+    /// For each block of [`BAND_BLOCK`] columns, the first row `r0` of the rows outside
+    /// which the block is exactly zero, and the block on those rows as a dense matrix
+    /// (empty for a zero block).
+    fn column_blocks(&self) -> Vec<(usize, Mat<f64>)> {
+        let n = self.n();
+        (0..n)
+            .step_by(BAND_BLOCK)
+            .map(|start| {
+                let width = BAND_BLOCK.min(n - start);
+                match self {
+                    Factor::Band(l) => l.column_block(start, width),
+                    Factor::Dense(l) => dense_block(l.as_ref(), start, width),
+                }
+            })
+            .collect()
+    }
+}
+
+/// A factor of a symmetric positive semidefinite `m`: its band Cholesky factor when `m`
+/// is definite, else `Q sqrt(max(Lambda, 0))` from its eigendecomposition (a rule with
+/// fewer points than basis functions gives a singular `M_w`; the dense fallback costs
+/// `n^3`, which is what such a rule on a large net asks for).
+pub fn factor(m: &SymmetricBand) -> Factor {
+    if let Some(l) = m.cholesky() {
+        return Factor::Band(l);
+    }
+    let dense = m.to_dense();
+    Factor::Dense(match dense.self_adjoint_eigen(Side::Lower) {
         Ok(evd) => {
             let s = evd.S().column_vector();
             let u = evd.U();
-            Mat::from_fn(m.nrows(), m.ncols(), |i, k| {
+            Mat::from_fn(dense.nrows(), dense.ncols(), |i, k| {
                 u[(i, k)] * s[k].max(0.0).sqrt()
             })
         }
-        Err(_) => Mat::zeros(m.nrows(), m.ncols()),
-    }
+        Err(_) => Mat::zeros(dense.nrows(), dense.ncols()),
+    })
 }
 
 /// Columns per block of the banded product in [`features`].
 const BAND_BLOCK: usize = 64;
 
-/// For each block of [`BAND_BLOCK`] columns of `l`, the rows `r0..r1` outside which the
-/// block is exactly zero (`r0 == r1` for a zero block).
-fn block_rows(l: MatRef<'_, f64>) -> Vec<(usize, usize)> {
+/// Columns `start..start + width` of a dense `l` on the rows `r0..r1` outside which they
+/// are exactly zero, as `(r0, block)` (an empty block for a zero one).
+fn dense_block(l: MatRef<'_, f64>, start: usize, width: usize) -> (usize, Mat<f64>) {
     let n = l.nrows();
-    (0..l.ncols())
-        .step_by(BAND_BLOCK)
-        .map(|start| {
-            let end = (start + BAND_BLOCK).min(l.ncols());
-            let (mut r0, mut r1) = (n, 0);
-            for j in start..end {
-                let col = l.col(j);
-                if let Some(first) = (0..n).find(|&i| col[i] != 0.0) {
-                    let last = (first..n).rev().find(|&i| col[i] != 0.0).unwrap_or(first);
-                    r0 = r0.min(first);
-                    r1 = r1.max(last + 1);
-                }
-            }
-            if r0 >= r1 {
-                (0, 0)
-            } else {
-                (r0, r1)
-            }
-        })
-        .collect()
+    let (mut r0, mut r1) = (n, 0);
+    for j in start..start + width {
+        let col = l.col(j);
+        if let Some(first) = (0..n).find(|&i| col[i] != 0.0) {
+            let last = (first..n).rev().find(|&i| col[i] != 0.0).unwrap_or(first);
+            r0 = r0.min(first);
+            r1 = r1.max(last + 1);
+        }
+    }
+    if r0 >= r1 {
+        return (0, Mat::zeros(0, width));
+    }
+    (r0, l.submatrix(r0, start, r1 - r0, width).to_owned())
 }
 
 /// The features `F = Xc (L (x) I_dim) / sqrt(nS - 1)` of control arrays (flat, `n x dim`,
 /// one per shape) for a factor `L` (`n x n`) of the metric.
 ///
 /// The factor of a B-spline mass matrix is banded (a basis function overlaps only its
-/// neighbours: bandwidth `p` for curves, about `(p + 1) nv` for a `nu x nv` surface net), so
-/// the product is taken block of columns by block of columns over the rows where the block
+/// neighbours: bandwidth `p` for curves, `p nv + q` for a `nu x nv` surface net), so the
+/// product is taken block of columns by block of columns over the rows where the block
 /// is nonzero: for 30 x 30 bi-quadratic surfaces, 1/7 of the dense product's work. The
 /// terms left out are exact zeros.
-pub fn features(controls: &[&[f64]], dim: usize, l: MatRef<'_, f64>, par: Par) -> Features {
+pub fn features(controls: &[&[f64]], dim: usize, l: &Factor, par: Par) -> Features {
     let ns = controls.len();
-    let n = l.nrows();
+    let n = l.n();
     let mut mean = vec![0.0; n * dim];
     for c in controls {
         mean.iter_mut()
@@ -143,22 +180,21 @@ pub fn features(controls: &[&[f64]], dim: usize, l: MatRef<'_, f64>, par: Par) -
     let scale = 1.0 / ((ns - 1) as f64).sqrt();
     let mut out = Mat::zeros(ns, n * dim);
     let mut fc = Mat::zeros(ns, n);
-    let blocks = block_rows(l);
+    let blocks = l.column_blocks();
     for c in 0..dim {
         let xc = Mat::from_fn(ns, n, |i, j| controls[i][j * dim + c] - mean[j * dim + c]);
-        for (b, &(r0, r1)) in blocks.iter().enumerate() {
+        for (b, (r0, block)) in blocks.iter().enumerate() {
             let start = b * BAND_BLOCK;
-            let width = BAND_BLOCK.min(n - start);
-            let mut target = fc.as_mut().subcols_mut(start, width);
-            if r0 == r1 {
+            let mut target = fc.as_mut().subcols_mut(start, block.ncols());
+            if block.nrows() == 0 {
                 target.fill(0.0);
                 continue;
             }
             matmul(
                 target,
                 Accum::Replace,
-                xc.as_ref().subcols(r0, r1 - r0),
-                l.submatrix(r0, start, r1 - r0, width),
+                xc.as_ref().subcols(*r0, block.nrows()),
+                block.as_ref(),
                 scale,
                 par,
             );
@@ -194,6 +230,68 @@ mod tests {
     }
 
     #[test]
+    fn band_and_dense_factors_of_a_surface_mass_matrix_give_one_gram() {
+        use crate::rule::{gauss_on_breaks, TensorRule};
+        let ku = KnotVector::uniform(2, 9).unwrap();
+        let kv = KnotVector::uniform(3, 7).unwrap();
+        let rule = TensorRule {
+            u: gauss_on_breaks(&ku.breakpoints(), 3).unwrap(),
+            v: gauss_on_breaks(&kv.breakpoints(), 4).unwrap(),
+        };
+        let weights: Vec<f64> = rule
+            .weights()
+            .iter()
+            .enumerate()
+            .map(|(g, w)| w * (1.0 + 0.3 * (g as f64).sin()))
+            .collect();
+        let m = weighted_mass_surface(&ku, &kv, &rule, &weights);
+        assert_eq!(m.bandwidth(), 2 * 7 + 3);
+        let band = factor(&m);
+        assert!(matches!(band, Factor::Band(_)));
+        let dense = Factor::Dense(m.to_dense().llt(Side::Lower).unwrap().L().to_owned());
+        let mut seed = 1u64;
+        let rows: Vec<Vec<f64>> = (0..5)
+            .map(|_| {
+                (0..63 * 3)
+                    .map(|_| {
+                        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+                        (seed >> 11) as f64 / (1u64 << 53) as f64
+                    })
+                    .collect()
+            })
+            .collect();
+        let controls: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
+        let gram = |l: &Factor| {
+            let f = features(&controls, 3, l, Par::Seq).matrix;
+            f.as_ref() * f.transpose()
+        };
+        let (a, b) = (gram(&band), gram(&dense));
+        for i in 0..5 {
+            for k in 0..5 {
+                assert!((a[(i, k)] - b[(i, k)]).abs() <= 1e-14 * b[(i, i)].abs().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn a_singular_mass_matrix_falls_back_to_a_dense_factor() {
+        // Two mid-points for a basis of five functions: M_w has rank at most 2 * 2.
+        let k = KnotVector::uniform(2, 5).unwrap();
+        let m = weighted_mass_curve(&k, &[0.25, 0.75], &[0.5, 0.5]);
+        let l = factor(&m);
+        let Factor::Dense(l) = l else {
+            panic!("a singular matrix has no Cholesky factor")
+        };
+        let d = m.to_dense();
+        let llt = l.as_ref() * l.transpose();
+        for i in 0..5 {
+            for j in 0..5 {
+                assert!((llt[(i, j)] - d[(i, j)]).abs() <= 1e-14);
+            }
+        }
+    }
+
+    #[test]
     fn banded_product_equals_the_dense_one() {
         let n = 150;
         let mut seed = 3u64;
@@ -219,7 +317,7 @@ mod tests {
         let full = Mat::from_fn(n, n, |i, j| values[i * n + j]);
         let upper = banded.transpose().to_owned();
         for l in [banded, full, upper] {
-            let f = features(&controls, 2, l.as_ref(), Par::Seq).matrix;
+            let f = features(&controls, 2, &Factor::Dense(l.clone()), Par::Seq).matrix;
             let d = dense(&controls, 2, l.as_ref());
             for i in 0..f.nrows() {
                 for k in 0..f.ncols() {

@@ -160,7 +160,7 @@ fn curve_coefficient_road(
     Ok(coefficient::features(
         &rows,
         dim,
-        coefficient::factor(m.as_ref()).as_ref(),
+        &coefficient::factor(&m),
         par,
     ))
 }
@@ -210,7 +210,7 @@ fn surface_coefficient_road(
     Ok(coefficient::features(
         &rows,
         dim,
-        coefficient::factor(m.as_ref()).as_ref(),
+        &coefficient::factor(&m),
         par,
     ))
 }

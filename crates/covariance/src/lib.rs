@@ -18,6 +18,7 @@
 
 pub mod align;
 pub mod analytic;
+pub mod banded;
 pub mod coefficient;
 mod error;
 mod formulation;

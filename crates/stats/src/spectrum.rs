@@ -4,7 +4,8 @@
 //! `v = F w / sqrt(lambda)`, `w = F^T v / sqrt(lambda)` (eq. 9), so for thousands of shapes
 //! with few coefficients the cost grows linearly in nS.
 
-use faer::{Mat, MatRef, Par, Side};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par, Side};
 
 use crate::error::StatsError;
 use crate::gram::Features;
@@ -35,6 +36,29 @@ fn symmetric_eigen(m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), StatsErro
     Ok((values, vectors))
 }
 
+/// The eigenvectors on the other side (eq. 9): column `k` of `a x / sqrt(lambda_k)`, one
+/// matrix product; eigenvalues at or below `cut` are set to 0 and keep a zero column.
+fn convert(
+    a: MatRef<'_, f64>,
+    x: MatRef<'_, f64>,
+    values: &mut [f64],
+    cut: f64,
+    par: Par,
+) -> Mat<f64> {
+    let mut out = Mat::zeros(a.nrows(), x.ncols());
+    matmul(out.as_mut(), Accum::Replace, a, x, 1.0, par);
+    for (k, value) in values.iter_mut().enumerate() {
+        let s = if *value <= cut {
+            *value = 0.0;
+            0.0
+        } else {
+            1.0 / value.sqrt()
+        };
+        out.col_mut(k).iter_mut().for_each(|e| *e *= s);
+    }
+    out
+}
+
 impl Spectrum {
     /// The spectrum of the covariance `F F^T`, computed on the smaller side.
     ///
@@ -46,21 +70,7 @@ impl Spectrum {
         if n <= m {
             let (mut values, v) = symmetric_eigen(features.covariance(par).as_ref())?;
             let cut = cutoff(&values, n.max(m));
-            let mut w = Mat::zeros(m, n);
-            for k in 0..n {
-                if values[k] <= cut {
-                    values[k] = 0.0;
-                    continue;
-                }
-                let s = 1.0 / values[k].sqrt();
-                for j in 0..m {
-                    let mut acc = 0.0;
-                    for i in 0..n {
-                        acc += f[(i, j)] * v[(i, k)];
-                    }
-                    w[(j, k)] = acc * s;
-                }
-            }
+            let w = convert(f.transpose(), v.as_ref(), &mut values, cut, par);
             Ok(Self {
                 eigenvalues: values,
                 shape_vectors: v,
@@ -69,21 +79,7 @@ impl Spectrum {
         } else {
             let (mut values, w) = symmetric_eigen(features.feature_covariance(par).as_ref())?;
             let cut = cutoff(&values, n.max(m));
-            let mut v = Mat::zeros(n, m);
-            for k in 0..m {
-                if values[k] <= cut {
-                    values[k] = 0.0;
-                    continue;
-                }
-                let s = 1.0 / values[k].sqrt();
-                for i in 0..n {
-                    let mut acc = 0.0;
-                    for j in 0..m {
-                        acc += f[(i, j)] * w[(j, k)];
-                    }
-                    v[(i, k)] = acc * s;
-                }
-            }
+            let v = convert(f, w.as_ref(), &mut values, cut, par);
             Ok(Self {
                 eigenvalues: values,
                 shape_vectors: v,
@@ -119,6 +115,12 @@ impl Spectrum {
             .iter()
             .map(|l| if total > 0.0 { l / total } else { 0.0 })
             .collect()
+    }
+
+    /// The Frobenius norm of the covariance (eq. 48), `sqrt(sum lambda^2)`: equal to the
+    /// entrywise norm of the symmetric matrix, without forming it.
+    pub fn frobenius(&self) -> f64 {
+        self.eigenvalues.iter().map(|l| l * l).sum::<f64>().sqrt()
     }
 
     /// The number of nonzero eigenvalues.
@@ -179,6 +181,30 @@ mod tests {
                     );
                 }
             }
+            // F^T F w = lambda w for the feature vectors, which are unit vectors.
+            let g = f.feature_covariance(Par::Seq);
+            let cols = g.nrows();
+            for m in 0..picked.rank() {
+                let norm: f64 = (0..cols)
+                    .map(|j| picked.feature_vectors[(j, m)].powi(2))
+                    .sum();
+                assert!(
+                    (norm - 1.0).abs() <= 1e-12,
+                    "{n}x{pts} mode {m}: |w| = {norm}"
+                );
+                for i in 0..cols {
+                    let gw: f64 = (0..cols)
+                        .map(|j| g[(i, j)] * picked.feature_vectors[(j, m)])
+                        .sum();
+                    assert!(
+                        (gw - picked.eigenvalues[m] * picked.feature_vectors[(i, m)]).abs()
+                            <= 1e-12 * picked.eigenvalues[0]
+                    );
+                }
+            }
+            // Eq. 48 from the eigenvalues equals the entrywise norm of C.
+            let direct = crate::frobenius_norm(c.as_ref());
+            assert!((picked.frobenius() - direct).abs() <= 1e-13 * direct);
         }
     }
 }

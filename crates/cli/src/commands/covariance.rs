@@ -81,7 +81,8 @@ pub fn run(args: Args) -> Result<()> {
         .options(matches!(shapes, Shapes::Points(_)))?
         .par;
     let spectrum = cov.spectrum(par)?;
-    let frobenius = cov.frobenius(par);
+    // From the eigenvalues (`sqrt(sum lambda^2)`), so the Gram product is formed once.
+    let frobenius = spectrum.frobenius();
     let n = cov.n_shapes();
     // The nS x nS matrix only when it is printed (thousands of shapes make it large).
     let rows: Vec<Vec<f64>> = if args.json || n <= PRINT_MATRIX_UP_TO || npy.is_some() {

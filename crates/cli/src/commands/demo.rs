@@ -72,7 +72,7 @@ pub fn run(args: Args) -> Result<()> {
         super::model::write_variations(&model, 2.0, 3, &file(&variations_name).open()?)?;
         report.push_str(&format!(
             "formulation {label}: |C| = {:.6}, lambda_1 = {:.6} ({:.1} % of the variance)\n  model       {}\n  variations  {} (mean, mean +- 2 sd of modes 1-3)\n",
-            cov.frobenius(compute.options(false)?.par),
+            spectrum.frobenius(),
             spectrum.eigenvalues[0],
             100.0 * spectrum.explained_variance()[0],
             args.dir.join(&model_name).display(),
