@@ -231,9 +231,13 @@ impl CurveObjective {
                 let r: f64 = n.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
                 rp[i][g] = dn.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
                 self.pieces[i].eval2(r, &mut ders);
-                x[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[..dim]);
-                s1[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[dim..2 * dim]);
-                s2[i][g * dim..(g + 1) * dim].copy_from_slice(&ders[2 * dim..]);
+                // Element by element: `copy_from_slice` of 2 or 3 numbers is a call to
+                // memmove, which took a fifth of the time of an evaluation.
+                for c in 0..dim {
+                    x[i][g * dim + c] = ders[c];
+                    s1[i][g * dim + c] = ders[dim + c];
+                    s2[i][g * dim + c] = ders[2 * dim + c];
+                }
             }
         }
         let mean: Vec<f64> = (0..ng * dim)

@@ -1,74 +1,58 @@
 //! The eigenproblem of a weighted Gram of centered samples and the kernel of its eigenvalue
 //! derivatives.
 
-use faer::{Mat, Side};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par, Side};
 
-/// Eigenvalues (descending) and unit eigenvectors (columns, one per eigenvalue, as rows of
-/// the returned `Vec`: `v[m][i]`) of `C = 1/(nS-1) sum_g omega_g Xc_g Xc_g^T`.
-pub fn eigen_descending(
-    xc: &[Vec<f64>],
-    omega: &[f64],
-    dim: usize,
-    ns: usize,
-) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let mut c = Mat::<f64>::zeros(ns, ns);
+/// Eigenvalues (descending, negative rounding clamped to 0) and unit eigenvectors (column `m`
+/// for eigenvalue `m`) of `C = 1/(nS-1) sum_g omega_g Xc_g Xc_g^T`, for the centered samples
+/// `x` (`nS x (nG dim)`) and `wexp[k] = omega_{k / dim}`. The Gram is one matrix product.
+pub fn eigen_descending(x: MatRef<'_, f64>, wexp: &[f64]) -> (Vec<f64>, Mat<f64>) {
+    let ns = x.nrows();
     let scale = 1.0 / (ns - 1) as f64;
-    for a in 0..ns {
-        for b in 0..=a {
-            let s: f64 = xc[a]
-                .iter()
-                .zip(&xc[b])
-                .enumerate()
-                .map(|(k, (x, y))| omega[k / dim] * x * y)
-                .sum::<f64>()
-                * scale;
-            c[(a, b)] = s;
-            c[(b, a)] = s;
-        }
-    }
+    let y = Mat::from_fn(ns, x.ncols(), |i, k| x[(i, k)] * wexp[k]);
+    let mut c = Mat::<f64>::zeros(ns, ns);
+    matmul(
+        c.as_mut(),
+        Accum::Replace,
+        y.as_ref(),
+        x.transpose(),
+        scale,
+        Par::Seq,
+    );
     match c.self_adjoint_eigen(Side::Lower) {
         Ok(evd) => {
             let s = evd.S().column_vector();
             let u = evd.U();
             let lambda = (0..ns).rev().map(|k| s[k].max(0.0)).collect();
-            let v = (0..ns)
-                .rev()
-                .map(|k| (0..ns).map(|i| u[(i, k)]).collect())
-                .collect();
+            let v = Mat::from_fn(ns, ns, |i, m| u[(i, ns - 1 - m)]);
             (lambda, v)
         }
-        Err(_) => (vec![f64::NAN; ns], vec![vec![0.0; ns]; ns]),
+        Err(_) => (vec![f64::NAN; ns], Mat::zeros(ns, ns)),
     }
 }
 
 /// `Z = P G Xc` with `G = sum_m phi_m v_m v_m^T` and `P` the removal of the mean over
 /// shapes: `dDL = 2/(nS-1) sum_g omega_g Z_g . dX_g` for a change `dX` of the samples.
-pub fn gradient_kernel(xc: &[Vec<f64>], v: &[Vec<f64>], phi: &[f64]) -> Vec<Vec<f64>> {
-    let ns = xc.len();
-    let width = xc[0].len();
-    let mut g = vec![vec![0.0; ns]; ns];
-    for (m, vm) in v.iter().enumerate() {
-        for a in 0..ns {
-            for b in 0..ns {
-                g[a][b] += phi[m] * vm[a] * vm[b];
-            }
-        }
+pub fn gradient_kernel(x: MatRef<'_, f64>, v: MatRef<'_, f64>, phi: &[f64]) -> Mat<f64> {
+    let ns = x.nrows();
+    let vphi = Mat::from_fn(ns, ns, |i, m| v[(i, m)] * phi[m]);
+    let mut g = Mat::<f64>::zeros(ns, ns);
+    matmul(
+        g.as_mut(),
+        Accum::Replace,
+        vphi.as_ref(),
+        v.transpose(),
+        1.0,
+        Par::Seq,
+    );
+    // P G = G - 1 (1^T G) / nS: centering G's rows once is cheaper than centering Z.
+    for b in 0..ns {
+        let mean = (0..ns).map(|a| g[(a, b)]).sum::<f64>() / ns as f64;
+        (0..ns).for_each(|a| g[(a, b)] -= mean);
     }
-    let mut z = vec![vec![0.0; width]; ns];
-    for a in 0..ns {
-        for b in 0..ns {
-            let w = g[a][b];
-            for (o, x) in z[a].iter_mut().zip(&xc[b]) {
-                *o += w * x;
-            }
-        }
-    }
-    let mean: Vec<f64> = (0..width)
-        .map(|k| z.iter().map(|r| r[k]).sum::<f64>() / ns as f64)
-        .collect();
-    for r in z.iter_mut() {
-        r.iter_mut().zip(&mean).for_each(|(x, m)| *x -= m);
-    }
+    let mut z = Mat::<f64>::zeros(ns, x.ncols());
+    matmul(z.as_mut(), Accum::Replace, g.as_ref(), x, 1.0, Par::Seq);
     z
 }
 
@@ -94,34 +78,29 @@ pub fn spectral(
     with_gradient: bool,
 ) -> (Vec<f64>, f64, Option<SpectralGradient>) {
     let ns = xc.len();
-    let (lambda, v) = eigen_descending(xc, omega, dim, ns);
+    let width = xc[0].len();
+    let x = Mat::from_fn(ns, width, |i, k| xc[i][k]);
+    let wexp: Vec<f64> = (0..width).map(|k| omega[k / dim]).collect();
+    let (lambda, v) = eigen_descending(x.as_ref(), &wexp);
     let dl = crate::objective::description_length(&lambda, lambda_cut);
     if !with_gradient {
         return (lambda, dl, None);
     }
     let phi = crate::objective::description_length_derivative(&lambda, lambda_cut);
-    let z = gradient_kernel(xc, &v, &phi);
+    let z = gradient_kernel(x.as_ref(), v.as_ref(), &phi);
     let scale = 1.0 / (ns - 1) as f64;
-    let dx = z
-        .iter()
-        .map(|zi| {
-            zi.iter()
-                .enumerate()
-                .map(|(k, v)| 2.0 * scale * omega[k / dim] * v)
+    let dx = (0..ns)
+        .map(|i| {
+            (0..width)
+                .map(|k| 2.0 * scale * wexp[k] * z[(i, k)])
                 .collect()
         })
         .collect();
-    let q: Vec<f64> = (0..omega.len())
-        .map(|g| {
-            (0..ns)
-                .map(|i| {
-                    (0..dim)
-                        .map(|c| xc[i][g * dim + c] * z[i][g * dim + c])
-                        .sum::<f64>()
-                })
-                .sum()
-        })
-        .collect();
+    let mut q = vec![0.0; omega.len()];
+    for k in 0..width {
+        let col: f64 = (0..ns).map(|i| x[(i, k)] * z[(i, k)]).sum();
+        q[k / dim] += col;
+    }
     let qbar = q.iter().zip(omega).map(|(a, b)| a * b).sum();
     (lambda, dl, Some(SpectralGradient { dx, q, qbar, scale }))
 }
