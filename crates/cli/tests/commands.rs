@@ -364,6 +364,67 @@ fn model_writes_descending_eigenvalues_and_mean_and_modes_as_curves() {
 }
 
 #[test]
+fn model_plot_draws_the_spectrum_and_the_modes_and_is_not_overwritten() {
+    let dir = tempfile::tempdir().unwrap();
+    example(dir.path(), "lb.json", "line-bump", &[]);
+    splinessm(dir.path())
+        .args([
+            "model", "lb.json", "-o", "m.json", "--plot", "m.svg", "--k", "3",
+        ])
+        .assert()
+        .success()
+        .stdout("")
+        .stderr("");
+    let svg = std::fs::read_to_string(dir.path().join("m.svg")).unwrap();
+    assert!(svg.starts_with("<svg"));
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
+    let explained = numbers(&m["explained_variance"]);
+    for (k, share) in explained.iter().take(3).enumerate() {
+        let caption = format!("mode {} ({:.1} % of the variance)", k + 1, 100.0 * share);
+        assert!(svg.contains(&caption), "{caption} missing");
+    }
+    assert!(svg.contains("mean + 3 sd") && svg.contains("explained variance"));
+    // Only three nonzero modes: no fourth panel.
+    assert!(!svg.contains("mode 4 ("));
+    // An existing plot is refused before any work, and kept; --force replaces it.
+    write_text(dir.path(), "old.svg", "mine");
+    splinessm(dir.path())
+        .args(["model", "lb.json", "--plot", "old.svg"])
+        .assert()
+        .code(1)
+        .stdout("")
+        .stderr(predicate::str::contains("old.svg exists"));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("old.svg")).unwrap(),
+        "mine"
+    );
+    splinessm(dir.path())
+        .args([
+            "model", "lb.json", "--plot", "old.svg", "--force", "-o", "m2.json",
+        ])
+        .assert()
+        .success();
+    assert!(std::fs::read_to_string(dir.path().join("old.svg"))
+        .unwrap()
+        .starts_with("<svg"));
+    splinessm(dir.path())
+        .args(["model", "lb.json", "--plot", "-"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("--plot needs a file name"));
+    // Surfaces: the spectrum only, and a note that says so.
+    example(dir.path(), "pb.json", "plane-bump", &["--count", "3"]);
+    splinessm(dir.path())
+        .args(["model", "pb.json", "-o", "pm.json", "--plot", "pm.svg"])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("spectrum only"));
+    let svg = std::fs::read_to_string(dir.path().join("pm.svg")).unwrap();
+    assert!(svg.contains("explained variance") && !svg.contains("mode 1 ("));
+}
+
+#[test]
 fn model_align_reports_its_iterations_and_keeps_the_variance_of_shape() {
     let dir = tempfile::tempdir().unwrap();
     example(dir.path(), "lb.json", "line-bump", &[]);
@@ -489,6 +550,8 @@ fn demo_writes_the_files_it_lists_and_refuses_a_non_empty_folder() {
         "model-II.json",
         "variations-I.json",
         "variations-II.json",
+        "model-I.svg",
+        "model-II.svg",
     ] {
         assert!(dir.path().join("out").join(f).is_file(), "no {f}");
         assert!(stdout.contains(&format!("out/{f}")), "{f} is not listed");

@@ -70,6 +70,16 @@ pub(crate) fn tick(v: f64) -> String {
     trim(&format!("{v:.digits$}")).to_string()
 }
 
+/// A tick label on a linear axis spanning `span`: as [`tick`], but a value within rounding
+/// of zero (plotters places the tick at 0 by adding steps, and lands at `-1.11e-16`) is `0`.
+pub(crate) fn linear_tick(v: f64, span: f64) -> String {
+    if v.abs() <= 1e-9 * span.abs() {
+        "0".to_string()
+    } else {
+        tick(v)
+    }
+}
+
 /// Drops trailing zeros after a decimal point, and the point itself if nothing follows.
 fn trim(s: &str) -> &str {
     if s.contains('.') {
@@ -120,7 +130,11 @@ mod tests {
         ];
         for (v, s) in cases {
             assert_eq!(tick(v), s, "{v}");
+            assert_eq!(linear_tick(v, 1e-300), s, "{v}");
         }
+        assert_eq!(linear_tick(-1.1102230246251565e-16, 1.2), "0");
+        assert_eq!(linear_tick(0.2, 1.2), "0.2");
+        assert_eq!(linear_tick(1e-14, 1e-12), "1e-14");
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::chart::color;
-use crate::data::{range, runs, tick};
+use crate::data::{linear_tick, range, runs};
 use crate::error::PlotError;
 use crate::svg::write_svg;
 
@@ -64,8 +64,8 @@ pub fn curves_plot(
             .map_err(e)?;
         ctx.configure_mesh()
             .label_style(("sans-serif", 14))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| linear_tick(*v, x1 - x0))
+            .y_label_formatter(&|v| linear_tick(*v, y1 - y0))
             .light_line_style(RGBColor(240, 240, 240))
             .bold_line_style(RGBColor(215, 215, 215))
             .draw()

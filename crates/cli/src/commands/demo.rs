@@ -1,6 +1,6 @@
 //! `splinessm demo`: the pipeline on a built-in population (the paper's line-bump, Fig. 9):
 //! the population file, its covariance in formulation I (analytic, eq. 20) and II (Gauss,
-//! eq. 12), the shape model with its mean +- 2 sd variations, and the correspondence
+//! eq. 12), the shape model with its mean +- 2 sd variations and their plot, and the correspondence
 //! optimization by minimum description length (eq. 47, formulation II), into one folder.
 
 use std::fs;
@@ -70,13 +70,22 @@ pub fn run(args: Args) -> Result<()> {
         let variations_name = format!("variations-{tag}.json");
         super::model::write_model(&model, &file(&model_name).open()?)?;
         super::model::write_variations(&model, 2.0, 3, &file(&variations_name).open()?)?;
+        let plot_name = format!("model-{tag}.svg");
+        super::model::write_plot(
+            &model,
+            2.0,
+            3,
+            &format!("shape model of line-bump (4 shapes, formulation {tag})"),
+            &args.dir.join(&plot_name),
+        )?;
         report.push_str(&format!(
-            "formulation {label}: |C| = {:.6}, lambda_1 = {:.6} ({:.1} % of the variance)\n  model       {}\n  variations  {} (mean, mean +- 2 sd of modes 1-3)\n",
+            "formulation {label}: |C| = {:.6}, lambda_1 = {:.6} ({:.1} % of the variance)\n  model       {}\n  variations  {} (mean, mean +- 2 sd of modes 1-3)\n  plot        {} (spectrum and modes 1-3)\n",
             spectrum.frobenius(),
             spectrum.eigenvalues[0],
             100.0 * spectrum.explained_variance()[0],
             args.dir.join(&model_name).display(),
             args.dir.join(&variations_name).display(),
+            args.dir.join(&plot_name).display(),
         ));
     }
     report.push_str("Formulation II does not depend on the parameterization (Sec. 6.3); see docs/examples.md.\n");
@@ -92,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
     ))?;
     writeln!(
         std::io::stdout(),
-        "all results in {}/ (summary.txt, line-bump.json, model-*.json, variations-*.json, optimize/)",
+        "all results in {}/ (summary.txt, line-bump.json, model-*.json, variations-*.json, model-*.svg, optimize/)",
         args.dir.display()
     )?;
     Ok(())

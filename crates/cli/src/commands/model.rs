@@ -1,10 +1,11 @@
 //! `splinessm model`: the statistical shape model of a population (eq. 6, 9): eigenvalues,
 //! explained variance, the mean shape and every mode as B-splines, after an optional
 //! continuous Procrustes alignment. `--variations FILE` also writes the mean and
-//! `mean +- k sqrt(lambda_m) phi_m` of the first modes as a population file.
+//! `mean +- k sqrt(lambda_m) phi_m` of the first modes as a population file, and `--plot
+//! FILE.svg` draws the spectrum and, for 2-D shapes, those modes.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
@@ -14,6 +15,7 @@ use splinessm_covariance::model::{
 };
 use splinessm_geometry::{BSplineCurve, BSplineSurface};
 use splinessm_io::{write_population, CurveShape, PointShape, Population, SurfaceShape};
+use splinessm_plot::{model_plot, ModeShapes};
 
 use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
 use crate::input;
@@ -44,9 +46,13 @@ pub struct Args {
     /// k of --variations, in standard deviations.
     #[arg(long, default_value_t = 2.0, value_name = "K")]
     k: f64,
-    /// How many modes --variations writes.
+    /// How many modes --variations writes (and --plot draws).
     #[arg(long, default_value_t = 3, value_name = "M")]
     variation_modes: usize,
+    /// Also draw the model as an SVG here: the explained variance per mode and cumulative,
+    /// and, for 2-D curves and point sets, the first modes as mean and mean +- k sd.
+    #[arg(long, value_name = "MODEL.svg")]
+    plot: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -179,11 +185,85 @@ pub fn write_variations(model: &ShapeModel, k: f64, n_modes: usize, out: &Output
         .context("writing the variations")
 }
 
+/// Points of `flat` (a control array of the model's kind) to draw in the plane: the curve
+/// sampled at 200 parameters, or the landmarks in order; `None` unless 2-D curves or 2-D
+/// point sets without a grid.
+fn drawable(model: &ShapeModel, flat: Vec<f64>) -> Option<Vec<[f64; 2]>> {
+    match &model.geometry {
+        ModelGeometry::Curves { mean, .. } if mean.dim() == 2 => {
+            let c = BSplineCurve::from_flat(mean.knots().clone(), 2, flat).ok()?;
+            Some(
+                (0..=PLOT_SAMPLES)
+                    .map(|j| {
+                        let p = c.point(j as f64 / PLOT_SAMPLES as f64);
+                        [p[0], p[1]]
+                    })
+                    .collect(),
+            )
+        }
+        ModelGeometry::Points {
+            dim: 2, grid: None, ..
+        } => Some(flat.chunks(2).map(|p| [p[0], p[1]]).collect()),
+        _ => None,
+    }
+}
+
+/// Parameters at which a mode's curves are drawn, less one.
+const PLOT_SAMPLES: usize = 200;
+
+/// Draws the model (spectrum, and the first `n_modes` modes of 2-D shapes as mean -/+ k sd)
+/// into `path`; says on standard error when the modes cannot be drawn.
+pub fn write_plot(
+    model: &ShapeModel,
+    k: f64,
+    n_modes: usize,
+    title: &str,
+    path: &Path,
+) -> Result<()> {
+    let (mean, modes) = flats(model);
+    let mean_pts = drawable(model, mean.clone());
+    let mut panels = Vec::new();
+    if let Some(mean_pts) = &mean_pts {
+        for m in 0..n_modes.min(modes.len()) {
+            let mut b = vec![0.0; m + 1];
+            let mut side = |sign: f64| {
+                b[m] = sign * k;
+                drawable(model, model.synthesize_flat(&b)).unwrap_or_default()
+            };
+            let (minus, plus) = (side(-1.0), side(1.0));
+            panels.push(ModeShapes {
+                mode: m + 1,
+                explained: model.explained_variance.get(m).copied().unwrap_or(0.0),
+                minus,
+                mean: mean_pts.clone(),
+                plus,
+            });
+        }
+    } else {
+        eprintln!(
+            "note: {} shows the spectrum only: modes are drawn for 2-D curves and 2-D point sets",
+            path.display()
+        );
+    }
+    model_plot(path, title, &model.explained_variance, &panels, k).context("writing the model plot")
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     let output = args.output.open()?;
     let variations = match &args.variations {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
+        None => None,
+    };
+    let plot = match &args.plot {
+        Some(p) if p.as_os_str() == "-" => {
+            bail!("--plot needs a file name (the SVG is not written to standard output)")
+        }
+        // Checked like every output: an existing file is refused without --force.
+        Some(p) => {
+            OutputArgs::to(p.clone(), args.output.force()).open()?;
+            Some(p.clone())
+        }
         None => None,
     };
     if !args.k.is_finite() {
@@ -199,6 +279,18 @@ pub fn run(args: Args) -> Result<()> {
     let value = model_json(&model)?;
     if let Some(out) = variations {
         write_variations(&model, args.k, args.variation_modes, &out)?;
+    }
+    if let Some(path) = &plot {
+        let title = format!(
+            "shape model of {} ({} shapes, formulation {})",
+            args.population.file_name().map_or_else(
+                || args.population.display().to_string(),
+                |n| n.to_string_lossy().into_owned()
+            ),
+            model.covariance.n_shapes(),
+            formulation_name(model.covariance.formulation)
+        );
+        write_plot(&model, args.k, args.variation_modes, &title, path)?;
     }
     output.write_with(|out: &mut dyn Write| {
         serde_json::to_writer_pretty(&mut *out, &value)?;
