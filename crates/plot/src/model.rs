@@ -6,8 +6,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::data::{linear_tick, range, runs, tick};
+use crate::data::{range, runs, tick};
 use crate::error::PlotError;
+use crate::shapes::{plane_axes, X_LABELS, Y_LABELS};
 use crate::svg::{write_svg, Area};
 
 /// Size of one panel in pixels.
@@ -148,7 +149,8 @@ fn mode_panel(
     yr: (f64, f64),
 ) -> Result<(), String> {
     let e = |err: DrawingAreaErrorKind<_>| err.to_string();
-    let (margin, y_labels, x_labels, caption) = (14.0, 56.0, 36.0, 30.0);
+    let margin = 14.0;
+    let (y_labels, x_labels, caption) = (f64::from(Y_LABELS), f64::from(X_LABELS), 30.0);
     let (w, h) = area.dim_in_pixel();
     let plot_w = (f64::from(w) - 2.0 * margin - y_labels).max(1.0);
     let plot_h = (f64::from(h) - 2.0 * margin - x_labels - caption).max(1.0);
@@ -162,21 +164,7 @@ fn mode_panel(
         mode.mode,
         100.0 * mode.explained
     );
-    let mut ctx = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(margin as u32)
-        .x_label_area_size(x_labels as u32)
-        .y_label_area_size(y_labels as u32)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(e)?;
-    ctx.configure_mesh()
-        .label_style(("sans-serif", 13))
-        .x_label_formatter(&|v| linear_tick(*v, x1 - x0))
-        .y_label_formatter(&|v| linear_tick(*v, y1 - y0))
-        .light_line_style(RGBColor(240, 240, 240))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .draw()
-        .map_err(e)?;
+    let mut ctx = plane_axes(area, &title, 18, margin as u32, (x0, x1), (y0, y1))?;
     let k_label = tick(k);
     for (shape, name, color, width) in [
         (

@@ -3,23 +3,54 @@
 
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::chart::color;
 use crate::data::{linear_tick, range, runs};
 use crate::error::PlotError;
-use crate::svg::write_svg;
+use crate::svg::{write_svg, Area};
 
 /// Width of a shapes figure in pixels.
 const WIDTH: u32 = 800;
 /// Margin, label areas and caption in pixels (see [`curves_plot`]'s layout).
 const MARGIN: u32 = 16;
-const Y_LABELS: u32 = 56;
-const X_LABELS: u32 = 36;
+pub(crate) const Y_LABELS: u32 = 56;
+pub(crate) const X_LABELS: u32 = 36;
 const CAPTION: u32 = 40;
 /// Height of the plotting area in pixels, at least and at most.
 const MIN_PLOT: f64 = 160.0;
 const MAX_PLOT: f64 = 640.0;
+
+/// The axes of a figure of shapes in the plane: `title` above in `title_size` points, tick
+/// labels on both axes ([`Y_LABELS`] and [`X_LABELS`] pixels for them), a light grid, over
+/// `x` x `y` (which the caller has made of equal scale).
+pub(crate) fn plane_axes<'a, 'b>(
+    area: &'a Area<'b>,
+    title: &str,
+    title_size: u32,
+    margin: u32,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let e = |err: DrawingAreaErrorKind<_>| err.to_string();
+    let mut ctx = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", title_size))
+        .margin(margin)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(e)?;
+    ctx.configure_mesh()
+        .label_style(("sans-serif", 14))
+        .x_label_formatter(&|v| linear_tick(*v, x1 - x0))
+        .y_label_formatter(&|v| linear_tick(*v, y1 - y0))
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(e)?;
+    Ok(ctx)
+}
 
 /// 2-D curves (each a polyline of points) and, optionally, landmarks on them (`markers[i]`
 /// drawn as dots in the colour of curve `i`), with equal scales on both axes, into the SVG
@@ -55,21 +86,7 @@ pub fn curves_plot(
     write_svg(path, (WIDTH, height), |root| {
         let e = |err: DrawingAreaErrorKind<_>| err.to_string();
         root.fill(&WHITE).map_err(e)?;
-        let mut ctx = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 22))
-            .margin(MARGIN)
-            .x_label_area_size(X_LABELS)
-            .y_label_area_size(Y_LABELS)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        ctx.configure_mesh()
-            .label_style(("sans-serif", 14))
-            .x_label_formatter(&|v| linear_tick(*v, x1 - x0))
-            .y_label_formatter(&|v| linear_tick(*v, y1 - y0))
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(RGBColor(215, 215, 215))
-            .draw()
-            .map_err(e)?;
+        let mut ctx = plane_axes(root, title, 22, MARGIN, (x0, x1), (y0, y1))?;
         let named = curves.len() <= 12;
         for (i, curve) in curves.iter().enumerate() {
             let style = color(i).stroke_width(2);
