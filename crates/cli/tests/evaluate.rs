@@ -265,6 +265,50 @@ fn writes_a_file_and_refuses_to_overwrite_it() {
 }
 
 #[test]
+fn plot_draws_the_three_measures_and_is_not_overwritten() {
+    let dir = tempfile::tempdir().unwrap();
+    write_population(dir.path(), "curves.json", &curves());
+    splinessm(dir.path())
+        .args([
+            "evaluate",
+            "curves.json",
+            "--samples",
+            "20",
+            "--plot",
+            "q.svg",
+        ])
+        .assert()
+        .success()
+        .stderr("");
+    let svg = std::fs::read_to_string(dir.path().join("q.svg")).unwrap();
+    for text in [
+        "quality of the model of curves.json (4 shapes)",
+        "compactness C(M)",
+        "generalization G(M)",
+        "specificity S(M)",
+    ] {
+        assert!(svg.contains(text), "{text} missing");
+    }
+    // An existing plot is refused before any work and kept.
+    std::fs::write(dir.path().join("q.svg"), "mine").unwrap();
+    splinessm(dir.path())
+        .args(["evaluate", "curves.json", "--plot", "q.svg"])
+        .assert()
+        .code(1)
+        .stdout("")
+        .stderr(predicates::str::contains("q.svg exists"));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("q.svg")).unwrap(),
+        "mine"
+    );
+    splinessm(dir.path())
+        .args(["evaluate", "curves.json", "--plot", "-"])
+        .assert()
+        .code(1)
+        .stderr(predicates::str::contains("--plot needs a file name"));
+}
+
+#[test]
 fn bad_options_are_refused_on_one_line() {
     let dir = tempfile::tempdir().unwrap();
     write_population(dir.path(), "curves.json", &curves());

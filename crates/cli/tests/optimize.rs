@@ -40,8 +40,19 @@ fn optimize_writes_every_result_and_lowers_the_description_length() {
         "dl.svg",
         "reparams.svg",
         "landmarks.svg",
+        "quality.svg",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let quality = std::fs::read_to_string(out.join("quality.svg")).unwrap();
+    for text in [
+        "compactness",
+        "generalization",
+        "specificity",
+        "initial correspondence",
+        "optimized",
+    ] {
+        assert!(quality.contains(text), "quality.svg: {text} missing");
     }
     let Population::Curves(shapes) = read_population(out.join("optimized.json")).unwrap() else {
         panic!("curves")
@@ -141,4 +152,5 @@ fn optimize_surfaces_keeps_every_reparameterization_bijective() {
         panic!("surfaces")
     };
     assert!(shapes.iter().all(|s| s.reparam.is_some()));
+    assert!(dir.path().join("out/quality.svg").is_file());
 }

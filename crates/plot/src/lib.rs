@@ -10,6 +10,7 @@
 //! | [`chart`] | the same with a [`Chart`]: log `x` and/or `y`, dashed limits, markers | limits as dashed lines, errors on a log scale |
 //! | [`functions_plot`] | functions on `[0, 1]` with values in `[0, 1]`, square | reparameterizations `R_i(u)` (Fig. 10(b)) |
 //! | [`curves_plot`] | 2-D curves, optionally with landmark points, equal aspect | shapes and their landmarks (Fig. 9, 13) |
+//! | [`quality_plot`] | measures against the number of modes, one panel each, a line per model with standard-error bars | compactness, generalization, specificity (`evaluate --plot`, `optimize`) |
 //! | [`model_plot`] | explained variance per mode and cumulative; 2-D modes as mean -/+ k sd on shared equal axes | `splinessm model --plot` |
 //!
 //! Every file is rendered in memory and then written atomically (a temporary file beside
@@ -33,12 +34,14 @@ mod chart;
 mod data;
 mod error;
 mod model;
+mod quality;
 mod shapes;
 mod svg;
 
 pub use chart::{chart, functions_plot, line_chart, Chart, Entry, Legend, Mark};
 pub use error::PlotError;
 pub use model::{model_plot, ModeShapes};
+pub use quality::{quality_plot, MeasureCurve, MeasurePanel};
 pub use shapes::curves_plot;
 
 /// A named sequence of `(x, y)` points.

@@ -7,18 +7,22 @@
 //! * curves: `N` landmarks per curve at `u_j = (j + 1/2) / N`, through each shape's
 //!   reparameterization (`S_i(R_i(u_j))`);
 //! * surfaces: an `N x N` grid of them per surface.
+//!
+//! `--plot FILE.svg` draws the three measures against the number of modes.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use serde_json::json;
 use splinessm_covariance::PointPopulation;
 use splinessm_io::Population;
 use splinessm_mdl::quality::{
-    landmark_weights, quality, Measure, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
+    landmark_weights, quality, Measure, Quality, QualityOptions, Weighting, DEFAULT_SAMPLES,
+    DEFAULT_SEED,
 };
+use splinessm_plot::{quality_plot, MeasureCurve, MeasurePanel};
 
 use crate::commands::sample::{sample, Scheme, MAX_COORDINATES};
 use crate::convert::{shapes, Shapes};
@@ -57,6 +61,9 @@ pub struct Args {
     /// samples, seed, compactness, generalization, specificity) instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also draw the three measures against the number of modes as an SVG here.
+    #[arg(long, value_name = "QUALITY.svg")]
+    plot: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -131,6 +138,14 @@ pub fn landmarks(pop: &Population, count: Option<usize>) -> Result<PointPopulati
 /// Runs `splinessm evaluate`.
 pub fn run(args: Args) -> Result<()> {
     let output = args.output.open()?;
+    match &args.plot {
+        Some(p) if p.as_os_str() == "-" => {
+            bail!("--plot needs a file name (the SVG is not written to standard output)")
+        }
+        // Checked like every output, before any work: an existing file needs --force.
+        Some(p) => drop(OutputArgs::to(p.clone(), args.output.force()).open()?),
+        None => {}
+    }
     let pop = input::load(&args.population)?;
     let points = landmarks(&pop, args.landmarks)?;
     let weights = landmark_weights(&points, args.weights.weighting());
@@ -140,6 +155,17 @@ pub fn run(args: Args) -> Result<()> {
         max_modes: args.modes,
     };
     let q = quality(&points, &weights, &options)?;
+    if let Some(path) = &args.plot {
+        let name = args.population.file_name().map_or_else(
+            || args.population.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        write_quality_plot(
+            path,
+            &format!("quality of the model of {name} ({} shapes)", points.len()),
+            &[("model", &q)],
+        )?;
+    }
     output.write_with(|out: &mut dyn Write| {
         if args.json {
             let value = json!({
@@ -215,6 +241,31 @@ pub fn run(args: Args) -> Result<()> {
         }
         Ok(())
     })
+}
+
+/// Draws compactness, generalization and specificity of each named model against the
+/// number of modes, with standard-error bars, into the SVG file `path`.
+pub fn write_quality_plot(path: &Path, title: &str, models: &[(&str, &Quality)]) -> Result<()> {
+    let panel = |title: &str, measure: fn(&Quality) -> &[Measure]| MeasurePanel {
+        title: title.to_string(),
+        y_label: "weighted mean squared distance".to_string(),
+        curves: models
+            .iter()
+            .map(|(name, q)| MeasureCurve {
+                name: name.to_string(),
+                points: measure(q)
+                    .iter()
+                    .map(|m| (m.modes as f64, m.value, m.std_error))
+                    .collect(),
+            })
+            .collect(),
+    };
+    let panels = [
+        panel("compactness C(M)", |q| &q.compactness),
+        panel("generalization G(M)", |q| &q.generalization),
+        panel("specificity S(M)", |q| &q.specificity),
+    ];
+    quality_plot(path, title, &panels).context("writing the quality plot")
 }
 
 /// `value ± std_error`, 27 characters.

@@ -10,7 +10,8 @@
 //! * `report.json`: initial and final description length, iterations, wall time,
 //!   eigenvalues before and after, `compactness`, `generalization`, `specificity` of the
 //!   landmark models before and after;
-//! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14).
+//! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14),
+//!   `quality.svg` (the three measures against the number of modes, before and after).
 
 use std::fs;
 use std::io::{IsTerminal, Write};
@@ -22,12 +23,13 @@ use serde_json::json;
 use splinessm_covariance::{Formulation, PointPopulation};
 use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
 use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
-use splinessm_mdl::quality::{landmark_weights, quality, QualityOptions, Weighting};
+use splinessm_mdl::quality::{landmark_weights, quality, Quality, QualityOptions, Weighting};
 use splinessm_mdl::{
     optimize_curves, optimize_surfaces, CurveOptions, Integration, Optimization, Stopping,
 };
 use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
+use crate::commands::evaluate::write_quality_plot;
 use crate::convert::FormulationArg;
 use crate::input;
 use crate::output::OutputArgs;
@@ -180,15 +182,26 @@ fn landmarks_of(
         .collect()
 }
 
-fn model_quality(points: &[Vec<Vec<f64>>], weighting: Weighting) -> Result<serde_json::Value> {
+/// The quality measures of the landmark model of `points` (one list of landmarks per
+/// shape; `grid` for surfaces).
+fn model_quality(
+    points: &[Vec<Vec<f64>>],
+    grid: Option<(usize, usize)>,
+    weighting: Weighting,
+) -> Result<Quality> {
     let dim = points[0][0].len();
-    let pop = PointPopulation::try_new(dim, points.iter().map(|s| s.concat()).collect(), None)?;
+    let pop = PointPopulation::try_new(dim, points.iter().map(|s| s.concat()).collect(), grid)?;
     let w = landmark_weights(&pop, weighting);
-    Ok(serde_json::to_value(quality(
-        &pop,
-        &w,
-        &QualityOptions::default(),
-    )?)?)
+    Ok(quality(&pop, &w, &QualityOptions::default())?)
+}
+
+/// `quality.svg`: the measures of the landmark models before and after.
+fn quality_svg(dir: &Path, before: &Quality, after: &Quality) -> Result<()> {
+    write_quality_plot(
+        &dir.join("quality.svg"),
+        "quality of the landmark models",
+        &[("initial correspondence", before), ("optimized", after)],
+    )
 }
 
 fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
@@ -263,8 +276,8 @@ pub fn run(args: Args) -> Result<()> {
     } else {
         Weighting::Uniform
     };
-    let quality_before = model_quality(&before, weighting)?;
-    let quality_after = model_quality(&after, weighting)?;
+    let quality_before = model_quality(&before, None, weighting)?;
+    let quality_after = model_quality(&after, None, weighting)?;
     write_report(
         &args,
         &options,
@@ -281,6 +294,7 @@ pub fn run(args: Args) -> Result<()> {
         &quality_after,
     )?;
     plots(&args.dir, &result, &curves, &before, &after)?;
+    quality_svg(&args.dir, &quality_before, &quality_after)?;
     print_summary(&args, &result, "landmarks.svg, landmarks-initial.svg")?;
     Ok(())
 }
@@ -448,18 +462,10 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
     } else {
         Weighting::Uniform
     };
-    let quality_of = |pts: &[Vec<Vec<f64>>]| -> Result<serde_json::Value> {
-        let dim = pts[0][0].len();
-        let pop =
-            PointPopulation::try_new(dim, pts.iter().map(|s| s.concat()).collect(), Some((n, n)))?;
-        let w = landmark_weights(&pop, weighting);
-        Ok(serde_json::to_value(quality(
-            &pop,
-            &w,
-            &QualityOptions::default(),
-        )?)?)
-    };
-    let (qb, qa) = (quality_of(&before)?, quality_of(&after)?);
+    let (qb, qa) = (
+        model_quality(&before, Some((n, n)), weighting)?,
+        model_quality(&after, Some((n, n)), weighting)?,
+    );
     let (d, nb) = (args.reparam_degree, args.reparam_coefficients);
     write_report(
         args,
@@ -544,6 +550,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         &[],
         Some(&marks),
     )?;
+    quality_svg(&args.dir, &qb, &qa)?;
     print_summary(args, &result, "landmarks.svg")?;
     Ok(())
 }
@@ -572,8 +579,8 @@ fn write_report<R>(
     coefficients: serde_json::Value,
     landmarks: serde_json::Value,
     weighting: &str,
-    before: &serde_json::Value,
-    after: &serde_json::Value,
+    before: &Quality,
+    after: &Quality,
 ) -> Result<()> {
     let report = json!({
         "population": args.population.display().to_string(),
@@ -593,9 +600,9 @@ fn write_report<R>(
         "eigenvalues_after": o.last.eigenvalues,
         "landmarks": landmarks,
         "quality_weighting": weighting,
-        "compactness": {"before": before["compactness"], "after": after["compactness"]},
-        "generalization": {"before": before["generalization"], "after": after["generalization"]},
-        "specificity": {"before": before["specificity"], "after": after["specificity"]},
+        "compactness": {"before": before.compactness, "after": after.compactness},
+        "generalization": {"before": before.generalization, "after": after.generalization},
+        "specificity": {"before": before.specificity, "after": after.specificity},
     });
     OutputArgs::to(args.dir.join("report.json"), true)
         .open()?
@@ -618,6 +625,6 @@ fn print_summary<R>(args: &Args, o: &Optimization<R>, plots: &str) -> Result<()>
         o.termination.describe(),
         o.seconds
     )?;
-    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, {plots})", args.dir.display())?;
+    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }
