@@ -258,85 +258,7 @@ pub fn curve_covariance(
     pop: &CurvePopulation,
     options: &CovarianceOptions,
 ) -> Result<Covariance, CovarianceError> {
-    let dim = pop.dim();
-    let ii = options.formulation == Formulation::II;
-    let (features, points) = match options.method {
-        Method::Analytic => {
-            analytic_refused(options.formulation)?;
-            if pop.is_reparameterized() {
-                (crate::reparam_analytic::curve_features(pop)?, None)
-            } else {
-                (analytic::curve_features(pop, options.par)?, None)
-            }
-        }
-        Method::Gauss => {
-            let p = pop.curves().iter().map(|c| c.degree()).max().unwrap_or(1);
-            let d = pop
-                .reparams()
-                .iter()
-                .flatten()
-                .map(|r| r.degree())
-                .max()
-                .unwrap_or(1);
-            let n = options.points.unwrap_or(if ii {
-                default_gauss_points_ii(p, d)
-            } else {
-                exact_gauss_points_i(p, d)
-            });
-            let rule = gauss_on_breaks(&curve_breaks(pop), n)?;
-            if !pop.is_reparameterized() {
-                let weighting = if ii {
-                    Weighting::Jacobian
-                } else {
-                    Weighting::Plain
-                };
-                (
-                    curve_coefficient_road(pop, &rule, weighting, options.par)?,
-                    Some(n),
-                )
-            } else {
-                let s = sample_curves(pop, &rule.nodes, ii);
-                let f = if ii {
-                    let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
-                    let w = rule.weights.iter().zip(&j).map(|(a, b)| a * b).collect();
-                    weighted(&s.values, dim, w)?
-                } else {
-                    plain(&s.values, dim, rule.weights.clone())?
-                };
-                (f, Some(n))
-            }
-        }
-        Method::Midpoint => {
-            let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
-            let rule = midpoint(n)?;
-            if !pop.is_reparameterized() {
-                let weighting = if ii {
-                    Weighting::Discrete
-                } else {
-                    Weighting::Plain
-                };
-                (
-                    curve_coefficient_road(pop, &rule, weighting, options.par)?,
-                    Some(n),
-                )
-            } else {
-                let s = sample_curves(pop, &rule.nodes, false);
-                let f = if ii {
-                    let w = polyline_weights(&mean_samples(&s.values), dim);
-                    weighted(&s.values, dim, w)?
-                } else {
-                    plain(&s.values, dim, rule.weights.clone())?
-                };
-                (f, Some(n))
-            }
-        }
-    };
-    Ok(Covariance {
-        features,
-        formulation: options.formulation,
-        method: Some(options.method),
-        points,
-    })
+    covariance(pop, options)
 }
 
 /// Covariance of a surface population.
@@ -348,106 +270,83 @@ pub fn surface_covariance(
     pop: &SurfacePopulation,
     options: &CovarianceOptions,
 ) -> Result<Covariance, CovarianceError> {
-    let dim = pop.dim();
+    covariance(pop, options)
+}
+
+/// What the formulations need of a population of curves or of surfaces, so that one
+/// function ([`covariance`]) chooses the road for both: analytic, quadrature in coefficient
+/// space (no reparameterization: every sample is linear in the control points), or
+/// quadrature on the samples `S_i(R_i(u_g))`.
+trait Domain {
+    /// A quadrature rule on the parameter domain.
+    type Rule;
+    /// Whether any shape has a reparameterization.
+    fn is_reparameterized(&self) -> bool;
+    /// The highest degree `p` of the shapes and `d` of the reparameterizations (1 without),
+    /// which size the Gauss rules (Table 2).
+    fn degrees(&self) -> (usize, usize);
+    /// Analytic formulation I (eq. 20, 22; eq. 44 under reparameterization).
+    fn analytic(&self, par: Par) -> Result<Features, CovarianceError>;
+    /// `n` Gauss points per span of every span that is one polynomial piece of every
+    /// `S_i(R_i)` (eq. 45), in each direction.
+    fn gauss_rule(&self, n: usize) -> Result<Self::Rule, CovarianceError>;
+    /// `n` mid-points in each direction.
+    fn midpoint_rule(n: usize) -> Result<Self::Rule, CovarianceError>;
+    /// The rule folded into a weighted mass matrix (shapes without reparameterization).
+    fn coefficient_road(
+        &self,
+        rule: &Self::Rule,
+        weighting: Weighting,
+        par: Par,
+    ) -> Result<Features, CovarianceError>;
+    /// The weighted Gram of the samples at the rule's points.
+    fn sample_road(
+        &self,
+        rule: &Self::Rule,
+        weighting: Weighting,
+    ) -> Result<Features, CovarianceError>;
+}
+
+/// The covariance of a population of curves or surfaces by `options`.
+fn covariance<D: Domain>(
+    pop: &D,
+    options: &CovarianceOptions,
+) -> Result<Covariance, CovarianceError> {
     let ii = options.formulation == Formulation::II;
     let (features, points) = match options.method {
         Method::Analytic => {
             analytic_refused(options.formulation)?;
-            if pop.is_reparameterized() {
-                return Err(CovarianceError::Unsupported(
-                    "formulation I of reparameterized surfaces has no closed form (the image of a knot span is not a rectangle, Sec. 4.2.1); use --method gauss".into(),
-                ));
-            }
-            (analytic::surface_features(pop, options.par)?, None)
+            (pop.analytic(options.par)?, None)
         }
-        Method::Gauss => {
-            let p = pop
-                .surfaces()
-                .iter()
-                .map(|s| s.degree().0.max(s.degree().1))
-                .max()
-                .unwrap_or(1);
-            let d = pop
-                .reparams()
-                .iter()
-                .flatten()
-                .map(|r| r.knots_u().degree().max(r.knots_v().degree()))
-                .max()
-                .unwrap_or(1);
-            let n = options.points.unwrap_or(if ii {
-                default_gauss_points_ii(p, d)
-            } else {
-                exact_gauss_points_i(p, d)
-            });
-            let (bu, bv): (Vec<Vec<f64>>, Vec<Vec<f64>>) = pop
-                .surfaces()
-                .iter()
-                .zip(pop.reparams())
-                .map(|(s, r)| match r {
-                    None => (s.knots_u().breakpoints(), s.knots_v().breakpoints()),
-                    Some(r) => (
-                        [r.knots_u().breakpoints(), s.knots_u().breakpoints()].concat(),
-                        [r.knots_v().breakpoints(), s.knots_v().breakpoints()].concat(),
-                    ),
-                })
-                .unzip();
-            let rule = TensorRule {
-                u: gauss_on_breaks(&union_breaks(bu), n)?,
-                v: gauss_on_breaks(&union_breaks(bv), n)?,
-            };
-            if !pop.is_reparameterized() {
+        method => {
+            let (n, rule, weighting) = if method == Method::Gauss {
+                let (p, d) = pop.degrees();
+                let n = options.points.unwrap_or(if ii {
+                    default_gauss_points_ii(p, d)
+                } else {
+                    exact_gauss_points_i(p, d)
+                });
                 let weighting = if ii {
                     Weighting::Jacobian
                 } else {
                     Weighting::Plain
                 };
-                (
-                    surface_coefficient_road(pop, &rule, weighting, options.par)?,
-                    Some(n),
-                )
+                (n, pop.gauss_rule(n)?, weighting)
             } else {
-                let s = sample_surfaces(pop, &rule, ii);
-                let w = rule.weights();
-                let f = if ii {
-                    let j =
-                        surface_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
-                    weighted(
-                        &s.values,
-                        dim,
-                        w.iter().zip(&j).map(|(a, b)| a * b).collect(),
-                    )?
-                } else {
-                    plain(&s.values, dim, w)?
-                };
-                (f, Some(n))
-            }
-        }
-        Method::Midpoint => {
-            let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
-            let rule = TensorRule {
-                u: midpoint(n)?,
-                v: midpoint(n)?,
-            };
-            if !pop.is_reparameterized() {
+                let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
                 let weighting = if ii {
                     Weighting::Discrete
                 } else {
                     Weighting::Plain
                 };
-                (
-                    surface_coefficient_road(pop, &rule, weighting, options.par)?,
-                    Some(n),
-                )
+                (n, D::midpoint_rule(n)?, weighting)
+            };
+            let features = if pop.is_reparameterized() {
+                pop.sample_road(&rule, weighting)?
             } else {
-                let s = sample_surfaces(pop, &rule, false);
-                let f = if ii {
-                    let w = grid_area_weights(&mean_samples(&s.values), dim, n, n);
-                    weighted(&s.values, dim, w)?
-                } else {
-                    plain(&s.values, dim, rule.weights())?
-                };
-                (f, Some(n))
-            }
+                pop.coefficient_road(&rule, weighting, options.par)?
+            };
+            (features, Some(n))
         }
     };
     Ok(Covariance {
@@ -456,6 +355,159 @@ pub fn surface_covariance(
         method: Some(options.method),
         points,
     })
+}
+
+impl Domain for CurvePopulation {
+    type Rule = Rule;
+
+    fn is_reparameterized(&self) -> bool {
+        CurvePopulation::is_reparameterized(self)
+    }
+
+    fn degrees(&self) -> (usize, usize) {
+        let p = self.curves().iter().map(|c| c.degree()).max().unwrap_or(1);
+        let d = self
+            .reparams()
+            .iter()
+            .flatten()
+            .map(|r| r.degree())
+            .max()
+            .unwrap_or(1);
+        (p, d)
+    }
+
+    fn analytic(&self, par: Par) -> Result<Features, CovarianceError> {
+        if CurvePopulation::is_reparameterized(self) {
+            crate::reparam_analytic::curve_features(self)
+        } else {
+            analytic::curve_features(self, par)
+        }
+    }
+
+    fn gauss_rule(&self, n: usize) -> Result<Rule, CovarianceError> {
+        Ok(gauss_on_breaks(&curve_breaks(self), n)?)
+    }
+
+    fn midpoint_rule(n: usize) -> Result<Rule, CovarianceError> {
+        Ok(midpoint(n)?)
+    }
+
+    fn coefficient_road(
+        &self,
+        rule: &Rule,
+        weighting: Weighting,
+        par: Par,
+    ) -> Result<Features, CovarianceError> {
+        curve_coefficient_road(self, rule, weighting, par)
+    }
+
+    fn sample_road(&self, rule: &Rule, weighting: Weighting) -> Result<Features, CovarianceError> {
+        let dim = self.dim();
+        let s = sample_curves(self, &rule.nodes, weighting == Weighting::Jacobian);
+        match weighting {
+            Weighting::Plain => plain(&s.values, dim, rule.weights.clone()),
+            Weighting::Jacobian => {
+                let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
+                let w = rule.weights.iter().zip(&j).map(|(a, b)| a * b).collect();
+                weighted(&s.values, dim, w)
+            }
+            Weighting::Discrete => {
+                let w = polyline_weights(&mean_samples(&s.values), dim);
+                weighted(&s.values, dim, w)
+            }
+        }
+    }
+}
+
+impl Domain for SurfacePopulation {
+    type Rule = TensorRule;
+
+    fn is_reparameterized(&self) -> bool {
+        SurfacePopulation::is_reparameterized(self)
+    }
+
+    fn degrees(&self) -> (usize, usize) {
+        let p = self
+            .surfaces()
+            .iter()
+            .map(|s| s.degree().0.max(s.degree().1))
+            .max()
+            .unwrap_or(1);
+        let d = self
+            .reparams()
+            .iter()
+            .flatten()
+            .map(|r| r.knots_u().degree().max(r.knots_v().degree()))
+            .max()
+            .unwrap_or(1);
+        (p, d)
+    }
+
+    fn analytic(&self, par: Par) -> Result<Features, CovarianceError> {
+        if SurfacePopulation::is_reparameterized(self) {
+            return Err(CovarianceError::Unsupported(
+                "formulation I of reparameterized surfaces has no closed form (the image of a knot span is not a rectangle, Sec. 4.2.1); use --method gauss".into(),
+            ));
+        }
+        analytic::surface_features(self, par)
+    }
+
+    fn gauss_rule(&self, n: usize) -> Result<TensorRule, CovarianceError> {
+        let (bu, bv): (Vec<Vec<f64>>, Vec<Vec<f64>>) = self
+            .surfaces()
+            .iter()
+            .zip(self.reparams())
+            .map(|(s, r)| match r {
+                None => (s.knots_u().breakpoints(), s.knots_v().breakpoints()),
+                Some(r) => (
+                    [r.knots_u().breakpoints(), s.knots_u().breakpoints()].concat(),
+                    [r.knots_v().breakpoints(), s.knots_v().breakpoints()].concat(),
+                ),
+            })
+            .unzip();
+        Ok(TensorRule {
+            u: gauss_on_breaks(&union_breaks(bu), n)?,
+            v: gauss_on_breaks(&union_breaks(bv), n)?,
+        })
+    }
+
+    fn midpoint_rule(n: usize) -> Result<TensorRule, CovarianceError> {
+        Ok(TensorRule {
+            u: midpoint(n)?,
+            v: midpoint(n)?,
+        })
+    }
+
+    fn coefficient_road(
+        &self,
+        rule: &TensorRule,
+        weighting: Weighting,
+        par: Par,
+    ) -> Result<Features, CovarianceError> {
+        surface_coefficient_road(self, rule, weighting, par)
+    }
+
+    fn sample_road(
+        &self,
+        rule: &TensorRule,
+        weighting: Weighting,
+    ) -> Result<Features, CovarianceError> {
+        let dim = self.dim();
+        let s = sample_surfaces(self, rule, weighting == Weighting::Jacobian);
+        match weighting {
+            Weighting::Plain => plain(&s.values, dim, rule.weights()),
+            Weighting::Jacobian => {
+                let j = surface_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
+                let w = rule.weights().iter().zip(&j).map(|(a, b)| a * b).collect();
+                weighted(&s.values, dim, w)
+            }
+            Weighting::Discrete => {
+                let w =
+                    grid_area_weights(&mean_samples(&s.values), dim, rule.u.len(), rule.v.len());
+                weighted(&s.values, dim, w)
+            }
+        }
+    }
 }
 
 /// Covariance of landmark sets by the discrete forms: formulation I is the plain
