@@ -39,6 +39,9 @@ pub fn shapes(pop: &Population) -> Result<Shapes> {
     })
 }
 
+/// The most `--threads` accepted (each is an operating-system thread, spawned at start).
+pub const MAX_THREADS: usize = 1024;
+
 /// `--formulation`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum FormulationArg {
@@ -76,12 +79,40 @@ pub struct ComputeArgs {
     /// the exact count of Table 2 for I, 2(pd+1)+4 for II; 100 for midpoint.
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
-    /// Threads for the matrix products and sampling (default: all cores).
+    /// Threads for the matrix products and sampling (default: all cores; at most 1024).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 }
 
 impl ComputeArgs {
+    /// The covariance options for `shapes`, after setting up the thread pool; refuses a
+    /// mid-point rule that would sample more than
+    /// [`MAX_COORDINATES`](crate::commands::sample::MAX_COORDINATES) coordinates in all.
+    pub fn options_for(&self, shapes: &Shapes) -> Result<CovarianceOptions> {
+        let options = self.options(matches!(shapes, Shapes::Points(_)))?;
+        if options.method == Method::Midpoint {
+            let n = options
+                .points
+                .unwrap_or(splinessm_covariance::DEFAULT_MIDPOINT_POINTS);
+            let (per_shape, len, dim) = match shapes {
+                Shapes::Curves(p) => (Some(n), p.len(), p.dim()),
+                Shapes::Surfaces(p) => (n.checked_mul(n), p.len(), p.dim()),
+                Shapes::Points(_) => return Ok(options),
+            };
+            let max = crate::commands::sample::MAX_COORDINATES;
+            let total = per_shape
+                .and_then(|p| p.checked_mul(len))
+                .and_then(|p| p.checked_mul(dim));
+            if total.is_none_or(|t| t > max) {
+                bail!(
+                    "--points {n}: the mid-point rule would sample more than {max} coordinates \
+                     in all ({len} shapes of dimension {dim}): choose a smaller --points"
+                );
+            }
+        }
+        Ok(options)
+    }
+
     /// The covariance options, after setting up the thread pool.
     pub fn options(&self, is_points: bool) -> Result<CovarianceOptions> {
         let formulation = match self.formulation {
@@ -111,6 +142,9 @@ impl ComputeArgs {
         }
         let threads = match self.threads {
             Some(0) => bail!("--threads must be at least 1"),
+            Some(n) if n > MAX_THREADS => {
+                bail!("--threads {n}: at most {MAX_THREADS} threads")
+            }
             Some(n) => n,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };

@@ -98,6 +98,7 @@ impl LineBumpDesign {
                 self.top, self.first, self.travel, self.n_control
             )));
         }
+        crate::check_size(n_shapes, 2 * self.n_control, "shapes")?;
         let knots = KnotVector::uniform(self.degree, self.n_control)
             .map_err(|e| ExampleError::Design(e.to_string()))?;
         let xs = greville(&knots);
@@ -243,6 +244,7 @@ impl PlaneBumpDesign {
                 self.top_u, self.top_v, self.first_u, self.first_v, self.travel, self.n_control, self.n_control
             )));
         }
+        crate::check_size(n_shapes, 3 * self.n_control * self.n_control, "shapes")?;
         let knots = KnotVector::uniform(self.degree, self.n_control)
             .map_err(|e| ExampleError::Design(e.to_string()))?;
         let g = greville(&knots);

@@ -47,6 +47,19 @@ pub use surface_reparams::{cellwise_reparam, smooth_reparam};
 /// Number of shapes of every example of the paper (`nS = 4` in Fig. 3, 6 and 9).
 pub const PAPER_N_SHAPES: usize = 4;
 
+/// At most this many coordinates in all (shapes x points x dimension) are built, so that a
+/// huge count fails with [`ExampleError::TooLarge`] rather than exhausting memory.
+pub const MAX_COORDINATES: usize = 100_000_000;
+
+/// [`ExampleError::TooLarge`] unless `count` items of `per_item` coordinates fit in
+/// [`MAX_COORDINATES`].
+fn check_size(count: usize, per_item: usize, what: &'static str) -> Result<(), ExampleError> {
+    match count.checked_mul(per_item) {
+        Some(total) if total <= MAX_COORDINATES => Ok(()),
+        _ => Err(ExampleError::TooLarge { count, what }),
+    }
+}
+
 /// Why an example could not be built or named.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ExampleError {
@@ -56,6 +69,14 @@ pub enum ExampleError {
     /// A population of no shapes was asked for.
     #[error("an example population needs at least one shape, got 0")]
     NoShapes,
+    /// So many shapes or points that the population would exceed [`MAX_COORDINATES`].
+    #[error("{count} {what} would make more than {MAX_COORDINATES} coordinates in all: choose a smaller count")]
+    TooLarge {
+        /// The count asked for.
+        count: usize,
+        /// `"shapes"` or `"points per arc"`.
+        what: &'static str,
+    },
     /// A bump design whose bump does not fit its control net.
     #[error("bump design: {0}")]
     Design(String),

@@ -182,6 +182,7 @@ pub fn quarter_circle_parameters(
     if n_points < 2 {
         return Err(ExampleError::TooFewPoints(n_points));
     }
+    crate::check_size(n_points, 4 * 2, "points per arc")?;
     let last = (n_points - 1) as f64;
     Ok(std::array::from_fn(|arc| {
         (0..n_points)

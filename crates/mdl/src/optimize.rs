@@ -6,6 +6,7 @@
 use std::time::Instant;
 
 use splinessm_covariance::Formulation;
+use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::{
     BSplineCurve, BSplineSurface, CurveReparam, KnotVector, ReparamError, SurfaceReparam,
 };
@@ -87,6 +88,78 @@ fn checked_lambda_cut(
         ))),
         None => default(),
     }
+}
+
+/// The most shapes an optimization takes: every evaluation forms and decomposes an
+/// `nS x nS` Gram matrix (20 000 shapes: 3.2 GB, about 1e13 operations).
+pub const MAX_SHAPES: usize = 20_000;
+
+/// The most variables of an optimization in all (`nS - 1` shapes times the free
+/// coefficients of a reparameterization, two per interior coefficient for surfaces).
+pub const MAX_VARIABLES: usize = 10_000_000;
+
+/// The most coordinates the integration rule samples in all (shapes x points x dimension).
+pub const MAX_COORDINATES: usize = 100_000_000;
+
+/// Refuses sizes that would exhaust memory before any is allocated: more than
+/// [`MAX_SHAPES`] shapes, more than [`MAX_VARIABLES`] variables (`per_shape` coefficients
+/// each, `None` when that count overflowed), a Gauss rule outside `1..=64` points per span,
+/// or mid-point landmarks (`n`, `n x n` for surfaces) of more than [`MAX_COORDINATES`]
+/// coordinates.
+fn check_size(
+    ns: usize,
+    dim: usize,
+    per_shape: Option<usize>,
+    integration: Integration,
+    surfaces: bool,
+) -> Result<(), OptimizeError> {
+    let too_large = |what: String| Err(OptimizeError::Options(what));
+    if ns > MAX_SHAPES {
+        return too_large(format!(
+            "optimization takes at most {MAX_SHAPES} shapes (each evaluation decomposes an nS x nS matrix), got {ns}"
+        ));
+    }
+    if per_shape
+        .and_then(|n| n.checked_mul(ns - 1))
+        .is_none_or(|v| v > MAX_VARIABLES)
+    {
+        return too_large(format!(
+            "the reparameterizations would have more than {MAX_VARIABLES} variables in all ({ns} shapes): choose fewer coefficients"
+        ));
+    }
+    match integration {
+        Integration::Gauss(k) if k == 0 || k > MAX_GAUSS_POINTS => too_large(format!(
+            "Gauss rules have 1 to {MAX_GAUSS_POINTS} points per span, got {k}"
+        )),
+        Integration::Midpoint(0) => too_large("the mid-point rule needs at least 1 point".into()),
+        Integration::Midpoint(n) => {
+            let per_shape = if surfaces { n.checked_mul(n) } else { Some(n) };
+            let total = per_shape
+                .and_then(|p| p.checked_mul(ns))
+                .and_then(|p| p.checked_mul(dim));
+            if total.is_none_or(|t| t > MAX_COORDINATES) {
+                return too_large(format!(
+                    "{n} mid-point landmarks would sample more than {MAX_COORDINATES} coordinates in all ({ns} shapes of dimension {dim}): choose fewer"
+                ));
+            }
+            Ok(())
+        }
+        Integration::Gauss(_) => Ok(()),
+    }
+}
+
+/// Refuses a start where the description length is not finite (a `lambda_cut` so small
+/// that `lambda / lambda_cut` overflows).
+fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), OptimizeError> {
+    if initial.description_length.is_finite() {
+        return Ok(());
+    }
+    let largest = initial.eigenvalues.first().copied().unwrap_or(f64::NAN);
+    Err(OptimizeError::Options(format!(
+        "the description length at the start is {} (lambda_cut {lambda_cut:e}, largest eigenvalue {largest:e}): \
+         lambda_cut is too small for these shapes, or their coordinates too large",
+        initial.description_length
+    )))
 }
 
 /// Why an optimization could not start.
@@ -189,14 +262,23 @@ pub fn optimize_curves(
             curves.len()
         )));
     }
-    if options.reparam_coefficients < options.reparam_degree + 1 || options.reparam_degree == 0 {
+    if options.reparam_coefficients < options.reparam_degree.saturating_add(1)
+        || options.reparam_degree == 0
+    {
         return Err(OptimizeError::Options(format!(
             "a reparameterization of degree {} needs at least {} coefficients, got {}",
             options.reparam_degree,
-            options.reparam_degree + 1,
+            options.reparam_degree.saturating_add(1),
             options.reparam_coefficients
         )));
     }
+    check_size(
+        curves.len(),
+        curves[0].dim(),
+        Some(options.reparam_coefficients),
+        options.integration,
+        false,
+    )?;
     let knots = KnotVector::uniform(options.reparam_degree, options.reparam_coefficients)
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
     let param = CurveParam::new(knots.clone());
@@ -234,6 +316,7 @@ pub fn optimize_curves(
     };
     let x0: Vec<f64> = (1..ns).flat_map(|_| param.free_of(&identity)).collect();
     let initial = objective.evaluate(&vec![identity.clone(); ns], false);
+    check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem
         .reparams(&result.x)
@@ -311,9 +394,16 @@ pub fn optimize_surfaces(
         )));
     }
     let (d, n) = (options.reparam_degree, options.reparam_coefficients);
-    if n < d + 2 || d == 0 {
-        return Err(OptimizeError::Options(format!("a surface reparameterization of degree {d} needs at least {} coefficients per direction (free interior ones), got {n}", d + 2)));
+    if n < d.saturating_add(2) || d == 0 {
+        return Err(OptimizeError::Options(format!("a surface reparameterization of degree {d} needs at least {} coefficients per direction (free interior ones), got {n}", d.saturating_add(2))));
     }
+    check_size(
+        surfaces.len(),
+        surfaces[0].dim(),
+        n.checked_mul(n).and_then(|nn| nn.checked_mul(2)),
+        options.integration,
+        true,
+    )?;
     let param = SurfaceParam::new((d, d), (n, n))?;
     let knots = (
         param.identity().knots_u().clone(),
@@ -355,6 +445,7 @@ pub fn optimize_surfaces(
     };
     let x0: Vec<f64> = (1..ns).flat_map(|_| param.identity_free()).collect();
     let initial = objective.evaluate(&vec![param.identity().clone(); ns], false);
+    check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem
         .reparams(&result.x)

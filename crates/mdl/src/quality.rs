@@ -120,6 +120,9 @@ pub struct Quality {
     pub specificity: Vec<Measure>,
 }
 
+/// The most random numbers the specificity draws (`samples x (nS - 1)`, all held at once).
+pub const MAX_DRAWS: usize = 100_000_000;
+
 /// Why the measures could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum QualityError {
@@ -155,6 +158,15 @@ pub enum QualityError {
     /// No random shapes were asked for.
     #[error("specificity needs at least 1 random shape, got 0")]
     NoSamples,
+    /// More random numbers than [`MAX_DRAWS`] (`samples x (nS - 1)`), or more shapes than
+    /// [`crate::optimize::MAX_SHAPES`].
+    #[error("{samples} random shapes of {shapes} shapes are too many: the measures take at most {max_shapes} shapes and {MAX_DRAWS} random numbers (samples x (shapes - 1))", max_shapes = crate::optimize::MAX_SHAPES)]
+    TooLarge {
+        /// Random shapes asked for.
+        samples: usize,
+        /// Shapes of the population.
+        shapes: usize,
+    },
     /// No modes were asked for.
     #[error("the measures need at least 1 mode, got 0")]
     NoModes,
@@ -194,6 +206,13 @@ pub fn quality(
 ) -> Result<Quality, QualityError> {
     if options.samples == 0 {
         return Err(QualityError::NoSamples);
+    }
+    let draws = options.samples.checked_mul(pop.len().saturating_sub(1));
+    if pop.len() > crate::optimize::MAX_SHAPES || draws.is_none_or(|d| d > MAX_DRAWS) {
+        return Err(QualityError::TooLarge {
+            samples: options.samples,
+            shapes: pop.len(),
+        });
     }
     let modes = mode_count(pop, options.max_modes)?;
     let weights = normalized(weights, pop.n_points())?;

@@ -17,6 +17,10 @@ use crate::output::{Output, OutputArgs};
 /// Shapes up to which the summary prints the whole matrix.
 const PRINT_MATRIX_UP_TO: usize = 12;
 
+/// Shapes up to which `--json` and `--npy` write the nS x nS matrix (3.2 GB of float64 at
+/// 20 000 shapes; more would exhaust memory).
+pub const MATRIX_UP_TO: usize = 20_000;
+
 /// Arguments of `splinessm covariance`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -39,7 +43,7 @@ pub struct Args {
 
 /// Computes the covariance of any population.
 pub fn compute(shapes: &Shapes, compute: &ComputeArgs) -> Result<Covariance> {
-    let options = compute.options(matches!(shapes, Shapes::Points(_)))?;
+    let options = compute.options_for(shapes)?;
     Ok(match shapes {
         Shapes::Curves(p) => curve_covariance(p, &options)?,
         Shapes::Surfaces(p) => surface_covariance(p, &options)?,
@@ -74,6 +78,13 @@ pub fn run(args: Args) -> Result<()> {
         None => None,
     };
     let pop = input::load(&args.population)?;
+    if (args.json || npy.is_some()) && pop.len() > MATRIX_UP_TO {
+        bail!(
+            "{} shapes: --json and --npy write the nS x nS matrix, which is refused beyond {MATRIX_UP_TO} shapes ({:.1e} numbers); leave them out for the summary",
+            pop.len(),
+            (pop.len() as f64).powi(2)
+        );
+    }
     let shapes = shapes(&pop)?;
     let cov = compute(&shapes, &args.compute)?;
     let par = args

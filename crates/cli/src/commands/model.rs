@@ -64,7 +64,7 @@ pub fn build(
     align: Option<AlignOptions>,
     max_modes: Option<usize>,
 ) -> Result<ShapeModel> {
-    let covariance = compute.options(matches!(shapes, Shapes::Points(_)))?;
+    let covariance = compute.options_for(shapes)?;
     let opts = ModelOptions {
         covariance,
         align,

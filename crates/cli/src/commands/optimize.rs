@@ -119,6 +119,62 @@ fn progress_bar(args: &Args) -> ProgressBar {
     b
 }
 
+/// The output folder while a run writes into it: every file goes to a hidden staging
+/// folder inside it and is moved into place only once all are written, so a failure leaves
+/// the folder as it was (and removes it again if this run created it).
+struct Staging {
+    dir: PathBuf,
+    created: bool,
+    temp: Option<tempfile::TempDir>,
+}
+
+impl Staging {
+    fn new(dir: &Path) -> Result<Self> {
+        let created = !dir.exists();
+        fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let mut staging = Self {
+            dir: dir.to_path_buf(),
+            created,
+            temp: None,
+        };
+        staging.temp = Some(
+            tempfile::Builder::new()
+                .prefix(".splinessm-")
+                .tempdir_in(dir)
+                .with_context(|| format!("cannot create a staging folder in {}", dir.display()))?,
+        );
+        Ok(staging)
+    }
+
+    /// Where the files are written until [`Staging::commit`].
+    fn path(&self) -> &Path {
+        self.temp.as_ref().expect("open until committed").path()
+    }
+
+    /// Moves every staged file into the output folder (replacing an earlier run's).
+    fn commit(mut self) -> Result<()> {
+        let temp = self.temp.take().expect("committed once");
+        for entry in fs::read_dir(temp.path())? {
+            let entry = entry?;
+            let to = self.dir.join(entry.file_name());
+            fs::rename(entry.path(), &to)
+                .with_context(|| format!("cannot move {} into place", to.display()))?;
+        }
+        self.created = false;
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        // The staged files go first, then the folder if this run made it (and it is empty).
+        drop(self.temp.take());
+        if self.created {
+            let _ = fs::remove_dir(&self.dir);
+        }
+    }
+}
+
 /// Refuses a non-empty output folder without `--force`, before any work.
 fn check_dir(args: &Args) -> Result<()> {
     if args.dir.is_file() {
@@ -141,11 +197,12 @@ fn options_of(args: &Args, p: usize, surfaces: bool) -> CurveOptions {
         OptMethod::Gauss
     });
     let integration = match method {
-        OptMethod::Gauss => Integration::Gauss(
-            args.points
-                .unwrap_or(p * args.reparam_degree + 1)
-                .clamp(1, 64),
-        ),
+        // The default is kept in 1..=64; a --points outside is refused by the optimizer.
+        OptMethod::Gauss => Integration::Gauss(args.points.unwrap_or_else(|| {
+            p.saturating_mul(args.reparam_degree)
+                .saturating_add(1)
+                .clamp(1, 64)
+        })),
         OptMethod::Midpoint => Integration::Midpoint(if surfaces {
             args.landmarks.min(64)
         } else {
@@ -218,6 +275,21 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--landmarks must be at least 2");
     }
     let pop = input::load(&args.population)?;
+    if matches!(pop, Population::Curves(_)) {
+        let max = crate::commands::sample::MAX_COORDINATES;
+        let total = args
+            .landmarks
+            .checked_mul(pop.len())
+            .and_then(|t| t.checked_mul(pop.dim()));
+        if total.is_none_or(|t| t > max) {
+            bail!(
+                "--landmarks {}: the landmarks would have more than {max} coordinates in all ({} shapes of dimension {}): choose fewer",
+                args.landmarks,
+                pop.len(),
+                pop.dim()
+            );
+        }
+    }
     let shapes = match &pop {
         Population::Curves(shapes) => shapes,
         Population::Surfaces(shapes) => return run_surfaces(&args, shapes),
@@ -239,9 +311,8 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     bar.finish_and_clear();
 
-    fs::create_dir_all(&args.dir)
-        .with_context(|| format!("cannot create {}", args.dir.display()))?;
-    let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
+    let stage = Staging::new(&args.dir)?;
+    let file = |name: &str| OutputArgs::to(stage.path().join(name), true);
     let optimized = Population::Curves(
         shapes
             .iter()
@@ -280,6 +351,7 @@ pub fn run(args: Args) -> Result<()> {
     let quality_after = model_quality(&after, None, weighting)?;
     write_report(
         &args,
+        stage.path(),
         &options,
         &result,
         json!(args.reparam_degree),
@@ -293,8 +365,9 @@ pub fn run(args: Args) -> Result<()> {
         &quality_before,
         &quality_after,
     )?;
-    plots(&args.dir, &result, &curves, &before, &after)?;
-    quality_svg(&args.dir, &quality_before, &quality_after)?;
+    plots(stage.path(), &result, &curves, &before, &after)?;
+    quality_svg(stage.path(), &quality_before, &quality_after)?;
+    stage.commit()?;
     print_summary(&args, &result, "landmarks.svg, landmarks-initial.svg")?;
     Ok(())
 }
@@ -411,9 +484,8 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
     })?;
     bar.finish_and_clear();
-    fs::create_dir_all(&args.dir)
-        .with_context(|| format!("cannot create {}", args.dir.display()))?;
-    let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
+    let stage = Staging::new(&args.dir)?;
+    let file = |name: &str| OutputArgs::to(stage.path().join(name), true);
     let optimized = Population::Surfaces(
         shapes
             .iter()
@@ -469,6 +541,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
     let (d, nb) = (args.reparam_degree, args.reparam_coefficients);
     write_report(
         args,
+        stage.path(),
         &options,
         &result,
         json!([d, d]),
@@ -491,7 +564,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
             .collect(),
     );
     line_chart(
-        &args.dir.join("dl.svg"),
+        &stage.path().join("dl.svg"),
         "Description length (eq. 47a)",
         "iteration",
         "DL",
@@ -519,7 +592,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         }
     }
     curves_plot(
-        &args.dir.join("reparams.svg"),
+        &stage.path().join("reparams.svg"),
         "Optimized reparameterizations R_i (shapes 2-5), iso-parameter lines",
         &lines,
         None,
@@ -545,12 +618,13 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         })
         .collect();
     curves_plot(
-        &args.dir.join("landmarks.svg"),
+        &stage.path().join("landmarks.svg"),
         "Landmarks at the optimized correspondence (x-y, shapes 1-4)",
         &[],
         Some(&marks),
     )?;
-    quality_svg(&args.dir, &qb, &qa)?;
+    quality_svg(stage.path(), &qb, &qa)?;
+    stage.commit()?;
     print_summary(args, &result, "landmarks.svg")?;
     Ok(())
 }
@@ -573,6 +647,7 @@ fn write_history(out: &crate::output::Output, history: &[splinessm_mdl::Record])
 #[allow(clippy::too_many_arguments)]
 fn write_report<R>(
     args: &Args,
+    dir: &Path,
     options: &CurveOptions,
     o: &Optimization<R>,
     degree: serde_json::Value,
@@ -604,7 +679,7 @@ fn write_report<R>(
         "generalization": {"before": before.generalization, "after": after.generalization},
         "specificity": {"before": before.specificity, "after": after.specificity},
     });
-    OutputArgs::to(args.dir.join("report.json"), true)
+    OutputArgs::to(dir.join("report.json"), true)
         .open()?
         .write_with(|w: &mut dyn Write| {
             serde_json::to_writer_pretty(&mut *w, &report)?;
