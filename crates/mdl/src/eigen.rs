@@ -6,17 +6,17 @@ use faer::{Accum, Mat, MatRef, Par, Side};
 
 /// Eigenvalues (descending, negative rounding clamped to 0) and unit eigenvectors (column `m`
 /// for eigenvalue `m`) of `C = 1/(nS-1) sum_g omega_g Xc_g Xc_g^T`, for the centered samples
-/// `x` (`nS x (nG dim)`) and `wexp[k] = omega_{k / dim}`. The Gram is one matrix product.
-pub fn eigen_descending(x: MatRef<'_, f64>, wexp: &[f64]) -> (Vec<f64>, Mat<f64>) {
-    let ns = x.nrows();
+/// stored one shape per column, `xt` (`(nG dim) x nS`), and `yt` the same scaled by
+/// `omega_g` row by row. The Gram is one matrix product.
+pub fn eigen_descending(xt: MatRef<'_, f64>, yt: MatRef<'_, f64>) -> (Vec<f64>, Mat<f64>) {
+    let ns = xt.ncols();
     let scale = 1.0 / (ns - 1) as f64;
-    let y = Mat::from_fn(ns, x.ncols(), |i, k| x[(i, k)] * wexp[k]);
     let mut c = Mat::<f64>::zeros(ns, ns);
     matmul(
         c.as_mut(),
         Accum::Replace,
-        y.as_ref(),
-        x.transpose(),
+        yt.transpose(),
+        xt,
         scale,
         Par::Seq,
     );
@@ -34,8 +34,9 @@ pub fn eigen_descending(x: MatRef<'_, f64>, wexp: &[f64]) -> (Vec<f64>, Mat<f64>
 
 /// `Z = P G Xc` with `G = sum_m phi_m v_m v_m^T` and `P` the removal of the mean over
 /// shapes: `dDL = 2/(nS-1) sum_g omega_g Z_g . dX_g` for a change `dX` of the samples.
-pub fn gradient_kernel(x: MatRef<'_, f64>, v: MatRef<'_, f64>, phi: &[f64]) -> Mat<f64> {
-    let ns = x.nrows();
+/// Returned transposed like `xt`: column `i` is shape `i`'s `Z_i`.
+pub fn gradient_kernel(xt: MatRef<'_, f64>, v: MatRef<'_, f64>, phi: &[f64]) -> Mat<f64> {
+    let ns = xt.ncols();
     let vphi = Mat::from_fn(ns, ns, |i, m| v[(i, m)] * phi[m]);
     let mut g = Mat::<f64>::zeros(ns, ns);
     matmul(
@@ -46,14 +47,22 @@ pub fn gradient_kernel(x: MatRef<'_, f64>, v: MatRef<'_, f64>, phi: &[f64]) -> M
         1.0,
         Par::Seq,
     );
-    // P G = G - 1 (1^T G) / nS: centering G's rows once is cheaper than centering Z.
+    // P G = G - 1 (1^T G) / nS: centering G's columns once is cheaper than centering Z.
     for b in 0..ns {
         let mean = (0..ns).map(|a| g[(a, b)]).sum::<f64>() / ns as f64;
         (0..ns).for_each(|a| g[(a, b)] -= mean);
     }
-    let mut z = Mat::<f64>::zeros(ns, x.ncols());
-    matmul(z.as_mut(), Accum::Replace, g.as_ref(), x, 1.0, Par::Seq);
-    z
+    // Z^T = Xc^T (P G)^T.
+    let mut zt = Mat::<f64>::zeros(xt.nrows(), ns);
+    matmul(
+        zt.as_mut(),
+        Accum::Replace,
+        xt,
+        g.transpose(),
+        1.0,
+        Par::Seq,
+    );
+    zt
 }
 
 /// What the eigenvalue derivatives give every objective, curves and surfaces alike.
@@ -79,27 +88,38 @@ pub fn spectral(
 ) -> (Vec<f64>, f64, Option<SpectralGradient>) {
     let ns = xc.len();
     let width = xc[0].len();
-    let x = Mat::from_fn(ns, width, |i, k| xc[i][k]);
     let wexp: Vec<f64> = (0..width).map(|k| omega[k / dim]).collect();
-    let (lambda, v) = eigen_descending(x.as_ref(), &wexp);
+    // One shape per column: each is a contiguous copy of the shape's samples.
+    let mut xt = Mat::<f64>::zeros(width, ns);
+    let mut yt = Mat::<f64>::zeros(width, ns);
+    for (i, x) in xc.iter().enumerate() {
+        xt.col_as_slice_mut(i).copy_from_slice(x);
+        for ((y, x), w) in yt.col_as_slice_mut(i).iter_mut().zip(x).zip(&wexp) {
+            *y = x * w;
+        }
+    }
+    let (lambda, v) = eigen_descending(xt.as_ref(), yt.as_ref());
     let dl = crate::objective::description_length(&lambda, lambda_cut);
     if !with_gradient {
         return (lambda, dl, None);
     }
     let phi = crate::objective::description_length_derivative(&lambda, lambda_cut);
-    let z = gradient_kernel(x.as_ref(), v.as_ref(), &phi);
+    let zt = gradient_kernel(xt.as_ref(), v.as_ref(), &phi);
     let scale = 1.0 / (ns - 1) as f64;
     let dx = (0..ns)
         .map(|i| {
-            (0..width)
-                .map(|k| 2.0 * scale * wexp[k] * z[(i, k)])
+            zt.col_as_slice(i)
+                .iter()
+                .zip(&wexp)
+                .map(|(z, w)| 2.0 * scale * w * z)
                 .collect()
         })
         .collect();
     let mut q = vec![0.0; omega.len()];
-    for k in 0..width {
-        let col: f64 = (0..ns).map(|i| x[(i, k)] * z[(i, k)]).sum();
-        q[k / dim] += col;
+    for (x, i) in xc.iter().zip(0..ns) {
+        for (k, (a, b)) in x.iter().zip(zt.col_as_slice(i)).enumerate() {
+            q[k / dim] += a * b;
+        }
     }
     let qbar = q.iter().zip(omega).map(|(a, b)| a * b).sum();
     (lambda, dl, Some(SpectralGradient { dx, q, qbar, scale }))
