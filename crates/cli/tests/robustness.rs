@@ -175,6 +175,10 @@ fn huge_flag_values_are_refused_before_any_allocation() {
             "choose a smaller count",
         ),
         (
+            vec!["study", "reparam", "--max-points", huge, "-o", "study"],
+            "--max-points 99999999999: at most 1000000",
+        ),
+        (
             vec!["example", "plane-bump", "--count", "300000", "-o", "e.json"],
             "choose a smaller count",
         ),

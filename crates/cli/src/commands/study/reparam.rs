@@ -27,6 +27,10 @@ use super::{cell, norm_and_lambda1, prepare_dir, write_csv, write_text};
 const LIMIT_GAUSS_POINTS: usize = 20;
 /// Landmarks per shape in the landmark plots (the paper's Fig. 13 uses 19).
 const LANDMARK_PLOT_POINTS: usize = 19;
+/// The largest `--max-points` (a hundred times the paper's; larger ran for hours or aborted
+/// on a failed allocation).
+const MAX_POINTS: usize = 1_000_000;
+
 /// Mid-point counts per decade of `nP`.
 const PER_DECADE: usize = 8;
 
@@ -98,6 +102,12 @@ pub fn run(args: Args) -> Result<()> {
     if args.max_points < 10 {
         bail!(
             "--max-points {}: the study starts at 10 mid-points",
+            args.max_points
+        );
+    }
+    if args.max_points > MAX_POINTS {
+        bail!(
+            "--max-points {}: at most {MAX_POINTS} (the paper goes to 10^4; 10^6 takes about a minute)",
             args.max_points
         );
     }
