@@ -155,21 +155,22 @@ impl CurveObjective {
     /// node.
     fn node_basis(&self, nodes: &[f64]) -> NodeBasis {
         let d = self.knots.degree();
-        let nb = self.knots.n_basis();
-        let mut buf = vec![0.0; 3 * nb];
+        let w = d + 1;
+        let mut buf = vec![0.0; 3 * w];
         let mut out = NodeBasis {
-            first: Vec::with_capacity(nodes.len()),
-            n: Vec::with_capacity(nodes.len() * (d + 1)),
-            dn: Vec::with_capacity(nodes.len() * (d + 1)),
-            width: d + 1,
+            first: vec![0; nodes.len()],
+            n: vec![0.0; nodes.len() * w],
+            dn: vec![0.0; nodes.len() * w],
+            width: w,
         };
-        for &u in nodes {
+        for (g, &u) in nodes.iter().enumerate() {
             let first = self.knots.find_span(u) - d;
-            self.basis.eval2(u, &mut buf);
-            out.first.push(first);
-            out.n.extend_from_slice(&buf[first..first + d + 1]);
-            out.dn
-                .extend_from_slice(&buf[nb + first..nb + first + d + 1]);
+            self.basis.eval2_coordinates(u, first, w, &mut buf);
+            out.first[g] = first;
+            for k in 0..w {
+                out.n[g * w + k] = buf[k];
+                out.dn[g * w + k] = buf[w + k];
+            }
         }
         out
     }
@@ -182,13 +183,16 @@ impl CurveObjective {
         if x >= 1.0 {
             return 1.0;
         }
-        let nb = self.knots.n_basis();
-        let mut buf = vec![0.0; 3 * nb];
+        let d = self.knots.degree();
+        let w = d + 1;
+        let mut buf = vec![0.0; 3 * w];
         let (mut lo, mut hi, mut u) = (0.0f64, 1.0f64, x);
         for _ in 0..100 {
-            self.basis.eval2(u, &mut buf);
-            let r: f64 = buf[..nb].iter().zip(b).map(|(n, b)| n * b).sum();
-            let dr: f64 = buf[nb..2 * nb].iter().zip(b).map(|(n, b)| n * b).sum();
+            let first = self.knots.find_span(u) - d;
+            self.basis.eval2_coordinates(u, first, w, &mut buf);
+            let b = &b[first..first + w];
+            let r: f64 = buf[..w].iter().zip(b).map(|(n, b)| n * b).sum();
+            let dr: f64 = buf[w..2 * w].iter().zip(b).map(|(n, b)| n * b).sum();
             let f = r - x;
             if f == 0.0 {
                 return u;

@@ -54,6 +54,16 @@ impl Piecewise {
 
     /// `S(u)`, `S'(u)`, `S''(u)` written into `out` (`3 * dim` numbers).
     pub fn eval2(&self, u: f64, out: &mut [f64]) {
+        self.eval2_coordinates(u, 0, self.dim, out);
+    }
+
+    /// Coordinates `first..first + count` of `S(u)`, `S'(u)`, `S''(u)`, written into `out`
+    /// (`3 * count` numbers: the values, then the first, then the second derivatives).
+    ///
+    /// For the basis of a spline space written as one curve whose coordinates are the basis
+    /// functions, the `d + 1` functions that do not vanish at `u` are a run of coordinates:
+    /// this evaluates only those.
+    pub fn eval2_coordinates(&self, u: f64, first: usize, count: usize, out: &mut [f64]) {
         let n = self.coefficients.len();
         let u = u.clamp(self.breaks[0], self.breaks[n]);
         let piece = (self.breaks[1..n].partition_point(|&b| b <= u)).min(n - 1);
@@ -63,17 +73,17 @@ impl Piecewise {
         let c = &self.coefficients[piece];
         let dim = self.dim;
         let p = self.degree;
-        out.iter_mut().for_each(|x| *x = 0.0);
-        for d in 0..dim {
+        for j in 0..count {
+            let d = first + j;
             let (mut v, mut dv, mut ddv) = (0.0, 0.0, 0.0);
             for k in (0..=p).rev() {
                 ddv = ddv * t + 2.0 * dv;
                 dv = dv * t + v;
                 v = v * t + c[k * dim + d];
             }
-            out[d] = v;
-            out[dim + d] = dv / h;
-            out[2 * dim + d] = ddv / (h * h);
+            out[j] = v;
+            out[count + j] = dv / h;
+            out[2 * count + j] = ddv / (h * h);
         }
     }
 }
@@ -107,6 +117,33 @@ mod tests {
                         (out[o * 3 + x] - want).abs() < 1e-10 * (1.0 + want.abs()),
                         "u {u} order {o}: {} vs {want}",
                         out[o * 3 + x]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_run_of_coordinates_equals_those_of_the_whole_evaluation() {
+        let knots =
+            KnotVector::try_new(2, vec![0.0, 0.0, 0.0, 0.25, 0.5, 0.5, 1.0, 1.0, 1.0]).unwrap();
+        let nb = knots.n_basis();
+        let mut identity = vec![0.0; nb * nb];
+        (0..nb).for_each(|k| identity[k * nb + k] = 1.0);
+        let basis = Piecewise::new(&BSplineCurve::from_flat(knots.clone(), nb, identity).unwrap());
+        let (mut all, mut run) = (vec![0.0; 3 * nb], vec![0.0; 9]);
+        for k in 0..=50 {
+            let u = k as f64 / 50.0;
+            basis.eval2(u, &mut all);
+            let first = knots.find_span(u) - 2;
+            basis.eval2_coordinates(u, first, 3, &mut run);
+            for o in 0..3 {
+                for j in 0..nb {
+                    let inside = j >= first && j < first + 3;
+                    let want = if inside { run[o * 3 + j - first] } else { 0.0 };
+                    assert!(
+                        (all[o * nb + j] - want).abs() <= 1e-12,
+                        "u {u} order {o} basis {j}"
                     );
                 }
             }
