@@ -153,4 +153,11 @@ fn optimize_surfaces_keeps_every_reparameterization_bijective() {
     };
     assert!(shapes.iter().all(|s| s.reparam.is_some()));
     assert!(dir.path().join("out/quality.svg").is_file());
+    // More landmarks than a surface grid takes is refused, not silently capped.
+    splinessm(dir.path())
+        .args(["optimize", "pb.json", "--landmarks", "65", "-o", "out2"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("surfaces take at most 64"));
+    assert!(!dir.path().join("out2").exists());
 }

@@ -59,7 +59,8 @@ pub struct Args {
     /// Gauss points per span (default p d + 1, exact for formulation I by Table 2).
     #[arg(long, value_name = "N")]
     points: Option<usize>,
-    /// Landmarks per shape: the mid-point rule's nP, and the landmarks written.
+    /// Landmarks per shape: the mid-point rule's nP, and the landmarks written (for
+    /// surfaces an N x N grid, N at most 64).
     #[arg(long, default_value_t = 64, value_name = "N")]
     landmarks: usize,
     /// Coefficients nb of each reparameterization.
@@ -203,11 +204,8 @@ fn options_of(args: &Args, p: usize, surfaces: bool) -> CurveOptions {
                 .saturating_add(1)
                 .clamp(1, 64)
         })),
-        OptMethod::Midpoint => Integration::Midpoint(if surfaces {
-            args.landmarks.min(64)
-        } else {
-            args.landmarks
-        }),
+        // run_surfaces has refused more than MAX_SURFACE_LANDMARKS.
+        OptMethod::Midpoint => Integration::Midpoint(args.landmarks),
     };
     CurveOptions {
         formulation,
@@ -468,9 +466,18 @@ fn plots(
     Ok(())
 }
 
+/// Most landmarks per direction on a surface (`N x N` per shape).
+const MAX_SURFACE_LANDMARKS: usize = 64;
+
 /// The surface branch: interior coefficients of `nb x nb` reparameterizations, every iterate
 /// certified bijective (eq. 34); landmarks are `N x N` grids.
 fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
+    if args.landmarks > MAX_SURFACE_LANDMARKS {
+        bail!(
+            "--landmarks {}: surfaces take at most {MAX_SURFACE_LANDMARKS} (an N x N grid of landmarks per surface)",
+            args.landmarks
+        );
+    }
     let surfaces: Vec<BSplineSurface> = shapes.iter().map(|s| s.surface.clone()).collect();
     let p = surfaces
         .iter()
@@ -497,7 +504,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         .open()?
         .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &optimized)?))?;
     write_history(&file("history.csv").open()?, &result.history)?;
-    let n = args.landmarks.clamp(2, 64);
+    let n = args.landmarks;
     let grid = |r: &SurfaceReparam, s: &BSplineSurface| -> Vec<Vec<f64>> {
         let t = |j: usize| (j as f64 + 0.5) / n as f64;
         (0..n)
