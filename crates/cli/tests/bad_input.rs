@@ -211,6 +211,11 @@ fn cases() -> Vec<(&'static str, String, String)> {
             "shape 1: must be a JSON object".into(),
         ),
     ];
+    cases.push((
+        "coordinate beyond the bound",
+        with_token("-3e200"),
+        format!(r#"{b}"control_points": control_points[1][0] is -3e200: coordinates must be at most 1e100 in magnitude"#),
+    ));
     for token in ["NaN", "Infinity", "-Infinity", "1e999"] {
         cases.push((
             "non-finite number",

@@ -112,6 +112,19 @@ pub enum CsvError {
         /// The text found.
         value: String,
     },
+    /// A coordinate larger in magnitude than [`crate::MAX_COORDINATE`].
+    #[error(
+        "row {row}: column {column:?}: {value:?} is too large: coordinates must be at most {:e} in magnitude",
+        crate::MAX_COORDINATE
+    )]
+    TooLarge {
+        /// The line, from 1.
+        row: u64,
+        /// The column's name.
+        column: String,
+        /// The text found.
+        value: String,
+    },
 }
 
 /// Reads the CSV file at `path` as a points population (see the module docs).
@@ -272,6 +285,13 @@ fn push_row(
         })?;
         if !value.is_finite() {
             return Err(CsvError::NotFinite {
+                row,
+                column: column(k),
+                value: field.to_owned(),
+            });
+        }
+        if value.abs() > crate::MAX_COORDINATE {
+            return Err(CsvError::TooLarge {
                 row,
                 column: column(k),
                 value: field.to_owned(),

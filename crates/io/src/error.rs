@@ -357,4 +357,15 @@ pub enum ShapeProblem {
         /// The value.
         value: f64,
     },
+    /// A coordinate larger in magnitude than [`crate::MAX_COORDINATE`].
+    #[error(
+        "{at} is {value:e}: coordinates must be at most {:e} in magnitude (larger ones overflow the products of the covariance)",
+        crate::MAX_COORDINATE
+    )]
+    TooLarge {
+        /// Where, e.g. `control_points[3][1]`.
+        at: String,
+        /// The value.
+        value: f64,
+    },
 }

@@ -53,12 +53,21 @@ pub(crate) fn numbers(value: &Value, at: &str) -> Result<Vec<f64>, ShapeProblem>
 }
 
 /// `value` as an array of points, each an array of numbers (any lengths: the caller checks
-/// that they agree).
+/// that they agree), every coordinate at most [`crate::MAX_COORDINATE`] in magnitude.
 pub(crate) fn points(value: &Value, at: &str) -> Result<Vec<Vec<f64>>, ShapeProblem> {
     array(value, at, "an array of points [x, y, ...]")?
         .iter()
         .enumerate()
-        .map(|(i, p)| numbers(p, &format!("{at}[{i}]")))
+        .map(|(i, p)| {
+            let point = numbers(p, &format!("{at}[{i}]"))?;
+            match point.iter().position(|x| x.abs() > crate::MAX_COORDINATE) {
+                Some(c) => Err(ShapeProblem::TooLarge {
+                    at: format!("{at}[{i}][{c}]"),
+                    value: point[c],
+                }),
+                None => Ok(point),
+            }
+        })
         .collect()
 }
 
@@ -125,6 +134,16 @@ mod tests {
         assert_eq!(whole(&json!(3.5)), None);
         assert_eq!(whole(&json!(-1)), None);
         assert_eq!(whole(&json!("3")), None);
+    }
+
+    #[test]
+    fn coordinates_beyond_the_bound_are_named() {
+        assert!(points(&json!([[1e100, -1e100]]), "points").is_ok());
+        let err = points(&json!([[1, 2], [3, -2e100]]), "control_points").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "control_points[1][1] is -2e100: coordinates must be at most 1e100 in magnitude (larger ones overflow the products of the covariance)"
+        );
     }
 
     #[test]

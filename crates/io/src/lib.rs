@@ -42,6 +42,12 @@ mod population;
 mod read;
 mod write;
 
+/// The largest magnitude a coordinate (a point, a control point) may have. Beyond it the
+/// squares and products that every covariance sums overflow `f64` (about 1.8e308) long
+/// before a result is printed; no physical unit needs more. Knots and reparameterization
+/// coefficients are mapped onto `[0, 1]` and are not bound by it.
+pub const MAX_COORDINATE: f64 = 1e100;
+
 pub use csv::{parse_csv_points, read_csv_points, CsvError};
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 pub use npy::{parse_npy_points, read_npy_points, NpyError};

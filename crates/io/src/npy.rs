@@ -91,6 +91,21 @@ pub enum NpyError {
         /// The value.
         value: f64,
     },
+    /// A coordinate larger in magnitude than [`crate::MAX_COORDINATE`].
+    #[error(
+        "shape {shape}: point {point} coordinate {coordinate} is {value:e}: coordinates must be at most {:e} in magnitude",
+        crate::MAX_COORDINATE
+    )]
+    TooLarge {
+        /// The shape, from 0.
+        shape: usize,
+        /// The point: `17`, or `(2, 5)` in a grid.
+        point: String,
+        /// The coordinate, from 0.
+        coordinate: usize,
+        /// The value.
+        value: f64,
+    },
 }
 
 /// Reads the `.npy` file at `path` as a points population (see the module docs).
@@ -183,16 +198,27 @@ pub fn parse_npy_points(bytes: &[u8]) -> Result<Population, NpyError> {
             let point: Vec<f64> = (0..dim)
                 .map(|c| values[offset + c * strides[dims.len() - 1]])
                 .collect();
-            if let Some(coordinate) = point.iter().position(|x| !x.is_finite()) {
+            let bad = |x: &f64| !x.is_finite() || x.abs() > crate::MAX_COORDINATE;
+            if let Some(coordinate) = point.iter().position(bad) {
                 let point_name = match grid {
                     None => k.to_string(),
                     Some((_, nv)) => format!("({}, {})", k / nv, k % nv),
                 };
-                return Err(NpyError::NotFinite {
-                    shape: s,
-                    point: point_name,
-                    coordinate,
-                    value: point[coordinate],
+                let (shape, value) = (s, point[coordinate]);
+                return Err(if value.is_finite() {
+                    NpyError::TooLarge {
+                        shape,
+                        point: point_name,
+                        coordinate,
+                        value,
+                    }
+                } else {
+                    NpyError::NotFinite {
+                        shape,
+                        point: point_name,
+                        coordinate,
+                        value,
+                    }
                 });
             }
             points.push(point);

@@ -165,7 +165,8 @@ impl PointShape {
     }
 }
 
-/// Checks that `points` is non-empty, of one dimension `>= 1`, and finite.
+/// Checks that `points` is non-empty, of one dimension `>= 1`, finite and within
+/// [`crate::MAX_COORDINATE`].
 fn check_points(points: &[Vec<f64>]) -> Result<(), ShapeProblem> {
     let what = "point";
     let Some(first) = points.first() else {
@@ -186,6 +187,12 @@ fn check_points(points: &[Vec<f64>]) -> Result<(), ShapeProblem> {
         }
         if let Some(c) = p.iter().position(|x| !x.is_finite()) {
             return Err(ShapeProblem::NotFinite {
+                at: format!("points[{i}][{c}]"),
+                value: p[c],
+            });
+        }
+        if let Some(c) = p.iter().position(|x| x.abs() > crate::MAX_COORDINATE) {
+            return Err(ShapeProblem::TooLarge {
                 at: format!("points[{i}][{c}]"),
                 value: p[c],
             });

@@ -111,6 +111,12 @@ fn non_finite_coordinates_are_refused() {
             format!("row 3: column \"y\": {bad:?} is not a finite number")
         );
     }
+    let err = parse_csv_points("shape,x,y\na,0,0\na,-2e150,1\n".as_bytes()).unwrap_err();
+    assert!(
+        matches!(&err, CsvError::TooLarge { row: 3, column, .. } if column == "x"),
+        "{err}"
+    );
+    assert!(parse_csv_points("shape,x,y\na,0,0\na,-1e100,1\n".as_bytes()).is_ok());
 }
 
 #[test]

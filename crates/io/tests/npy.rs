@@ -261,4 +261,11 @@ fn non_finite_coordinates_name_the_shape_point_and_coordinate() {
         err.to_string(),
         "shape 1: point (2, 3) coordinate 0 is not a finite number (inf)"
     );
+    let mut v = c_order();
+    v[6 + 2 + 1] = 1e200;
+    let err = parse_npy_points(&npy("<f8", false, &[2, 3, 2], &f64_le(&v))).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "shape 1: point 1 coordinate 1 is 1e200: coordinates must be at most 1e100 in magnitude"
+    );
 }
