@@ -5,7 +5,7 @@
 //! failure leaves no partial output (and, without `--force`, the rename refuses to replace a
 //! file that appeared meanwhile).
 
-use std::fs::Permissions;
+use std::fs::{self, Permissions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -129,4 +129,90 @@ fn write_file(
             anyhow::Error::new(e.error)
         }
     })
+}
+
+/// Prefix of the staging folders of [`StagedDir`] (hidden).
+const STAGING_PREFIX: &str = ".splinessm-";
+
+/// Refuses `dir` as an output folder, before any work, when it is a file, or when it holds
+/// anything and `force` is not given. A staging folder left by a run that was killed does
+/// not count. `other` is the option that names another folder (`-o`, `--dir`).
+pub fn check_dir(dir: &Path, force: bool, other: &str) -> Result<()> {
+    if dir.is_file() {
+        bail!("{} is a file, not a folder", dir.display());
+    }
+    if force || !dir.is_dir() {
+        return Ok(());
+    }
+    let mut entries =
+        fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))?;
+    let used = entries.any(|e| {
+        e.map_or(true, |e| {
+            !e.file_name().to_string_lossy().starts_with(STAGING_PREFIX)
+        })
+    });
+    if used {
+        bail!(
+            "{} exists and is not empty: refusing to write into it (use --force, or {other} another folder)",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// An output folder while a run writes into it: every file goes to a hidden staging folder
+/// inside it and is moved into place only once all are written ([`StagedDir::commit`]), so
+/// a failure leaves the folder as it was (and removes it again if this run created it).
+pub struct StagedDir {
+    dir: PathBuf,
+    created: bool,
+    temp: Option<tempfile::TempDir>,
+}
+
+impl StagedDir {
+    /// Creates `dir` if needed, and the staging folder in it.
+    pub fn new(dir: &Path) -> Result<Self> {
+        let created = !dir.exists();
+        fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let mut staged = Self {
+            dir: dir.to_path_buf(),
+            created,
+            temp: None,
+        };
+        staged.temp = Some(
+            tempfile::Builder::new()
+                .prefix(STAGING_PREFIX)
+                .tempdir_in(dir)
+                .with_context(|| format!("cannot create a staging folder in {}", dir.display()))?,
+        );
+        Ok(staged)
+    }
+
+    /// Where the files are written until [`StagedDir::commit`].
+    pub fn path(&self) -> &Path {
+        self.temp.as_ref().expect("open until committed").path()
+    }
+
+    /// Moves every staged file into the output folder (replacing an earlier run's).
+    pub fn commit(mut self) -> Result<()> {
+        let temp = self.temp.take().expect("committed once");
+        for entry in fs::read_dir(temp.path())? {
+            let entry = entry?;
+            let to = self.dir.join(entry.file_name());
+            fs::rename(entry.path(), &to)
+                .with_context(|| format!("cannot move {} into place", to.display()))?;
+        }
+        self.created = false;
+        Ok(())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        // The staged files go first, then the folder if this run made it (and it is empty).
+        drop(self.temp.take());
+        if self.created {
+            let _ = fs::remove_dir(&self.dir);
+        }
+    }
 }

@@ -7,12 +7,12 @@ use std::fs;
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use splinessm_examples::{ExampleName, SamplingScheme};
 use splinessm_io::write_population_to;
 
 use crate::convert::{shapes, ComputeArgs, FormulationArg};
-use crate::output::OutputArgs;
+use crate::output::{check_dir, OutputArgs};
 
 /// Arguments of `splinessm demo`.
 #[derive(clap::Args, Debug)]
@@ -28,12 +28,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
-    if args.dir.is_file() {
-        bail!("{} is a file, not a folder", args.dir.display());
-    }
-    if args.dir.is_dir() && fs::read_dir(&args.dir)?.next().is_some() && !args.force {
-        bail!("{} exists and is not empty: refusing to write into it (use --force, or --dir another folder)", args.dir.display());
-    }
+    check_dir(&args.dir, args.force, "--dir")?;
     fs::create_dir_all(&args.dir)
         .with_context(|| format!("cannot create {}", args.dir.display()))?;
     let file = |name: &str| OutputArgs::to(args.dir.join(name), true);

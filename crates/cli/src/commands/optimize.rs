@@ -13,11 +13,10 @@
 //! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14),
 //!   `quality.svg` (the three measures against the number of modes, before and after).
 
-use std::fs;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use splinessm_covariance::{Formulation, PointPopulation};
@@ -32,7 +31,7 @@ use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 use crate::commands::evaluate::write_quality_plot;
 use crate::convert::FormulationArg;
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{check_dir, OutputArgs, StagedDir};
 
 /// `--method` of the optimization.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -120,73 +119,6 @@ fn progress_bar(args: &Args) -> ProgressBar {
     b
 }
 
-/// The output folder while a run writes into it: every file goes to a hidden staging
-/// folder inside it and is moved into place only once all are written, so a failure leaves
-/// the folder as it was (and removes it again if this run created it).
-struct Staging {
-    dir: PathBuf,
-    created: bool,
-    temp: Option<tempfile::TempDir>,
-}
-
-impl Staging {
-    fn new(dir: &Path) -> Result<Self> {
-        let created = !dir.exists();
-        fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let mut staging = Self {
-            dir: dir.to_path_buf(),
-            created,
-            temp: None,
-        };
-        staging.temp = Some(
-            tempfile::Builder::new()
-                .prefix(".splinessm-")
-                .tempdir_in(dir)
-                .with_context(|| format!("cannot create a staging folder in {}", dir.display()))?,
-        );
-        Ok(staging)
-    }
-
-    /// Where the files are written until [`Staging::commit`].
-    fn path(&self) -> &Path {
-        self.temp.as_ref().expect("open until committed").path()
-    }
-
-    /// Moves every staged file into the output folder (replacing an earlier run's).
-    fn commit(mut self) -> Result<()> {
-        let temp = self.temp.take().expect("committed once");
-        for entry in fs::read_dir(temp.path())? {
-            let entry = entry?;
-            let to = self.dir.join(entry.file_name());
-            fs::rename(entry.path(), &to)
-                .with_context(|| format!("cannot move {} into place", to.display()))?;
-        }
-        self.created = false;
-        Ok(())
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        // The staged files go first, then the folder if this run made it (and it is empty).
-        drop(self.temp.take());
-        if self.created {
-            let _ = fs::remove_dir(&self.dir);
-        }
-    }
-}
-
-/// Refuses a non-empty output folder without `--force`, before any work.
-fn check_dir(args: &Args) -> Result<()> {
-    if args.dir.is_file() {
-        bail!("{} is a file, not a folder", args.dir.display());
-    }
-    if args.dir.is_dir() && fs::read_dir(&args.dir)?.next().is_some() && !args.force {
-        bail!("{} exists and is not empty: refusing to write into it (use --force, or another folder)", args.dir.display());
-    }
-    Ok(())
-}
-
 fn options_of(args: &Args, p: usize, surfaces: bool) -> CurveOptions {
     let formulation = match args.formulation {
         FormulationArg::I => Formulation::I,
@@ -268,7 +200,7 @@ fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
-    check_dir(&args)?;
+    check_dir(&args.dir, args.force, "-o")?;
     if args.landmarks < 2 {
         bail!("--landmarks must be at least 2");
     }
@@ -309,7 +241,7 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     bar.finish_and_clear();
 
-    let stage = Staging::new(&args.dir)?;
+    let stage = StagedDir::new(&args.dir)?;
     let file = |name: &str| OutputArgs::to(stage.path().join(name), true);
     let optimized = Population::Curves(
         shapes
@@ -491,7 +423,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
     })?;
     bar.finish_and_clear();
-    let stage = Staging::new(&args.dir)?;
+    let stage = StagedDir::new(&args.dir)?;
     let file = |name: &str| OutputArgs::to(stage.path().join(name), true);
     let optimized = Population::Surfaces(
         shapes

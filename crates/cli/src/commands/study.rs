@@ -13,11 +13,10 @@
 mod reparam;
 mod surface;
 
-use std::fs;
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use splinessm_covariance::{Covariance, Par};
 
 use crate::output::OutputArgs;
@@ -50,21 +49,6 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// Creates the output folder, refusing one that has files in it unless `force`.
-fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
-    if dir.is_file() {
-        bail!("{} is a file, not a folder", dir.display());
-    }
-    if dir.is_dir() && fs::read_dir(dir)?.next().is_some() && !force {
-        bail!(
-            "{} exists and is not empty: refusing to write into it (use --force, or -o another folder)",
-            dir.display()
-        );
-    }
-    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))
-}
-
-/// Writes a CSV table (header, then rows) atomically.
 fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
     OutputArgs::to(path.to_path_buf(), true)
         .open()?

@@ -21,7 +21,8 @@ use splinessm_covariance::{
 use splinessm_geometry::CurveReparam;
 use splinessm_plot::{chart, curves_plot, functions_plot, Chart, Legend, Mark, Series};
 
-use super::{cell, norm_and_lambda1, prepare_dir, write_csv, write_text};
+use super::{cell, norm_and_lambda1, write_csv, write_text};
+use crate::output::{check_dir, StagedDir};
 
 /// Gauss points per span of the formulation II limit (the paper's `nG = 20`).
 const LIMIT_GAUSS_POINTS: usize = 20;
@@ -111,7 +112,7 @@ pub fn run(args: Args) -> Result<()> {
             args.max_points
         );
     }
-    prepare_dir(&args.dir, args.force)?;
+    check_dir(&args.dir, args.force, "-o")?;
     let curves = splinessm_examples::line_bump(splinessm_examples::PAPER_N_SHAPES)?;
     let r = splinessm_examples::line_bump_reparams();
     let cases = [
@@ -174,7 +175,9 @@ pub fn run(args: Args) -> Result<()> {
             ]
         })
         .collect();
-    let dir = &args.dir;
+    // Every file is staged and moved into place at the end: a failure leaves no part.
+    let staged = StagedDir::new(&args.dir)?;
+    let dir = staged.path();
     write_csv(
         &dir.join("reparam.csv"),
         &[
@@ -238,11 +241,12 @@ pub fn run(args: Args) -> Result<()> {
     plot_reparams(dir, &cases)?;
     let summary = summary(&rows, &counts);
     write_text(&dir.join("summary.txt"), &summary)?;
+    staged.commit()?;
     write!(std::io::stdout(), "{summary}")?;
     writeln!(
         std::io::stdout(),
         "results in {}/ (reparam.csv, summary.txt, fig10*.svg, fig11*.svg, fig12*.svg)",
-        dir.display()
+        args.dir.display()
     )?;
     Ok(())
 }

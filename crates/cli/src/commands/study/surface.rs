@@ -31,7 +31,8 @@ use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::SurfaceReparam;
 use splinessm_plot::{chart, Chart, Legend, Mark, Series};
 
-use super::{cell, norm_and_lambda1, prepare_dir, write_csv, write_text};
+use super::{cell, norm_and_lambda1, write_csv, write_text};
+use crate::output::{check_dir, StagedDir};
 
 /// Amplitude of the smooth reparameterizations (in parameter units).
 const SMOOTH_AMPLITUDE: f64 = 0.06;
@@ -94,7 +95,7 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let max = args.max_points.min(MAX_GAUSS_POINTS);
-    prepare_dir(&args.dir, args.force)?;
+    check_dir(&args.dir, args.force, "-o")?;
     let surfaces = splinessm_examples::plane_bump(splinessm_examples::PAPER_N_SHAPES)?;
     let ns = surfaces.len();
     let knots = surfaces[0].knots_u().clone();
@@ -146,7 +147,9 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
     }
-    let dir = &args.dir;
+    // Every file is staged and moved into place at the end: a failure leaves no part.
+    let staged = StagedDir::new(&args.dir)?;
+    let dir = staged.path();
     let table: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -206,11 +209,12 @@ pub fn run(args: Args) -> Result<()> {
     }
     let summary = summary(&rows, args.reference, max);
     write_text(&dir.join("summary.txt"), &summary)?;
+    staged.commit()?;
     write!(std::io::stdout(), "{summary}")?;
     writeln!(
         std::io::stdout(),
         "results in {}/ (surface.csv, summary.txt, surface-errors.svg, reparam-*.svg)",
-        dir.display()
+        args.dir.display()
     )?;
     Ok(())
 }
