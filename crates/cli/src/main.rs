@@ -14,6 +14,7 @@
 
 mod commands;
 mod convert;
+mod figures;
 mod input;
 mod output;
 

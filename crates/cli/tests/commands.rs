@@ -368,9 +368,8 @@ fn model_plot_draws_the_spectrum_and_the_modes_and_is_not_overwritten() {
     let dir = tempfile::tempdir().unwrap();
     example(dir.path(), "lb.json", "line-bump", &[]);
     splinessm(dir.path())
-        .args([
-            "model", "lb.json", "-o", "m.json", "--plot", "m.svg", "--k", "3",
-        ])
+        .args(["model", "lb.json", "-o", "m.json", "--plot", "m.svg"])
+        .args(["--k", "3", "--variation-modes", "5"])
         .assert()
         .success()
         .stdout("")
@@ -385,8 +384,38 @@ fn model_plot_draws_the_spectrum_and_the_modes_and_is_not_overwritten() {
         assert!(svg.contains(&caption), "{caption} missing");
     }
     assert!(svg.contains("mean + 3 sd") && svg.contains("explained variance"));
-    // Only three nonzero modes: no fourth panel.
+    // Five modes asked for, three nonzero: no fourth panel.
     assert!(!svg.contains("mode 4 ("));
+    // Two outputs naming one file are refused before any work; so is a missing folder,
+    // and then no companion file is left.
+    splinessm(dir.path())
+        .args([
+            "model",
+            "lb.json",
+            "--variations",
+            "v.json",
+            "--plot",
+            "v.json",
+        ])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains(
+            "--variations and --plot name the same file",
+        ));
+    splinessm(dir.path())
+        .args([
+            "model",
+            "lb.json",
+            "--variations",
+            "v.json",
+            "--plot",
+            "p.svg",
+        ])
+        .args(["-o", "no-folder/m.json"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("does not exist"));
+    assert!(!dir.path().join("v.json").exists() && !dir.path().join("p.svg").exists());
     // An existing plot is refused before any work, and kept; --force replaces it.
     write_text(dir.path(), "old.svg", "mine");
     splinessm(dir.path())

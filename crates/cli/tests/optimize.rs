@@ -122,12 +122,16 @@ fn optimize_refuses_a_folder_with_results_and_points() {
         .stderr(predicate::str::contains("fit the points first"));
     assert!(!dir.path().join("o2").exists());
     // A staging folder left by a killed run does not make a folder "not empty".
-    std::fs::create_dir_all(dir.path().join("o3/.splinessm-left")).unwrap();
+    std::fs::create_dir_all(dir.path().join("o3/.splinessm-staging-left")).unwrap();
     splinessm(dir.path())
         .args(["optimize", "lb.json", "--max-iterations", "2", "-o", "o3"])
         .assert()
         .success();
     assert!(dir.path().join("o3/optimized.json").is_file());
+    assert!(
+        !dir.path().join("o3/.splinessm-staging-left").exists(),
+        "and it is cleared"
+    );
 }
 
 #[test]

@@ -50,10 +50,11 @@ fn left(dir: &Path, inputs: &[&str]) -> Vec<String> {
 }
 
 #[test]
-fn optimize_failing_after_the_optimization_leaves_no_files() {
-    // Coordinates of 1e308 are finite, but the landmark weights of the quality measures
-    // overflow: the failure came after optimized.json, history.csv and landmarks.json had
-    // been written.
+fn optimize_refusing_huge_coordinates_leaves_no_files() {
+    // Coordinates of 1e308 are finite, and the landmark weights of the quality measures
+    // overflowed after optimized.json, history.csv and landmarks.json had been written.
+    // They are refused when the file is read now (at most 1e100); the staging that keeps a
+    // later failure from leaving files is tested in output.rs.
     let dir = tempfile::tempdir().unwrap();
     curves(dir.path());
     let text = std::fs::read_to_string(dir.path().join("pop.json")).unwrap();

@@ -290,10 +290,17 @@ fn refusals_that_are_not_about_the_file() {
         .code(1)
         .stderr("error: output . is a directory\n");
     splinessm(dir.path())
-        .args(["sample", "pop.json", "-n", "3", "-o", "no/such/dir/out.json"])
+        .args([
+            "sample",
+            "pop.json",
+            "-n",
+            "3",
+            "-o",
+            "no/such/dir/out.json",
+        ])
         .assert()
         .code(1)
-        .stderr(predicate::str::starts_with("error: cannot write no/such/dir/out.json: cannot create a temporary file in no/such/dir"));
+        .stderr("error: output no/such/dir/out.json: the folder no/such/dir does not exist\n");
 }
 
 #[test]

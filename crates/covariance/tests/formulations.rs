@@ -326,27 +326,32 @@ fn coefficient_road_equals_sample_road() {
             max_rel_diff(&a, &b)
         );
     }
-    let surfaces: Vec<_> = (0..3)
-        .map(|_| random_surface(&mut rng, 2, 2, 4, 5))
-        .collect();
-    let id = splinessm_geometry::SurfaceReparam::identity((1, 1), (2, 2)).unwrap();
-    let plain = SurfacePopulation::try_new(surfaces.clone(), vec![]).unwrap();
-    let sampled = SurfacePopulation::try_new(surfaces, vec![Some(id); 3]).unwrap();
-    for (f, m, n) in [
-        (Formulation::I, Method::Gauss, Some(3)),
-        (Formulation::II, Method::Gauss, Some(5)),
-        (Formulation::II, Method::Midpoint, Some(20)),
-    ] {
-        let a = surface_covariance(&plain, &opts(f, m, n))
-            .unwrap()
-            .matrix(Par::Seq);
-        let b = surface_covariance(&sampled, &opts(f, m, n))
-            .unwrap()
-            .matrix(Par::Seq);
-        assert!(
-            max_rel_diff(&a, &b) < 1e-12,
-            "surfaces {f:?} {m:?}: {:e}",
-            max_rel_diff(&a, &b)
-        );
+    // Equal and unequal degrees; the band of the weighted mass matrix is p nv + q. Five
+    // mid-points on a net of 7 x 11 make it singular (the dense fallback factor).
+    for (p, q, nu, nv) in [(2, 2, 4, 5), (3, 2, 7, 11)] {
+        let surfaces: Vec<_> = (0..3)
+            .map(|_| random_surface(&mut rng, p, q, nu, nv))
+            .collect();
+        let id = splinessm_geometry::SurfaceReparam::identity((1, 1), (2, 2)).unwrap();
+        let plain = SurfacePopulation::try_new(surfaces.clone(), vec![]).unwrap();
+        let sampled = SurfacePopulation::try_new(surfaces, vec![Some(id); 3]).unwrap();
+        for (f, m, n) in [
+            (Formulation::I, Method::Gauss, Some(4)),
+            (Formulation::II, Method::Gauss, Some(5)),
+            (Formulation::II, Method::Midpoint, Some(20)),
+            (Formulation::I, Method::Midpoint, Some(5)),
+        ] {
+            let a = surface_covariance(&plain, &opts(f, m, n))
+                .unwrap()
+                .matrix(Par::Seq);
+            let b = surface_covariance(&sampled, &opts(f, m, n))
+                .unwrap()
+                .matrix(Par::Seq);
+            assert!(
+                max_rel_diff(&a, &b) < 1e-12,
+                "surfaces ({p}, {q}) {nu} x {nv} {f:?} {m:?}: {:e}",
+                max_rel_diff(&a, &b)
+            );
+        }
     }
 }

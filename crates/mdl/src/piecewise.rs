@@ -64,6 +64,7 @@ impl Piecewise {
     /// functions, the `d + 1` functions that do not vanish at `u` are a run of coordinates:
     /// this evaluates only those.
     pub fn eval2_coordinates(&self, u: f64, first: usize, count: usize, out: &mut [f64]) {
+        debug_assert!(first + count <= self.dim, "coordinates past the dimension");
         let n = self.coefficients.len();
         let u = u.clamp(self.breaks[0], self.breaks[n]);
         let piece = (self.breaks[1..n].partition_point(|&b| b <= u)).min(n - 1);

@@ -11,23 +11,22 @@
 //! `--plot FILE.svg` draws the three measures against the number of modes.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::ValueEnum;
 use serde_json::json;
 use splinessm_covariance::PointPopulation;
 use splinessm_io::Population;
 use splinessm_mdl::quality::{
-    landmark_weights, quality, Measure, Quality, QualityOptions, Weighting, DEFAULT_SAMPLES,
-    DEFAULT_SEED,
+    landmark_weights, quality, Measure, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
-use splinessm_plot::{quality_plot, MeasureCurve, MeasurePanel};
 
 use crate::commands::sample::{sample, Scheme, MAX_COORDINATES};
 use crate::convert::{shapes, Shapes};
+use crate::figures::write_quality_plot;
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{distinct_outputs, OutputArgs};
 
 /// Landmarks per curve (per direction on a surface) unless `--landmarks` is given.
 pub const DEFAULT_LANDMARKS: usize = 64;
@@ -137,6 +136,7 @@ pub fn landmarks(pop: &Population, count: Option<usize>) -> Result<PointPopulati
 
 /// Runs `splinessm evaluate`.
 pub fn run(args: Args) -> Result<()> {
+    distinct_outputs(&[("-o", args.output.path()), ("--plot", args.plot.as_deref())])?;
     let output = args.output.open()?;
     match &args.plot {
         Some(p) if p.as_os_str() == "-" => {
@@ -155,17 +155,6 @@ pub fn run(args: Args) -> Result<()> {
         max_modes: args.modes,
     };
     let q = quality(&points, &weights, &options)?;
-    if let Some(path) = &args.plot {
-        let name = args.population.file_name().map_or_else(
-            || args.population.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
-        write_quality_plot(
-            path,
-            &format!("quality of the model of {name} ({} shapes)", points.len()),
-            &[("model", &q)],
-        )?;
-    }
     output.write_with(|out: &mut dyn Write| {
         if args.json {
             let value = json!({
@@ -240,32 +229,20 @@ pub fn run(args: Args) -> Result<()> {
             writeln!(out, "{}", row.trim_end())?;
         }
         Ok(())
-    })
-}
-
-/// Draws compactness, generalization and specificity of each named model against the
-/// number of modes, with standard-error bars, into the SVG file `path`.
-pub fn write_quality_plot(path: &Path, title: &str, models: &[(&str, &Quality)]) -> Result<()> {
-    let panel = |title: &str, measure: fn(&Quality) -> &[Measure]| MeasurePanel {
-        title: title.to_string(),
-        y_label: "weighted mean squared distance".to_string(),
-        curves: models
-            .iter()
-            .map(|(name, q)| MeasureCurve {
-                name: name.to_string(),
-                points: measure(q)
-                    .iter()
-                    .map(|m| (m.modes as f64, m.value, m.std_error))
-                    .collect(),
-            })
-            .collect(),
-    };
-    let panels = [
-        panel("compactness C(M)", |q| &q.compactness),
-        panel("generalization G(M)", |q| &q.generalization),
-        panel("specificity S(M)", |q| &q.specificity),
-    ];
-    quality_plot(path, title, &panels).context("writing the quality plot")
+    })?;
+    // The plot after the table or JSON: it is their companion.
+    if let Some(path) = &args.plot {
+        let name = args.population.file_name().map_or_else(
+            || args.population.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        write_quality_plot(
+            path,
+            &format!("quality of the model of {name} ({} shapes)", points.len()),
+            &[("model", &q)],
+        )?;
+    }
+    Ok(())
 }
 
 /// `value ± std_error`, 27 characters.

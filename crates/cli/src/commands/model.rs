@@ -19,7 +19,7 @@ use splinessm_plot::{model_plot, ModeShapes};
 
 use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
 use crate::input;
-use crate::output::{Output, OutputArgs};
+use crate::output::{distinct_outputs, Output, OutputArgs};
 
 /// Arguments of `splinessm model`.
 #[derive(clap::Args, Debug)]
@@ -250,6 +250,11 @@ pub fn write_plot(
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    distinct_outputs(&[
+        ("-o", args.output.path()),
+        ("--variations", args.variations.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
     let output = args.output.open()?;
     let variations = match &args.variations {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
@@ -277,6 +282,12 @@ pub fn run(args: Args) -> Result<()> {
     });
     let model = build(&shapes, &args.compute, align, args.modes)?;
     let value = model_json(&model)?;
+    // The model first: the other files are its companions.
+    output.write_with(|out: &mut dyn Write| {
+        serde_json::to_writer_pretty(&mut *out, &value)?;
+        writeln!(out)?;
+        Ok(())
+    })?;
     if let Some(out) = variations {
         write_variations(&model, args.k, args.variation_modes, &out)?;
     }
@@ -292,11 +303,7 @@ pub fn run(args: Args) -> Result<()> {
         );
         write_plot(&model, args.k, args.variation_modes, &title, path)?;
     }
-    output.write_with(|out: &mut dyn Write| {
-        serde_json::to_writer_pretty(&mut *out, &value)?;
-        writeln!(out)?;
-        Ok(())
-    })
+    Ok(())
 }
 
 /// One population of the shapes of several one-shape populations of one kind.

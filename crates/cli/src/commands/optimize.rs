@@ -28,8 +28,8 @@ use splinessm_mdl::{
 };
 use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
-use crate::commands::evaluate::write_quality_plot;
 use crate::convert::FormulationArg;
+use crate::figures::write_quality_plot;
 use crate::input;
 use crate::output::{check_dir, OutputArgs, StagedDir};
 

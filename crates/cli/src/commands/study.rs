@@ -49,6 +49,7 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
+/// Writes a CSV table (header, then rows) atomically.
 fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
     OutputArgs::to(path.to_path_buf(), true)
         .open()?
