@@ -84,7 +84,9 @@ pub fn run(args: Args) -> Result<()> {
         ));
     }
     report.push_str("Formulation II does not depend on the parameterization (Sec. 6.3); see docs/examples.md.\n");
-    fs::write(args.dir.join("summary.txt"), &report)?;
+    file("summary.txt")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(w.write_all(report.as_bytes())?))?;
     write!(std::io::stdout(), "{report}")?;
     writeln!(
         std::io::stdout(),
