@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use crate::data::{range, runs, tick};
 use crate::error::PlotError;
 use crate::shapes::{plane_axes, X_LABELS, Y_LABELS};
-use crate::svg::{write_svg, Area};
+use crate::svg::{panel_figure, Area};
 
 /// Size of one panel in pixels.
 const CELL: (u32, u32) = (600, 460);
@@ -43,13 +43,9 @@ pub fn model_plot(
     title: &str,
     explained: &[f64],
     modes: &[ModeShapes],
-    k: f64,
+    k_sd: f64,
 ) -> Result<(), PlotError> {
     let panels = 1 + modes.len();
-    let cols = panels.min(2) as u32;
-    let rows = panels.div_ceil(2) as u32;
-    let caption = 44;
-    let size = (CELL.0 * cols, CELL.1 * rows + caption);
     // One range for every mode panel, so that their shapes are drawn at one scale.
     let all = || {
         modes
@@ -58,18 +54,18 @@ pub fn model_plot(
     };
     let xr = range(all().map(|p| p[0]), false, 0.05);
     let yr = range(all().map(|p| p[1]), false, 0.08);
-    write_svg(path, size, |root| {
-        let e = |err: DrawingAreaErrorKind<_>| err.to_string();
-        root.fill(&WHITE).map_err(e)?;
-        let (head, body) = root.split_vertically(caption);
-        head.titled(title, ("sans-serif", 24)).map_err(e)?;
-        let cells = body.split_evenly((rows as usize, cols as usize));
-        spectrum_panel(&cells[0], explained)?;
-        for (cell, mode) in cells[1..].iter().zip(modes) {
-            mode_panel(cell, mode, k, xr, yr)?;
-        }
-        Ok(())
-    })
+    panel_figure(
+        path,
+        title,
+        (panels.div_ceil(2), panels.min(2)),
+        CELL,
+        |k, area| match k {
+            0 => spectrum_panel(area, explained),
+            k => modes
+                .get(k - 1)
+                .map_or(Ok(()), |mode| mode_panel(area, mode, k_sd, xr, yr)),
+        },
+    )
 }
 
 /// The explained variance per mode and cumulative, in percent.

@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::chart::color;
 use crate::data::{range, runs, tick};
 use crate::error::PlotError;
-use crate::svg::{write_svg, Area};
+use crate::svg::{panel_figure, Area};
 
 /// Size of one panel in pixels.
 const CELL: (u32, u32) = (480, 400);
@@ -42,18 +42,10 @@ pub struct MeasurePanel {
 /// # Errors
 /// [`PlotError`] when the file cannot be written.
 pub fn quality_plot(path: &Path, title: &str, panels: &[MeasurePanel]) -> Result<(), PlotError> {
-    let caption = 44;
-    let n = panels.len().max(1) as u32;
-    write_svg(path, (CELL.0 * n, CELL.1 + caption), |root| {
-        let e = |err: DrawingAreaErrorKind<_>| err.to_string();
-        root.fill(&WHITE).map_err(e)?;
-        let (head, body) = root.split_vertically(caption);
-        head.titled(title, ("sans-serif", 24)).map_err(e)?;
-        let cells = body.split_evenly((1, n as usize));
-        for (cell, panel) in cells.iter().zip(panels) {
-            measure_panel(cell, panel)?;
-        }
-        Ok(())
+    panel_figure(path, title, (1, panels.len()), CELL, |k, area| {
+        panels
+            .get(k)
+            .map_or(Ok(()), |panel| measure_panel(area, panel))
     })
 }
 

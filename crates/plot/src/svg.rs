@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::Path;
 
 use plotters::coord::Shift;
-use plotters::prelude::{DrawingArea, IntoDrawingArea, SVGBackend};
+use plotters::prelude::{DrawingArea, DrawingAreaErrorKind, IntoDrawingArea, SVGBackend, WHITE};
 
 use crate::error::PlotError;
 
@@ -29,6 +29,33 @@ pub(crate) fn write_svg(
     write_atomic(path, buf.as_bytes()).map_err(|source| PlotError::Io {
         path: path.to_path_buf(),
         source,
+    })
+}
+
+/// A figure of `rows x cols` panels of `cell` pixels each under `title`, written to `path`
+/// like [`write_svg`]: `draw(k, area)` draws panel `k` (row by row).
+pub(crate) fn panel_figure(
+    path: &Path,
+    title: &str,
+    (rows, cols): (usize, usize),
+    cell: (u32, u32),
+    mut draw: impl FnMut(usize, &Area<'_>) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    const TITLE: u32 = 44;
+    let (r, c) = (rows.max(1) as u32, cols.max(1) as u32);
+    write_svg(path, (cell.0 * c, cell.1 * r + TITLE), |root| {
+        let e = |err: DrawingAreaErrorKind<_>| err.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let (head, body) = root.split_vertically(TITLE);
+        head.titled(title, ("sans-serif", 24)).map_err(e)?;
+        for (k, area) in body
+            .split_evenly((r as usize, c as usize))
+            .iter()
+            .enumerate()
+        {
+            draw(k, area)?;
+        }
+        Ok(())
     })
 }
 
