@@ -140,18 +140,7 @@ impl ComputeArgs {
                 );
             }
         }
-        let threads = match self.threads {
-            Some(0) => bail!("--threads must be at least 1"),
-            Some(n) if n > MAX_THREADS => {
-                bail!("--threads {n}: at most {MAX_THREADS} threads")
-            }
-            Some(n) => n,
-            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        };
-        // The global pool can be set once per process; a second call keeps the first.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global();
+        let threads = set_threads(self.threads)?;
         let par = if threads > 1 {
             Par::rayon(threads)
         } else {
@@ -163,6 +152,40 @@ impl ComputeArgs {
             points: self.points,
             par,
         })
+    }
+}
+
+/// Sets up rayon's global pool with `threads` threads (default: all cores) and returns
+/// the number; refuses 0 and more than [`MAX_THREADS`].
+pub fn set_threads(threads: Option<usize>) -> Result<usize> {
+    let threads = match threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(n) if n > MAX_THREADS => {
+            bail!("--threads {n}: at most {MAX_THREADS} threads")
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    // The global pool can be set once per process; a second call keeps the first.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global();
+    Ok(threads)
+}
+
+/// The `--threads` option of the commands that work shape by shape in parallel.
+#[derive(clap::Args, Debug, Default)]
+pub struct ThreadsArgs {
+    /// Threads for the work done shape by shape (default: all cores; at most 1024). The
+    /// results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+impl ThreadsArgs {
+    /// Sets up the thread pool ([`set_threads`]).
+    pub fn apply(&self) -> Result<usize> {
+        set_threads(self.threads)
     }
 }
 

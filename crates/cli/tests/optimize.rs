@@ -172,3 +172,31 @@ fn optimize_surfaces_keeps_every_reparameterization_bijective() {
         .stderr(predicate::str::contains("surfaces take at most 64"));
     assert!(!dir.path().join("out2").exists());
 }
+
+#[test]
+fn the_thread_count_does_not_change_the_result() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    // 4 shapes x 6000 landmarks: enough work for the objective's parallel loops.
+    let run = |threads: &str, out: &str| {
+        splinessm(dir.path())
+            .args([
+                "optimize",
+                "lb.json",
+                "--method",
+                "midpoint",
+                "--landmarks",
+                "6000",
+            ])
+            .args(["--max-iterations", "3", "--threads", threads, "-o", out])
+            .assert()
+            .success();
+        std::fs::read_to_string(dir.path().join(out).join("optimized.json")).unwrap()
+    };
+    assert_eq!(run("1", "one"), run("2", "two"));
+    splinessm(dir.path())
+        .args(["optimize", "lb.json", "--threads", "0", "-o", "zero"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("--threads must be at least 1"));
+}

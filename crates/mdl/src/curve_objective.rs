@@ -16,6 +16,7 @@
 //!   `T_g = 1/nS sum_i S_i'(R_i) R_i'` (Gauss, with
 //!   `dT_g/db_ik = (S_i''(R_i) R_i' N_k + S_i'(R_i) N_k') / nS`) or its landmarks (mid-point).
 
+use rayon::prelude::*;
 use splinessm_covariance::Formulation;
 use splinessm_geometry::quadrature::gauss_legendre;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
@@ -222,27 +223,41 @@ impl CurveObjective {
         let (nodes, w) = self.rule(reparams);
         let ng = nodes.len();
         let basis = self.node_basis(&nodes);
-        // Samples, first and second derivatives of each shape at R_i(u_g), and R_i'(u_g).
-        let mut x = vec![vec![0.0; ng * dim]; ns];
-        let mut s1 = vec![vec![0.0; ng * dim]; ns];
-        let mut s2 = vec![vec![0.0; ng * dim]; ns];
-        let mut rp = vec![vec![0.0; ng]; ns];
-        let mut ders = vec![0.0; 3 * dim];
-        for i in 0..ns {
+        // Samples, first and second derivatives of each shape at R_i(u_g), and R_i'(u_g),
+        // shape by shape (in parallel when there is enough work).
+        let sampled = per_shape(ns, ns * ng, |i| {
             let b = reparams[i].coefficients();
+            let (mut x, mut s1, mut s2) = (
+                vec![0.0; ng * dim],
+                vec![0.0; ng * dim],
+                vec![0.0; ng * dim],
+            );
+            let mut rp = vec![0.0; ng];
+            let mut ders = vec![0.0; 3 * dim];
             for g in 0..ng {
                 let (first, n, dn) = basis.row(g);
                 let r: f64 = n.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
-                rp[i][g] = dn.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
+                rp[g] = dn.iter().zip(&b[first..]).map(|(n, b)| n * b).sum();
                 self.pieces[i].eval2(r, &mut ders);
                 // Element by element: `copy_from_slice` of 2 or 3 numbers is a call to
                 // memmove, which took a fifth of the time of an evaluation.
                 for c in 0..dim {
-                    x[i][g * dim + c] = ders[c];
-                    s1[i][g * dim + c] = ders[dim + c];
-                    s2[i][g * dim + c] = ders[2 * dim + c];
+                    x[g * dim + c] = ders[c];
+                    s1[g * dim + c] = ders[dim + c];
+                    s2[g * dim + c] = ders[2 * dim + c];
                 }
             }
+            (x, s1, s2, rp)
+        });
+        let mut x = Vec::with_capacity(ns);
+        let mut s1 = Vec::with_capacity(ns);
+        let mut s2 = Vec::with_capacity(ns);
+        let mut rp = Vec::with_capacity(ns);
+        for (a, b, c, r) in sampled {
+            x.push(a);
+            s1.push(b);
+            s2.push(c);
+            rp.push(r);
         }
         let mean: Vec<f64> = (0..ng * dim)
             .map(|k| x.iter().map(|r| r[k]).sum::<f64>() / ns as f64)
@@ -294,55 +309,71 @@ impl CurveObjective {
             };
         };
         let nb = self.knots.n_basis();
-        let mut grad = vec![vec![0.0; nb]; ns];
-        match &weights {
-            Weights::Plain(_) => {}
-            Weights::Polyline(poly) => {
-                for dxi in dx.iter_mut() {
-                    poly.add_landmark_gradient(&q, qbar, scale / ns as f64, dxi);
-                }
+        if let Weights::Polyline(poly) = &weights {
+            for dxi in dx.iter_mut() {
+                poly.add_landmark_gradient(&q, qbar, scale / ns as f64, dxi);
             }
-            Weights::Jacobian {
+        }
+        let grad = per_shape(ns, ns * ng, |i| {
+            let mut grad = vec![0.0; nb];
+            if let Weights::Jacobian {
                 w,
                 total,
                 tangent,
                 j,
                 ..
-            } => {
-                for i in 0..ns {
-                    for g in 0..ng {
-                        let (first, n, dn) = basis.row(g);
-                        if j[g] == 0.0 {
-                            continue;
-                        }
-                        let coef = scale * w[g] / total * (q[g] - qbar) / ns as f64 / j[g];
-                        let t = &tangent[g * dim..(g + 1) * dim];
-                        let a: f64 =
-                            (0..dim).map(|c| t[c] * s2[i][g * dim + c]).sum::<f64>() * rp[i][g];
-                        let bterm: f64 = (0..dim).map(|c| t[c] * s1[i][g * dim + c]).sum();
-                        for k in 0..=d {
-                            grad[i][first + k] += coef * (a * n[k] + bterm * dn[k]);
-                        }
+            } = &weights
+            {
+                for g in 0..ng {
+                    let (first, n, dn) = basis.row(g);
+                    if j[g] == 0.0 {
+                        continue;
+                    }
+                    let coef = scale * w[g] / total * (q[g] - qbar) / ns as f64 / j[g];
+                    let t = &tangent[g * dim..(g + 1) * dim];
+                    let a: f64 =
+                        (0..dim).map(|c| t[c] * s2[i][g * dim + c]).sum::<f64>() * rp[i][g];
+                    let bterm: f64 = (0..dim).map(|c| t[c] * s1[i][g * dim + c]).sum();
+                    for k in 0..=d {
+                        grad[first + k] += coef * (a * n[k] + bterm * dn[k]);
                     }
                 }
             }
-        }
-        for i in 0..ns {
             for g in 0..ng {
                 let (first, n, _) = basis.row(g);
                 let dot: f64 = (0..dim)
                     .map(|c| dx[i][g * dim + c] * s1[i][g * dim + c])
                     .sum();
                 for k in 0..=d {
-                    grad[i][first + k] += dot * n[k];
+                    grad[first + k] += dot * n[k];
                 }
             }
-        }
+            grad
+        });
         Evaluation {
             description_length: dl,
             eigenvalues: lambda,
             gradient: Some(grad),
         }
+    }
+}
+
+/// Work (shapes x rule points) from which the per-shape loops run on rayon's pool: below it
+/// the pool's start-up costs more than it saves (line-bump: 4 shapes x 150 points).
+const PARALLEL_WORK: usize = 20_000;
+
+/// `f(0), ..., f(ns - 1)` in order, on rayon's pool when `work` is at least
+/// [`PARALLEL_WORK`]. Each shape's result is computed alone, so the numbers do not depend
+/// on the number of threads.
+pub(crate) fn per_shape<T: Send>(
+    ns: usize,
+    work: usize,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<T> {
+    if work < PARALLEL_WORK {
+        (0..ns).map(f).collect()
+    } else {
+        (0..ns).into_par_iter().map(f).collect()
     }
 }
 

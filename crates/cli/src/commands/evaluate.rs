@@ -23,7 +23,7 @@ use splinessm_mdl::quality::{
 };
 
 use crate::commands::sample::{sample, Scheme, MAX_COORDINATES};
-use crate::convert::{shapes, Shapes};
+use crate::convert::{shapes, Shapes, ThreadsArgs};
 use crate::figures::write_quality_plot;
 use crate::input;
 use crate::output::{distinct_outputs, OutputArgs};
@@ -63,6 +63,8 @@ pub struct Args {
     /// Also draw the three measures against the number of modes as an SVG here.
     #[arg(long, value_name = "QUALITY.svg")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    threads: ThreadsArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -136,6 +138,7 @@ pub fn landmarks(pop: &Population, count: Option<usize>) -> Result<PointPopulati
 
 /// Runs `splinessm evaluate`.
 pub fn run(args: Args) -> Result<()> {
+    args.threads.apply()?;
     distinct_outputs(&[("-o", args.output.path()), ("--plot", args.plot.as_deref())])?;
     let output = args.output.open()?;
     match &args.plot {

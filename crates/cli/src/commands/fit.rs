@@ -25,6 +25,7 @@ use splinessm_io::{
     write_population_to, CurveShape, PointShape, Population, ShapeId, SurfaceShape,
 };
 
+use crate::convert::ThreadsArgs;
 use crate::input;
 use crate::output::OutputArgs;
 
@@ -59,6 +60,8 @@ pub struct Args {
     /// Also write every shape's fitting error (RMS, max, worst point) to this JSON file.
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
+    #[command(flatten)]
+    threads: ThreadsArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -147,6 +150,7 @@ fn size(points: &[Vec<f64>]) -> f64 {
 
 /// Runs `splinessm fit`.
 pub fn run(args: Args) -> Result<()> {
+    args.threads.apply()?;
     let output = args.output.open()?;
     let report = match &args.report {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),

@@ -28,7 +28,7 @@ use splinessm_mdl::{
 };
 use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
-use crate::convert::FormulationArg;
+use crate::convert::{FormulationArg, ThreadsArgs};
 use crate::figures::write_quality_plot;
 use crate::input;
 use crate::output::{check_dir, OutputArgs, StagedDir};
@@ -84,6 +84,8 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    threads: ThreadsArgs,
 }
 
 impl Args {
@@ -102,6 +104,7 @@ impl Args {
             dir,
             force: true,
             quiet: false,
+            threads: ThreadsArgs::default(),
         }
     }
 }
@@ -200,6 +203,7 @@ fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    args.threads.apply()?;
     check_dir(&args.dir, args.force, "-o")?;
     if args.landmarks < 2 {
         bail!("--landmarks must be at least 2");

@@ -16,6 +16,7 @@ use clap::ValueEnum;
 use rayon::prelude::*;
 use splinessm_io::{write_population_to, PointShape, Population};
 
+use crate::convert::ThreadsArgs;
 use crate::input;
 use crate::output::OutputArgs;
 
@@ -38,6 +39,8 @@ pub struct Args {
     /// u_j = (j + 1/2)/N.
     #[arg(long, value_enum, default_value_t = Scheme::Uniform)]
     scheme: Scheme,
+    #[command(flatten)]
+    threads: ThreadsArgs,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -79,6 +82,7 @@ impl Scheme {
 
 /// Runs `splinessm sample`.
 pub fn run(args: Args) -> Result<()> {
+    args.threads.apply()?;
     let output = args.output.open()?;
     let population = input::load(&args.population)?;
     let samples = sample(&population, args.scheme, args.count)?;
