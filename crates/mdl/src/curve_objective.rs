@@ -16,12 +16,12 @@
 //!   `T_g = 1/nS sum_i S_i'(R_i) R_i'` (Gauss, with
 //!   `dT_g/db_ik = (S_i''(R_i) R_i' N_k + S_i'(R_i) N_k') / nS`) or its landmarks (mid-point).
 
-use rayon::prelude::*;
 use splinessm_covariance::Formulation;
 use splinessm_geometry::quadrature::gauss_legendre;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
 use crate::eigen::{spectral, SpectralGradient};
+use crate::parallel::per_shape;
 use crate::piecewise::Piecewise;
 
 /// How the integral of the covariance is evaluated during the optimization.
@@ -355,25 +355,6 @@ impl CurveObjective {
             eigenvalues: lambda,
             gradient: Some(grad),
         }
-    }
-}
-
-/// Work (shapes x rule points) from which the per-shape loops run on rayon's pool: below it
-/// the pool's start-up costs more than it saves (line-bump: 4 shapes x 150 points).
-const PARALLEL_WORK: usize = 20_000;
-
-/// `f(0), ..., f(ns - 1)` in order, on rayon's pool when `work` is at least
-/// [`PARALLEL_WORK`]. Each shape's result is computed alone, so the numbers do not depend
-/// on the number of threads.
-pub(crate) fn per_shape<T: Send>(
-    ns: usize,
-    work: usize,
-    f: impl Fn(usize) -> T + Sync + Send,
-) -> Vec<T> {
-    if work < PARALLEL_WORK {
-        (0..ns).map(f).collect()
-    } else {
-        (0..ns).into_par_iter().map(f).collect()
     }
 }
 

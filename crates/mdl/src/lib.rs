@@ -12,6 +12,7 @@ mod eigen;
 pub mod lbfgs;
 pub mod objective;
 pub mod optimize;
+mod parallel;
 pub mod param;
 pub mod piecewise;
 pub mod quality;

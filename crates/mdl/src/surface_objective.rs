@@ -23,6 +23,10 @@ use splinessm_geometry::{BSplineSurface, KnotVector, SurfaceReparam};
 
 use crate::curve_objective::{Evaluation, Integration};
 use crate::eigen::{spectral, SpectralGradient};
+use crate::parallel::per_shape;
+
+/// How many curve points' work one surface point of the rule is, for [`per_shape`].
+const SURFACE_POINT_COST: usize = 4;
 
 /// The description length of a surface population as a function of its reparameterizations.
 #[derive(Debug, Clone)]
@@ -149,16 +153,19 @@ impl SurfaceObjective {
         } else {
             usize::from(with_gradient || jac)
         };
-        let mut x = vec![vec![0.0; ng * dim]; ns];
-        let mut sx = vec![vec![0.0; ng * dim]; ns];
-        let mut sy = vec![vec![0.0; ng * dim]; ns];
-        // Formulation II by Gauss: per shape and node, the chain-rule tangents A = dS(R)/du,
+        // Per shape (in parallel when there is enough work): samples and first partials of
+        // S_i(R_i); for formulation II by Gauss also the chain-rule tangents A = dS(R)/du,
         // B = dS(R)/dv, the second partials of S, and the partials of R.
-        let mut tan = vec![vec![0.0; ng * 2 * dim]; if jac { ns } else { 0 }];
-        let mut second = vec![vec![0.0; ng * 3 * dim]; if jac && with_gradient { ns } else { 0 }];
-        let mut rjac = vec![vec![0.0; ng * 4]; if jac { ns } else { 0 }];
-        for i in 0..ns {
+        let with_second = jac && with_gradient;
+        // A surface point costs several curve points (two maps, allocated partials).
+        let sampled = per_shape(ns, ns * ng * SURFACE_POINT_COST, |i| {
             let map = reparams[i].as_surface();
+            let mut x = vec![0.0; ng * dim];
+            let mut sx = vec![0.0; ng * dim];
+            let mut sy = vec![0.0; ng * dim];
+            let mut tan = vec![0.0; if jac { ng * 2 * dim } else { 0 }];
+            let mut second = vec![0.0; if with_second { ng * 3 * dim } else { 0 }];
+            let mut rjac = vec![0.0; if jac { ng * 4 } else { 0 }];
             for a in 0..nu {
                 for b in 0..nv {
                     let rp =
@@ -166,27 +173,42 @@ impl SurfaceObjective {
                     let (rx, ry) = (rp[0][0][0], rp[0][0][1]);
                     let p = self.surfaces[i].partials(rx, ry, order);
                     let g = a * nv + b;
-                    x[i][g * dim..(g + 1) * dim].copy_from_slice(&p[0][0]);
+                    x[g * dim..(g + 1) * dim].copy_from_slice(&p[0][0]);
                     if order >= 1 {
-                        sx[i][g * dim..(g + 1) * dim].copy_from_slice(&p[1][0]);
-                        sy[i][g * dim..(g + 1) * dim].copy_from_slice(&p[0][1]);
+                        sx[g * dim..(g + 1) * dim].copy_from_slice(&p[1][0]);
+                        sy[g * dim..(g + 1) * dim].copy_from_slice(&p[0][1]);
                     }
                     if jac {
                         let (xu, yu, xv, yv) = (rp[1][0][0], rp[1][0][1], rp[0][1][0], rp[0][1][1]);
-                        rjac[i][g * 4..g * 4 + 4].copy_from_slice(&[xu, yu, xv, yv]);
+                        rjac[g * 4..g * 4 + 4].copy_from_slice(&[xu, yu, xv, yv]);
                         for c in 0..dim {
-                            tan[i][g * 2 * dim + c] = p[1][0][c] * xu + p[0][1][c] * yu;
-                            tan[i][g * 2 * dim + dim + c] = p[1][0][c] * xv + p[0][1][c] * yv;
+                            tan[g * 2 * dim + c] = p[1][0][c] * xu + p[0][1][c] * yu;
+                            tan[g * 2 * dim + dim + c] = p[1][0][c] * xv + p[0][1][c] * yv;
                         }
-                        if with_gradient {
+                        if with_second {
                             for c in 0..dim {
-                                second[i][g * 3 * dim + c] = p[2][0][c];
-                                second[i][g * 3 * dim + dim + c] = p[1][1][c];
-                                second[i][g * 3 * dim + 2 * dim + c] = p[0][2][c];
+                                second[g * 3 * dim + c] = p[2][0][c];
+                                second[g * 3 * dim + dim + c] = p[1][1][c];
+                                second[g * 3 * dim + 2 * dim + c] = p[0][2][c];
                             }
                         }
                     }
                 }
+            }
+            (x, sx, sy, tan, second, rjac)
+        });
+        let (mut x, mut sx, mut sy) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut tan, mut second, mut rjac) = (Vec::new(), Vec::new(), Vec::new());
+        for (xi, sxi, syi, ti, si, ri) in sampled {
+            x.push(xi);
+            sx.push(sxi);
+            sy.push(syi);
+            if jac {
+                tan.push(ti);
+                rjac.push(ri);
+            }
+            if with_second {
+                second.push(si);
             }
         }
         let mean: Vec<f64> = (0..ng * dim)

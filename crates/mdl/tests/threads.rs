@@ -54,3 +54,34 @@ fn one_thread_and_two_give_the_same_bits() {
         assert!(a.description_length.is_finite());
     }
 }
+
+#[test]
+fn surfaces_too() {
+    use splinessm_mdl::{optimize_surfaces, CurveOptions, Stopping};
+    // 4 plane-bumps x 40 x 40 landmarks: above the work from which the loops go parallel.
+    let surfaces = splinessm_examples::plane_bump(4).unwrap();
+    let options = CurveOptions {
+        formulation: Formulation::II,
+        integration: Integration::Midpoint(40),
+        reparam_coefficients: 5,
+        stopping: Stopping {
+            max_iterations: 3,
+            ..Stopping::default()
+        },
+        ..CurveOptions::default()
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| optimize_surfaces(surfaces.clone(), &options, &mut |_| {}).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    let values = |o: &splinessm_mdl::Optimization<_>| -> Vec<f64> {
+        o.history.iter().map(|r| r.value).collect()
+    };
+    assert_eq!(values(&a), values(&b));
+    assert_eq!(a.reparams, b.reparams);
+    assert!(a.last.description_length < a.initial.description_length);
+}
