@@ -24,7 +24,8 @@ use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceRepa
 use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
 use splinessm_mdl::quality::{landmark_weights, quality, Quality, QualityOptions, Weighting};
 use splinessm_mdl::{
-    optimize_curves, optimize_surfaces, CurveOptions, Integration, Optimization, Stopping,
+    optimize_curves, optimize_surfaces, CurveOptions, Integration, Optimization, OptimizeError,
+    Record, Stopping,
 };
 use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
@@ -109,6 +110,109 @@ impl Args {
     }
 }
 
+/// Runs `optimize` with a progress bar on a terminal (none with --quiet or when standard
+/// error is not a terminal).
+fn with_progress<T>(
+    args: &Args,
+    optimize: impl FnOnce(&mut dyn FnMut(&Record)) -> Result<T, OptimizeError>,
+) -> Result<T> {
+    let bar = progress_bar(args);
+    let result = optimize(&mut |r| {
+        bar.set_position(r.iteration as u64);
+        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+    });
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+/// Landmarks of a population: per shape, its points.
+type Landmarks = [Vec<Vec<f64>>];
+
+/// How the reparameterizations and landmarks were sized, for `report.json` (`d`, `nb` and
+/// `N` for curves, `[d, d]`, `[nb, nb]` and `[N, N]` for surfaces).
+struct Sizes {
+    degree: serde_json::Value,
+    coefficients: serde_json::Value,
+    landmarks: serde_json::Value,
+}
+
+/// The files both branches write alike into `dir`: `optimized.json`, `history.csv`,
+/// `landmarks.json` (the landmarks `after`, each with its shape's name; `grid` for
+/// surfaces), `report.json` with the quality of the landmark models before and after,
+/// `dl.svg` (Fig. 13b) and `quality.svg`.
+#[allow(clippy::too_many_arguments)]
+fn write_common<R>(
+    args: &Args,
+    dir: &Path,
+    options: &CurveOptions,
+    result: &Optimization<R>,
+    optimized: &Population,
+    names: impl Iterator<Item = Option<String>>,
+    (before, after): (&Landmarks, &Landmarks),
+    grid: Option<(usize, usize)>,
+    sizes: Sizes,
+) -> Result<()> {
+    let file = |name: &str| OutputArgs::to(dir.join(name), true);
+    file("optimized.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, optimized)?))?;
+    write_history(&file("history.csv").open()?, &result.history)?;
+    let landmarks = Population::Points(
+        names
+            .zip(after)
+            .map(|(name, pts)| PointShape {
+                name,
+                points: pts.clone(),
+                grid,
+            })
+            .collect(),
+    );
+    file("landmarks.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
+    let (weighting, weighting_name) = match (options.formulation, grid) {
+        (Formulation::I, _) => (Weighting::Uniform, "uniform"),
+        (Formulation::II, None) => (Weighting::ArcLength, "arclength"),
+        (Formulation::II, Some(_)) => (Weighting::ArcLength, "area"),
+    };
+    let quality_before = model_quality(before, grid, weighting)?;
+    let quality_after = model_quality(after, grid, weighting)?;
+    write_report(
+        args,
+        dir,
+        options,
+        result,
+        sizes,
+        weighting_name,
+        &quality_before,
+        &quality_after,
+    )?;
+    let dl = Series::new(
+        "description length",
+        result
+            .history
+            .iter()
+            .map(|r| (r.iteration as f64, r.value))
+            .collect(),
+    );
+    line_chart(
+        &dir.join("dl.svg"),
+        "Description length (eq. 47a)",
+        "iteration",
+        "DL",
+        &[dl],
+        false,
+    )?;
+    write_quality_plot(
+        &dir.join("quality.svg"),
+        "quality of the landmark models",
+        &[
+            ("initial correspondence", &quality_before),
+            ("optimized", &quality_after),
+        ],
+    )
+}
+
 fn progress_bar(args: &Args) -> ProgressBar {
     if args.quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
@@ -185,15 +289,6 @@ fn model_quality(
     Ok(quality(&pop, &w, &QualityOptions::default())?)
 }
 
-/// `quality.svg`: the measures of the landmark models before and after.
-fn quality_svg(dir: &Path, before: &Quality, after: &Quality) -> Result<()> {
-    write_quality_plot(
-        &dir.join("quality.svg"),
-        "quality of the landmark models",
-        &[("initial correspondence", before), ("optimized", after)],
-    )
-}
-
 fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
     points
         .iter()
@@ -237,16 +332,10 @@ pub fn run(args: Args) -> Result<()> {
     }
     let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
     let options = options_of(&args, p, false);
-    let formulation = options.formulation;
-    let bar = progress_bar(&args);
-    let result = optimize_curves(curves.clone(), &options, &mut |r| {
-        bar.set_position(r.iteration as u64);
-        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+    let result = with_progress(&args, |progress| {
+        optimize_curves(curves.clone(), &options, progress)
     })?;
-    bar.finish_and_clear();
-
     let stage = StagedDir::new(&args.dir)?;
-    let file = |name: &str| OutputArgs::to(stage.path().join(name), true);
     let optimized = Population::Curves(
         shapes
             .iter()
@@ -254,53 +343,26 @@ pub fn run(args: Args) -> Result<()> {
             .map(|(s, r)| CurveShape::new(s.name.clone(), s.curve.clone(), Some(r.clone())))
             .collect::<Result<_, _>>()?,
     );
-    file("optimized.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &optimized)?))?;
-    write_history(&file("history.csv").open()?, &result.history)?;
     let n = args.landmarks;
     let identity: Vec<CurveReparam> = vec![CurveReparam::identity(1, 2)?; curves.len()];
     let before = landmarks_of(&curves, &identity, n);
     let after = landmarks_of(&curves, &result.reparams, n);
-    let landmarks = Population::Points(
-        shapes
-            .iter()
-            .zip(&after)
-            .map(|(s, pts)| PointShape {
-                name: s.name.clone(),
-                points: pts.clone(),
-                grid: None,
-            })
-            .collect(),
-    );
-    file("landmarks.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
-    let weighting = if formulation == Formulation::II {
-        Weighting::ArcLength
-    } else {
-        Weighting::Uniform
-    };
-    let quality_before = model_quality(&before, None, weighting)?;
-    let quality_after = model_quality(&after, None, weighting)?;
-    write_report(
+    write_common(
         &args,
         stage.path(),
         &options,
         &result,
-        json!(args.reparam_degree),
-        json!(args.reparam_coefficients),
-        json!(n),
-        if weighting == Weighting::Uniform {
-            "uniform"
-        } else {
-            "arclength"
+        &optimized,
+        shapes.iter().map(|s| s.name.clone()),
+        (&before, &after),
+        None,
+        Sizes {
+            degree: json!(args.reparam_degree),
+            coefficients: json!(args.reparam_coefficients),
+            landmarks: json!(n),
         },
-        &quality_before,
-        &quality_after,
     )?;
     plots(stage.path(), &result, &curves, &before, &after)?;
-    quality_svg(stage.path(), &quality_before, &quality_after)?;
     stage.commit()?;
     print_summary(&args, &result, "landmarks.svg, landmarks-initial.svg")?;
     Ok(())
@@ -313,22 +375,6 @@ fn plots(
     before: &[Vec<Vec<f64>>],
     after: &[Vec<Vec<f64>>],
 ) -> Result<()> {
-    let dl = Series::new(
-        "description length",
-        result
-            .history
-            .iter()
-            .map(|r| (r.iteration as f64, r.value))
-            .collect(),
-    );
-    line_chart(
-        &dir.join("dl.svg"),
-        "Description length (eq. 47a)",
-        "iteration",
-        "DL",
-        &[dl],
-        false,
-    )?;
     let fns: Vec<Series> = result
         .reparams
         .iter()
@@ -421,14 +467,10 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         .max()
         .unwrap_or(1);
     let options = options_of(args, p, true);
-    let bar = progress_bar(args);
-    let result = optimize_surfaces(surfaces.clone(), &options, &mut |r| {
-        bar.set_position(r.iteration as u64);
-        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+    let result = with_progress(args, |progress| {
+        optimize_surfaces(surfaces.clone(), &options, progress)
     })?;
-    bar.finish_and_clear();
     let stage = StagedDir::new(&args.dir)?;
-    let file = |name: &str| OutputArgs::to(stage.path().join(name), true);
     let optimized = Population::Surfaces(
         shapes
             .iter()
@@ -436,10 +478,6 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
             .map(|(s, r)| SurfaceShape::new(s.name.clone(), s.surface.clone(), Some(r.clone())))
             .collect::<Result<_, _>>()?,
     );
-    file("optimized.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &optimized)?))?;
-    write_history(&file("history.csv").open()?, &result.history)?;
     let n = args.landmarks;
     let grid = |r: &SurfaceReparam, s: &BSplineSurface| -> Vec<Vec<f64>> {
         let t = |j: usize| (j as f64 + 0.5) / n as f64;
@@ -458,61 +496,21 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         .zip(&result.reparams)
         .map(|(s, r)| grid(r, s))
         .collect();
-    let landmarks = Population::Points(
-        shapes
-            .iter()
-            .zip(&after)
-            .map(|(s, pts)| PointShape {
-                name: s.name.clone(),
-                points: pts.clone(),
-                grid: Some((n, n)),
-            })
-            .collect(),
-    );
-    file("landmarks.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
-    let weighting = if options.formulation == Formulation::II {
-        Weighting::ArcLength
-    } else {
-        Weighting::Uniform
-    };
-    let (qb, qa) = (
-        model_quality(&before, Some((n, n)), weighting)?,
-        model_quality(&after, Some((n, n)), weighting)?,
-    );
     let (d, nb) = (args.reparam_degree, args.reparam_coefficients);
-    write_report(
+    write_common(
         args,
         stage.path(),
         &options,
         &result,
-        json!([d, d]),
-        json!([nb, nb]),
-        json!([n, n]),
-        if weighting == Weighting::Uniform {
-            "uniform"
-        } else {
-            "area"
+        &optimized,
+        shapes.iter().map(|s| s.name.clone()),
+        (&before, &after),
+        Some((n, n)),
+        Sizes {
+            degree: json!([d, d]),
+            coefficients: json!([nb, nb]),
+            landmarks: json!([n, n]),
         },
-        &qb,
-        &qa,
-    )?;
-    let dl = Series::new(
-        "description length",
-        result
-            .history
-            .iter()
-            .map(|r| (r.iteration as f64, r.value))
-            .collect(),
-    );
-    line_chart(
-        &stage.path().join("dl.svg"),
-        "Description length (eq. 47a)",
-        "iteration",
-        "DL",
-        &[dl],
-        false,
     )?;
     // Fig. 15(d-e): the parameter grid of each R_i (shape 2's and on), iso-lines side by side.
     let mut lines: Vec<Vec<[f64; 2]>> = Vec::new();
@@ -566,7 +564,6 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         &[],
         Some(&marks),
     )?;
-    quality_svg(stage.path(), &qb, &qa)?;
     stage.commit()?;
     print_summary(args, &result, "landmarks.svg")?;
     Ok(())
@@ -593,9 +590,7 @@ fn write_report<R>(
     dir: &Path,
     options: &CurveOptions,
     o: &Optimization<R>,
-    degree: serde_json::Value,
-    coefficients: serde_json::Value,
-    landmarks: serde_json::Value,
+    sizes: Sizes,
     weighting: &str,
     before: &Quality,
     after: &Quality,
@@ -606,8 +601,8 @@ fn write_report<R>(
         "formulation": if options.formulation == Formulation::I { "I" } else { "II" },
         "method": match options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
         "points": match options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
-        "reparam_degree": degree,
-        "reparam_coefficients": coefficients,
+        "reparam_degree": sizes.degree,
+        "reparam_coefficients": sizes.coefficients,
         "lambda_cut": o.lambda_cut,
         "initial_description_length": o.initial.description_length,
         "final_description_length": o.last.description_length,
@@ -616,7 +611,7 @@ fn write_report<R>(
         "wall_seconds": o.seconds,
         "eigenvalues_before": o.initial.eigenvalues,
         "eigenvalues_after": o.last.eigenvalues,
-        "landmarks": landmarks,
+        "landmarks": sizes.landmarks,
         "quality_weighting": weighting,
         "compactness": {"before": before.compactness, "after": after.compactness},
         "generalization": {"before": before.generalization, "after": after.generalization},
