@@ -20,7 +20,7 @@ use splinessm_covariance::Formulation;
 use splinessm_geometry::quadrature::gauss_legendre;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
-use crate::eigen::{spectral, SpectralGradient};
+use crate::eigen::{centered, spectral, SpectralGradient};
 use crate::parallel::per_shape;
 use crate::piecewise::Piecewise;
 
@@ -259,13 +259,7 @@ impl CurveObjective {
             s2.push(c);
             rp.push(r);
         }
-        let mean: Vec<f64> = (0..ng * dim)
-            .map(|k| x.iter().map(|r| r[k]).sum::<f64>() / ns as f64)
-            .collect();
-        let xc: Vec<Vec<f64>> = x
-            .iter()
-            .map(|r| r.iter().zip(&mean).map(|(a, m)| a - m).collect())
-            .collect();
+        let (mean, xc) = centered(&x);
         // Weights omega_g and what their gradient needs.
         let weights = match self.formulation {
             Formulation::I => Weights::Plain(w.clone()),

@@ -4,6 +4,20 @@
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par, Side};
 
+/// The mean over shapes of per-shape samples `x` (summed in shape order) and the samples
+/// less it: `Xbar` and `Xc` of eq. 7a.
+pub fn centered(x: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let ns = x.len() as f64;
+    let mean: Vec<f64> = (0..x.first().map_or(0, Vec::len))
+        .map(|k| x.iter().map(|r| r[k]).sum::<f64>() / ns)
+        .collect();
+    let xc = x
+        .iter()
+        .map(|r| r.iter().zip(&mean).map(|(a, m)| a - m).collect())
+        .collect();
+    (mean, xc)
+}
+
 /// Eigenvalues (descending, negative rounding clamped to 0) and unit eigenvectors (column `m`
 /// for eigenvalue `m`) of `C = 1/(nS-1) sum_g omega_g Xc_g Xc_g^T`, for the centered samples
 /// stored one shape per column, `xt` (`(nG dim) x nS`), and `yt` the same scaled by

@@ -22,7 +22,7 @@ use splinessm_covariance::Formulation;
 use splinessm_geometry::{BSplineSurface, KnotVector, SurfaceReparam};
 
 use crate::curve_objective::{Evaluation, Integration};
-use crate::eigen::{spectral, SpectralGradient};
+use crate::eigen::{centered, spectral, SpectralGradient};
 use crate::parallel::per_shape;
 
 /// How many curve points' work one surface point of the rule is, for [`per_shape`].
@@ -211,13 +211,7 @@ impl SurfaceObjective {
                 second.push(si);
             }
         }
-        let mean: Vec<f64> = (0..ng * dim)
-            .map(|k| x.iter().map(|r| r[k]).sum::<f64>() / ns as f64)
-            .collect();
-        let xc: Vec<Vec<f64>> = x
-            .iter()
-            .map(|r| r.iter().zip(&mean).map(|(a, m)| a - m).collect())
-            .collect();
+        let (mean, xc) = centered(&x);
         let grid = (self.formulation == Formulation::II && !jac)
             .then(|| AreaGrid::new(&mean, dim, nu, nv));
         // Formulation II by Gauss: mean tangents T_u, T_v and J = |T_u x T_v| (eq. 14).
