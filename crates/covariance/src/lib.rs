@@ -26,6 +26,7 @@ pub mod mass;
 pub mod model;
 mod options;
 mod population;
+pub mod quality;
 mod reparam_analytic;
 pub mod rule;
 pub mod sampling;

@@ -67,7 +67,7 @@ pub fn exact_gauss_points_i(degree: usize, reparam_degree: usize) -> usize {
 /// Default Gauss count per span for formulation II: `|J|` is not a polynomial, so no count is
 /// exact. `2 (p d + 1) + 4` points per span reach 1e-10 relative accuracy in the Frobenius
 /// norm on the paper's examples (quarter circles, line-bump, plane-bump; measured in
-/// `crates/examples/tests/paper.rs` and recorded in docs/examples.md).
+/// `crates/paper/tests/paper.rs` and recorded in docs/examples.md).
 pub fn default_gauss_points_ii(degree: usize, reparam_degree: usize) -> usize {
     2 * (degree * reparam_degree + 1) + 4
 }

@@ -6,7 +6,7 @@
 //! Two kinds of reparameterization, because they converge in two different ways
 //! (`splinessm study surface` prints the whole tables; docs/reparameterization.md):
 //!
-//! * *cell-preserving* ([`splinessm_examples::cellwise_reparam`]): `R_i` has the shapes' knots and maps every knot
+//! * *cell-preserving* ([`splinessm_paper::cellwise_reparam`]): `R_i` has the shapes' knots and maps every knot
 //!   rectangle onto itself, so `S_i(R_i(u, v))` is one polynomial on each cell of the rule.
 //!   Formulation I is then exact with `(p + q) d + 1` points per direction (the integrand
 //!   has degree `2 (p + q) d` in each variable, because both components of `R` depend on
@@ -14,7 +14,7 @@
 //!   geometrically. Measured: FI error 1e-15 from 6 points (it is exact at 9), FII 1.5e-8
 //!   at 6, 3.4e-11 at 8 and 7e-14 from 11 points; the test requires FI < 1e-12 at 9, FII
 //!   < 1e-8 at 8 and < 1e-11 at 12.
-//! * *smooth* ([`splinessm_examples::smooth_reparam`]): a smooth perturbation of the identity on its own 4 x 4 spans.
+//! * *smooth* ([`splinessm_paper::smooth_reparam`]): a smooth perturbation of the identity on its own 4 x 4 spans.
 //!   The shapes' knot lines, mapped back through `R_i`, are curves that cut the rule's
 //!   cells, and `S_i` is only C^1 across them: Gauss converges algebraically (about `n^-3`
 //!   for FI, `n^-2` for FII), not geometrically. Measured against 24 points, at 2, 4, 8 and
@@ -28,7 +28,7 @@
 //! while formulation I changes (measured 1.9e-2; required 1e-3).
 
 use splinessm_covariance::*;
-use splinessm_examples::{cellwise_reparam, smooth_reparam};
+use splinessm_paper::{cellwise_reparam, smooth_reparam};
 use splinessm_stats::frobenius_norm;
 
 fn gauss(formulation: Formulation, points: usize) -> CovarianceOptions {
@@ -46,7 +46,7 @@ fn rel(a: &faer::Mat<f64>, b: &faer::Mat<f64>) -> f64 {
 }
 
 fn plane_bump() -> Vec<splinessm_geometry::BSplineSurface> {
-    splinessm_examples::plane_bump(4).unwrap()
+    splinessm_paper::plane_bump(4).unwrap()
 }
 
 #[test]

@@ -9,7 +9,7 @@
 #[path = "../tests/fig5_study/mod.rs"]
 mod study;
 
-use splinessm_examples::SamplingScheme;
+use splinessm_paper::SamplingScheme;
 use splinessm_fit::Parameterization;
 
 fn main() {

@@ -15,7 +15,7 @@
 mod fig5_study;
 
 use fig5_study::{fitted, norms, Norms, CONTROL_POINTS, N_POINTS};
-use splinessm_examples::SamplingScheme;
+use splinessm_paper::SamplingScheme;
 use splinessm_fit::Parameterization;
 
 /// `|C_I|` of the exact arcs (docs/examples.md; the paper's 0.1284).

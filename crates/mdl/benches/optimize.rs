@@ -3,11 +3,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use splinessm_covariance::Formulation;
-use splinessm_examples::PlaneBumpDesign;
+use splinessm_paper::PlaneBumpDesign;
 use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Integration, Stopping};
 
 fn line_bump(c: &mut Criterion) {
-    let curves = splinessm_examples::line_bump(4).unwrap();
+    let curves = splinessm_paper::line_bump(4).unwrap();
     let mut group = c.benchmark_group("optimize");
     group.sample_size(10);
     for (name, integration) in [

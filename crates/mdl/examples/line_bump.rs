@@ -13,7 +13,7 @@ fn apex(curve: &splinessm_geometry::BSplineCurve) -> f64 {
 }
 
 fn main() {
-    let curves = splinessm_examples::line_bump(4).unwrap();
+    let curves = splinessm_paper::line_bump(4).unwrap();
     for formulation in [Formulation::I, Formulation::II] {
         for integration in [
             Integration::Midpoint(19),

@@ -4,7 +4,7 @@
 //! `cargo run --release -p splinessm-mdl --example plane_bump`
 
 use splinessm_covariance::Formulation;
-use splinessm_examples::PlaneBumpDesign;
+use splinessm_paper::PlaneBumpDesign;
 use splinessm_mdl::{optimize_surfaces, CurveOptions, Integration, Stopping};
 
 fn main() {

@@ -22,7 +22,7 @@ use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
 use crate::eigen::{centered, spectral, SpectralGradient};
 use crate::parallel::per_shape;
-use crate::piecewise::Piecewise;
+use splinessm_geometry::Piecewise;
 
 /// How the integral of the covariance is evaluated during the optimization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -14,8 +14,6 @@ pub mod objective;
 pub mod optimize;
 mod parallel;
 pub mod param;
-pub mod piecewise;
-pub mod quality;
 pub mod surface_objective;
 
 pub use curve_objective::{CurveObjective, Evaluation, Integration};
@@ -28,6 +26,3 @@ pub use optimize::{
     OptimizeError, SurfaceOptimization,
 };
 pub use param::{CurveParam, SurfaceParam};
-pub use quality::{
-    landmark_weights, quality, Measure, Quality, QualityError, QualityOptions, Weighting,
-};

@@ -90,16 +90,7 @@ fn checked_lambda_cut(
     }
 }
 
-/// The most shapes an optimization takes: every evaluation forms and decomposes an
-/// `nS x nS` Gram matrix (20 000 shapes: 3.2 GB, about 1e13 operations).
-pub const MAX_SHAPES: usize = 20_000;
-
-/// The most variables of an optimization in all (`nS - 1` shapes times the free
-/// coefficients of a reparameterization, two per interior coefficient for surfaces).
-pub const MAX_VARIABLES: usize = 10_000_000;
-
-/// The most coordinates the integration rule samples in all (shapes x points x dimension).
-pub const MAX_COORDINATES: usize = 100_000_000;
+pub use splinessm_geometry::limits::{MAX_COORDINATES, MAX_SHAPES, MAX_VARIABLES};
 
 /// Refuses sizes that would exhaust memory before any is allocated: more than
 /// [`MAX_SHAPES`] shapes, more than [`MAX_VARIABLES`] variables (`per_shape` coefficients

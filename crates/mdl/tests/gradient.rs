@@ -6,7 +6,7 @@ use splinessm_geometry::KnotVector;
 use splinessm_mdl::{CurveObjective, CurveParam, Integration};
 
 fn check(formulation: Formulation, integration: Integration, tol: f64) {
-    let curves = splinessm_examples::line_bump(4).unwrap();
+    let curves = splinessm_paper::line_bump(4).unwrap();
     let knots = KnotVector::uniform(2, 8).unwrap();
     let param = CurveParam::new(knots.clone());
     let obj = CurveObjective::new(curves, knots, formulation, integration, 0.05);

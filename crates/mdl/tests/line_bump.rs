@@ -16,7 +16,7 @@ fn apex(curve: &splinessm_geometry::BSplineCurve) -> f64 {
 
 #[test]
 fn formulation_ii_makes_the_bumps_correspond() {
-    let curves = splinessm_examples::line_bump(4).unwrap();
+    let curves = splinessm_paper::line_bump(4).unwrap();
     let options = CurveOptions {
         formulation: Formulation::II,
         integration: Integration::Gauss(4),

@@ -6,7 +6,7 @@ use splinessm_mdl::surface_objective::SurfaceObjective;
 use splinessm_mdl::{Integration, SurfaceParam};
 
 fn check(formulation: Formulation, integration: Integration) {
-    let surfaces: Vec<_> = splinessm_examples::plane_bump(4).unwrap();
+    let surfaces: Vec<_> = splinessm_paper::plane_bump(4).unwrap();
     let param = SurfaceParam::new((2, 2), (5, 5)).unwrap();
     let knots = (
         param.identity().knots_u().clone(),

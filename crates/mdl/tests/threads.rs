@@ -9,7 +9,7 @@ use splinessm_mdl::{CurveObjective, CurveParam, Integration};
 #[test]
 fn one_thread_and_two_give_the_same_bits() {
     // 12 shapes x 2000 landmarks: above the work from which the loops go parallel.
-    let curves = splinessm_examples::line_bump(12).unwrap();
+    let curves = splinessm_paper::line_bump(12).unwrap();
     let knots = KnotVector::uniform(2, 8).unwrap();
     let param = CurveParam::new(knots.clone());
     let reparams: Vec<_> = (0..curves.len())
@@ -59,7 +59,7 @@ fn one_thread_and_two_give_the_same_bits() {
 fn surfaces_too() {
     use splinessm_mdl::{optimize_surfaces, CurveOptions, Stopping};
     // 4 plane-bumps x 40 x 40 landmarks: above the work from which the loops go parallel.
-    let surfaces = splinessm_examples::plane_bump(4).unwrap();
+    let surfaces = splinessm_paper::plane_bump(4).unwrap();
     let options = CurveOptions {
         formulation: Formulation::II,
         integration: Integration::Midpoint(40),

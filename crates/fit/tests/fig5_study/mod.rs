@@ -9,7 +9,7 @@
 use splinessm_covariance::{
     curve_covariance, CovarianceOptions, CurvePopulation, Formulation, Method, Par,
 };
-use splinessm_examples::{quarter_circles, SamplingScheme};
+use splinessm_paper::{quarter_circles, SamplingScheme};
 use splinessm_fit::{fit_curve, CurveFitOptions, KnotPlacement, Parameterization};
 
 /// Points per arc (Sec. 6.1: "we choose nP = 100 sampled points").

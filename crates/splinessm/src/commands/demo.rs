@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use splinessm_examples::{ExampleName, SamplingScheme};
+use splinessm_paper::{ExampleName, SamplingScheme};
 use splinessm_io::write_population_to;
 
 use crate::convert::{shapes, ComputeArgs, FormulationArg};

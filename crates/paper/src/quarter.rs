@@ -61,7 +61,7 @@ fn darc4(u: f64) -> [f64; 2] {
 /// (Fig. 3(a)), for evaluation without fitting or sampling error.
 ///
 /// ```
-/// let s = splinessm_examples::quarter_circle_functions();
+/// let s = splinessm_paper::quarter_circle_functions();
 /// assert_eq!(s[0](0.0), [0.0, 1.0]);
 /// let end = s[1](1.0);
 /// assert!((end[0] - 1.0).abs() < 1e-15 && (end[1] - 1.0).abs() < 1e-15);
@@ -195,7 +195,7 @@ pub fn quarter_circle_parameters(
 /// (Fig. 3(c)-(e) show `n_points = 16`): `result[i][j]` is landmark `j` of arc `i + 1`.
 ///
 /// ```
-/// use splinessm_examples::{quarter_circles, SamplingScheme};
+/// use splinessm_paper::{quarter_circles, SamplingScheme};
 /// let arcs = quarter_circles(SamplingScheme::X, 5).unwrap();
 /// assert_eq!(arcs.len(), 4);
 /// // Uniform in x: x_j = j / 4 on every arc.

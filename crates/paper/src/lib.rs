@@ -1,4 +1,4 @@
-//! # splinessm-examples
+//! # splinessm-paper
 //!
 //! The example populations of Li & Qian, *Covariance Matrix of A Shape Population: A Tale
 //! on Spline Setting* (Sec. 6), built in so that the paper's numbers can be reproduced and
@@ -15,10 +15,10 @@
 //! they give next to the paper's in `docs/examples.md`.
 //!
 //! ```
-//! use splinessm_examples::{ExampleName, SamplingScheme};
+//! use splinessm_paper::{ExampleName, SamplingScheme};
 //! let name: ExampleName = "line-bump".parse().unwrap();
 //! assert_eq!(name, ExampleName::LineBump);
-//! let points = splinessm_examples::quarter_circle_points_population(SamplingScheme::Angle, 16).unwrap();
+//! let points = splinessm_paper::quarter_circle_points_population(SamplingScheme::Angle, 16).unwrap();
 //! assert_eq!((points.len(), points.dim, points.n_points()), (4, 2, 16));
 //! ```
 
@@ -47,9 +47,7 @@ pub use surface_reparams::{cellwise_reparam, smooth_reparam};
 /// Number of shapes of every example of the paper (`nS = 4` in Fig. 3, 6 and 9).
 pub const PAPER_N_SHAPES: usize = 4;
 
-/// At most this many coordinates in all (shapes x points x dimension) are built, so that a
-/// huge count fails with [`ExampleError::TooLarge`] rather than exhausting memory.
-pub const MAX_COORDINATES: usize = 100_000_000;
+pub use splinessm_geometry::limits::MAX_COORDINATES;
 
 /// [`ExampleError::TooLarge`] unless `count` items of `per_item` coordinates fit in
 /// [`MAX_COORDINATES`].

@@ -26,7 +26,7 @@ use anyhow::{bail, Result};
 use splinessm_covariance::{
     surface_covariance, Covariance, CovarianceOptions, Formulation, Method, Par, SurfacePopulation,
 };
-use splinessm_examples::{cellwise_reparam, smooth_reparam};
+use splinessm_paper::{cellwise_reparam, smooth_reparam};
 use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::SurfaceReparam;
 use splinessm_plot::{chart, Chart, Legend, Mark, Series};
@@ -96,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let max = args.max_points.min(MAX_GAUSS_POINTS);
     check_dir(&args.dir, args.force, "-o")?;
-    let surfaces = splinessm_examples::plane_bump(splinessm_examples::PAPER_N_SHAPES)?;
+    let surfaces = splinessm_paper::plane_bump(splinessm_paper::PAPER_N_SHAPES)?;
     let ns = surfaces.len();
     let knots = surfaces[0].knots_u().clone();
     let cases: [(&'static str, Vec<Option<SurfaceReparam>>); 2] = [

@@ -54,8 +54,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use splinessm_covariance::weights::{grid_area_weights, polyline_weights};
-use splinessm_covariance::PointPopulation;
+use crate::weights::{grid_area_weights, polyline_weights};
+use crate::PointPopulation;
 use splinessm_stats::{Par, Spectrum, StatsError, WeightedSamples};
 
 /// Default number of random shapes of the specificity (Davies et al. 2002).
@@ -120,8 +120,7 @@ pub struct Quality {
     pub specificity: Vec<Measure>,
 }
 
-/// The most random numbers the specificity draws (`samples x (nS - 1)`, all held at once).
-pub const MAX_DRAWS: usize = 100_000_000;
+pub use splinessm_geometry::limits::MAX_DRAWS;
 
 /// Why the measures could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -159,8 +158,8 @@ pub enum QualityError {
     #[error("specificity needs at least 1 random shape, got 0")]
     NoSamples,
     /// More random numbers than [`MAX_DRAWS`] (`samples x (nS - 1)`), or more shapes than
-    /// [`crate::optimize::MAX_SHAPES`].
-    #[error("{samples} random shapes of {shapes} shapes are too many: the measures take at most {max_shapes} shapes and {MAX_DRAWS} random numbers (samples x (shapes - 1))", max_shapes = crate::optimize::MAX_SHAPES)]
+    /// [`splinessm_geometry::limits::MAX_SHAPES`].
+    #[error("{samples} random shapes of {shapes} shapes are too many: the measures take at most {max_shapes} shapes and {MAX_DRAWS} random numbers (samples x (shapes - 1))", max_shapes = splinessm_geometry::limits::MAX_SHAPES)]
     TooLarge {
         /// Random shapes asked for.
         samples: usize,
@@ -208,7 +207,7 @@ pub fn quality(
         return Err(QualityError::NoSamples);
     }
     let draws = options.samples.checked_mul(pop.len().saturating_sub(1));
-    if pop.len() > crate::optimize::MAX_SHAPES || draws.is_none_or(|d| d > MAX_DRAWS) {
+    if pop.len() > splinessm_geometry::limits::MAX_SHAPES || draws.is_none_or(|d| d > MAX_DRAWS) {
         return Err(QualityError::TooLarge {
             samples: options.samples,
             shapes: pop.len(),

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use splinessm_mdl::quality::{Measure, Quality};
+use splinessm_covariance::quality::{Measure, Quality};
 use splinessm_plot::{quality_plot, MeasureCurve, MeasurePanel};
 
 /// Draws compactness, generalization and specificity of each named model against the

@@ -7,7 +7,7 @@ mod common;
 use common::{curve, points, splinessm, surface, write_population};
 use serde_json::{json, Value};
 use splinessm_covariance::PointPopulation;
-use splinessm_mdl::quality::{landmark_weights, quality, QualityOptions, Weighting};
+use splinessm_covariance::quality::{landmark_weights, quality, QualityOptions, Weighting};
 
 /// Runs `splinessm evaluate ARGS --json` in `dir` and parses its output.
 fn evaluate_json(dir: &std::path::Path, args: &[&str]) -> Value {

@@ -133,7 +133,7 @@ impl Default for LineBumpDesign {
 /// from shape to shape; see [`LineBumpDesign::PAPER`] for every number.
 ///
 /// ```
-/// let curves = splinessm_examples::line_bump(4).unwrap();
+/// let curves = splinessm_paper::line_bump(4).unwrap();
 /// assert_eq!(curves.len(), 4);
 /// assert_eq!((curves[0].degree(), curves[0].n_control()), (2, 12));
 /// ```
@@ -283,7 +283,7 @@ impl Default for PlaneBumpDesign {
 /// [`PlaneBumpDesign::PAPER`] for every number.
 ///
 /// ```
-/// let surfaces = splinessm_examples::plane_bump(4).unwrap();
+/// let surfaces = splinessm_paper::plane_bump(4).unwrap();
 /// assert_eq!(surfaces.len(), 4);
 /// assert_eq!((surfaces[0].degree(), surfaces[0].n_control()), ((2, 2), (11, 11)));
 /// ```

@@ -6,7 +6,7 @@
 //! as `sum_k c_k t^k` with `c_k = sum_{j <= k} (-1)^(k-j) C(p, k) C(k, j) P_j`, evaluated by
 //! Horner's rule.
 
-use splinessm_geometry::BSplineCurve;
+use crate::BSplineCurve;
 
 /// A curve as power-basis pieces.
 #[derive(Debug, Clone)]
@@ -92,7 +92,7 @@ impl Piecewise {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use splinessm_geometry::KnotVector;
+    use crate::KnotVector;
 
     #[test]
     fn matches_the_b_spline_and_its_derivatives() {

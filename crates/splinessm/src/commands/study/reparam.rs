@@ -1,7 +1,7 @@
 //! `splinessm study reparam`: Fig. 11-12 of the paper (Sec. 6.3).
 //!
 //! The line-bump population (Fig. 9) under three parameterizations, each applied to all
-//! four shapes: the identity, `Ra` and `Rb` (Fig. 10(b), `splinessm_examples::
+//! four shapes: the identity, `Ra` and `Rb` (Fig. 10(b), `splinessm_paper::
 //! line_bump_reparams`). For `nP` mid-points from 10 to `--max-points` (log-spaced, 8 per
 //! decade) it computes `|C|` (eq. 48) and `λ1` of mid-point formulation I (eq. 26, with
 //! `R`) and II (eq. 28-29 on the samples `S_i(R(u_j))`), and their limits: formulation I in
@@ -113,8 +113,8 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     check_dir(&args.dir, args.force, "-o")?;
-    let curves = splinessm_examples::line_bump(splinessm_examples::PAPER_N_SHAPES)?;
-    let r = splinessm_examples::line_bump_reparams();
+    let curves = splinessm_paper::line_bump(splinessm_paper::PAPER_N_SHAPES)?;
+    let r = splinessm_paper::line_bump_reparams();
     let cases = [
         Case {
             name: "identity",
@@ -266,7 +266,7 @@ fn plot_reparams(dir: &std::path::Path, cases: &[Case]) -> Result<()> {
         "Reparameterizations R(u) (Fig. 10(b))",
         &functions,
     )?;
-    let curves = splinessm_examples::line_bump(splinessm_examples::PAPER_N_SHAPES)?;
+    let curves = splinessm_paper::line_bump(splinessm_paper::PAPER_N_SHAPES)?;
     let shapes: Vec<Vec<[f64; 2]>> = curves
         .iter()
         .map(|s| grid.iter().map(|&u| xy(&s.point(u))).collect())

@@ -8,7 +8,7 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use splinessm_covariance::{point_covariance, Formulation, Par, PointPopulation};
-use splinessm_mdl::quality::{
+use splinessm_covariance::quality::{
     landmark_weights, quality, Measure, Quality, QualityError, QualityOptions, Weighting,
 };
 

@@ -20,10 +20,7 @@ use crate::convert::ThreadsArgs;
 use crate::input;
 use crate::output::OutputArgs;
 
-/// At most this many coordinates are sampled in all (shapes x points x dimension), so that a
-/// large `--count` fails with a message rather than exhausting memory (about 0.8 GB of
-/// numbers, several GB of JSON).
-pub const MAX_COORDINATES: usize = 100_000_000;
+pub use splinessm_geometry::limits::MAX_COORDINATES;
 
 /// Arguments of `splinessm sample`.
 #[derive(clap::Args, Debug)]

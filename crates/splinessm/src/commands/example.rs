@@ -11,7 +11,7 @@
 use std::io::Write;
 
 use anyhow::Result;
-use splinessm_examples::{
+use splinessm_paper::{
     line_bump, plane_bump, quarter_circle_points_population, ExampleName, SamplingScheme,
 };
 use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};

@@ -1,7 +1,7 @@
 //! `splinessm evaluate`: the quality of the shape model of a population (Davies et al.,
 //! IEEE TMI 2002): compactness, generalization (leave one out) and specificity (seeded
 //! random shapes), each for `M = 1 .. nS - 1` modes with its standard error, on landmarks
-//! (see `splinessm_mdl::quality` and docs/quality.md).
+//! (see `splinessm_covariance::quality` and docs/quality.md).
 //!
 //! * points: the population's own landmarks;
 //! * curves: `N` landmarks per curve at `u_j = (j + 1/2) / N`, through each shape's
@@ -18,7 +18,7 @@ use clap::ValueEnum;
 use serde_json::json;
 use splinessm_covariance::PointPopulation;
 use splinessm_io::Population;
-use splinessm_mdl::quality::{
+use splinessm_covariance::quality::{
     landmark_weights, quality, Measure, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 

@@ -1,0 +1,20 @@
+//! The size limits of the whole library, in one place: every layer checks a plan against
+//! these before it allocates, so that a huge request fails with a message naming the figure
+//! rather than exhausting memory.
+
+/// The most coordinates (shapes x points x dimension) that any sampling builds at once:
+/// 1e8 numbers, 0.8 GB.
+pub const MAX_COORDINATES: usize = 100_000_000;
+
+/// The most shapes of a computation that forms and decomposes an `nS x nS` matrix (the
+/// optimizer's Gram, the quality measures): 20 000 shapes make a 3.2 GB matrix and about
+/// 1e13 operations.
+pub const MAX_SHAPES: usize = 20_000;
+
+/// The most free variables of an optimization in all.
+pub const MAX_VARIABLES: usize = 10_000_000;
+
+/// The most random numbers a sampler draws at once.
+pub const MAX_DRAWS: usize = 100_000_000;
+
+pub use crate::quadrature::MAX_GAUSS_POINTS;
