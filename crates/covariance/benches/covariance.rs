@@ -109,7 +109,7 @@ fn surfaces(n: usize, net: usize, seed: u64) -> SurfacePopulation {
 fn options(formulation: Formulation, method: Method) -> CovarianceOptions {
     CovarianceOptions {
         formulation,
-        method,
+        method: Some(method),
         points: None,
         par: all_cores(),
     }

@@ -313,7 +313,8 @@ fn covariance<D: Domain>(
     options: &CovarianceOptions,
 ) -> Result<Covariance, CovarianceError> {
     let ii = options.formulation == Formulation::II;
-    let (features, points) = match options.method {
+    let method = options.resolved_method();
+    let (features, points) = match method {
         Method::Analytic => {
             analytic_refused(options.formulation)?;
             (pop.analytic(options.par)?, None)
@@ -352,7 +353,7 @@ fn covariance<D: Domain>(
     Ok(Covariance {
         features,
         formulation: options.formulation,
-        method: Some(options.method),
+        method: Some(method),
         points,
     })
 }

@@ -30,13 +30,36 @@ pub enum Method {
     Midpoint,
 }
 
-/// Options of a covariance computation.
+impl Method {
+    /// The method a formulation uses when none is asked for: the closed form for
+    /// formulation I (exact), Gauss for formulation II (which has no closed form).
+    pub fn default_for(formulation: Formulation) -> Self {
+        match formulation {
+            Formulation::I => Method::Analytic,
+            Formulation::II => Method::Gauss,
+        }
+    }
+}
+
+impl CovarianceOptions {
+    /// The method these options resolve to ([`Method::default_for`] when `method` is
+    /// `None`).
+    pub fn resolved_method(&self) -> Method {
+        self.method
+            .unwrap_or_else(|| Method::default_for(self.formulation))
+    }
+}
+
+/// Options of a covariance computation. The default (formulation I, the method of the
+/// formulation, default points, one thread) is valid for every formulation: set
+/// `formulation: Formulation::II` alone and the Gauss rule of formulation II is used.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CovarianceOptions {
     /// The formulation.
     pub formulation: Formulation,
-    /// The integration method.
-    pub method: Method,
+    /// The integration method; `None` picks the formulation's default
+    /// ([`Method::default_for`]): analytic for formulation I, Gauss for formulation II.
+    pub method: Option<Method>,
     /// Gauss points per span (Gauss) or points per direction (mid-point); `None` for the
     /// default.
     pub points: Option<usize>,
@@ -48,7 +71,7 @@ impl Default for CovarianceOptions {
     fn default() -> Self {
         Self {
             formulation: Formulation::I,
-            method: Method::Analytic,
+            method: None,
             points: None,
             par: splinessm_stats::Par::Seq,
         }

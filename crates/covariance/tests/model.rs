@@ -13,7 +13,7 @@ fn analytic() -> ModelOptions {
     ModelOptions {
         covariance: CovarianceOptions {
             formulation: Formulation::I,
-            method: Method::Analytic,
+            method: Some(Method::Analytic),
             points: None,
             par: Par::Seq,
         },

@@ -23,7 +23,7 @@ use splinessm_stats::frobenius_norm;
 fn opts(formulation: Formulation, method: Method, points: Option<usize>) -> CovarianceOptions {
     CovarianceOptions {
         formulation,
-        method,
+        method: Some(method),
         points,
         par: Par::Seq,
     }

@@ -34,7 +34,7 @@ use splinessm_stats::frobenius_norm;
 fn gauss(formulation: Formulation, points: usize) -> CovarianceOptions {
     CovarianceOptions {
         formulation,
-        method: Method::Gauss,
+        method: Some(Method::Gauss),
         points: Some(points),
         par: Par::Seq,
     }

@@ -112,6 +112,10 @@ pub enum PopulationError {
     /// Writing to the destination failed.
     #[error("cannot write the population: {0}")]
     Write(#[source] std::io::Error),
+    /// The population cannot be written in the format asked for (curves as `.npy`, point
+    /// lists of different lengths as `.npy`, grids as `.csv`).
+    #[error("{0}")]
+    Format(String),
     /// The file is not UTF-8 text (JSON must be).
     #[error("not UTF-8 text at line {line} column {column}: JSON files must be UTF-8")]
     Utf8 {

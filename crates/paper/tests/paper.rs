@@ -28,7 +28,7 @@ use splinessm_stats::{frobenius_norm, Spectrum, WeightedSamples};
 fn opts(formulation: Formulation, method: Method, points: Option<usize>) -> CovarianceOptions {
     CovarianceOptions {
         formulation,
-        method,
+        method: Some(method),
         points,
         par: Par::Seq,
     }

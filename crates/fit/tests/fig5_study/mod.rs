@@ -72,10 +72,10 @@ pub fn norms(
         points: None,
         par: Par::Seq,
     };
-    let fi = curve_covariance(&pop, &options(Formulation::I, Method::Analytic))
+    let fi = curve_covariance(&pop, &options(Formulation::I, Some(Method::Analytic)))
         .unwrap()
         .frobenius(Par::Seq);
-    let fii = curve_covariance(&pop, &options(Formulation::II, Method::Gauss))
+    let fii = curve_covariance(&pop, &options(Formulation::II, Some(Method::Gauss)))
         .unwrap()
         .frobenius(Par::Seq);
     Norms { fi, fii, rms }

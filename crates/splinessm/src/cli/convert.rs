@@ -90,7 +90,7 @@ impl ComputeArgs {
     /// [`MAX_COORDINATES`](crate::commands::sample::MAX_COORDINATES) coordinates in all.
     pub fn options_for(&self, shapes: &Shapes) -> Result<CovarianceOptions> {
         let options = self.options(matches!(shapes, Shapes::Points(_)))?;
-        if options.method == Method::Midpoint {
+        if options.method == Some(Method::Midpoint) {
             let n = options
                 .points
                 .unwrap_or(splinessm_covariance::DEFAULT_MIDPOINT_POINTS);
@@ -148,7 +148,7 @@ impl ComputeArgs {
         };
         Ok(CovarianceOptions {
             formulation,
-            method,
+            method: Some(method),
             points: self.points,
             par,
         })

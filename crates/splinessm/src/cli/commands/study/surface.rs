@@ -75,7 +75,7 @@ struct Row {
 fn gauss(pop: &SurfacePopulation, formulation: Formulation, n: usize) -> Result<Covariance> {
     let options = CovarianceOptions {
         formulation,
-        method: Method::Gauss,
+        method: Some(Method::Gauss),
         points: Some(n),
         par: Par::Seq,
     };

@@ -88,7 +88,7 @@ fn landmark_counts(max: usize) -> Vec<usize> {
 fn options(formulation: Formulation, method: Method, points: Option<usize>) -> CovarianceOptions {
     CovarianceOptions {
         formulation,
-        method,
+        method: Some(method),
         points,
         par: Par::Seq,
     }

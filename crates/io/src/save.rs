@@ -1,0 +1,134 @@
+//! Writing a population in the format its file name asks for:
+//!
+//! | extension | what is written |
+//! |---|---|
+//! | `.npy` | point data only: a float64 array `(nS, nP, d)`, or `(nS, nu, nv, d)` for grids, C order |
+//! | `.csv` | point data only (no grids): a header `shape,x,y[,z]` and one row per landmark |
+//! | anything else (`.json`) | the population file ([`crate::write_population_to`]) |
+//!
+//! Every writer validates the population first, so what is written reads back to the same
+//! population (names are lost in `.npy`, which has none).
+
+use std::io::Write;
+use std::path::Path;
+
+use npyz::WriterBuilder;
+
+use crate::error::{PopulationError, ShapeKind};
+use crate::points::PointsFormat;
+use crate::population::Population;
+use crate::write::write_population_to;
+
+/// Writes `population` to `out` in `format`.
+///
+/// # Errors
+/// [`PopulationError`] when the population is not valid, when `.npy`/`.csv` is asked for
+/// curves or surfaces (or `.csv` for grids), when the point lists differ in length for
+/// `.npy`, or when writing fails.
+pub fn write_population_as<W: Write>(
+    mut out: W,
+    population: &Population,
+    format: PointsFormat,
+) -> Result<(), PopulationError> {
+    population.validate()?;
+    if format == PointsFormat::Json {
+        return write_population_to(out, population);
+    }
+    let Population::Points(shapes) = population else {
+        return Err(PopulationError::Format(format!(
+            "{}s are written as a population file (.json); .npy and .csv hold point data: \
+             sample the shapes first",
+            population.kind().as_str()
+        )));
+    };
+    let dim = population.dim();
+    let io = PopulationError::Write;
+    match format {
+        PointsFormat::Npy => {
+            let n = shapes[0].points.len();
+            if let Some(i) = shapes.iter().position(|s| s.points.len() != n) {
+                return Err(PopulationError::Format(format!(
+                    "shape {i} has {} points but shape 0 has {n}: a .npy array needs the same \
+                     number of points in every shape (use .json or .csv)",
+                    shapes[i].points.len()
+                )));
+            }
+            let mut shape = vec![shapes.len() as u64];
+            match shapes[0].grid {
+                Some((nu, nv)) => shape.extend([nu as u64, nv as u64]),
+                None => shape.push(n as u64),
+            }
+            shape.push(dim as u64);
+            let mut npy = npyz::WriteOptions::<f64>::new()
+                .default_dtype()
+                .shape(&shape)
+                .writer(&mut out)
+                .begin_nd()
+                .map_err(io)?;
+            for s in shapes {
+                for p in &s.points {
+                    npy.extend(p.iter().copied()).map_err(io)?;
+                }
+            }
+            npy.finish().map_err(io)?;
+        }
+        PointsFormat::Csv => {
+            if shapes.iter().any(|s| s.grid.is_some()) {
+                return Err(PopulationError::Format(
+                    "point grids (surface samples) cannot be written as .csv: use .npy or .json"
+                        .into(),
+                ));
+            }
+            let mut w = csv::Writer::from_writer(&mut out);
+            let csv_err = |e: csv::Error| PopulationError::Write(std::io::Error::other(e));
+            let mut header = vec!["shape".to_string()];
+            header.extend(["x", "y", "z"].iter().take(dim).map(|s| s.to_string()));
+            header.extend((3..dim).map(|c| format!("x{c}")));
+            w.write_record(&header).map_err(csv_err)?;
+            for (i, s) in shapes.iter().enumerate() {
+                let name = s.name.clone().unwrap_or_else(|| i.to_string());
+                for p in &s.points {
+                    let mut row = vec![name.clone()];
+                    row.extend(p.iter().map(|x| format!("{x:?}")));
+                    w.write_record(&row).map_err(csv_err)?;
+                }
+            }
+            w.flush().map_err(io)?;
+        }
+        PointsFormat::Json => unreachable!("handled above"),
+    }
+    out.flush().map_err(io)
+}
+
+/// Writes `population` to `path` in the format of its extension (see the module docs),
+/// atomically: into a temporary file beside it, renamed over `path` when complete. An
+/// existing file at `path` is replaced.
+///
+/// # Errors
+/// As [`write_population_as`], and [`PopulationError::Write`] when the file cannot be
+/// created or renamed.
+pub fn save_population(population: &Population, path: &Path) -> Result<(), PopulationError> {
+    let format = PointsFormat::of_path(path);
+    // Validate and encode before touching the file system.
+    let mut bytes = Vec::new();
+    write_population_as(&mut bytes, population, format)?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let io = PopulationError::Write;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".splinessm-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(io)?;
+    tmp.write_all(&bytes).map_err(io)?;
+    tmp.as_file().sync_all().map_err(io)?;
+    tmp.persist(path).map_err(|e| io(e.error))?;
+    Ok(())
+}
+
+/// Whether `kind` can be written in `format`.
+pub fn writable(kind: ShapeKind, format: PointsFormat) -> bool {
+    format == PointsFormat::Json || kind == ShapeKind::Points
+}
