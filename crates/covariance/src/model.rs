@@ -31,7 +31,7 @@ pub struct ModelOptions {
 }
 
 /// The geometry of a model: mean and modes, of the population's kind.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum ModelGeometry {
     /// Curves: mean curve and modes as B-spline displacements on the mean's basis.
     Curves {
@@ -165,10 +165,78 @@ fn explained(eigenvalues: &[f64]) -> Vec<f64> {
 fn refuse_reparam(reparameterized: bool) -> Result<(), CovarianceError> {
     if reparameterized {
         return Err(CovarianceError::Unsupported(
-            "a shape model of reparameterized shapes needs their landmarks: write them with `splinessm sample` and build the model of the points".into(),
+            "a shape model of reparameterized shapes needs their landmarks: sample them and build the model of the points".into(),
         ));
     }
     Ok(())
+}
+
+/// Generalized Procrustes alignment of curves ([`crate::align`]) in the metric of the
+/// integrated squared distance: the curves are brought to their common basis first. Returns
+/// the aligned curves (on that basis) and the iterations done.
+///
+/// # Errors
+/// [`CovarianceError`] when the curves have no common basis or an SVD fails.
+pub fn align_curves(
+    curves: Vec<BSplineCurve>,
+    options: &AlignOptions,
+) -> Result<(Vec<BSplineCurve>, usize), CovarianceError> {
+    let common = common_basis_curves(&curves)?;
+    let dim = common[0].dim();
+    let knots = common[0].knots().clone();
+    let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
+    let out = align(&flat, dim, &Metric::curve(mass_matrix(&knots)), options)?;
+    let aligned = out
+        .shapes
+        .into_iter()
+        .map(|c| BSplineCurve::from_flat(knots.clone(), dim, c))
+        .collect::<Result<_, _>>()?;
+    Ok((aligned, out.iterations))
+}
+
+/// Generalized Procrustes alignment of surfaces on their common basis, in the metric
+/// `Mu (x) Mv` of the integrated squared distance; as [`align_curves`].
+///
+/// # Errors
+/// As [`align_curves`].
+pub fn align_surfaces(
+    surfaces: Vec<BSplineSurface>,
+    options: &AlignOptions,
+) -> Result<(Vec<BSplineSurface>, usize), CovarianceError> {
+    let common = common_basis_surfaces(&surfaces)?;
+    let dim = common[0].dim();
+    let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
+    let (nu, nv) = common[0].n_control();
+    let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
+    let metric = Metric::surface(mass_matrix(&ku), mass_matrix(&kv));
+    let out = align(&flat, dim, &metric, options)?;
+    let aligned = out
+        .shapes
+        .into_iter()
+        .map(|c| BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c))
+        .collect::<Result<_, _>>()?;
+    Ok((aligned, out.iterations))
+}
+
+/// Generalized Procrustes alignment of landmark sets (identity metric); as
+/// [`align_curves`].
+///
+/// # Errors
+/// As [`align_curves`].
+pub fn align_points(
+    pop: &PointPopulation,
+    options: &AlignOptions,
+) -> Result<(PointPopulation, usize), CovarianceError> {
+    let out = align(
+        pop.shapes(),
+        pop.dim(),
+        &Metric::landmarks(pop.n_points()),
+        options,
+    )?;
+    Ok((
+        PointPopulation::try_new(pop.dim(), out.shapes, pop.grid())?,
+        out.iterations,
+    ))
 }
 
 /// The shape model of a curve population (on the common basis of its shapes).
@@ -185,14 +253,9 @@ pub fn curve_model(
     let knots = common[0].knots().clone();
     let mut align_iterations = None;
     if let Some(a) = &opts.align {
-        let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-        let out = align(&flat, dim, &Metric::curve(mass_matrix(&knots)), a)?;
-        align_iterations = Some(out.iterations);
-        common = out
-            .shapes
-            .into_iter()
-            .map(|c| BSplineCurve::from_flat(knots.clone(), dim, c))
-            .collect::<Result<_, _>>()?;
+        let (aligned, iterations) = align_curves(common, a)?;
+        common = aligned;
+        align_iterations = Some(iterations);
     }
     let pop = CurvePopulation::try_new(common, vec![])?;
     let cov = curve_covariance(&pop, &opts.covariance)?;
@@ -228,19 +291,9 @@ pub fn surface_model(
     let (nu, nv) = common[0].n_control();
     let mut align_iterations = None;
     if let Some(a) = &opts.align {
-        let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-        let out = align(
-            &flat,
-            dim,
-            &Metric::surface(mass_matrix(&ku), mass_matrix(&kv)),
-            a,
-        )?;
-        align_iterations = Some(out.iterations);
-        common = out
-            .shapes
-            .into_iter()
-            .map(|c| BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c))
-            .collect::<Result<_, _>>()?;
+        let (aligned, iterations) = align_surfaces(common, a)?;
+        common = aligned;
+        align_iterations = Some(iterations);
     }
     let pop = SurfacePopulation::try_new(common, vec![])?;
     let cov = surface_covariance(&pop, &opts.covariance)?;
@@ -277,9 +330,9 @@ pub fn point_model(
     let mut pop = pop.clone();
     let mut align_iterations = None;
     if let Some(a) = &opts.align {
-        let out = align(pop.shapes(), dim, &Metric::landmarks(pop.n_points()), a)?;
-        align_iterations = Some(out.iterations);
-        pop = PointPopulation::try_new(dim, out.shapes, pop.grid())?;
+        let (aligned, iterations) = align_points(&pop, a)?;
+        pop = aligned;
+        align_iterations = Some(iterations);
     }
     let cov = point_covariance(&pop, opts.covariance.formulation)?;
     let controls: Vec<&[f64]> = pop.shapes().iter().map(Vec::as_slice).collect();

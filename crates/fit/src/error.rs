@@ -61,7 +61,7 @@ pub enum FitError {
     /// centripetal parameters would repeat.
     #[error(
         "points {previous} and {index} are equal ({point:?}): a zero chord gives repeated \
-         parameters (remove the duplicate or use --parameterization uniform)"
+         parameters (remove the duplicate or use the uniform parameterization)"
     )]
     RepeatedPoint {
         /// The first of the two points.
@@ -128,7 +128,7 @@ pub enum FitError {
     /// Every row (or column) of a grid has length zero along one direction.
     #[error(
         "every grid line along {direction} has length zero: {direction}-parameters cannot be \
-         computed from the points (use --parameterization uniform)"
+         computed from the points (use the uniform parameterization)"
     )]
     DegenerateGrid {
         /// `"u"` or `"v"`.

@@ -1,0 +1,179 @@
+//! The covariance of a population of any kind (Sec. 2-4 of the paper), and its summary as
+//! the command line prints and writes it.
+
+use serde::{Deserialize, Serialize};
+pub use splinessm_covariance::{Covariance, CovarianceOptions, Formulation, Method, Par};
+use splinessm_covariance::{
+    curve_covariance, point_covariance, surface_covariance, DEFAULT_MIDPOINT_POINTS,
+};
+
+use crate::error::{Error, Result};
+use crate::population::{shapes, Population, Shapes};
+
+/// The most shapes whose `nS x nS` matrix a summary holds (3.2 GB of float64 at 20 000).
+pub const MATRIX_UP_TO: usize = splinessm_geometry::limits::MAX_SHAPES;
+
+/// The covariance of `population` by `options`: formulation I or II, analytic (eq. 20, 22,
+/// 44), Gauss on the union of all knot spans (exact with the counts of Table 2 for
+/// formulation I) or mid-point; points populations use the discrete forms (eq. 7a, 28-30)
+/// and ignore the method. The result is held in factored form `C = F F^T`.
+///
+/// # Errors
+/// [`Error::Covariance`] for a population the formulation cannot take (a mean shape of
+/// zero length for formulation II, analytic formulation I of reparameterized surfaces),
+/// [`Error::Invalid`] for a method or point count that does not apply.
+///
+/// ```
+/// use splinessm::{covariance, CovarianceOptions, Formulation, Par};
+/// let pop = splinessm::example("line-bump", None)?;
+/// let c1 = covariance(&pop, &CovarianceOptions::default())?;
+/// let c2 = covariance(&pop, &CovarianceOptions { formulation: Formulation::II, ..Default::default() })?;
+/// assert_eq!(c1.n_shapes(), 4);
+/// assert!(c1.frobenius(Par::Seq) > 0.0 && c2.frobenius(Par::Seq) > 0.0);
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+pub fn covariance(population: &Population, options: &CovarianceOptions) -> Result<Covariance> {
+    let shapes = shapes(population)?;
+    check_options(&shapes, options)?;
+    Ok(match &shapes {
+        Shapes::Curves(p) => curve_covariance(p, options)?,
+        Shapes::Surfaces(p) => surface_covariance(p, options)?,
+        Shapes::Points(p) => point_covariance(p, options.formulation)?,
+    })
+}
+
+/// Refuses options that do not apply to `shapes`, before any work: a method or point
+/// count for points, 0 points, more Gauss points than the rules have, and a mid-point rule
+/// that would sample more than the library's limit of coordinates.
+pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Result<()> {
+    if matches!(shapes, Shapes::Points(_)) {
+        if options.method.is_some() || options.points.is_some() {
+            return Err(Error::Invalid(
+                "a points population uses the discrete forms (eq. 7a, 28-30): a method and a \
+                 number of points do not apply"
+                    .into(),
+            ));
+        }
+        return Ok(());
+    }
+    if options.points == Some(0) {
+        return Err(Error::Invalid("the number of points must be at least 1".into()));
+    }
+    let method = options.resolved_method();
+    if let (Method::Gauss, Some(n)) = (method, options.points) {
+        let max = splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
+        if n > max {
+            return Err(Error::Invalid(format!(
+                "{n} Gauss points per span: Gauss rules have 1 to {max} points per span"
+            )));
+        }
+    }
+    if method == Method::Midpoint {
+        let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
+        let (per_shape, len, dim) = match shapes {
+            Shapes::Curves(p) => (Some(n), p.len(), p.dim()),
+            Shapes::Surfaces(p) => (n.checked_mul(n), p.len(), p.dim()),
+            Shapes::Points(_) => return Ok(()),
+        };
+        let max = splinessm_geometry::limits::MAX_COORDINATES;
+        let total = per_shape
+            .and_then(|p| p.checked_mul(len))
+            .and_then(|p| p.checked_mul(dim));
+        if total.is_none_or(|t| t > max) {
+            return Err(Error::Invalid(format!(
+                "{n} mid-points: the rule would sample more than {max} coordinates in all \
+                 ({len} shapes of dimension {dim}): choose fewer points"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The name of a formulation (`I`, `II`).
+pub fn formulation_name(f: Formulation) -> &'static str {
+    match f {
+        Formulation::I => "I",
+        Formulation::II => "II",
+    }
+}
+
+/// The name of a method (`analytic`, `gauss`, `midpoint`; `discrete` for the discrete
+/// forms of point populations).
+pub fn method_name(m: Option<Method>) -> &'static str {
+    match m {
+        Some(Method::Analytic) => "analytic",
+        Some(Method::Gauss) => "gauss",
+        Some(Method::Midpoint) => "midpoint",
+        None => "discrete",
+    }
+}
+
+/// What a covariance computation gives a reader: how it was computed, its Frobenius norm
+/// (eq. 48), the eigenvalues (eq. 6) with their share of the total, and the matrix when
+/// asked for. This is the object that `splinessm covariance --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CovarianceSummary {
+    /// `I` or `II`.
+    pub formulation: String,
+    /// `analytic`, `gauss`, `midpoint` or `discrete`.
+    pub method: String,
+    /// Gauss points per span, mid-points per direction, or landmarks (discrete).
+    pub points: Option<usize>,
+    /// Number of shapes.
+    pub n_shapes: usize,
+    /// `curve`, `surface` or `points`.
+    pub kind: String,
+    /// Spatial dimension.
+    pub dim: usize,
+    /// `|C|`, the Frobenius norm (eq. 48), from the eigenvalues.
+    pub frobenius: f64,
+    /// Eigenvalues, descending.
+    pub eigenvalues: Vec<f64>,
+    /// `lambda_m / sum lambda`.
+    pub explained_variance: Vec<f64>,
+    /// The `nS x nS` matrix, row by row (empty unless asked for).
+    pub matrix: Vec<Vec<f64>>,
+}
+
+impl CovarianceSummary {
+    /// The summary of `cov` of `population`, with the matrix when `with_matrix`.
+    ///
+    /// # Errors
+    /// [`Error::Covariance`] when the eigensolver fails; [`Error::Invalid`] for a matrix of
+    /// more than [`MATRIX_UP_TO`] shapes.
+    pub fn of(
+        population: &Population,
+        cov: &Covariance,
+        with_matrix: bool,
+        par: Par,
+    ) -> Result<Self> {
+        let spectrum = cov.spectrum(par)?;
+        let n = cov.n_shapes();
+        let matrix = if with_matrix {
+            if n > MATRIX_UP_TO {
+                return Err(Error::Invalid(format!(
+                    "{n} shapes: the nS x nS matrix is refused beyond {MATRIX_UP_TO} shapes \
+                     ({:.1e} numbers)",
+                    (n as f64).powi(2)
+                )));
+            }
+            let m = cov.matrix(par);
+            (0..n).map(|i| (0..n).map(|j| m[(i, j)]).collect()).collect()
+        } else {
+            Vec::new()
+        };
+        Ok(Self {
+            formulation: formulation_name(cov.formulation).into(),
+            method: method_name(cov.method).into(),
+            points: cov.points,
+            n_shapes: n,
+            kind: population.kind().as_str().into(),
+            dim: population.dim(),
+            // From the eigenvalues (`sqrt(sum lambda^2)`): the Gram product is formed once.
+            frobenius: spectrum.frobenius(),
+            explained_variance: spectrum.explained_variance(),
+            eigenvalues: spectrum.eigenvalues,
+            matrix,
+        })
+    }
+}

@@ -1,0 +1,153 @@
+//! The quality of the shape model of a population (Davies et al., IEEE TMI 2002):
+//! compactness, generalization and specificity against the number of modes, on landmarks.
+
+use serde::{Deserialize, Serialize};
+pub use splinessm_covariance::quality::{
+    Measure, Quality, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
+};
+use splinessm_covariance::quality::{landmark_weights, quality};
+use splinessm_covariance::PointPopulation;
+
+use crate::error::{Error, Result};
+use crate::population::{sample, shapes, Population, Scheme, Shapes};
+
+/// Landmarks per curve (per direction on a surface) unless asked otherwise.
+pub const DEFAULT_LANDMARKS: usize = 64;
+
+/// Options of [`evaluate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EvaluateOptions {
+    /// Landmarks per curve, or an `N x N` grid per surface, at the mid-points
+    /// `u_j = (j + 1/2) / N` through each shape's reparameterization; `None` for
+    /// [`DEFAULT_LANDMARKS`]. Must be `None` for a points population, which is evaluated on
+    /// its own landmarks.
+    pub landmarks: Option<usize>,
+    /// The weight of each landmark in the distances.
+    pub weighting: Weighting,
+    /// Random shapes, seed and modes of the measures.
+    pub quality: QualityOptions,
+}
+
+impl Default for EvaluateOptions {
+    fn default() -> Self {
+        Self {
+            landmarks: None,
+            weighting: Weighting::Uniform,
+            quality: QualityOptions::default(),
+        }
+    }
+}
+
+/// The landmarks a population is evaluated on: its own (points), or `count` mid-point
+/// landmarks per curve (`count x count` per surface; [`DEFAULT_LANDMARKS`] when `None`).
+///
+/// # Errors
+/// [`Error::Invalid`] for a count given with a points population, a count of 0, or more
+/// coordinates than the library's limit.
+pub fn landmarks(population: &Population, count: Option<usize>) -> Result<PointPopulation> {
+    let points = match population {
+        Population::Points(_) => {
+            if let Some(n) = count {
+                return Err(Error::Invalid(format!(
+                    "{n} landmarks: a points population is evaluated on its own landmarks"
+                )));
+            }
+            shapes(population)?
+        }
+        Population::Curves(_) | Population::Surfaces(_) => {
+            let n = count.unwrap_or(DEFAULT_LANDMARKS);
+            if n == 0 {
+                return Err(Error::Invalid(
+                    "the number of landmarks must be at least 1".into(),
+                ));
+            }
+            shapes(&sample(population, Scheme::Midpoint, n)?)?
+        }
+    };
+    match points {
+        Shapes::Points(p) => Ok(p),
+        _ => unreachable!("landmarks are a points population"),
+    }
+}
+
+/// The quality of a population's model and what it was measured on: the object that
+/// `splinessm evaluate --json` prints (with the population's path added there).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// `curve`, `surface` or `points`.
+    pub kind: String,
+    /// Number of shapes.
+    pub n_shapes: usize,
+    /// Spatial dimension.
+    pub dim: usize,
+    /// Landmarks per shape.
+    pub landmarks: usize,
+    /// The landmark grid, for surfaces.
+    pub grid: Option<[usize; 2]>,
+    /// `uniform` or `arclength` (area, for grids).
+    pub weights: String,
+    /// Random shapes of the specificity.
+    pub samples: usize,
+    /// Their seed.
+    pub seed: u64,
+    /// Compactness `C(M)`.
+    pub compactness: Vec<Measure>,
+    /// Generalization `G(M)` (leave one out).
+    pub generalization: Vec<Measure>,
+    /// Specificity `S(M)`.
+    pub specificity: Vec<Measure>,
+}
+
+/// The name of a landmark weighting (`uniform`, `arclength`).
+pub fn weighting_name(w: Weighting) -> &'static str {
+    match w {
+        Weighting::Uniform => "uniform",
+        Weighting::ArcLength => "arclength",
+    }
+}
+
+/// Compactness, generalization and specificity of the model of `population` against the
+/// number of modes, with their standard errors, on landmarks (see [`landmarks`]).
+///
+/// # Errors
+/// [`Error::Invalid`] for landmark counts that do not apply, [`Error::Quality`] from the
+/// measures.
+///
+/// ```
+/// use splinessm::{evaluate, EvaluateOptions};
+/// let pop = splinessm::example("line-bump", None)?;
+/// let e = evaluate(&pop, &EvaluateOptions { landmarks: Some(32), ..Default::default() })?;
+/// assert_eq!(e.compactness.len(), 3); // M = 1 .. nS - 1
+/// assert!(e.compactness[2].value >= e.compactness[0].value);
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Evaluation> {
+    let points = landmarks(population, options.landmarks)?;
+    let q = quality_of(&points, options.weighting, &options.quality)?;
+    Ok(Evaluation {
+        kind: population.kind().as_str().into(),
+        n_shapes: points.len(),
+        dim: points.dim(),
+        landmarks: points.n_points(),
+        grid: points.grid().map(|(u, v)| [u, v]),
+        weights: weighting_name(options.weighting).into(),
+        samples: options.quality.samples,
+        seed: options.quality.seed,
+        compactness: q.compactness,
+        generalization: q.generalization,
+        specificity: q.specificity,
+    })
+}
+
+/// The quality measures of a landmark population with the given weighting.
+///
+/// # Errors
+/// [`Error::Quality`] from the measures.
+pub fn quality_of(
+    points: &PointPopulation,
+    weighting: Weighting,
+    options: &QualityOptions,
+) -> Result<Quality> {
+    let w = landmark_weights(points, weighting);
+    Ok(quality(points, &w, options)?)
+}

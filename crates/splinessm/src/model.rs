@@ -1,0 +1,435 @@
+//! The statistical shape model of a population (eq. 6 and 9), as an object that is fitted,
+//! used, saved and loaded back.
+//!
+//! The model file is JSON: how the model was computed (`formulation`, `method`, `points`,
+//! `n_shapes`, `aligned`, `align_iterations`, `splinessm_version`), the `eigenvalues` and
+//! `explained_variance`, the `mean` and every mode (`modes`) in the population file's shape
+//! format (a mode's control points are displacements), and the `scores` of the population's
+//! shapes in standard deviations. A shape of the model is
+//! `mean + sum_m b_m sqrt(eigenvalues[m]) modes[m]` (control points); see
+//! docs/population-format.md. [`ShapeModel::load`] reads back exactly what
+//! [`ShapeModel::save`] wrote, bit for bit.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry};
+pub use splinessm_covariance::model::ModelOptions;
+use splinessm_geometry::{BSplineCurve, BSplineSurface};
+
+use crate::covariance::{check_options, formulation_name, method_name};
+use crate::error::{Error, Result};
+use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};
+
+/// What the synthesis rule of a model file says, in words.
+const SYNTHESIS: &str = "shape = mean + sum_m b_m sqrt(eigenvalues[m]) modes[m] (control points); b_m in standard deviations";
+
+/// How a model was computed: the record that travels with it in the model file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// `I` or `II`.
+    pub formulation: String,
+    /// `analytic`, `gauss`, `midpoint`, or `discrete` for point populations.
+    pub method: String,
+    /// Gauss points per span, mid-points per direction, or landmarks.
+    pub points: Option<usize>,
+    /// Shapes the model was built from.
+    pub n_shapes: usize,
+    /// Whether the shapes were aligned first (generalized Procrustes).
+    pub aligned: bool,
+    /// Procrustes iterations, when aligned.
+    pub align_iterations: Option<usize>,
+    /// The version of splinessm that built the model.
+    pub splinessm_version: String,
+}
+
+/// A statistical shape model: mean shape, modes and eigenvalues (eq. 6, 9b), with the
+/// scores of the shapes it was built from.
+///
+/// ```
+/// use splinessm::{ModelOptions, ShapeModel};
+/// let pop = splinessm::example("line-bump", None)?;
+/// let model = ShapeModel::fit(&pop, &ModelOptions::default())?;
+/// assert_eq!(model.n_modes(), 3); // four shapes: three nonzero eigenvalues
+/// let total: f64 = model.explained_variance.iter().sum();
+/// assert!((total - 1.0).abs() < 1e-12);
+/// // The scores reproduce the first shape.
+/// let first = model.synthesize(&model.scores[0], "again")?;
+/// assert_eq!(first.len(), 1);
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeModel {
+    /// How the model was computed.
+    pub provenance: Provenance,
+    /// All eigenvalues of the covariance, descending (eq. 6).
+    pub eigenvalues: Vec<f64>,
+    /// `lambda_m / sum lambda`, descending.
+    pub explained_variance: Vec<f64>,
+    /// Scores `b[i][m]` of the shapes the model was built from, in standard deviations.
+    pub scores: Vec<Vec<f64>>,
+    geometry: ModelGeometry,
+}
+
+impl ShapeModel {
+    /// The model of `population` by `options` (the covariance's formulation and method,
+    /// optional Procrustes alignment, at most `max_modes` modes). Curves and surfaces are
+    /// brought to one basis exactly; the modes are B-splines on it.
+    ///
+    /// # Errors
+    /// [`Error::Covariance`] as [`crate::covariance`], and for reparameterized shapes.
+    pub fn fit(population: &Population, options: &ModelOptions) -> Result<Self> {
+        let shapes = shapes(population)?;
+        check_options(&shapes, &options.covariance)?;
+        let inner = match &shapes {
+            Shapes::Curves(p) => curve_model(p, options)?,
+            Shapes::Surfaces(p) => surface_model(p, options)?,
+            Shapes::Points(p) => point_model(p, options)?,
+        };
+        Ok(Self {
+            provenance: Provenance {
+                formulation: formulation_name(inner.covariance.formulation).into(),
+                method: method_name(inner.covariance.method).into(),
+                points: inner.covariance.points,
+                n_shapes: inner.covariance.n_shapes(),
+                aligned: inner.align_iterations.is_some(),
+                align_iterations: inner.align_iterations,
+                splinessm_version: env!("CARGO_PKG_VERSION").into(),
+            },
+            eigenvalues: inner.eigenvalues,
+            explained_variance: inner.explained_variance,
+            scores: inner.scores,
+            geometry: inner.geometry,
+        })
+    }
+
+    /// Number of modes kept.
+    pub fn n_modes(&self) -> usize {
+        self.flats().1.len()
+    }
+
+    /// Flat control points (or landmarks) of the mean and of every mode.
+    fn flats(&self) -> (&[f64], Vec<&[f64]>) {
+        match &self.geometry {
+            ModelGeometry::Curves { mean, modes } => (
+                mean.control_flat(),
+                modes.iter().map(|m| m.control_flat()).collect(),
+            ),
+            ModelGeometry::Surfaces { mean, modes } => (
+                mean.control_flat(),
+                modes.iter().map(|m| m.control_flat()).collect(),
+            ),
+            ModelGeometry::Points { mean, modes, .. } => {
+                (mean, modes.iter().map(Vec::as_slice).collect())
+            }
+        }
+    }
+
+    /// Flat control points of `mean + sum_m b_m sqrt(lambda_m) phi_m` (missing `b_m` are 0).
+    pub fn synthesize_flat(&self, b: &[f64]) -> Vec<f64> {
+        let (mean, modes) = self.flats();
+        let mut out = mean.to_vec();
+        for (m, phi) in modes.iter().enumerate() {
+            let w = b.get(m).copied().unwrap_or(0.0) * self.eigenvalues[m].max(0.0).sqrt();
+            for (o, p) in out.iter_mut().zip(phi.iter()) {
+                *o += w * p;
+            }
+        }
+        out
+    }
+
+    /// The shape `mean + sum_m b_m sqrt(lambda_m) phi_m` (`b` in standard deviations) as a
+    /// population of one shape named `name`.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] for a non-finite score; [`Error::Geometry`] should the shape not
+    /// be representable.
+    pub fn synthesize(&self, b: &[f64], name: &str) -> Result<Population> {
+        if let Some(x) = b.iter().find(|x| !x.is_finite()) {
+            return Err(Error::Invalid(format!("score {x} is not a finite number")));
+        }
+        self.shape_of(name, self.synthesize_flat(b))
+    }
+
+    /// The mean shape, as a population of one shape named `mean`.
+    pub fn mean(&self) -> Result<Population> {
+        self.shape_of("mean", self.flats().0.to_vec())
+    }
+
+    /// The modes (displacements), as a population named `mode-1`, `mode-2`, ...
+    pub fn modes(&self) -> Result<Population> {
+        let modes: Vec<Vec<f64>> = self.flats().1.iter().map(|m| m.to_vec()).collect();
+        let parts = modes
+            .into_iter()
+            .enumerate()
+            .map(|(m, phi)| self.shape_of(&format!("mode-{}", m + 1), phi))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(merge(parts))
+    }
+
+    /// The mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes, named
+    /// `mean`, `mean+2sd-mode-1`, `mean-2sd-mode-1`, ...
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] for a `k` that is not finite.
+    pub fn variations(&self, k: f64, n_modes: usize) -> Result<Population> {
+        if !k.is_finite() {
+            return Err(Error::Invalid(format!("k = {k} is not a finite number")));
+        }
+        let mut parts = vec![self.mean()?];
+        for m in 0..n_modes.min(self.n_modes()) {
+            for sign in [1.0, -1.0] {
+                let mut b = vec![0.0; m + 1];
+                b[m] = sign * k;
+                let label = format!(
+                    "mean{}{}sd-mode-{}",
+                    if sign > 0.0 { "+" } else { "-" },
+                    k,
+                    m + 1
+                );
+                parts.push(self.shape_of(&label, self.synthesize_flat(&b))?);
+            }
+        }
+        Ok(merge(parts))
+    }
+
+    /// A flat control array as a one-shape population of the model's kind.
+    fn shape_of(&self, name: &str, flat: Vec<f64>) -> Result<Population> {
+        let name = Some(name.to_owned());
+        Ok(match &self.geometry {
+            ModelGeometry::Curves { mean, .. } => Population::Curves(vec![CurveShape::new(
+                name,
+                BSplineCurve::from_flat(mean.knots().clone(), mean.dim(), flat)?,
+                None,
+            )?]),
+            ModelGeometry::Surfaces { mean, .. } => {
+                let (nu, nv) = mean.n_control();
+                let s = BSplineSurface::from_flat(
+                    mean.knots_u().clone(),
+                    mean.knots_v().clone(),
+                    mean.dim(),
+                    nu,
+                    nv,
+                    flat,
+                )?;
+                Population::Surfaces(vec![SurfaceShape::new(name, s, None)?])
+            }
+            ModelGeometry::Points { dim, grid, .. } => Population::Points(vec![PointShape {
+                name,
+                points: flat.chunks(*dim).map(<[f64]>::to_vec).collect(),
+                grid: *grid,
+            }]),
+        })
+    }
+
+    /// The model file's JSON (see the module docs).
+    ///
+    /// # Errors
+    /// [`Error::Population`] should a shape not be writable (not for a fitted model).
+    pub fn to_json(&self) -> Result<Value> {
+        let shape_json = |pop: &Population| -> Result<Vec<Value>> {
+            let text = splinessm_io::write_population(pop)?;
+            let mut v: Value = serde_json::from_str(&text)?;
+            match v["shapes"].take() {
+                Value::Array(a) => Ok(a),
+                _ => Err(Error::ModelFile("the shape writer wrote no shapes".into())),
+            }
+        };
+        let mean = shape_json(&self.mean()?)?.into_iter().next();
+        let modes = if self.n_modes() > 0 {
+            shape_json(&self.modes()?)?
+        } else {
+            Vec::new()
+        };
+        let file = ModelFile {
+            provenance: self.provenance.clone(),
+            eigenvalues: self.eigenvalues.clone(),
+            explained_variance: self.explained_variance.clone(),
+            mean: mean.unwrap_or(Value::Null),
+            modes,
+            scores: self.scores.clone(),
+            synthesis: SYNTHESIS.into(),
+        };
+        Ok(serde_json::to_value(file)?)
+    }
+
+    /// The model from a model file's JSON.
+    ///
+    /// # Errors
+    /// [`Error::ModelFile`] naming what is missing or inconsistent.
+    pub fn from_json(value: Value) -> Result<Self> {
+        let file: ModelFile =
+            serde_json::from_value(value).map_err(|e| Error::ModelFile(e.to_string()))?;
+        let shapes_of = |shapes: Vec<Value>, what: &str| -> Result<Population> {
+            splinessm_io::population_from_json(&serde_json::json!({ "shapes": shapes }))
+                .map_err(|e| Error::ModelFile(format!("{what}: {e}")))
+        };
+        let mean = shapes_of(vec![file.mean], "mean")?;
+        let n_modes = file.modes.len();
+        let modes = if n_modes > 0 {
+            Some(shapes_of(file.modes, "modes")?)
+        } else {
+            None
+        };
+        if modes.as_ref().is_some_and(|m| m.kind() != mean.kind()) {
+            return Err(Error::ModelFile(
+                "the modes are not of the mean's kind".into(),
+            ));
+        }
+        if file.eigenvalues.len() < n_modes {
+            return Err(Error::ModelFile(format!(
+                "{} eigenvalues for {n_modes} modes",
+                file.eigenvalues.len()
+            )));
+        }
+        if let Some(i) = file.scores.iter().position(|s| s.len() != n_modes) {
+            return Err(Error::ModelFile(format!(
+                "the scores of shape {i} have {} entries, but the model has {n_modes} modes",
+                file.scores[i].len()
+            )));
+        }
+        let geometry = match (mean, modes) {
+            (Population::Curves(mut m), modes) => {
+                let mean = m.remove(0).curve;
+                let modes: Vec<BSplineCurve> = match modes {
+                    Some(Population::Curves(v)) => v.into_iter().map(|s| s.curve).collect(),
+                    _ => Vec::new(),
+                };
+                if modes.iter().any(|c| c.knots() != mean.knots() || c.dim() != mean.dim()) {
+                    return Err(Error::ModelFile(
+                        "every mode must be on the mean's knots, in its dimension".into(),
+                    ));
+                }
+                ModelGeometry::Curves { mean, modes }
+            }
+            (Population::Surfaces(mut m), modes) => {
+                let mean = m.remove(0).surface;
+                let modes: Vec<BSplineSurface> = match modes {
+                    Some(Population::Surfaces(v)) => v.into_iter().map(|s| s.surface).collect(),
+                    _ => Vec::new(),
+                };
+                if modes.iter().any(|s| {
+                    s.knots_u() != mean.knots_u()
+                        || s.knots_v() != mean.knots_v()
+                        || s.dim() != mean.dim()
+                }) {
+                    return Err(Error::ModelFile(
+                        "every mode must be on the mean's knots, in its dimension".into(),
+                    ));
+                }
+                ModelGeometry::Surfaces { mean, modes }
+            }
+            (Population::Points(mut m), modes) => {
+                let mean = m.remove(0);
+                let dim = mean.points.first().map_or(0, Vec::len);
+                let modes: Vec<Vec<f64>> = match modes {
+                    Some(Population::Points(v)) => v.into_iter().map(|s| s.points.concat()).collect(),
+                    _ => Vec::new(),
+                };
+                let flat = mean.points.concat();
+                if modes.iter().any(|m| m.len() != flat.len()) {
+                    return Err(Error::ModelFile(
+                        "every mode must have the mean's landmarks".into(),
+                    ));
+                }
+                ModelGeometry::Points {
+                    dim,
+                    grid: mean.grid,
+                    mean: flat,
+                    modes,
+                }
+            }
+        };
+        Ok(Self {
+            provenance: file.provenance,
+            eigenvalues: file.eigenvalues,
+            explained_variance: file.explained_variance,
+            scores: file.scores,
+            geometry,
+        })
+    }
+
+    /// Writes the model file to `out` (pretty JSON, keys in alphabetical order, a final
+    /// newline).
+    ///
+    /// # Errors
+    /// [`Error::Io`] or [`Error::Json`] when writing fails.
+    pub fn write_to(&self, mut out: impl Write) -> Result<()> {
+        serde_json::to_writer_pretty(&mut out, &self.to_json()?)?;
+        writeln!(out)?;
+        Ok(())
+    }
+
+    /// Saves the model file at `path`, atomically (an existing file is replaced).
+    ///
+    /// ```
+    /// # let dir = tempfile::tempdir().unwrap();
+    /// # let path = dir.path().join("model.json");
+    /// use splinessm::{ModelOptions, ShapeModel};
+    /// let pop = splinessm::example("line-bump", None)?;
+    /// let model = ShapeModel::fit(&pop, &ModelOptions::default())?;
+    /// model.save(&path)?;
+    /// assert_eq!(ShapeModel::load(&path)?, model); // bit for bit
+    /// # Ok::<(), splinessm::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be written.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let mut bytes = Vec::new();
+        self.write_to(&mut bytes)?;
+        crate::files::write_atomic(path, &bytes)
+    }
+
+    /// Loads a model file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when it cannot be read, [`Error::File`] with [`Error::ModelFile`] when
+    /// it is not a valid model file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            Error::Io(std::io::Error::new(
+                e.kind(),
+                format!("cannot read {}: {e}", path.display()),
+            ))
+        })?;
+        let value: Value = serde_json::from_str(&text)
+            .map_err(|e| Error::ModelFile(format!("not valid JSON: {e}")).in_file(path))?;
+        Self::from_json(value).map_err(|e| e.in_file(path))
+    }
+}
+
+/// The model file's layout.
+#[derive(Serialize, Deserialize)]
+struct ModelFile {
+    #[serde(flatten)]
+    provenance: Provenance,
+    eigenvalues: Vec<f64>,
+    explained_variance: Vec<f64>,
+    mean: Value,
+    modes: Vec<Value>,
+    scores: Vec<Vec<f64>>,
+    #[serde(default)]
+    synthesis: String,
+}
+
+/// One population of the shapes of several one-shape populations of one kind.
+fn merge(parts: Vec<Population>) -> Population {
+    let mut it = parts.into_iter();
+    let Some(mut first) = it.next() else {
+        return Population::Points(Vec::new());
+    };
+    for p in it {
+        match (&mut first, p) {
+            (Population::Curves(a), Population::Curves(b)) => a.extend(b),
+            (Population::Surfaces(a), Population::Surfaces(b)) => a.extend(b),
+            (Population::Points(a), Population::Points(b)) => a.extend(b),
+            _ => unreachable!("one model has one kind"),
+        }
+    }
+    first
+}

@@ -1,0 +1,224 @@
+//! A population in and out of files, sampled at parameters, and brought to the layer that
+//! computes on it.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+use splinessm_covariance::{CurvePopulation, PointPopulation, SurfacePopulation};
+use splinessm_geometry::limits::MAX_COORDINATES;
+pub use splinessm_io::{
+    CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind,
+    SurfaceShape,
+};
+
+use crate::error::{Error, Result};
+
+/// Reads a population from `path`, in the format of its extension: a population file of
+/// curves, surfaces or points (`.json`), or point data as a numpy array (`.npy`,
+/// `(nS, nP, d)` or `(nS, nu, nv, d)`) or a landmark table (`.csv`, rows `shape,x,y[,z]`).
+/// Every population returned is valid (at least one shape, one kind, one dimension, finite
+/// numbers).
+///
+/// # Errors
+/// [`Error::File`] naming the file, with the shape and field at fault inside.
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// # let path = dir.path().join("pop.json");
+/// let pop = splinessm::example("line-bump", None)?;
+/// splinessm::write(&pop, &path)?;
+/// let back = splinessm::read(&path)?;
+/// assert_eq!(back.len(), 4);
+/// assert_eq!(back.kind().as_str(), "curve");
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+pub fn read(path: impl AsRef<Path>) -> Result<Population> {
+    let path = path.as_ref();
+    splinessm_io::read_input(path).map_err(|e| Error::from(e).in_file(path))
+}
+
+/// Writes `population` to `path` in the format of its extension (`.npy` and `.csv` for
+/// point data, the population file otherwise), atomically: a reader never sees a partial
+/// file. An existing file is replaced.
+///
+/// # Errors
+/// [`Error::Population`] when the population cannot be written in that format, or writing
+/// fails.
+pub fn write(population: &Population, path: impl AsRef<Path>) -> Result<()> {
+    Ok(splinessm_io::save_population(population, path.as_ref())?)
+}
+
+/// Where the `N` sample parameters lie in `[0, 1]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheme {
+    /// `u_j = j / (N - 1)`, `j = 0 .. N - 1`: both ends included; needs `N >= 2`.
+    #[default]
+    Uniform,
+    /// `u_j = (j + 1/2) / N`: the mid-points of `N` equal cells (the landmarks of the
+    /// mid-point rule, eq. 26 and 28).
+    Midpoint,
+}
+
+impl Scheme {
+    /// The `count` parameters of the scheme.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when `count` is too small for the scheme.
+    ///
+    /// ```
+    /// use splinessm::Scheme;
+    /// assert_eq!(Scheme::Uniform.parameters(3)?, vec![0.0, 0.5, 1.0]);
+    /// assert_eq!(Scheme::Midpoint.parameters(2)?, vec![0.25, 0.75]);
+    /// assert!(Scheme::Uniform.parameters(1).is_err());
+    /// # Ok::<(), splinessm::Error>(())
+    /// ```
+    pub fn parameters(self, count: usize) -> Result<Vec<f64>> {
+        match self {
+            Scheme::Uniform if count < 2 => Err(Error::Invalid(format!(
+                "the uniform scheme u_j = j / (N - 1) includes both ends and needs at least 2 \
+                 points, got {count}"
+            ))),
+            Scheme::Uniform => {
+                let last = (count - 1) as f64;
+                Ok((0..count).map(|j| j as f64 / last).collect())
+            }
+            Scheme::Midpoint if count < 1 => Err(Error::Invalid(
+                "the mid-point scheme needs at least 1 point, got 0".into(),
+            )),
+            Scheme::Midpoint => {
+                let n = count as f64;
+                Ok((0..count).map(|j| (j as f64 + 0.5) / n).collect())
+            }
+        }
+    }
+
+    /// The scheme's name (`uniform`, `midpoint`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Uniform => "uniform",
+            Scheme::Midpoint => "midpoint",
+        }
+    }
+}
+
+/// Refuses more than [`MAX_COORDINATES`] coordinates for `per_shape` points per shape
+/// (`None` when that count overflowed).
+pub(crate) fn check_samples(per_shape: Option<usize>, population: &Population) -> Result<()> {
+    let total = per_shape
+        .and_then(|p| p.checked_mul(population.len()))
+        .and_then(|p| p.checked_mul(population.dim()));
+    match total {
+        Some(total) if total <= MAX_COORDINATES => Ok(()),
+        _ => Err(Error::Invalid(format!(
+            "the samples would have more than {MAX_COORDINATES} coordinates in all ({} \
+             shapes of dimension {}): choose fewer points",
+            population.len(),
+            population.dim()
+        ))),
+    }
+}
+
+/// The points population of `population` sampled at the `count` parameters of `scheme`:
+/// `count` points per curve, a `count x count` grid per surface, through each shape's
+/// reparameterization (`S_i(R_i(u))`), with the names kept.
+///
+/// # Errors
+/// [`Error::Invalid`] for a points population, a `count` too small for the scheme, or more
+/// than [`MAX_COORDINATES`] coordinates in all.
+///
+/// ```
+/// use splinessm::{sample, Scheme};
+/// let pop = splinessm::example("line-bump", None)?;
+/// let points = sample(&pop, Scheme::Midpoint, 19)?;
+/// assert_eq!(points.len(), 4);
+/// assert_eq!(points.kind().as_str(), "points");
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<Population> {
+    let n = count;
+    let shapes = match population {
+        Population::Curves(curves) => {
+            check_samples(Some(n), population)?;
+            let parameters = scheme.parameters(n)?;
+            curves
+                .par_iter()
+                .map(|c| PointShape {
+                    name: c.name.clone(),
+                    points: parameters.iter().map(|&u| c.point(u)).collect(),
+                    grid: None,
+                })
+                .collect()
+        }
+        Population::Surfaces(surfaces) => {
+            check_samples(n.checked_mul(n), population)?;
+            let parameters = scheme.parameters(n)?;
+            surfaces
+                .par_iter()
+                .map(|s| PointShape {
+                    name: s.name.clone(),
+                    points: parameters
+                        .iter()
+                        .flat_map(|&u| parameters.iter().map(move |&v| s.point(u, v)))
+                        .collect(),
+                    grid: Some((n, n)),
+                })
+                .collect()
+        }
+        Population::Points(_) => {
+            return Err(Error::Invalid(
+                "sampling needs curves or surfaces, but the population holds points".into(),
+            ))
+        }
+    };
+    Ok(Population::Points(shapes))
+}
+
+/// A population as the covariance layer takes it.
+pub(crate) enum Shapes {
+    /// Curves.
+    Curves(CurvePopulation),
+    /// Surfaces.
+    Surfaces(SurfacePopulation),
+    /// Landmarks.
+    Points(PointPopulation),
+}
+
+/// Converts a checked population.
+pub(crate) fn shapes(pop: &Population) -> Result<Shapes> {
+    Ok(match pop {
+        Population::Curves(c) => Shapes::Curves(CurvePopulation::try_new(
+            c.iter().map(|s| s.curve.clone()).collect(),
+            c.iter().map(|s| s.reparam.clone()).collect(),
+        )?),
+        Population::Surfaces(s) => Shapes::Surfaces(SurfacePopulation::try_new(
+            s.iter().map(|x| x.surface.clone()).collect(),
+            s.iter().map(|x| x.reparam.clone()).collect(),
+        )?),
+        Population::Points(p) => {
+            let dim = pop.dim();
+            let grid = p[0].grid;
+            Shapes::Points(PointPopulation::try_new(
+                dim,
+                p.iter().map(|s| s.points.concat()).collect(),
+                grid,
+            )?)
+        }
+    })
+}
+
+/// The names of a population's shapes.
+pub fn names(population: &Population) -> Vec<Option<String>> {
+    (0..population.len())
+        .map(|i| population.name(i).map(str::to_owned))
+        .collect()
+}
+
+/// One of the paper's example populations by name (`quarter-circles`, `line-bump`,
+/// `plane-bump`), with `count` points per quarter circle where that applies.
+///
+/// # Errors
+/// [`Error::Invalid`] for an unknown name or a bad count.
+pub fn example(name: &str, count: Option<usize>) -> Result<Population> {
+    crate::examples::example(name, count)
+}
