@@ -1,7 +1,7 @@
 //! Generalized Procrustes alignment of a population, written out as a population.
 
-use splinessm_covariance::model::{align_curves, align_points, align_surfaces};
 pub use splinessm_covariance::align::AlignOptions;
+use splinessm_covariance::model::{align_curves, align_points, align_surfaces};
 
 use crate::error::{Error, Result};
 use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};

@@ -2,10 +2,10 @@
 //! the command line prints and writes it.
 
 use serde::{Deserialize, Serialize};
-pub use splinessm_covariance::{Covariance, CovarianceOptions, Formulation, Method, Par};
 use splinessm_covariance::{
     curve_covariance, point_covariance, surface_covariance, DEFAULT_MIDPOINT_POINTS,
 };
+pub use splinessm_covariance::{Covariance, CovarianceOptions, Formulation, Method, Par};
 
 use crate::error::{Error, Result};
 use crate::population::{shapes, Population, Shapes};
@@ -57,7 +57,9 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         return Ok(());
     }
     if options.points == Some(0) {
-        return Err(Error::Invalid("the number of points must be at least 1".into()));
+        return Err(Error::Invalid(
+            "the number of points must be at least 1".into(),
+        ));
     }
     let method = options.resolved_method();
     if let (Method::Gauss, Some(n)) = (method, options.points) {
@@ -81,8 +83,8 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
             .and_then(|p| p.checked_mul(dim));
         if total.is_none_or(|t| t > max) {
             return Err(Error::Invalid(format!(
-                "{n} mid-points: the rule would sample more than {max} coordinates in all \
-                 ({len} shapes of dimension {dim}): choose fewer points"
+                "{n} points per direction: the mid-point rule would sample more than {max} \
+                 coordinates in all ({len} shapes of dimension {dim}): choose fewer points"
             )));
         }
     }
@@ -158,7 +160,9 @@ impl CovarianceSummary {
                 )));
             }
             let m = cov.matrix(par);
-            (0..n).map(|i| (0..n).map(|j| m[(i, j)]).collect()).collect()
+            (0..n)
+                .map(|i| (0..n).map(|j| m[(i, j)]).collect())
+                .collect()
         } else {
             Vec::new()
         };

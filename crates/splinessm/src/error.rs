@@ -25,10 +25,10 @@ pub enum Error {
     },
     /// A population file could not be read, written or validated.
     #[error(transparent)]
-    Population(#[from] PopulationError),
+    Population(Box<PopulationError>),
     /// Point data (`.npy`, `.csv`, points population) could not be read.
     #[error(transparent)]
-    Points(#[from] PointsError),
+    Points(Box<PointsError>),
     /// A shape could not be built.
     #[error(transparent)]
     Shape(#[from] ShapeProblem),
@@ -45,10 +45,10 @@ pub enum Error {
     #[error("{shape}: {source}")]
     Fit {
         /// The shape.
-        shape: ShapeId,
+        shape: Box<ShapeId>,
         /// Why.
         #[source]
-        source: FitError,
+        source: Box<FitError>,
     },
     /// The correspondence optimization could not run.
     #[error(transparent)]
@@ -73,14 +73,27 @@ pub enum Error {
     Json(#[from] serde_json::Error),
 }
 
+impl From<PopulationError> for Error {
+    fn from(e: PopulationError) -> Self {
+        Error::Population(Box::new(e))
+    }
+}
+
+impl From<PointsError> for Error {
+    fn from(e: PointsError) -> Self {
+        Error::Points(Box::new(e))
+    }
+}
+
 impl Error {
     /// The error, said of the file at `path` (unless its message names the file already:
     /// errors of opening or reading it).
     pub fn in_file(self, path: impl Into<PathBuf>) -> Self {
         let names_path = matches!(
             &self,
-            Error::Population(PopulationError::Read { .. }) | Error::Io(_)
-        ) || matches!(&self, Error::Points(e) if e.is_read());
+            Error::Population(e) if matches!(**e, PopulationError::Read { .. })
+        ) || matches!(&self, Error::Io(_))
+            || matches!(&self, Error::Points(e) if e.is_read());
         if names_path {
             self
         } else {

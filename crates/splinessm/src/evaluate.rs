@@ -2,10 +2,10 @@
 //! compactness, generalization and specificity against the number of modes, on landmarks.
 
 use serde::{Deserialize, Serialize};
+use splinessm_covariance::quality::{landmark_weights, quality};
 pub use splinessm_covariance::quality::{
     Measure, Quality, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
-use splinessm_covariance::quality::{landmark_weights, quality};
 use splinessm_covariance::PointPopulation;
 
 use crate::error::{Error, Result};
@@ -96,6 +96,17 @@ pub struct Evaluation {
     pub generalization: Vec<Measure>,
     /// Specificity `S(M)`.
     pub specificity: Vec<Measure>,
+}
+
+impl Evaluation {
+    /// The three measures alone.
+    pub fn quality(&self) -> Quality {
+        Quality {
+            compactness: self.compactness.clone(),
+            generalization: self.generalization.clone(),
+            specificity: self.specificity.clone(),
+        }
+    }
 }
 
 /// The name of a landmark weighting (`uniform`, `arclength`).

@@ -1,8 +1,8 @@
 //! The paper's example populations as populations of the facade, named as the command line
 //! names them.
 
-pub use splinessm_paper::{ExampleName, SamplingScheme};
 use splinessm_paper::{line_bump, plane_bump, quarter_circle_points_population};
+pub use splinessm_paper::{ExampleName, SamplingScheme};
 
 use crate::error::{Error, Result};
 use crate::population::{CurveShape, PointShape, Population, SurfaceShape};

@@ -4,8 +4,8 @@
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-pub use splinessm_fit::{CurveFitOptions as FitOptions, KnotPlacement, Parameterization};
 use splinessm_fit::{fit_curve, fit_surface, Residuals, SurfaceFitOptions};
+pub use splinessm_fit::{CurveFitOptions as FitOptions, KnotPlacement, Parameterization};
 
 use crate::error::{Error, Result};
 use crate::population::{CurveShape, PointShape, Population, ShapeId, SurfaceShape};
@@ -163,9 +163,10 @@ fn summary(fits: &[ShapeFit]) -> FitSummary {
 /// use splinessm::{fit, sample, FitOptions, Scheme};
 /// let curves = splinessm::example("line-bump", None)?;
 /// let points = sample(&curves, Scheme::Uniform, 60)?;
-/// let fitted = fit(&points, &FitOptions { n_control: 12, ..FitOptions::default() })?;
+/// let fitted = fit(&points, &FitOptions { n_control: 24, ..FitOptions::default() })?;
 /// assert_eq!(fitted.population.len(), 4);
-/// assert!(fitted.summary.max_rms < 0.05);
+/// // Within 2 % of the shape's size at every point.
+/// assert!(fitted.shapes.iter().all(|s| s.max < 0.02 * s.size), "{:?}", fitted.summary);
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
@@ -187,7 +188,12 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
             id(j)
         )));
     }
-    let fail = |i: usize| move |source| Error::Fit { shape: id(i), source };
+    let fail = |i: usize| {
+        move |source: splinessm_fit::FitError| Error::Fit {
+            shape: Box::new(id(i)),
+            source: Box::new(source),
+        }
+    };
     let (population, fits) = if grids == 0 {
         let fits: Vec<_> = shapes
             .par_iter()

@@ -68,13 +68,13 @@ pub use covariance::{
 };
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, landmarks, quality_of, weighting_name, EvaluateOptions, Evaluation, Measure,
-    Quality, QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
+    evaluate, landmarks, quality_of, weighting_name, EvaluateOptions, Evaluation, Measure, Quality,
+    QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 pub use examples::{example_population, ExampleName, SamplingScheme};
 pub use fitting::{
-    fit, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit,
-    SWING_OVER_MAX, SWING_SHARE,
+    fit, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit, SWING_OVER_MAX,
+    SWING_SHARE,
 };
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use optimize::{

@@ -15,8 +15,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry};
 pub use splinessm_covariance::model::ModelOptions;
+use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry};
 use splinessm_geometry::{BSplineCurve, BSplineSurface};
 
 use crate::covariance::{check_options, formulation_name, method_name};
@@ -297,7 +297,10 @@ impl ShapeModel {
                     Some(Population::Curves(v)) => v.into_iter().map(|s| s.curve).collect(),
                     _ => Vec::new(),
                 };
-                if modes.iter().any(|c| c.knots() != mean.knots() || c.dim() != mean.dim()) {
+                if modes
+                    .iter()
+                    .any(|c| c.knots() != mean.knots() || c.dim() != mean.dim())
+                {
                     return Err(Error::ModelFile(
                         "every mode must be on the mean's knots, in its dimension".into(),
                     ));
@@ -325,7 +328,9 @@ impl ShapeModel {
                 let mean = m.remove(0);
                 let dim = mean.points.first().map_or(0, Vec::len);
                 let modes: Vec<Vec<f64>> = match modes {
-                    Some(Population::Points(v)) => v.into_iter().map(|s| s.points.concat()).collect(),
+                    Some(Population::Points(v)) => {
+                        v.into_iter().map(|s| s.points.concat()).collect()
+                    }
                     _ => Vec::new(),
                 };
                 let flat = mean.points.concat();

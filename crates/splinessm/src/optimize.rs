@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use splinessm_covariance::Formulation;
 use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
-pub use splinessm_mdl::{CurveOptimization, Integration, Record, SurfaceOptimization, Termination};
 use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Stopping};
+pub use splinessm_mdl::{CurveOptimization, Integration, Record, SurfaceOptimization, Termination};
 
 use crate::error::{Error, Result};
 use crate::evaluate::{quality_of, weighting_name, Quality, QualityOptions, Weighting};
@@ -280,9 +280,7 @@ pub fn optimize(
                 shapes
                     .iter()
                     .zip(&result.reparams)
-                    .map(|(s, r)| {
-                        CurveShape::new(s.name.clone(), s.curve.clone(), Some(r.clone()))
-                    })
+                    .map(|(s, r)| CurveShape::new(s.name.clone(), s.curve.clone(), Some(r.clone())))
                     .collect::<Result<_, _>>()?,
             );
             let identity = vec![CurveReparam::identity(1, 2)?; curves.len()];
@@ -307,8 +305,7 @@ pub fn optimize(
                      grid of landmarks per surface)"
                 )));
             }
-            let surfaces: Vec<BSplineSurface> =
-                shapes.iter().map(|s| s.surface.clone()).collect();
+            let surfaces: Vec<BSplineSurface> = shapes.iter().map(|s| s.surface.clone()).collect();
             let p = surfaces
                 .iter()
                 .map(|s| s.degree().0.max(s.degree().1))
@@ -327,7 +324,8 @@ pub fn optimize(
             );
             let identity = vec![&result.reparams[0]; surfaces.len()];
             let before = surface_landmarks(&surfaces, &identity, n);
-            let after = surface_landmarks(&surfaces, &result.reparams.iter().collect::<Vec<_>>(), n);
+            let after =
+                surface_landmarks(&surfaces, &result.reparams.iter().collect::<Vec<_>>(), n);
             let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
             let sizes = (json!([d, d]), json!([nb, nb]), json!([n, n]));
             (

@@ -7,8 +7,7 @@ use rayon::prelude::*;
 use splinessm_covariance::{CurvePopulation, PointPopulation, SurfacePopulation};
 use splinessm_geometry::limits::MAX_COORDINATES;
 pub use splinessm_io::{
-    CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind,
-    SurfaceShape,
+    CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind, SurfaceShape,
 };
 
 use crate::error::{Error, Result};

@@ -1,43 +1,8 @@
-//! From a population file's shapes to the populations the covariance layer computes on, and
-//! the options every computing command shares.
+//! The options every computing command shares, turned into the library's options.
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use splinessm_covariance::{
-    CovarianceOptions, CurvePopulation, Formulation, Method, Par, PointPopulation,
-    SurfacePopulation,
-};
-use splinessm_io::Population;
-
-/// A population ready for the covariance layer.
-pub enum Shapes {
-    /// Curves.
-    Curves(CurvePopulation),
-    /// Surfaces.
-    Surfaces(SurfacePopulation),
-    /// Landmarks.
-    Points(PointPopulation),
-}
-
-/// Converts a checked population file.
-pub fn shapes(pop: &Population) -> Result<Shapes> {
-    Ok(match pop {
-        Population::Curves(c) => Shapes::Curves(CurvePopulation::try_new(
-            c.iter().map(|s| s.curve.clone()).collect(),
-            c.iter().map(|s| s.reparam.clone()).collect(),
-        )?),
-        Population::Surfaces(s) => Shapes::Surfaces(SurfacePopulation::try_new(
-            s.iter().map(|x| x.surface.clone()).collect(),
-            s.iter().map(|x| x.reparam.clone()).collect(),
-        )?),
-        Population::Points(p) => {
-            let dim = pop.dim();
-            let grid = p[0].grid;
-            PointPopulation::try_new(dim, p.iter().map(|s| s.points.concat()).collect(), grid)
-                .map(Shapes::Points)?
-        }
-    })
-}
+use splinessm::{CovarianceOptions, Formulation, Method, Par};
 
 /// The most `--threads` accepted (each is an operating-system thread, spawned at start).
 pub const MAX_THREADS: usize = 1024;
@@ -85,49 +50,26 @@ pub struct ComputeArgs {
 }
 
 impl ComputeArgs {
-    /// The covariance options for `shapes`, after setting up the thread pool; refuses a
-    /// mid-point rule that would sample more than
-    /// [`MAX_COORDINATES`](crate::commands::sample::MAX_COORDINATES) coordinates in all.
-    pub fn options_for(&self, shapes: &Shapes) -> Result<CovarianceOptions> {
-        let options = self.options(matches!(shapes, Shapes::Points(_)))?;
-        if options.method == Some(Method::Midpoint) {
-            let n = options
-                .points
-                .unwrap_or(splinessm_covariance::DEFAULT_MIDPOINT_POINTS);
-            let (per_shape, len, dim) = match shapes {
-                Shapes::Curves(p) => (Some(n), p.len(), p.dim()),
-                Shapes::Surfaces(p) => (n.checked_mul(n), p.len(), p.dim()),
-                Shapes::Points(_) => return Ok(options),
-            };
-            let max = crate::commands::sample::MAX_COORDINATES;
-            let total = per_shape
-                .and_then(|p| p.checked_mul(len))
-                .and_then(|p| p.checked_mul(dim));
-            if total.is_none_or(|t| t > max) {
-                bail!(
-                    "--points {n}: the mid-point rule would sample more than {max} coordinates \
-                     in all ({len} shapes of dimension {dim}): choose a smaller --points"
-                );
-            }
-        }
-        Ok(options)
-    }
-
     /// The covariance options, after setting up the thread pool.
     pub fn options(&self, is_points: bool) -> Result<CovarianceOptions> {
         let formulation = match self.formulation {
             FormulationArg::I => Formulation::I,
             FormulationArg::II => Formulation::II,
         };
-        let method = match (self.method, formulation) {
-            (Some(MethodArg::Analytic), _) => Method::Analytic,
-            (Some(MethodArg::Gauss), _) => Method::Gauss,
-            (Some(MethodArg::Midpoint), _) => Method::Midpoint,
-            (None, Formulation::I) => Method::Analytic,
-            (None, Formulation::II) => Method::Gauss,
-        };
+        let given = self.method.map(|m| match m {
+            MethodArg::Analytic => Method::Analytic,
+            MethodArg::Gauss => Method::Gauss,
+            MethodArg::Midpoint => Method::Midpoint,
+        });
+        let method = given.unwrap_or_else(|| Method::default_for(formulation));
         if is_points && (self.method.is_some() || self.points.is_some()) {
             bail!("a points population uses the discrete forms (eq. 7a, 28-30): --method and --points do not apply");
+        }
+        if method == Method::Analytic && formulation == Formulation::II {
+            bail!(
+                "formulation II has no closed form (its weight |J| is the square root of a \
+                 polynomial, Sec. 3.2 of the paper): use --method gauss or --method midpoint"
+            );
         }
         if self.points == Some(0) {
             bail!("--points must be at least 1");
@@ -148,7 +90,7 @@ impl ComputeArgs {
         };
         Ok(CovarianceOptions {
             formulation,
-            method: Some(method),
+            method: given,
             points: self.points,
             par,
         })
@@ -189,20 +131,26 @@ impl ThreadsArgs {
     }
 }
 
-/// Text for a formulation.
-pub fn formulation_name(f: Formulation) -> &'static str {
-    match f {
-        Formulation::I => "I",
-        Formulation::II => "II",
-    }
-}
+pub use splinessm::{formulation_name, method_name};
 
-/// Text for a method (`discrete` for point populations).
-pub fn method_name(m: Option<Method>) -> &'static str {
-    match m {
-        Some(Method::Analytic) => "analytic",
-        Some(Method::Gauss) => "gauss",
-        Some(Method::Midpoint) => "midpoint",
-        None => "discrete",
+/// Refuses `--landmarks N` when the landmarks (`N` per curve, `N x N` per surface) would
+/// have more coordinates than the library samples at once.
+pub fn check_landmarks(n: usize, pop: &splinessm::Population) -> Result<()> {
+    let max = splinessm_geometry::limits::MAX_COORDINATES;
+    let per_shape = match pop {
+        splinessm::Population::Surfaces(_) => n.checked_mul(n),
+        _ => Some(n),
+    };
+    let total = per_shape
+        .and_then(|p| p.checked_mul(pop.len()))
+        .and_then(|p| p.checked_mul(pop.dim()));
+    if total.is_none_or(|t| t > max) {
+        bail!(
+            "--landmarks {n}: the landmarks would have more than {max} coordinates in all ({} \
+             shapes of dimension {}): choose a smaller --landmarks",
+            pop.len(),
+            pop.dim()
+        );
     }
+    Ok(())
 }

@@ -7,19 +7,14 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use npyz::WriterBuilder;
-use serde_json::json;
-use splinessm_covariance::{curve_covariance, point_covariance, surface_covariance, Covariance};
+use splinessm::{covariance, CovarianceSummary, Population, MATRIX_UP_TO};
 
-use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
+use crate::convert::ComputeArgs;
 use crate::input;
 use crate::output::{Output, OutputArgs};
 
 /// Shapes up to which the summary prints the whole matrix.
 const PRINT_MATRIX_UP_TO: usize = 12;
-
-/// Shapes up to which `--json` and `--npy` write the nS x nS matrix (3.2 GB of float64 at
-/// 20 000 shapes; more would exhaust memory).
-pub const MATRIX_UP_TO: usize = 20_000;
 
 /// Arguments of `splinessm covariance`.
 #[derive(clap::Args, Debug)]
@@ -39,16 +34,6 @@ pub struct Args {
     npy: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
-}
-
-/// Computes the covariance of any population.
-pub fn compute(shapes: &Shapes, compute: &ComputeArgs) -> Result<Covariance> {
-    let options = compute.options_for(shapes)?;
-    Ok(match shapes {
-        Shapes::Curves(p) => curve_covariance(p, &options)?,
-        Shapes::Surfaces(p) => surface_covariance(p, &options)?,
-        Shapes::Points(p) => point_covariance(p, options.formulation)?,
-    })
 }
 
 /// Writes the rows of a square matrix as a float64 `.npy` (NPY format, C order).
@@ -85,43 +70,20 @@ pub fn run(args: Args) -> Result<()> {
             (pop.len() as f64).powi(2)
         );
     }
-    let shapes = shapes(&pop)?;
-    let cov = compute(&shapes, &args.compute)?;
-    let par = args
-        .compute
-        .options(matches!(shapes, Shapes::Points(_)))?
-        .par;
-    let spectrum = cov.spectrum(par)?;
-    // From the eigenvalues (`sqrt(sum lambda^2)`), so the Gram product is formed once.
-    let frobenius = spectrum.frobenius();
+    let options = args.compute.options(matches!(pop, Population::Points(_)))?;
+    let cov = covariance(&pop, &options)?;
     let n = cov.n_shapes();
     // The nS x nS matrix only when it is printed (thousands of shapes make it large).
-    let rows: Vec<Vec<f64>> = if args.json || n <= PRINT_MATRIX_UP_TO || npy.is_some() {
-        let matrix = cov.matrix(par);
-        (0..n)
-            .map(|i| (0..n).map(|j| matrix[(i, j)]).collect())
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let with_matrix = args.json || n <= PRINT_MATRIX_UP_TO || npy.is_some();
+    let summary = CovarianceSummary::of(&pop, &cov, with_matrix, options.par)?;
+    let rows = &summary.matrix;
     if let Some(out) = &npy {
-        write_npy(&rows, out)?;
+        write_npy(rows, out)?;
     }
     output.write_with(|out: &mut dyn Write| {
         if args.json {
-            let value = json!({
-                "formulation": formulation_name(cov.formulation),
-                "method": method_name(cov.method),
-                "points": cov.points,
-                "n_shapes": n,
-                "kind": pop.kind().as_str(),
-                "dim": pop.dim(),
-                "frobenius": frobenius,
-                "eigenvalues": spectrum.eigenvalues,
-                "explained_variance": spectrum.explained_variance(),
-                "matrix": rows,
-            });
-            serde_json::to_writer(&mut *out, &value)?;
+            // Through a JSON value, whose keys are sorted.
+            serde_json::to_writer(&mut *out, &serde_json::to_value(&summary)?)?;
             writeln!(out)?;
         } else {
             writeln!(
@@ -130,34 +92,33 @@ pub fn run(args: Args) -> Result<()> {
                 args.population.display(),
                 n,
                 match pop.kind() {
-                    splinessm_io::ShapeKind::Curve => "curves",
-                    splinessm_io::ShapeKind::Surface => "surfaces",
-                    splinessm_io::ShapeKind::Points => "point sets",
+                    splinessm::ShapeKind::Curve => "curves",
+                    splinessm::ShapeKind::Surface => "surfaces",
+                    splinessm::ShapeKind::Points => "point sets",
                 },
                 pop.dim()
             )?;
-            let points = cov
+            let points = summary
                 .points
                 .map_or(String::new(), |p| format!(", {p} points"));
             writeln!(
                 out,
                 "covariance   formulation {}, {}{points}",
-                formulation_name(cov.formulation),
-                method_name(cov.method)
+                summary.formulation, summary.method
             )?;
             writeln!(
                 out,
-                "|C|          {frobenius:.10e}  (Frobenius norm, eq. 48)"
+                "|C|          {:.10e}  (Frobenius norm, eq. 48)",
+                summary.frobenius
             )?;
             writeln!(
                 out,
                 "eigenvalues  (descending; share of the total variance)"
             )?;
-            let explained = spectrum.explained_variance();
-            for (m, (l, e)) in spectrum
+            for (m, (l, e)) in summary
                 .eigenvalues
                 .iter()
-                .zip(&explained)
+                .zip(&summary.explained_variance)
                 .enumerate()
                 .take(10)
             {
@@ -165,7 +126,7 @@ pub fn run(args: Args) -> Result<()> {
             }
             if n <= PRINT_MATRIX_UP_TO {
                 writeln!(out, "matrix")?;
-                for r in &rows {
+                for r in rows {
                     let line: Vec<String> = r.iter().map(|x| format!("{x:>14.6e}")).collect();
                     writeln!(out, "  {}", line.join(" "))?;
                 }

@@ -8,10 +8,10 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use splinessm_paper::{ExampleName, SamplingScheme};
+use splinessm::{ExampleName, SamplingScheme};
 use splinessm_io::write_population_to;
 
-use crate::convert::{shapes, ComputeArgs, FormulationArg};
+use crate::convert::{ComputeArgs, FormulationArg};
 use crate::output::{check_dir, OutputArgs};
 
 /// Arguments of `splinessm demo`.
@@ -32,12 +32,11 @@ pub fn run(args: Args) -> Result<()> {
     fs::create_dir_all(&args.dir)
         .with_context(|| format!("cannot create {}", args.dir.display()))?;
     let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
-    let pop = super::example::population(ExampleName::LineBump, None, SamplingScheme::Angle)?;
+    let pop = splinessm::example_population(ExampleName::LineBump, None, SamplingScheme::Angle)?;
     let pop_path = args.dir.join("line-bump.json");
     file("line-bump.json")
         .open()?
         .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &pop)?))?;
-    let s = shapes(&pop)?;
     let mut report = String::new();
     report.push_str(&format!(
         "population  {} (4 quadratic B-spline curves, 12 control points each)\n",
@@ -53,14 +52,15 @@ pub fn run(args: Args) -> Result<()> {
             points: None,
             threads: None,
         };
-        let cov = super::covariance::compute(&s, &compute)?;
-        let spectrum = cov.spectrum(compute.options(false)?.par)?;
+        let options = compute.options(false)?;
+        let cov = splinessm::covariance(&pop, &options)?;
+        let spectrum = cov.spectrum(options.par)?;
         let tag = if formulation == FormulationArg::I {
             "I"
         } else {
             "II"
         };
-        let model = super::model::build(&s, &compute, None, None)?;
+        let model = super::model::build(&pop, &compute, None, None)?;
         let model_name = format!("model-{tag}.json");
         let variations_name = format!("variations-{tag}.json");
         super::model::write_model(&model, &file(&model_name).open()?)?;

@@ -16,20 +16,15 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use clap::ValueEnum;
 use serde_json::json;
-use splinessm_covariance::PointPopulation;
-use splinessm_io::Population;
-use splinessm_covariance::quality::{
-    landmark_weights, quality, Measure, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
+use splinessm::{
+    evaluate, EvaluateOptions, Measure, Population, QualityOptions, Weighting, DEFAULT_SAMPLES,
+    DEFAULT_SEED,
 };
 
-use crate::commands::sample::{sample, Scheme, MAX_COORDINATES};
-use crate::convert::{shapes, Shapes, ThreadsArgs};
+use crate::convert::ThreadsArgs;
 use crate::figures::write_quality_plot;
 use crate::input;
 use crate::output::{distinct_outputs, OutputArgs};
-
-/// Landmarks per curve (per direction on a surface) unless `--landmarks` is given.
-pub const DEFAULT_LANDMARKS: usize = 64;
 
 /// Arguments of `splinessm evaluate`.
 #[derive(clap::Args, Debug)]
@@ -86,54 +81,6 @@ impl WeightsArg {
             WeightsArg::Arclength => Weighting::ArcLength,
         }
     }
-
-    fn name(self) -> &'static str {
-        match self {
-            WeightsArg::Uniform => "uniform",
-            WeightsArg::Arclength => "arclength",
-        }
-    }
-}
-
-/// The landmarks of `pop` (see the module docs).
-pub fn landmarks(pop: &Population, count: Option<usize>) -> Result<PointPopulation> {
-    let points = match pop {
-        Population::Points(_) => {
-            if let Some(n) = count {
-                bail!(
-                    "--landmarks {n}: a points population is evaluated on its own landmarks; \
-                     leave --landmarks out"
-                );
-            }
-            shapes(pop)?
-        }
-        Population::Curves(_) | Population::Surfaces(_) => {
-            let n = count.unwrap_or(DEFAULT_LANDMARKS);
-            if n == 0 {
-                bail!("--landmarks must be at least 1");
-            }
-            let per_shape = match pop {
-                Population::Surfaces(_) => n.checked_mul(n),
-                _ => Some(n),
-            };
-            let total = per_shape
-                .and_then(|p| p.checked_mul(pop.len()))
-                .and_then(|p| p.checked_mul(pop.dim()));
-            if total.is_none_or(|t| t > MAX_COORDINATES) {
-                bail!(
-                    "--landmarks {n} would sample more than {MAX_COORDINATES} coordinates in \
-                     all ({} shapes of dimension {}): choose a smaller --landmarks",
-                    pop.len(),
-                    pop.dim()
-                );
-            }
-            shapes(&sample(pop, Scheme::Midpoint, n)?)?
-        }
-    };
-    match points {
-        Shapes::Points(p) => Ok(p),
-        _ => unreachable!("landmarks are a points population"),
-    }
 }
 
 /// Runs `splinessm evaluate`.
@@ -150,30 +97,26 @@ pub fn run(args: Args) -> Result<()> {
         None => {}
     }
     let pop = input::load(&args.population)?;
-    let points = landmarks(&pop, args.landmarks)?;
-    let weights = landmark_weights(&points, args.weights.weighting());
-    let options = QualityOptions {
-        samples: args.samples,
-        seed: args.seed,
-        max_modes: args.modes,
+    if let (Some(n), false) = (args.landmarks, matches!(pop, Population::Points(_))) {
+        if n == 0 {
+            bail!("--landmarks must be at least 1");
+        }
+        crate::convert::check_landmarks(n, &pop)?;
+    }
+    let options = EvaluateOptions {
+        landmarks: args.landmarks,
+        weighting: args.weights.weighting(),
+        quality: QualityOptions {
+            samples: args.samples,
+            seed: args.seed,
+            max_modes: args.modes,
+        },
     };
-    let q = quality(&points, &weights, &options)?;
+    let q = evaluate(&pop, &options)?;
     output.write_with(|out: &mut dyn Write| {
         if args.json {
-            let value = json!({
-                "population": args.population.display().to_string(),
-                "kind": pop.kind().as_str(),
-                "n_shapes": points.len(),
-                "dim": points.dim(),
-                "landmarks": points.n_points(),
-                "grid": points.grid().map(|(u, v)| [u, v]),
-                "weights": args.weights.name(),
-                "samples": args.samples,
-                "seed": args.seed,
-                "compactness": q.compactness,
-                "generalization": q.generalization,
-                "specificity": q.specificity,
-            });
+            let mut value = serde_json::to_value(&q)?;
+            value["population"] = json!(args.population.display().to_string());
             serde_json::to_writer(&mut *out, &value)?;
             writeln!(out)?;
             return Ok(());
@@ -187,26 +130,26 @@ pub fn run(args: Args) -> Result<()> {
             out,
             "population   {} ({} {kind}, dimension {})",
             args.population.display(),
-            points.len(),
-            points.dim()
+            q.n_shapes,
+            q.dim
         )?;
-        let landmarks = match (&pop, points.grid()) {
+        let landmarks = match (&pop, q.grid) {
             (Population::Points(_), _) => {
-                format!("{} per shape (the population's own)", points.n_points())
+                format!("{} per shape (the population's own)", q.landmarks)
             }
-            (_, Some((n, _))) => format!(
+            (_, Some([n, _])) => format!(
                 "{n} x {n} per surface at (u_i, v_j), u_j = (j + 1/2)/{n}, through each \
                  shape's reparameterization"
             ),
             _ => format!(
                 "{n} per curve at u_j = (j + 1/2)/{n}, through each shape's reparameterization",
-                n = points.n_points()
+                n = q.landmarks
             ),
         };
         writeln!(out, "landmarks    {landmarks}")?;
         let weights = match args.weights {
             WeightsArg::Uniform => "uniform 1/nP",
-            WeightsArg::Arclength if points.grid().is_some() => {
+            WeightsArg::Arclength if q.grid.is_some() => {
                 "area around each landmark of the mean (eq. 30)"
             }
             WeightsArg::Arclength => "arc length around each landmark of the mean (eq. 29)",
@@ -241,8 +184,8 @@ pub fn run(args: Args) -> Result<()> {
         );
         write_quality_plot(
             path,
-            &format!("quality of the model of {name} ({} shapes)", points.len()),
-            &[("model", &q)],
+            &format!("quality of the model of {name} ({} shapes)", q.n_shapes),
+            &[("model", &q.quality())],
         )?;
     }
     Ok(())

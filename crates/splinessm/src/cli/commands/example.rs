@@ -11,10 +11,8 @@
 use std::io::Write;
 
 use anyhow::Result;
-use splinessm_paper::{
-    line_bump, plane_bump, quarter_circle_points_population, ExampleName, SamplingScheme,
-};
-use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
+use splinessm::{example_population, ExampleName, SamplingScheme};
+use splinessm_io::write_population_to;
 
 use crate::output::OutputArgs;
 
@@ -42,47 +40,9 @@ fn parse_scheme(s: &str) -> Result<SamplingScheme, String> {
     s.parse::<SamplingScheme>().map_err(|e| e.to_string())
 }
 
-/// The example as a population.
-pub fn population(
-    name: ExampleName,
-    count: Option<usize>,
-    scheme: SamplingScheme,
-) -> Result<Population> {
-    Ok(match name {
-        ExampleName::QuarterCircles => {
-            let sets = quarter_circle_points_population(scheme, count.unwrap_or(16))?;
-            Population::Points(
-                sets.shapes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, s)| PointShape {
-                        name: Some(format!("arc-{}-{}", i + 1, scheme.name())),
-                        points: s.chunks(sets.dim).map(<[f64]>::to_vec).collect(),
-                        grid: None,
-                    })
-                    .collect(),
-            )
-        }
-        ExampleName::LineBump => Population::Curves(
-            line_bump(count.unwrap_or(4))?
-                .into_iter()
-                .enumerate()
-                .map(|(i, c)| CurveShape::new(Some(format!("line-bump-{}", i + 1)), c, None))
-                .collect::<Result<_, _>>()?,
-        ),
-        ExampleName::PlaneBump => Population::Surfaces(
-            plane_bump(count.unwrap_or(4))?
-                .into_iter()
-                .enumerate()
-                .map(|(i, s)| SurfaceShape::new(Some(format!("plane-bump-{}", i + 1)), s, None))
-                .collect::<Result<_, _>>()?,
-        ),
-    })
-}
-
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     let output = args.output.open()?;
-    let pop = population(args.name, args.count, args.scheme)?;
+    let pop = example_population(args.name, args.count, args.scheme)?;
     output.write_with(|out: &mut dyn Write| Ok(write_population_to(out, &pop)?))
 }

@@ -8,16 +8,10 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use serde_json::{json, Value};
-use splinessm_covariance::align::AlignOptions;
-use splinessm_covariance::model::{
-    curve_model, point_model, surface_model, ModelGeometry, ModelOptions, ShapeModel,
-};
-use splinessm_geometry::{BSplineCurve, BSplineSurface};
-use splinessm_io::{write_population, CurveShape, PointShape, Population, SurfaceShape};
+use splinessm::{AlignOptions, ModelOptions, Population, ShapeModel};
 use splinessm_plot::{model_plot, ModeShapes};
 
-use crate::convert::{formulation_name, method_name, shapes, ComputeArgs, Shapes};
+use crate::convert::ComputeArgs;
 use crate::input;
 use crate::output::{distinct_outputs, Output, OutputArgs};
 
@@ -59,151 +53,49 @@ pub struct Args {
 
 /// Builds the model of any population.
 pub fn build(
-    shapes: &Shapes,
+    pop: &Population,
     compute: &ComputeArgs,
     align: Option<AlignOptions>,
     max_modes: Option<usize>,
 ) -> Result<ShapeModel> {
-    let covariance = compute.options_for(shapes)?;
-    let opts = ModelOptions {
+    let covariance = compute.options(matches!(pop, Population::Points(_)))?;
+    let options = ModelOptions {
         covariance,
         align,
         max_modes,
     };
-    Ok(match shapes {
-        Shapes::Curves(p) => curve_model(p, &opts)?,
-        Shapes::Surfaces(p) => surface_model(p, &opts)?,
-        Shapes::Points(p) => point_model(p, &opts)?,
-    })
+    Ok(ShapeModel::fit(pop, &options)?)
 }
 
-/// A flat control array as a shape of the model's kind.
-fn shape_of(model: &ShapeModel, name: String, flat: Vec<f64>) -> Result<Population> {
-    Ok(match &model.geometry {
-        ModelGeometry::Curves { mean, .. } => Population::Curves(vec![CurveShape::new(
-            Some(name),
-            BSplineCurve::from_flat(mean.knots().clone(), mean.dim(), flat)?,
-            None,
-        )?]),
-        ModelGeometry::Surfaces { mean, .. } => {
-            let (nu, nv) = mean.n_control();
-            let s = BSplineSurface::from_flat(
-                mean.knots_u().clone(),
-                mean.knots_v().clone(),
-                mean.dim(),
-                nu,
-                nv,
-                flat,
-            )?;
-            Population::Surfaces(vec![SurfaceShape::new(Some(name), s, None)?])
-        }
-        ModelGeometry::Points { dim, grid, .. } => Population::Points(vec![PointShape {
-            name: Some(name),
-            points: flat.chunks(*dim).map(<[f64]>::to_vec).collect(),
-            grid: *grid,
-        }]),
-    })
-}
-
-/// The JSON of one shape, in the population file's format.
-fn shape_json(pop: &Population) -> Result<Value> {
-    let text = write_population(pop)?;
-    let mut v: Value = serde_json::from_str(&text)?;
-    Ok(v["shapes"][0].take())
-}
-
-fn flats(model: &ShapeModel) -> (Vec<f64>, Vec<Vec<f64>>) {
-    match &model.geometry {
-        ModelGeometry::Curves { mean, modes } => (
-            mean.control_flat().to_vec(),
-            modes.iter().map(|m| m.control_flat().to_vec()).collect(),
-        ),
-        ModelGeometry::Surfaces { mean, modes } => (
-            mean.control_flat().to_vec(),
-            modes.iter().map(|m| m.control_flat().to_vec()).collect(),
-        ),
-        ModelGeometry::Points { mean, modes, .. } => (mean.clone(), modes.clone()),
-    }
-}
-
-/// The model as JSON: eigenvalues, explained variance, mean and modes in the population
-/// file's shape format, scores.
-pub fn model_json(model: &ShapeModel) -> Result<Value> {
-    let (mean, modes) = flats(model);
-    let mean_json = shape_json(&shape_of(model, "mean".into(), mean)?)?;
-    let modes_json: Vec<Value> = modes
-        .iter()
-        .enumerate()
-        .map(|(m, phi)| shape_json(&shape_of(model, format!("mode-{}", m + 1), phi.clone())?))
-        .collect::<Result<_>>()?;
-    Ok(json!({
-        "formulation": formulation_name(model.covariance.formulation),
-        "method": method_name(model.covariance.method),
-        "points": model.covariance.points,
-        "n_shapes": model.covariance.n_shapes(),
-        "aligned": model.align_iterations.is_some(),
-        "align_iterations": model.align_iterations,
-        "eigenvalues": model.eigenvalues,
-        "explained_variance": model.explained_variance,
-        "mean": mean_json,
-        "modes": modes_json,
-        "scores": model.scores,
-        "synthesis": "shape = mean + sum_m b_m sqrt(eigenvalues[m]) modes[m] (control points); b_m in standard deviations",
-    }))
-}
-
-/// Writes the model JSON.
+/// Writes the model file.
 pub fn write_model(model: &ShapeModel, out: &Output) -> Result<()> {
-    let value = model_json(model)?;
-    out.write_with(|w: &mut dyn Write| {
-        serde_json::to_writer_pretty(&mut *w, &value)?;
-        writeln!(w)?;
-        Ok(())
-    })
+    out.write_with(|w: &mut dyn Write| Ok(model.write_to(w)?))
 }
 
 /// Writes mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes as a
 /// population file.
 pub fn write_variations(model: &ShapeModel, k: f64, n_modes: usize, out: &Output) -> Result<()> {
-    let (mean, modes) = flats(model);
-    let mut parts: Vec<Population> = vec![shape_of(model, "mean".into(), mean)?];
-    for m in 0..n_modes.min(modes.len()) {
-        for sign in [1.0, -1.0] {
-            let mut b = vec![0.0; m + 1];
-            b[m] = sign * k;
-            let label = format!(
-                "mean{}{}sd-mode-{}",
-                if sign > 0.0 { "+" } else { "-" },
-                k,
-                m + 1
-            );
-            parts.push(shape_of(model, label, model.synthesize_flat(&b))?);
-        }
-    }
-    let merged = merge(parts);
-    out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &merged)?))
+    let variations = model.variations(k, n_modes)?;
+    out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &variations)?))
         .context("writing the variations")
 }
 
-/// Points of `flat` (a control array of the model's kind) to draw in the plane: the curve
-/// sampled at 200 parameters, or the landmarks in order; `None` unless 2-D curves or 2-D
-/// point sets without a grid.
-fn drawable(model: &ShapeModel, flat: Vec<f64>) -> Option<Vec<[f64; 2]>> {
-    match &model.geometry {
-        ModelGeometry::Curves { mean, .. } if mean.dim() == 2 => {
-            let c = BSplineCurve::from_flat(mean.knots().clone(), 2, flat).ok()?;
-            Some(
-                (0..=PLOT_SAMPLES)
-                    .map(|j| {
-                        let p = c.point(j as f64 / PLOT_SAMPLES as f64);
-                        [p[0], p[1]]
-                    })
-                    .collect(),
-            )
+/// Points of a one-shape population to draw in the plane: the curve sampled at 200
+/// parameters, or the landmarks in order; `None` unless 2-D curves or 2-D point sets
+/// without a grid.
+fn drawable(shape: &Population) -> Option<Vec<[f64; 2]>> {
+    match shape {
+        Population::Curves(c) if c[0].dim() == 2 => Some(
+            (0..=PLOT_SAMPLES)
+                .map(|j| {
+                    let p = c[0].point(j as f64 / PLOT_SAMPLES as f64);
+                    [p[0], p[1]]
+                })
+                .collect(),
+        ),
+        Population::Points(p) if p[0].grid.is_none() && p[0].points[0].len() == 2 => {
+            Some(p[0].points.iter().map(|q| [q[0], q[1]]).collect())
         }
-        ModelGeometry::Points {
-            dim: 2, grid: None, ..
-        } => Some(flat.chunks(2).map(|p| [p[0], p[1]]).collect()),
         _ => None,
     }
 }
@@ -220,17 +112,16 @@ pub fn write_plot(
     title: &str,
     path: &Path,
 ) -> Result<()> {
-    let (mean, modes) = flats(model);
-    let mean_pts = drawable(model, mean.clone());
+    let mean_pts = drawable(&model.mean()?);
     let mut panels = Vec::new();
     if let Some(mean_pts) = &mean_pts {
-        for m in 0..n_modes.min(modes.len()) {
+        for m in 0..n_modes.min(model.n_modes()) {
             let mut b = vec![0.0; m + 1];
-            let mut side = |sign: f64| {
+            let mut side = |sign: f64| -> Result<Vec<[f64; 2]>> {
                 b[m] = sign * k;
-                drawable(model, model.synthesize_flat(&b)).unwrap_or_default()
+                Ok(drawable(&model.synthesize(&b, "side")?).unwrap_or_default())
             };
-            let (minus, plus) = (side(-1.0), side(1.0));
+            let (minus, plus) = (side(-1.0)?, side(1.0)?);
             panels.push(ModeShapes {
                 mode: m + 1,
                 explained: model.explained_variance.get(m).copied().unwrap_or(0.0),
@@ -275,19 +166,13 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--k must be a finite number");
     }
     let pop = input::load(&args.population)?;
-    let shapes = shapes(&pop)?;
     let align = args.align.then_some(AlignOptions {
         scale: args.scale,
         ..AlignOptions::default()
     });
-    let model = build(&shapes, &args.compute, align, args.modes)?;
-    let value = model_json(&model)?;
+    let model = build(&pop, &args.compute, align, args.modes)?;
     // The model first: the other files are its companions.
-    output.write_with(|out: &mut dyn Write| {
-        serde_json::to_writer_pretty(&mut *out, &value)?;
-        writeln!(out)?;
-        Ok(())
-    })?;
+    write_model(&model, &output)?;
     if let Some(out) = variations {
         write_variations(&model, args.k, args.variation_modes, &out)?;
     }
@@ -298,25 +183,10 @@ pub fn run(args: Args) -> Result<()> {
                 || args.population.display().to_string(),
                 |n| n.to_string_lossy().into_owned()
             ),
-            model.covariance.n_shapes(),
-            formulation_name(model.covariance.formulation)
+            model.provenance.n_shapes,
+            model.provenance.formulation
         );
         write_plot(&model, args.k, args.variation_modes, &title, path)?;
     }
     Ok(())
-}
-
-/// One population of the shapes of several one-shape populations of one kind.
-fn merge(parts: Vec<Population>) -> Population {
-    let mut it = parts.into_iter();
-    let mut first = it.next().expect("at least the mean");
-    for p in it {
-        match (&mut first, p) {
-            (Population::Curves(a), Population::Curves(b)) => a.extend(b),
-            (Population::Surfaces(a), Population::Surfaces(b)) => a.extend(b),
-            (Population::Points(a), Population::Points(b)) => a.extend(b),
-            _ => unreachable!("one model has one kind"),
-        }
-    }
-    first
 }

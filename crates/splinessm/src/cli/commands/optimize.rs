@@ -14,19 +14,17 @@
 //!   `quality.svg` (the three measures against the number of modes, before and after).
 
 use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::json;
-use splinessm_covariance::{Formulation, PointPopulation};
-use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
-use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
-use splinessm_covariance::quality::{landmark_weights, quality, Quality, QualityOptions, Weighting};
-use splinessm_mdl::{
-    optimize_curves, optimize_surfaces, CurveOptions, Integration, Optimization, OptimizeError,
-    Record, Stopping,
+use splinessm::{
+    optimize, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Outcome, PointShape,
+    Population, Record,
 };
+use splinessm_geometry::BSplineCurve;
+use splinessm_io::write_population_to;
 use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
 use crate::convert::{FormulationArg, ThreadsArgs};
@@ -110,83 +108,133 @@ impl Args {
     }
 }
 
-/// Runs `optimize` with a progress bar on a terminal (none with --quiet or when standard
-/// error is not a terminal).
-fn with_progress<T>(
-    args: &Args,
-    optimize: impl FnOnce(&mut dyn FnMut(&Record)) -> Result<T, OptimizeError>,
-) -> Result<T> {
-    let bar = progress_bar(args);
-    let result = optimize(&mut |r| {
+impl Args {
+    /// The library's options from the flags.
+    fn options(&self) -> OptimizeOptions {
+        OptimizeOptions {
+            formulation: match self.formulation {
+                FormulationArg::I => Formulation::I,
+                FormulationArg::II => Formulation::II,
+            },
+            method: self.method.map(|m| match m {
+                OptMethod::Gauss => OptimizeMethod::Gauss,
+                OptMethod::Midpoint => OptimizeMethod::Midpoint,
+            }),
+            points: self.points,
+            landmarks: self.landmarks,
+            reparam_coefficients: self.reparam_coefficients,
+            reparam_degree: self.reparam_degree,
+            lambda_cut: self.lambda_cut,
+            max_iterations: self.max_iterations,
+        }
+    }
+}
+
+fn progress_bar(args: &Args) -> ProgressBar {
+    if args.quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(args.max_iterations as u64);
+    b.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} iterations  {msg}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    b
+}
+
+fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
+    points
+        .iter()
+        .map(|p| [p[0], p.get(1).copied().unwrap_or(0.0)])
+        .collect()
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<()> {
+    args.threads.apply()?;
+    check_dir(&args.dir, args.force, "-o")?;
+    let pop = input::load(&args.population)?;
+    if args.landmarks < 2 {
+        bail!("--landmarks must be at least 2");
+    }
+    if matches!(pop, Population::Curves(_)) {
+        crate::convert::check_landmarks(args.landmarks, &pop)?;
+    }
+    let reparameterized = match &pop {
+        Population::Curves(s) => s.iter().any(|s| s.reparam.is_some()),
+        Population::Surfaces(s) => s.iter().any(|s| s.reparam.is_some()),
+        Population::Points(_) => false,
+    };
+    if reparameterized {
+        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
+    }
+    let options = args.options();
+    let bar = progress_bar(&args);
+    let result = optimize(&pop, &options, &mut |r: &Record| {
         bar.set_position(r.iteration as u64);
         bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
     });
     bar.finish_and_clear();
-    Ok(result?)
+    let mut result = result?;
+    result.report.population = args.population.display().to_string();
+    let stage = StagedDir::new(&args.dir)?;
+    write_common(stage.path(), &result)?;
+    let landmark_plots = match (&pop, &result.outcome) {
+        (Population::Curves(shapes), Outcome::Curves(o)) => {
+            let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
+            plots(
+                stage.path(),
+                o,
+                &curves,
+                &result.landmarks_before,
+                &result.landmarks_after,
+            )?;
+            "landmarks.svg, landmarks-initial.svg"
+        }
+        (Population::Surfaces(shapes), Outcome::Surfaces(o)) => {
+            let surfaces: Vec<_> = shapes.iter().map(|s| s.surface.clone()).collect();
+            surface_plots(stage.path(), o, &surfaces, &result.landmarks_after)?;
+            "landmarks.svg"
+        }
+        _ => unreachable!("the outcome is of the population's kind"),
+    };
+    stage.commit()?;
+    print_summary(&args, &result, landmark_plots)?;
+    Ok(())
 }
 
-/// Landmarks of a population: per shape, its points.
-type Landmarks = [Vec<Vec<f64>>];
-
-/// How the reparameterizations and landmarks were sized, for `report.json` (`d`, `nb` and
-/// `N` for curves, `[d, d]`, `[nb, nb]` and `[N, N]` for surfaces).
-struct Sizes {
-    degree: serde_json::Value,
-    coefficients: serde_json::Value,
-    landmarks: serde_json::Value,
-}
-
-/// The files both branches write alike into `dir`: `optimized.json`, `history.csv`,
-/// `landmarks.json` (the landmarks `after`, each with its shape's name; `grid` for
-/// surfaces), `report.json` with the quality of the landmark models before and after,
-/// `dl.svg` (Fig. 13b) and `quality.svg`.
-#[allow(clippy::too_many_arguments)]
-fn write_common<R>(
-    args: &Args,
-    dir: &Path,
-    options: &CurveOptions,
-    result: &Optimization<R>,
-    optimized: &Population,
-    names: impl Iterator<Item = Option<String>>,
-    (before, after): (&Landmarks, &Landmarks),
-    grid: Option<(usize, usize)>,
-    sizes: Sizes,
-) -> Result<()> {
+/// The files written alike for curves and surfaces: `optimized.json`, `history.csv`,
+/// `landmarks.json` (the landmarks after, with the shapes' names; `grid` for surfaces),
+/// `report.json`, `dl.svg` (Fig. 13b) and `quality.svg`.
+fn write_common(dir: &Path, result: &Optimized) -> Result<()> {
     let file = |name: &str| OutputArgs::to(dir.join(name), true);
     file("optimized.json")
         .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, optimized)?))?;
+        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &result.population)?))?;
     write_history(&file("history.csv").open()?, &result.history)?;
     let landmarks = Population::Points(
-        names
-            .zip(after)
+        splinessm::names(&result.population)
+            .into_iter()
+            .zip(&result.landmarks_after)
             .map(|(name, pts)| PointShape {
                 name,
                 points: pts.clone(),
-                grid,
+                grid: result.grid,
             })
             .collect(),
     );
     file("landmarks.json")
         .open()?
         .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
-    let (weighting, weighting_name) = match (options.formulation, grid) {
-        (Formulation::I, _) => (Weighting::Uniform, "uniform"),
-        (Formulation::II, None) => (Weighting::ArcLength, "arclength"),
-        (Formulation::II, Some(_)) => (Weighting::ArcLength, "area"),
-    };
-    let quality_before = model_quality(before, grid, weighting)?;
-    let quality_after = model_quality(after, grid, weighting)?;
-    write_report(
-        args,
-        dir,
-        options,
-        result,
-        sizes,
-        weighting_name,
-        &quality_before,
-        &quality_after,
-    )?;
+    let report = serde_json::to_value(&result.report)?;
+    file("report.json")
+        .open()?
+        .write_with(|w: &mut dyn Write| {
+            serde_json::to_writer_pretty(&mut *w, &report)?;
+            writeln!(w)?;
+            Ok(())
+        })?;
     let dl = Series::new(
         "description length",
         result
@@ -207,165 +255,10 @@ fn write_common<R>(
         &dir.join("quality.svg"),
         "quality of the landmark models",
         &[
-            ("initial correspondence", &quality_before),
-            ("optimized", &quality_after),
+            ("initial correspondence", &result.quality.before),
+            ("optimized", &result.quality.after),
         ],
     )
-}
-
-fn progress_bar(args: &Args) -> ProgressBar {
-    if args.quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::new(args.max_iterations as u64);
-    b.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} iterations  {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    b
-}
-
-fn options_of(args: &Args, p: usize, surfaces: bool) -> CurveOptions {
-    let formulation = match args.formulation {
-        FormulationArg::I => Formulation::I,
-        FormulationArg::II => Formulation::II,
-    };
-    let method = args.method.unwrap_or(if surfaces {
-        OptMethod::Midpoint
-    } else {
-        OptMethod::Gauss
-    });
-    let integration = match method {
-        // The default is kept in 1..=64; a --points outside is refused by the optimizer.
-        OptMethod::Gauss => Integration::Gauss(args.points.unwrap_or_else(|| {
-            p.saturating_mul(args.reparam_degree)
-                .saturating_add(1)
-                .clamp(1, 64)
-        })),
-        // run_surfaces has refused more than MAX_SURFACE_LANDMARKS.
-        OptMethod::Midpoint => Integration::Midpoint(args.landmarks),
-    };
-    CurveOptions {
-        formulation,
-        integration,
-        reparam_degree: args.reparam_degree,
-        reparam_coefficients: args.reparam_coefficients,
-        lambda_cut: args.lambda_cut,
-        stopping: Stopping {
-            max_iterations: args.max_iterations,
-            ..Stopping::default()
-        },
-        memory: 10,
-    }
-}
-
-fn landmarks_of(
-    curves: &[BSplineCurve],
-    reparams: &[CurveReparam],
-    n: usize,
-) -> Vec<Vec<Vec<f64>>> {
-    curves
-        .iter()
-        .zip(reparams)
-        .map(|(c, r)| {
-            (0..n)
-                .map(|j| c.point(r.eval((j as f64 + 0.5) / n as f64)))
-                .collect()
-        })
-        .collect()
-}
-
-/// The quality measures of the landmark model of `points` (one list of landmarks per
-/// shape; `grid` for surfaces).
-fn model_quality(
-    points: &[Vec<Vec<f64>>],
-    grid: Option<(usize, usize)>,
-    weighting: Weighting,
-) -> Result<Quality> {
-    let dim = points[0][0].len();
-    let pop = PointPopulation::try_new(dim, points.iter().map(|s| s.concat()).collect(), grid)?;
-    let w = landmark_weights(&pop, weighting);
-    Ok(quality(&pop, &w, &QualityOptions::default())?)
-}
-
-fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
-    points
-        .iter()
-        .map(|p| [p[0], p.get(1).copied().unwrap_or(0.0)])
-        .collect()
-}
-
-/// Runs the command.
-pub fn run(args: Args) -> Result<()> {
-    args.threads.apply()?;
-    check_dir(&args.dir, args.force, "-o")?;
-    if args.landmarks < 2 {
-        bail!("--landmarks must be at least 2");
-    }
-    let pop = input::load(&args.population)?;
-    if matches!(pop, Population::Curves(_)) {
-        let max = crate::commands::sample::MAX_COORDINATES;
-        let total = args
-            .landmarks
-            .checked_mul(pop.len())
-            .and_then(|t| t.checked_mul(pop.dim()));
-        if total.is_none_or(|t| t > max) {
-            bail!(
-                "--landmarks {}: the landmarks would have more than {max} coordinates in all ({} shapes of dimension {}): choose fewer",
-                args.landmarks,
-                pop.len(),
-                pop.dim()
-            );
-        }
-    }
-    let shapes = match &pop {
-        Population::Curves(shapes) => shapes,
-        Population::Surfaces(shapes) => return run_surfaces(&args, shapes),
-        Population::Points(_) => {
-            bail!("optimize needs curves or surfaces: fit the points first with `splinessm fit`")
-        }
-    };
-    let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
-    if shapes.iter().any(|s| s.reparam.is_some()) {
-        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
-    }
-    let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
-    let options = options_of(&args, p, false);
-    let result = with_progress(&args, |progress| {
-        optimize_curves(curves.clone(), &options, progress)
-    })?;
-    let stage = StagedDir::new(&args.dir)?;
-    let optimized = Population::Curves(
-        shapes
-            .iter()
-            .zip(&result.reparams)
-            .map(|(s, r)| CurveShape::new(s.name.clone(), s.curve.clone(), Some(r.clone())))
-            .collect::<Result<_, _>>()?,
-    );
-    let n = args.landmarks;
-    let identity: Vec<CurveReparam> = vec![CurveReparam::identity(1, 2)?; curves.len()];
-    let before = landmarks_of(&curves, &identity, n);
-    let after = landmarks_of(&curves, &result.reparams, n);
-    write_common(
-        &args,
-        stage.path(),
-        &options,
-        &result,
-        &optimized,
-        shapes.iter().map(|s| s.name.clone()),
-        (&before, &after),
-        None,
-        Sizes {
-            degree: json!(args.reparam_degree),
-            coefficients: json!(args.reparam_coefficients),
-            landmarks: json!(n),
-        },
-    )?;
-    plots(stage.path(), &result, &curves, &before, &after)?;
-    stage.commit()?;
-    print_summary(&args, &result, "landmarks.svg, landmarks-initial.svg")?;
-    Ok(())
 }
 
 fn plots(
@@ -448,70 +341,13 @@ fn plots(
     Ok(())
 }
 
-/// Most landmarks per direction on a surface (`N x N` per shape).
-const MAX_SURFACE_LANDMARKS: usize = 64;
-
-/// The surface branch: interior coefficients of `nb x nb` reparameterizations, every iterate
-/// certified bijective (eq. 34); landmarks are `N x N` grids.
-fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
-    if args.landmarks > MAX_SURFACE_LANDMARKS {
-        bail!(
-            "--landmarks {}: surfaces take at most {MAX_SURFACE_LANDMARKS} (an N x N grid of landmarks per surface)",
-            args.landmarks
-        );
-    }
-    let surfaces: Vec<BSplineSurface> = shapes.iter().map(|s| s.surface.clone()).collect();
-    let p = surfaces
-        .iter()
-        .map(|s| s.degree().0.max(s.degree().1))
-        .max()
-        .unwrap_or(1);
-    let options = options_of(args, p, true);
-    let result = with_progress(args, |progress| {
-        optimize_surfaces(surfaces.clone(), &options, progress)
-    })?;
-    let stage = StagedDir::new(&args.dir)?;
-    let optimized = Population::Surfaces(
-        shapes
-            .iter()
-            .zip(&result.reparams)
-            .map(|(s, r)| SurfaceShape::new(s.name.clone(), s.surface.clone(), Some(r.clone())))
-            .collect::<Result<_, _>>()?,
-    );
-    let n = args.landmarks;
-    let grid = |r: &SurfaceReparam, s: &BSplineSurface| -> Vec<Vec<f64>> {
-        let t = |j: usize| (j as f64 + 0.5) / n as f64;
-        (0..n)
-            .flat_map(|a| (0..n).map(move |b| (t(a), t(b))))
-            .map(|(u, v)| {
-                let [x, y] = r.eval(u, v);
-                s.point(x, y)
-            })
-            .collect()
-    };
-    let identity = &result.reparams[0];
-    let before: Vec<Vec<Vec<f64>>> = surfaces.iter().map(|s| grid(identity, s)).collect();
-    let after: Vec<Vec<Vec<f64>>> = surfaces
-        .iter()
-        .zip(&result.reparams)
-        .map(|(s, r)| grid(r, s))
-        .collect();
-    let (d, nb) = (args.reparam_degree, args.reparam_coefficients);
-    write_common(
-        args,
-        stage.path(),
-        &options,
-        &result,
-        &optimized,
-        shapes.iter().map(|s| s.name.clone()),
-        (&before, &after),
-        Some((n, n)),
-        Sizes {
-            degree: json!([d, d]),
-            coefficients: json!([nb, nb]),
-            landmarks: json!([n, n]),
-        },
-    )?;
+/// The surface plots: the parameter grids of the `R_i` (Fig. 15(d-e)) and the landmarks.
+fn surface_plots(
+    dir: &Path,
+    result: &splinessm::SurfaceOptimization,
+    surfaces: &[splinessm_geometry::BSplineSurface],
+    after: &[Vec<Vec<f64>>],
+) -> Result<()> {
     // Fig. 15(d-e): the parameter grid of each R_i (shape 2's and on), iso-lines side by side.
     let mut lines: Vec<Vec<[f64; 2]>> = Vec::new();
     for (i, r) in result.reparams.iter().enumerate().skip(1).take(4) {
@@ -533,7 +369,7 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         }
     }
     curves_plot(
-        &stage.path().join("reparams.svg"),
+        &dir.join("reparams.svg"),
         "Optimized reparameterizations R_i (shapes 2-5), iso-parameter lines",
         &lines,
         None,
@@ -559,13 +395,11 @@ fn run_surfaces(args: &Args, shapes: &[SurfaceShape]) -> Result<()> {
         })
         .collect();
     curves_plot(
-        &stage.path().join("landmarks.svg"),
+        &dir.join("landmarks.svg"),
         "Landmarks at the optimized correspondence (x-y, shapes 1-4)",
         &[],
         Some(&marks),
     )?;
-    stage.commit()?;
-    print_summary(args, &result, "landmarks.svg")?;
     Ok(())
 }
 
@@ -583,60 +417,18 @@ fn write_history(out: &crate::output::Output, history: &[splinessm_mdl::Record])
     })
 }
 
-/// Writes `report.json`.
-#[allow(clippy::too_many_arguments)]
-fn write_report<R>(
-    args: &Args,
-    dir: &Path,
-    options: &CurveOptions,
-    o: &Optimization<R>,
-    sizes: Sizes,
-    weighting: &str,
-    before: &Quality,
-    after: &Quality,
-) -> Result<()> {
-    let report = json!({
-        "population": args.population.display().to_string(),
-        "n_shapes": o.reparams.len(),
-        "formulation": if options.formulation == Formulation::I { "I" } else { "II" },
-        "method": match options.integration { Integration::Gauss(_) => "gauss", Integration::Midpoint(_) => "midpoint" },
-        "points": match options.integration { Integration::Gauss(k) | Integration::Midpoint(k) => k },
-        "reparam_degree": sizes.degree,
-        "reparam_coefficients": sizes.coefficients,
-        "lambda_cut": o.lambda_cut,
-        "initial_description_length": o.initial.description_length,
-        "final_description_length": o.last.description_length,
-        "iterations": o.history.len().saturating_sub(1),
-        "termination": o.termination.describe(),
-        "wall_seconds": o.seconds,
-        "eigenvalues_before": o.initial.eigenvalues,
-        "eigenvalues_after": o.last.eigenvalues,
-        "landmarks": sizes.landmarks,
-        "quality_weighting": weighting,
-        "compactness": {"before": before.compactness, "after": after.compactness},
-        "generalization": {"before": before.generalization, "after": after.generalization},
-        "specificity": {"before": before.specificity, "after": after.specificity},
-    });
-    OutputArgs::to(dir.join("report.json"), true)
-        .open()?
-        .write_with(|w: &mut dyn Write| {
-            serde_json::to_writer_pretty(&mut *w, &report)?;
-            writeln!(w)?;
-            Ok(())
-        })
-}
-
 /// The two lines printed at the end; `plots` names the landmark plots written.
-fn print_summary<R>(args: &Args, o: &Optimization<R>, plots: &str) -> Result<()> {
+fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
+    let r = &o.report;
     let mut out = std::io::stdout();
     writeln!(
         out,
         "description length {:.6} -> {:.6} in {} iterations ({}), {:.2} s",
-        o.initial.description_length,
-        o.last.description_length,
-        o.history.len().saturating_sub(1),
-        o.termination.describe(),
-        o.seconds
+        r.initial_description_length,
+        r.final_description_length,
+        r.iterations,
+        r.termination,
+        r.wall_seconds
     )?;
     writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())

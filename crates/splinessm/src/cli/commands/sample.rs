@@ -13,14 +13,12 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use rayon::prelude::*;
-use splinessm_io::{write_population_to, PointShape, Population};
+use splinessm::{sample, Population, Scheme};
+use splinessm_io::write_population_to;
 
 use crate::convert::ThreadsArgs;
 use crate::input;
 use crate::output::OutputArgs;
-
-pub use splinessm_geometry::limits::MAX_COORDINATES;
 
 /// Arguments of `splinessm sample`.
 #[derive(clap::Args, Debug)]
@@ -34,8 +32,8 @@ pub struct Args {
     count: usize,
     /// Where the parameters lie: uniform u_j = j/(N-1) (ends included, N >= 2) or midpoint
     /// u_j = (j + 1/2)/N.
-    #[arg(long, value_enum, default_value_t = Scheme::Uniform)]
-    scheme: Scheme,
+    #[arg(long, value_enum, default_value_t = SchemeArg::Uniform)]
+    scheme: SchemeArg,
     #[command(flatten)]
     threads: ThreadsArgs,
     #[command(flatten)]
@@ -44,35 +42,18 @@ pub struct Args {
 
 /// How the `N` parameter values are placed in `[0, 1]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Scheme {
+pub enum SchemeArg {
     /// u_j = j / (N - 1), j = 0 .. N - 1: both ends included; needs N >= 2.
     Uniform,
     /// u_j = (j + 1/2) / N: the mid-points of N equal cells.
     Midpoint,
 }
 
-impl Scheme {
-    /// The `count` parameter values of the scheme.
-    ///
-    /// # Errors
-    /// When `count` is too small for the scheme.
-    pub fn parameters(self, count: usize) -> Result<Vec<f64>> {
-        match self {
-            Scheme::Uniform if count < 2 => bail!(
-                "--count must be at least 2 for --scheme uniform (u_j = j / (N - 1) includes \
-                 both ends), got {count}"
-            ),
-            Scheme::Uniform => {
-                let last = (count - 1) as f64;
-                Ok((0..count).map(|j| j as f64 / last).collect())
-            }
-            Scheme::Midpoint if count < 1 => {
-                bail!("--count must be at least 1 for --scheme midpoint, got 0")
-            }
-            Scheme::Midpoint => {
-                let n = count as f64;
-                Ok((0..count).map(|j| (j as f64 + 0.5) / n).collect())
-            }
+impl From<SchemeArg> for Scheme {
+    fn from(s: SchemeArg) -> Self {
+        match s {
+            SchemeArg::Uniform => Scheme::Uniform,
+            SchemeArg::Midpoint => Scheme::Midpoint,
         }
     }
 }
@@ -82,80 +63,37 @@ pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     let output = args.output.open()?;
     let population = input::load(&args.population)?;
-    let samples = sample(&population, args.scheme, args.count)?;
-    output.write_with(|out| Ok(write_population_to(out, &samples)?))
-}
-
-/// The points population of `population` sampled at the `count` parameters of `scheme`
-/// (see the module docs).
-///
-/// # Errors
-/// When `population` is a points population, `count` is too small for `scheme`, or the
-/// samples would be too many.
-pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<Population> {
-    let n = count;
-    let shapes = match population {
-        Population::Curves(curves) => {
-            check_size(Some(n), population)?;
-            let parameters = scheme.parameters(n)?;
-            curves
-                .par_iter()
-                .map(|c| PointShape {
-                    name: c.name.clone(),
-                    points: parameters.iter().map(|&u| c.point(u)).collect(),
-                    grid: None,
-                })
-                .collect()
-        }
-        Population::Surfaces(surfaces) => {
-            check_size(n.checked_mul(n), population)?;
-            let parameters = scheme.parameters(n)?;
-            surfaces
-                .par_iter()
-                .map(|s| PointShape {
-                    name: s.name.clone(),
-                    points: parameters
-                        .iter()
-                        .flat_map(|&u| parameters.iter().map(move |&v| s.point(u, v)))
-                        .collect(),
-                    grid: Some((n, n)),
-                })
-                .collect()
-        }
-        Population::Points(_) => {
+    // The flags' own checks, so that a refusal names them; the library checks again.
+    let n = args.count;
+    match (&population, args.scheme) {
+        (Population::Points(_), _) => {
             bail!("sample needs curves or surfaces, but the population holds points")
         }
+        (_, SchemeArg::Uniform) if n < 2 => bail!(
+            "--count must be at least 2 for --scheme uniform (u_j = j / (N - 1) includes \
+             both ends), got {n}"
+        ),
+        (_, SchemeArg::Midpoint) if n < 1 => {
+            bail!("--count must be at least 1 for --scheme midpoint, got 0")
+        }
+        _ => {}
+    }
+    let per_shape = match population {
+        Population::Surfaces(_) => n.checked_mul(n),
+        _ => Some(n),
     };
-    Ok(Population::Points(shapes))
-}
-
-/// Refuses more than [`MAX_COORDINATES`] coordinates for `per_shape` points per shape
-/// (`None` when that count overflowed).
-fn check_size(per_shape: Option<usize>, population: &Population) -> Result<()> {
     let total = per_shape
         .and_then(|p| p.checked_mul(population.len()))
         .and_then(|p| p.checked_mul(population.dim()));
-    match total {
-        Some(total) if total <= MAX_COORDINATES => Ok(()),
-        _ => bail!(
-            "--count would sample more than {MAX_COORDINATES} coordinates in all ({} shapes \
-             of dimension {}): choose a smaller --count",
+    let max = splinessm_geometry::limits::MAX_COORDINATES;
+    if total.is_none_or(|t| t > max) {
+        bail!(
+            "--count would sample more than {max} coordinates in all ({} shapes of dimension \
+             {}): choose a smaller --count",
             population.len(),
             population.dim()
-        ),
+        );
     }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn uniform_includes_both_ends_and_midpoint_neither() {
-        assert_eq!(Scheme::Uniform.parameters(3).unwrap(), vec![0.0, 0.5, 1.0]);
-        assert_eq!(Scheme::Midpoint.parameters(2).unwrap(), vec![0.25, 0.75]);
-        assert_eq!(Scheme::Midpoint.parameters(1).unwrap(), vec![0.5]);
-        assert!(Scheme::Uniform.parameters(1).is_err());
-        assert!(Scheme::Midpoint.parameters(0).is_err());
-    }
+    let samples = sample(&population, args.scheme.into(), n)?;
+    output.write_with(|out| Ok(write_population_to(out, &samples)?))
 }
