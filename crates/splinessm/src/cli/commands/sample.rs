@@ -13,8 +13,8 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use splinessm::{sample, Population, Scheme};
-use splinessm_io::write_population_to;
+use splinessm::{sample, Format, Population, Scheme};
+use splinessm_io::write_population_as;
 
 use crate::convert::ThreadsArgs;
 use crate::input;
@@ -95,5 +95,7 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let samples = sample(&population, args.scheme.into(), n)?;
-    output.write_with(|out| Ok(write_population_to(out, &samples)?))
+    // In the format the file name asks for (.npy, .csv, else the population file).
+    let format = args.output.path().map_or(Format::Json, Format::of_path);
+    output.write_with(|out| Ok(write_population_as(out, &samples, format)?))
 }
