@@ -86,7 +86,14 @@ impl ShapeModel {
     /// Flat control points (or landmarks) of `mean + sum_m b_m sqrt(lambda_m) phi_m`;
     /// missing `b_m` are 0.
     pub fn synthesize_flat(&self, b: &[f64]) -> Vec<f64> {
-        let (mean, modes): (&[f64], Vec<&[f64]>) = match &self.geometry {
+        self.geometry.synthesize_flat(&self.eigenvalues, b)
+    }
+}
+
+impl ModelGeometry {
+    /// Flat control points (or landmarks) of the mean and of every mode.
+    pub fn flats(&self) -> (&[f64], Vec<&[f64]>) {
+        match self {
             ModelGeometry::Curves { mean, modes } => (
                 mean.control_flat(),
                 modes.iter().map(|m| m.control_flat()).collect(),
@@ -98,10 +105,16 @@ impl ShapeModel {
             ModelGeometry::Points { mean, modes, .. } => {
                 (mean, modes.iter().map(Vec::as_slice).collect())
             }
-        };
+        }
+    }
+
+    /// Flat control points (or landmarks) of `mean + sum_m b_m sqrt(lambda_m) phi_m` for
+    /// the model's `eigenvalues`; missing `b_m` are 0 (eq. 9b: `b` in standard deviations).
+    pub fn synthesize_flat(&self, eigenvalues: &[f64], b: &[f64]) -> Vec<f64> {
+        let (mean, modes) = self.flats();
         let mut out = mean.to_vec();
         for (m, phi) in modes.iter().enumerate() {
-            let w = b.get(m).copied().unwrap_or(0.0) * self.eigenvalues[m].max(0.0).sqrt();
+            let w = b.get(m).copied().unwrap_or(0.0) * eigenvalues[m].max(0.0).sqrt();
             for (o, p) in out.iter_mut().zip(phi.iter()) {
                 *o += w * p;
             }

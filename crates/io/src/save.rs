@@ -112,19 +112,27 @@ pub fn save_population(population: &Population, path: &Path) -> Result<(), Popul
     // Validate and encode before touching the file system.
     let mut bytes = Vec::new();
     write_population_as(&mut bytes, population, format)?;
+    write_atomic(path, &bytes).map_err(PopulationError::Write)
+}
+
+/// Writes `bytes` to `path` through a temporary file beside it (`.splinessm-*.tmp`),
+/// renamed over `path` when complete: a reader sees the old file or the new one, never a
+/// part.
+///
+/// # Errors
+/// The operating system's error when the file cannot be created, written or renamed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let io = PopulationError::Write;
     let mut tmp = tempfile::Builder::new()
         .prefix(".splinessm-")
         .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
-    tmp.write_all(&bytes).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
+        .tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
 }
 

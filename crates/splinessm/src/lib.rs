@@ -55,7 +55,6 @@ mod covariance;
 mod error;
 mod evaluate;
 mod examples;
-mod files;
 mod fitting;
 mod model;
 mod optimize;

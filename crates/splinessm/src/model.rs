@@ -112,32 +112,12 @@ impl ShapeModel {
 
     /// Flat control points (or landmarks) of the mean and of every mode.
     fn flats(&self) -> (&[f64], Vec<&[f64]>) {
-        match &self.geometry {
-            ModelGeometry::Curves { mean, modes } => (
-                mean.control_flat(),
-                modes.iter().map(|m| m.control_flat()).collect(),
-            ),
-            ModelGeometry::Surfaces { mean, modes } => (
-                mean.control_flat(),
-                modes.iter().map(|m| m.control_flat()).collect(),
-            ),
-            ModelGeometry::Points { mean, modes, .. } => {
-                (mean, modes.iter().map(Vec::as_slice).collect())
-            }
-        }
+        self.geometry.flats()
     }
 
     /// Flat control points of `mean + sum_m b_m sqrt(lambda_m) phi_m` (missing `b_m` are 0).
     pub fn synthesize_flat(&self, b: &[f64]) -> Vec<f64> {
-        let (mean, modes) = self.flats();
-        let mut out = mean.to_vec();
-        for (m, phi) in modes.iter().enumerate() {
-            let w = b.get(m).copied().unwrap_or(0.0) * self.eigenvalues[m].max(0.0).sqrt();
-            for (o, p) in out.iter_mut().zip(phi.iter()) {
-                *o += w * p;
-            }
-        }
-        out
+        self.geometry.synthesize_flat(&self.eigenvalues, b)
     }
 
     /// The shape `mean + sum_m b_m sqrt(lambda_m) phi_m` (`b` in standard deviations) as a
@@ -386,7 +366,7 @@ impl ShapeModel {
         let path = path.as_ref();
         let mut bytes = Vec::new();
         self.write_to(&mut bytes)?;
-        crate::files::write_atomic(path, &bytes)
+        Ok(splinessm_io::write_atomic(path, &bytes)?)
     }
 
     /// Loads a model file.

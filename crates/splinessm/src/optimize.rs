@@ -186,6 +186,31 @@ pub struct Optimized {
     pub outcome: Outcome,
 }
 
+/// What the report needs of an optimizer's outcome, whatever the kind of shape.
+struct Run<'a> {
+    history: &'a [Record],
+    lambda_cut: f64,
+    initial: &'a splinessm_mdl::Evaluation,
+    last: &'a splinessm_mdl::Evaluation,
+    termination: Termination,
+    seconds: f64,
+    n_shapes: usize,
+}
+
+impl<'a> Run<'a> {
+    fn of<R>(o: &'a splinessm_mdl::Optimization<R>) -> Self {
+        Self {
+            history: &o.history,
+            lambda_cut: o.lambda_cut,
+            initial: &o.initial,
+            last: &o.last,
+            termination: o.termination,
+            seconds: o.seconds,
+            n_shapes: o.reparams.len(),
+        }
+    }
+}
+
 /// `N` landmarks `S_i(R_i(u_j))`, `u_j = (j + 1/2) / N`, of each curve.
 fn curve_landmarks(
     curves: &[BSplineCurve],
@@ -348,26 +373,19 @@ pub fn optimize(
         before: landmark_quality(&before, grid, weighting)?,
         after: landmark_quality(&after, grid, weighting)?,
     };
-    let (history, lambda_cut, initial, last, termination, seconds, n_shapes) = match &outcome {
-        Outcome::Curves(o) => (
-            o.history.clone(),
-            o.lambda_cut,
-            &o.initial,
-            &o.last,
-            o.termination,
-            o.seconds,
-            o.reparams.len(),
-        ),
-        Outcome::Surfaces(o) => (
-            o.history.clone(),
-            o.lambda_cut,
-            &o.initial,
-            &o.last,
-            o.termination,
-            o.seconds,
-            o.reparams.len(),
-        ),
+    let run = match &outcome {
+        Outcome::Curves(o) => Run::of(o),
+        Outcome::Surfaces(o) => Run::of(o),
     };
+    let (history, lambda_cut, initial, last, termination, seconds, n_shapes) = (
+        run.history.to_vec(),
+        run.lambda_cut,
+        run.initial,
+        run.last,
+        run.termination,
+        run.seconds,
+        run.n_shapes,
+    );
     let report = OptimizationReport {
         population: String::new(),
         n_shapes,
