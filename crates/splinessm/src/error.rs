@@ -59,6 +59,9 @@ pub enum Error {
     /// An example population could not be built.
     #[error(transparent)]
     Example(#[from] splinessm_paper::ExampleError),
+    /// A figure could not be drawn.
+    #[error("drawing a figure: {0}")]
+    Plot(#[from] splinessm_plot::PlotError),
     /// A model file is not valid.
     #[error("model file: {0}")]
     ModelFile(String),

@@ -55,6 +55,7 @@ mod covariance;
 mod error;
 mod evaluate;
 mod examples;
+mod figures;
 mod fitting;
 mod model;
 mod optimize;
@@ -71,6 +72,7 @@ pub use evaluate::{
     QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 pub use examples::{example_population, ExampleName, SamplingScheme};
+pub use figures::{model_figure, optimization_figures, quality_figure};
 pub use fitting::{
     fit, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit, SWING_OVER_MAX,
     SWING_SHARE,

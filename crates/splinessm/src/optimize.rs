@@ -13,7 +13,7 @@ pub use splinessm_mdl::{CurveOptimization, Integration, Record, SurfaceOptimizat
 
 use crate::error::{Error, Result};
 use crate::evaluate::{quality_of, weighting_name, Quality, QualityOptions, Weighting};
-use crate::population::{CurveShape, Population, SurfaceShape};
+use crate::population::{CurveShape, PointShape, Population, SurfaceShape};
 use splinessm_covariance::PointPopulation;
 
 /// Most landmarks per direction on a surface (`N x N` per shape).
@@ -184,6 +184,61 @@ pub struct Optimized {
     pub quality: BeforeAfter<Quality>,
     /// The optimizer's outcome.
     pub outcome: Outcome,
+}
+
+impl Optimized {
+    /// `history.csv`: a header `iteration,description_length,gradient_norm,seconds` and one
+    /// row per iteration.
+    pub fn history_csv(&self) -> String {
+        let mut out = String::from("iteration,description_length,gradient_norm,seconds\n");
+        for r in &self.history {
+            out.push_str(&format!(
+                "{},{},{},{}\n",
+                r.iteration, r.value, r.gradient_norm, r.seconds
+            ));
+        }
+        out
+    }
+
+    /// The landmarks at the optimized correspondence as a points population, with the
+    /// shapes' names (a grid for surfaces).
+    pub fn landmarks(&self) -> Population {
+        Population::Points(
+            crate::population::names(&self.population)
+                .into_iter()
+                .zip(&self.landmarks_after)
+                .map(|(name, pts)| PointShape {
+                    name,
+                    points: pts.clone(),
+                    grid: self.grid,
+                })
+                .collect(),
+        )
+    }
+
+    /// Writes `optimized.json` (the population with its reparameterizations),
+    /// `history.csv`, `landmarks.json` and `report.json` (pretty JSON, keys in alphabetical
+    /// order) into `dir`, each atomically. The figures are
+    /// [`crate::optimization_figures`].
+    ///
+    /// # Errors
+    /// [`Error::Io`] or [`Error::Population`] when a file cannot be written.
+    pub fn write_files(&self, dir: &std::path::Path) -> Result<()> {
+        let atomic = |name: &str, bytes: &[u8]| splinessm_io::write_atomic(&dir.join(name), bytes);
+        atomic(
+            "optimized.json",
+            splinessm_io::write_population(&self.population)?.as_bytes(),
+        )?;
+        atomic("history.csv", self.history_csv().as_bytes())?;
+        atomic(
+            "landmarks.json",
+            splinessm_io::write_population(&self.landmarks())?.as_bytes(),
+        )?;
+        let mut report = serde_json::to_string_pretty(&serde_json::to_value(&self.report)?)?;
+        report.push('\n');
+        atomic("report.json", report.as_bytes())?;
+        Ok(())
+    }
 }
 
 /// What the report needs of an optimizer's outcome, whatever the kind of shape.

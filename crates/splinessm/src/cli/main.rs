@@ -14,7 +14,6 @@
 
 mod commands;
 mod convert;
-mod figures;
 mod input;
 mod output;
 

@@ -13,7 +13,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use serde_json::json;
 use splinessm::{
@@ -22,7 +22,6 @@ use splinessm::{
 };
 
 use crate::convert::ThreadsArgs;
-use crate::figures::write_quality_plot;
 use crate::input;
 use crate::output::{distinct_outputs, OutputArgs};
 
@@ -182,11 +181,12 @@ pub fn run(args: Args) -> Result<()> {
             || args.population.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
-        write_quality_plot(
+        splinessm::quality_figure(
             path,
             &format!("quality of the model of {name} ({} shapes)", q.n_shapes),
             &[("model", &q.quality())],
-        )?;
+        )
+        .context("writing the quality plot")?;
     }
     Ok(())
 }

@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use splinessm::{AlignOptions, ModelOptions, Population, ShapeModel};
-use splinessm_plot::{model_plot, ModeShapes};
 
 use crate::convert::ComputeArgs;
 use crate::input;
@@ -80,31 +79,7 @@ pub fn write_variations(model: &ShapeModel, k: f64, n_modes: usize, out: &Output
         .context("writing the variations")
 }
 
-/// Points of a one-shape population to draw in the plane: the curve sampled at 200
-/// parameters, or the landmarks in order; `None` unless 2-D curves or 2-D point sets
-/// without a grid.
-fn drawable(shape: &Population) -> Option<Vec<[f64; 2]>> {
-    match shape {
-        Population::Curves(c) if c[0].dim() == 2 => Some(
-            (0..=PLOT_SAMPLES)
-                .map(|j| {
-                    let p = c[0].point(j as f64 / PLOT_SAMPLES as f64);
-                    [p[0], p[1]]
-                })
-                .collect(),
-        ),
-        Population::Points(p) if p[0].grid.is_none() && p[0].points[0].len() == 2 => {
-            Some(p[0].points.iter().map(|q| [q[0], q[1]]).collect())
-        }
-        _ => None,
-    }
-}
-
-/// Parameters at which a mode's curves are drawn, less one.
-const PLOT_SAMPLES: usize = 200;
-
-/// Draws the model (spectrum, and the first `n_modes` modes of 2-D shapes as mean -/+ k sd)
-/// into `path`; says on standard error when the modes cannot be drawn.
+/// Draws the model into `path`; says on standard error when the modes cannot be drawn.
 pub fn write_plot(
     model: &ShapeModel,
     k: f64,
@@ -112,31 +87,15 @@ pub fn write_plot(
     title: &str,
     path: &Path,
 ) -> Result<()> {
-    let mean_pts = drawable(&model.mean()?);
-    let mut panels = Vec::new();
-    if let Some(mean_pts) = &mean_pts {
-        for m in 0..n_modes.min(model.n_modes()) {
-            let mut b = vec![0.0; m + 1];
-            let mut side = |sign: f64| -> Result<Vec<[f64; 2]>> {
-                b[m] = sign * k;
-                Ok(drawable(&model.synthesize(&b, "side")?).unwrap_or_default())
-            };
-            let (minus, plus) = (side(-1.0)?, side(1.0)?);
-            panels.push(ModeShapes {
-                mode: m + 1,
-                explained: model.explained_variance.get(m).copied().unwrap_or(0.0),
-                minus,
-                mean: mean_pts.clone(),
-                plus,
-            });
-        }
-    } else {
+    let drawn = splinessm::model_figure(model, k, n_modes, title, path)
+        .context("writing the model plot")?;
+    if !drawn {
         eprintln!(
             "note: {} shows the spectrum only: modes are drawn for 2-D curves and 2-D point sets",
             path.display()
         );
     }
-    model_plot(path, title, &model.explained_variance, &panels, k).context("writing the model plot")
+    Ok(())
 }
 
 /// Runs the command.

@@ -14,23 +14,17 @@
 //!   `quality.svg` (the three measures against the number of modes, before and after).
 
 use std::io::{IsTerminal, Write};
-use std::path::Path;
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use splinessm::{
-    optimize, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Outcome, PointShape,
-    Population, Record,
+    optimize, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population, Record,
 };
-use splinessm_geometry::BSplineCurve;
-use splinessm_io::write_population_to;
-use splinessm_plot::{curves_plot, functions_plot, line_chart, Series};
 
 use crate::convert::{FormulationArg, ThreadsArgs};
-use crate::figures::write_quality_plot;
 use crate::input;
-use crate::output::{check_dir, OutputArgs, StagedDir};
+use crate::output::{check_dir, StagedDir};
 
 /// `--method` of the optimization.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -143,13 +137,6 @@ fn progress_bar(args: &Args) -> ProgressBar {
     b
 }
 
-fn xy(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
-    points
-        .iter()
-        .map(|p| [p[0], p.get(1).copied().unwrap_or(0.0)])
-        .collect()
-}
-
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
@@ -179,242 +166,11 @@ pub fn run(args: Args) -> Result<()> {
     let mut result = result?;
     result.report.population = args.population.display().to_string();
     let stage = StagedDir::new(&args.dir)?;
-    write_common(stage.path(), &result)?;
-    let landmark_plots = match (&pop, &result.outcome) {
-        (Population::Curves(shapes), Outcome::Curves(o)) => {
-            let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
-            plots(
-                stage.path(),
-                o,
-                &curves,
-                &result.landmarks_before,
-                &result.landmarks_after,
-            )?;
-            "landmarks.svg, landmarks-initial.svg"
-        }
-        (Population::Surfaces(shapes), Outcome::Surfaces(o)) => {
-            let surfaces: Vec<_> = shapes.iter().map(|s| s.surface.clone()).collect();
-            surface_plots(stage.path(), o, &surfaces, &result.landmarks_after)?;
-            "landmarks.svg"
-        }
-        _ => unreachable!("the outcome is of the population's kind"),
-    };
+    result.write_files(stage.path())?;
+    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result)?;
     stage.commit()?;
     print_summary(&args, &result, landmark_plots)?;
     Ok(())
-}
-
-/// The files written alike for curves and surfaces: `optimized.json`, `history.csv`,
-/// `landmarks.json` (the landmarks after, with the shapes' names; `grid` for surfaces),
-/// `report.json`, `dl.svg` (Fig. 13b) and `quality.svg`.
-fn write_common(dir: &Path, result: &Optimized) -> Result<()> {
-    let file = |name: &str| OutputArgs::to(dir.join(name), true);
-    file("optimized.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &result.population)?))?;
-    write_history(&file("history.csv").open()?, &result.history)?;
-    let landmarks = Population::Points(
-        splinessm::names(&result.population)
-            .into_iter()
-            .zip(&result.landmarks_after)
-            .map(|(name, pts)| PointShape {
-                name,
-                points: pts.clone(),
-                grid: result.grid,
-            })
-            .collect(),
-    );
-    file("landmarks.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(write_population_to(w, &landmarks)?))?;
-    let report = serde_json::to_value(&result.report)?;
-    file("report.json")
-        .open()?
-        .write_with(|w: &mut dyn Write| {
-            serde_json::to_writer_pretty(&mut *w, &report)?;
-            writeln!(w)?;
-            Ok(())
-        })?;
-    let dl = Series::new(
-        "description length",
-        result
-            .history
-            .iter()
-            .map(|r| (r.iteration as f64, r.value))
-            .collect(),
-    );
-    line_chart(
-        &dir.join("dl.svg"),
-        "Description length (eq. 47a)",
-        "iteration",
-        "DL",
-        &[dl],
-        false,
-    )?;
-    write_quality_plot(
-        &dir.join("quality.svg"),
-        "quality of the landmark models",
-        &[
-            ("initial correspondence", &result.quality.before),
-            ("optimized", &result.quality.after),
-        ],
-    )
-}
-
-fn plots(
-    dir: &Path,
-    result: &splinessm_mdl::CurveOptimization,
-    curves: &[BSplineCurve],
-    before: &[Vec<Vec<f64>>],
-    after: &[Vec<Vec<f64>>],
-) -> Result<()> {
-    let fns: Vec<Series> = result
-        .reparams
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            Series::new(
-                format!("R_{}(u)", i + 1),
-                (0..=200)
-                    .map(|k| k as f64 / 200.0)
-                    .map(|u| (u, r.eval(u)))
-                    .collect(),
-            )
-        })
-        .collect();
-    functions_plot(
-        &dir.join("reparams.svg"),
-        "Optimized reparameterizations",
-        &fns,
-    )?;
-    let dense: Vec<Vec<[f64; 2]>> = curves
-        .iter()
-        .map(|c| {
-            xy(&(0..=400)
-                .map(|k| c.point(k as f64 / 400.0))
-                .collect::<Vec<_>>())
-        })
-        .collect();
-    // The first shapes side by side, three to a row, so that their landmarks can be compared.
-    let shown = dense.len().min(6);
-    let extent = |k: usize| {
-        let v = || dense.iter().take(shown).flatten().map(move |p| p[k]);
-        v().fold(f64::MIN, f64::max) - v().fold(f64::MAX, f64::min)
-    };
-    let (width, height) = (extent(0), extent(1));
-    let cols = if width > 2.0 * height { 1 } else { 3 };
-    let shift = |pts: &[[f64; 2]], i: usize| {
-        pts.iter()
-            .map(|p| {
-                [
-                    p[0] + 1.2 * width * (i % cols) as f64,
-                    p[1] - 1.3 * height * (i / cols) as f64,
-                ]
-            })
-            .collect::<Vec<_>>()
-    };
-    let stacked: Vec<Vec<[f64; 2]>> = dense
-        .iter()
-        .take(shown)
-        .enumerate()
-        .map(|(i, c)| shift(c, i))
-        .collect();
-    let marks = |lm: &[Vec<Vec<f64>>]| -> Vec<Vec<[f64; 2]>> {
-        lm.iter()
-            .take(shown)
-            .enumerate()
-            .map(|(i, l)| shift(&xy(l), i))
-            .collect()
-    };
-    curves_plot(
-        &dir.join("landmarks.svg"),
-        "Landmarks at the optimized correspondence (first shapes)",
-        &stacked,
-        Some(&marks(after)),
-    )?;
-    curves_plot(
-        &dir.join("landmarks-initial.svg"),
-        "Landmarks before the optimization (first shapes)",
-        &stacked,
-        Some(&marks(before)),
-    )?;
-    Ok(())
-}
-
-/// The surface plots: the parameter grids of the `R_i` (Fig. 15(d-e)) and the landmarks.
-fn surface_plots(
-    dir: &Path,
-    result: &splinessm::SurfaceOptimization,
-    surfaces: &[splinessm_geometry::BSplineSurface],
-    after: &[Vec<Vec<f64>>],
-) -> Result<()> {
-    // Fig. 15(d-e): the parameter grid of each R_i (shape 2's and on), iso-lines side by side.
-    let mut lines: Vec<Vec<[f64; 2]>> = Vec::new();
-    for (i, r) in result.reparams.iter().enumerate().skip(1).take(4) {
-        let off = 1.2 * (i - 1) as f64;
-        for k in 0..=10 {
-            let c = k as f64 / 10.0;
-            lines.push(
-                (0..=50)
-                    .map(|j| r.eval(c, j as f64 / 50.0))
-                    .map(|[x, y]| [x + off, y])
-                    .collect(),
-            );
-            lines.push(
-                (0..=50)
-                    .map(|j| r.eval(j as f64 / 50.0, c))
-                    .map(|[x, y]| [x + off, y])
-                    .collect(),
-            );
-        }
-    }
-    curves_plot(
-        &dir.join("reparams.svg"),
-        "Optimized reparameterizations R_i (shapes 2-5), iso-parameter lines",
-        &lines,
-        None,
-    )?;
-    let span = surfaces[0]
-        .control_flat()
-        .chunks(surfaces[0].dim())
-        .map(|p| p[0])
-        .fold(f64::MIN, f64::max)
-        - surfaces[0]
-            .control_flat()
-            .chunks(surfaces[0].dim())
-            .map(|p| p[0])
-            .fold(f64::MAX, f64::min);
-    let marks: Vec<Vec<[f64; 2]>> = after
-        .iter()
-        .take(4)
-        .enumerate()
-        .map(|(i, l)| {
-            l.iter()
-                .map(|p| [p[0] + 1.15 * span * i as f64, p[1]])
-                .collect()
-        })
-        .collect();
-    curves_plot(
-        &dir.join("landmarks.svg"),
-        "Landmarks at the optimized correspondence (x-y, shapes 1-4)",
-        &[],
-        Some(&marks),
-    )?;
-    Ok(())
-}
-
-fn write_history(out: &crate::output::Output, history: &[splinessm_mdl::Record]) -> Result<()> {
-    out.write_with(|w: &mut dyn Write| {
-        writeln!(w, "iteration,description_length,gradient_norm,seconds")?;
-        for r in history {
-            writeln!(
-                w,
-                "{},{},{},{}",
-                r.iteration, r.value, r.gradient_norm, r.seconds
-            )?;
-        }
-        Ok(())
-    })
 }
 
 /// The two lines printed at the end; `plots` names the landmark plots written.
