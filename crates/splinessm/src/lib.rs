@@ -60,6 +60,7 @@ mod fitting;
 mod model;
 mod optimize;
 mod population;
+pub mod studies;
 
 pub use align::{align, align_counted, AlignOptions};
 pub use covariance::{

@@ -131,8 +131,6 @@ impl ThreadsArgs {
     }
 }
 
-pub use splinessm::{formulation_name, method_name};
-
 /// Refuses `--landmarks N` when the landmarks (`N` per curve, `N x N` per surface) would
 /// have more coordinates than the library samples at once.
 pub fn check_landmarks(n: usize, pop: &splinessm::Population) -> Result<()> {

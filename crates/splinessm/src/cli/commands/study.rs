@@ -13,13 +13,7 @@
 mod reparam;
 mod surface;
 
-use std::io::Write;
-use std::path::Path;
-
 use anyhow::Result;
-use splinessm_covariance::{Covariance, Par};
-
-use crate::output::OutputArgs;
 
 /// Arguments of `splinessm study`.
 #[derive(clap::Args, Debug)]
@@ -47,42 +41,4 @@ pub fn run(args: Args) -> Result<()> {
         Study::Reparam(a) => reparam::run(a),
         Study::Surface(a) => surface::run(a),
     }
-}
-
-/// Writes a CSV table (header, then rows) atomically.
-fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
-    OutputArgs::to(path.to_path_buf(), true)
-        .open()?
-        .write_with(|w: &mut dyn Write| {
-            let mut csv = csv::Writer::from_writer(w);
-            csv.write_record(header)?;
-            for row in rows {
-                csv.write_record(row)?;
-            }
-            csv.flush()?;
-            Ok(())
-        })
-}
-
-/// Writes text atomically.
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    OutputArgs::to(path.to_path_buf(), true)
-        .open()?
-        .write_with(|w: &mut dyn Write| Ok(w.write_all(text.as_bytes())?))
-}
-
-/// `|C|` (eq. 48) and `λ1` of a covariance.
-fn norm_and_lambda1(c: &Covariance) -> Result<(f64, f64)> {
-    let lambda1 = c
-        .spectrum(Par::Seq)?
-        .eigenvalues
-        .first()
-        .copied()
-        .unwrap_or(0.0);
-    Ok((c.frobenius(Par::Seq), lambda1))
-}
-
-/// A number for a CSV cell: every digit that round-trips.
-fn cell(x: f64) -> String {
-    format!("{x:e}")
 }

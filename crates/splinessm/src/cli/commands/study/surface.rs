@@ -17,28 +17,13 @@
 //! For each kind and formulation, the error `|C_n - C_ref|_F / |C_ref|_F` of `n = 1 ..
 //! --max-points` Gauss points per span (per direction) against `--reference` points.
 
-use std::fmt::Write as _;
+use std::io::Write;
 use std::path::PathBuf;
 
-use std::io::Write;
-
 use anyhow::{bail, Result};
-use splinessm_covariance::{
-    surface_covariance, Covariance, CovarianceOptions, Formulation, Method, Par, SurfacePopulation,
-};
 use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
-use splinessm_geometry::SurfaceReparam;
-use splinessm_paper::{cellwise_reparam, smooth_reparam};
-use splinessm_plot::{chart, Chart, Legend, Mark, Series};
 
-use super::{cell, norm_and_lambda1, write_csv, write_text};
 use crate::output::{check_dir, StagedDir};
-
-/// Amplitude of the smooth reparameterizations (in parameter units).
-const SMOOTH_AMPLITUDE: f64 = 0.06;
-/// Amplitude of the cell-preserving reparameterizations (at most 0.02 inside a span of
-/// 1/9; `det J > 0` holds up to about 0.055).
-const CELLWISE_AMPLITUDE: f64 = 0.04;
 
 /// Arguments of `splinessm study surface`.
 #[derive(clap::Args, Debug)]
@@ -62,26 +47,6 @@ pub struct Args {
     force: bool,
 }
 
-/// One row of the results.
-struct Row {
-    case: &'static str,
-    formulation: Formulation,
-    points: usize,
-    norm: f64,
-    lambda1: f64,
-    error: f64,
-}
-
-fn gauss(pop: &SurfacePopulation, formulation: Formulation, n: usize) -> Result<Covariance> {
-    let options = CovarianceOptions {
-        formulation,
-        method: Some(Method::Gauss),
-        points: Some(n),
-        par: Par::Seq,
-    };
-    Ok(surface_covariance(pop, &options)?)
-}
-
 /// Runs the study.
 pub fn run(args: Args) -> Result<()> {
     if args.max_points == 0 || args.reference > MAX_GAUSS_POINTS {
@@ -94,121 +59,15 @@ pub fn run(args: Args) -> Result<()> {
             args.max_points
         );
     }
-    let max = args.max_points.min(MAX_GAUSS_POINTS);
     check_dir(&args.dir, args.force, "-o")?;
-    let surfaces = splinessm_paper::plane_bump(splinessm_paper::PAPER_N_SHAPES)?;
-    let ns = surfaces.len();
-    let knots = surfaces[0].knots_u().clone();
-    let cases: [(&'static str, Vec<Option<SurfaceReparam>>); 2] = [
-        (
-            "smooth",
-            (0..ns)
-                .map(|k| Ok(Some(smooth_reparam(k, ns, SMOOTH_AMPLITUDE)?)))
-                .collect::<Result<_>>()?,
-        ),
-        (
-            "cell-preserving",
-            (0..ns)
-                .map(|k| Ok(Some(cellwise_reparam(&knots, k, ns, CELLWISE_AMPLITUDE)?)))
-                .collect::<Result<_>>()?,
-        ),
-    ];
-    let mut rows = Vec::new();
-    for (name, reparams) in &cases {
-        let pop = SurfacePopulation::try_new(surfaces.clone(), reparams.clone())?;
-        for formulation in [Formulation::I, Formulation::II] {
-            eprintln!(
-                "{name}, formulation {}: reference with {} points per span, then 1 .. {max}",
-                crate::convert::formulation_name(formulation),
-                args.reference
-            );
-            let reference = gauss(&pop, formulation, args.reference)?;
-            let (norm, lambda1) = norm_and_lambda1(&reference)?;
-            rows.push(Row {
-                case: name,
-                formulation,
-                points: args.reference,
-                norm,
-                lambda1,
-                error: 0.0,
-            });
-            for n in 1..=max {
-                let c = gauss(&pop, formulation, n)?;
-                let error = relative_difference(&reference, &c);
-                let (norm, lambda1) = norm_and_lambda1(&c)?;
-                rows.push(Row {
-                    case: name,
-                    formulation,
-                    points: n,
-                    norm,
-                    lambda1,
-                    error,
-                });
-            }
-        }
-    }
     // Every file is staged and moved into place at the end: a failure leaves no part.
     let staged = StagedDir::new(&args.dir)?;
-    let dir = staged.path();
-    let table: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.case.to_string(),
-                crate::convert::formulation_name(r.formulation).to_string(),
-                r.points.to_string(),
-                cell(r.norm),
-                cell(r.lambda1),
-                cell(r.error),
-            ]
-        })
-        .collect();
-    write_csv(
-        &dir.join("surface.csv"),
-        &[
-            "reparameterization",
-            "formulation",
-            "points",
-            "norm",
-            "lambda1",
-            "error",
-        ],
-        &table,
+    let summary = splinessm::studies::surface_study(
+        args.max_points,
+        args.reference,
+        staged.path(),
+        &mut |line| eprintln!("{line}"),
     )?;
-    let mut c = Chart::new(
-        &format!(
-            "plane-bump, one reparameterization per shape: Gauss error against {} points",
-            args.reference
-        ),
-        "Gauss points per span (per direction)",
-        "|C_n - C_ref| / |C_ref|",
-    )
-    .log_y(true)
-    .legend(Legend::UpperRight);
-    for (k, (name, _)) in cases.iter().enumerate() {
-        for (j, formulation) in [Formulation::I, Formulation::II].into_iter().enumerate() {
-            let points: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r.case == *name && r.formulation == formulation)
-                .filter(|r| r.points != args.reference)
-                .map(|r| (r.points as f64, r.error))
-                .collect();
-            let tag = crate::convert::formulation_name(formulation);
-            c = c.with_color(
-                Series::new(format!("F{tag}, {name}"), points),
-                Mark::LineMarkers,
-                2 * k + j,
-            );
-        }
-    }
-    chart(&dir.join("surface-errors.svg"), &c)?;
-    for (name, reparams) in &cases {
-        if let Some(Some(r)) = reparams.first() {
-            plot_grid(&dir.join(format!("reparam-{name}.svg")), name, r)?;
-        }
-    }
-    let summary = summary(&rows, args.reference, max);
-    write_text(&dir.join("summary.txt"), &summary)?;
     staged.commit()?;
     write!(std::io::stdout(), "{summary}")?;
     writeln!(
@@ -217,85 +76,4 @@ pub fn run(args: Args) -> Result<()> {
         args.dir.display()
     )?;
     Ok(())
-}
-
-/// The image under `R` of the lines `u = k/18` and `v = k/18` (the shapes' knot lines are
-/// those of even `k`).
-fn plot_grid(path: &std::path::Path, name: &str, r: &SurfaceReparam) -> Result<()> {
-    let t: Vec<f64> = (0..=200).map(|k| k as f64 / 200.0).collect();
-    let mut c = Chart::new(
-        &format!("R of shape 1 ({name}): images of u, v = k/18"),
-        "R_u",
-        "R_v",
-    )
-    .x_range(0.0, 1.0)
-    .y_range(0.0, 1.0)
-    .size(640, 640)
-    .legend(Legend::Hidden);
-    for k in 0..=18 {
-        let a = k as f64 / 18.0;
-        let line = |f: &dyn Fn(f64) -> [f64; 2]| {
-            Series::new("", t.iter().map(|&x| f(x)).map(|p| (p[0], p[1])).collect())
-        };
-        c = c
-            .with_color(line(&|x| r.eval(a, x)), Mark::Line, 0)
-            .with_color(line(&|x| r.eval(x, a)), Mark::Line, 1);
-    }
-    Ok(chart(path, &c)?)
-}
-
-/// `|A - B|_F / |A|_F` of two covariance matrices.
-fn relative_difference(a: &Covariance, b: &Covariance) -> f64 {
-    let (a, b) = (a.matrix(Par::Seq), b.matrix(Par::Seq));
-    let (mut diff, mut norm) = (0.0f64, 0.0f64);
-    for i in 0..a.nrows() {
-        for j in 0..a.ncols() {
-            diff += (a[(i, j)] - b[(i, j)]).powi(2);
-            norm += a[(i, j)].powi(2);
-        }
-    }
-    (diff / norm).sqrt()
-}
-
-/// The error table printed at the end.
-fn summary(rows: &[Row], reference: usize, max: usize) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "plane-bump (Fig. 6), one reparameterization per shape: relative Frobenius error of Gauss with n points per span against {reference} points"
-    );
-    let keys = [
-        ("smooth", Formulation::I),
-        ("smooth", Formulation::II),
-        ("cell-preserving", Formulation::I),
-        ("cell-preserving", Formulation::II),
-    ];
-    let _ = write!(s, "{:>3}", "n");
-    for (case, f) in keys {
-        let _ = write!(
-            s,
-            " {:>22}",
-            format!("{case} F{}", crate::convert::formulation_name(f))
-        );
-    }
-    let _ = writeln!(s);
-    let find = |case: &str, f: Formulation, n: usize| {
-        rows.iter()
-            .find(|r| r.case == case && r.formulation == f && r.points == n)
-    };
-    for n in 1..=max {
-        let _ = write!(s, "{n:>3}");
-        for (case, f) in keys {
-            let e = find(case, f, n).map_or(f64::NAN, |r| r.error);
-            let _ = write!(s, " {e:>22.2e}");
-        }
-        let _ = writeln!(s);
-    }
-    let _ = write!(s, "ref");
-    for (case, f) in keys {
-        let v = find(case, f, reference).map_or(f64::NAN, |r| r.norm);
-        let _ = write!(s, " {:>22}", format!("|C| = {v:.6}"));
-    }
-    let _ = writeln!(s);
-    s
 }
