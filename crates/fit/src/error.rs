@@ -91,7 +91,7 @@ pub enum FitError {
     #[error(
         "control point {index} is not determined by the data: no data parameter is left in \
          the support ({start}, {end}) of its basis function (the Schoenberg-Whitney condition \
-         fails; use fewer control points or --knots average)"
+         fails; use fewer control points or averaged knots)"
     )]
     Underdetermined {
         /// The control point (basis function).
