@@ -45,6 +45,9 @@ enum Command {
     /// The statistical shape model: eigenvalues, mean and modes as B-splines, optionally
     /// after Procrustes alignment.
     Model(commands::model::Args),
+    /// Generalized Procrustes alignment of the continuous shapes (rotation, translation,
+    /// optionally scale), written as a population with the names kept.
+    Align(commands::align::Args),
     /// The paper's example populations as population files: quarter-circles (points,
     /// eq. 49), line-bump (Fig. 9), plane-bump (Fig. 6).
     Example(commands::example::Args),
@@ -72,6 +75,7 @@ impl Command {
             Command::Fit(args) => commands::fit::run(args),
             Command::Covariance(args) => commands::covariance::run(args),
             Command::Model(args) => commands::model::run(args),
+            Command::Align(args) => commands::align::run(args),
             Command::Example(args) => commands::example::run(args),
             Command::Demo(args) => commands::demo::run(args),
             Command::Study(args) => commands::study::run(args),

@@ -1,5 +1,6 @@
 //! One module per subcommand, each with a clap `Args` and a `run(args)`.
 
+pub mod align;
 pub mod covariance;
 pub mod demo;
 pub mod evaluate;
