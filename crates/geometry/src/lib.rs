@@ -20,6 +20,7 @@
 // The algorithms follow The NURBS Book's index notation; index loops keep them checkable
 // line by line against the book.
 #![allow(clippy::needless_range_loop, clippy::explicit_counter_loop)]
+#![warn(missing_docs)]
 
 pub mod bernstein;
 mod bezier;

@@ -16,6 +16,8 @@
 //! finds the eigenpairs of `C` through the smaller of `F F^T` (nS x nS, eq. 7a) and
 //! `F^T F` (the big covariance of eq. 2), which share their nonzero spectrum (eq. 9).
 
+#![warn(missing_docs)]
+
 mod error;
 mod gram;
 mod spectrum;
