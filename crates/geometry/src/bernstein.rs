@@ -39,6 +39,15 @@ pub fn de_casteljau(coeffs: &[f64], dim: usize, t: f64) -> Vec<f64> {
 
 /// Coefficients of the product of two scalar Bernstein forms of degrees `a.len() - 1` and
 /// `b.len() - 1` (eq. 18 with the identity before eq. 19).
+///
+/// ```
+/// use splinessm_geometry::bernstein::{integral, product};
+/// // (1 - t) * t = t (1 - t) = B^2_1(t) / 2.
+/// let c = product(&[1.0, 0.0], &[0.0, 1.0]);
+/// assert_eq!(c, vec![0.0, 0.5, 0.0]);
+/// // Eq. 19: int_0^1 t (1 - t) dt = (0 + 1/2 + 0) / 3 = 1/6.
+/// assert!((integral(&c) - 1.0 / 6.0).abs() < 1e-16);
+/// ```
 pub fn product(a: &[f64], b: &[f64]) -> Vec<f64> {
     let (p, q) = (a.len() - 1, b.len() - 1);
     let mut c = vec![0.0; p + q + 1];
@@ -83,6 +92,13 @@ pub fn integral(c: &[f64]) -> f64 {
 /// The Gram ("mass") matrix of the degree-`p` Bernstein basis on `[0, 1]`:
 /// `M_ij = int_0^1 B^p_i B^p_j = C(p,i) C(p,j) / (C(2p, i+j) (2p + 1))` (eq. 18-20 combined),
 /// row-major `(p + 1) x (p + 1)`.
+///
+/// ```
+/// // Degree 1: int (1 - t)^2 = 1/3, int t (1 - t) = 1/6.
+/// let m = splinessm_geometry::bernstein::mass_matrix(1);
+/// let want = [1.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0, 1.0 / 3.0];
+/// assert!(m.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-16));
+/// ```
 pub fn mass_matrix(p: usize) -> Vec<f64> {
     let mut m = vec![0.0; (p + 1) * (p + 1)];
     for i in 0..=p {
@@ -116,6 +132,20 @@ pub fn elevate(coeffs: &[f64], dim: usize, t: usize) -> Vec<f64> {
 ///
 /// `S(r) = sum_j C(p, j) r^j (1 - r)^(p - j) P_j`: the powers of `r` and `1 - r` are built
 /// by repeated Bernstein products, so the composition is exact up to rounding.
+///
+/// ```
+/// use splinessm_geometry::bernstein::{compose, de_casteljau};
+/// // S(s) = (s, s^2) with control points (0, 0), (1/2, 0), (1, 1); r(t) = t / 2.
+/// let bezier = [0.0, 0.0, 0.5, 0.0, 1.0, 1.0];
+/// let r = [0.0, 0.5];
+/// let composed = compose(&bezier, 2, &r);
+/// // S(r(t)) = (t / 2, t^2 / 4): degree 2 * 1, control points (0, 0), (1/4, 0), (1/2, 1/4).
+/// assert_eq!(composed, vec![0.0, 0.0, 0.25, 0.0, 0.5, 0.25]);
+/// let t = 0.6;
+/// let direct = de_casteljau(&bezier, 2, de_casteljau(&r, 1, t)[0]);
+/// let via = de_casteljau(&composed, 2, t);
+/// assert!((direct[0] - via[0]).abs() < 1e-15 && (direct[1] - via[1]).abs() < 1e-15);
+/// ```
 pub fn compose(bezier: &[f64], dim: usize, r: &[f64]) -> Vec<f64> {
     let p = bezier.len() / dim - 1;
     let d = r.len() - 1;

@@ -39,6 +39,18 @@ fn union(vectors: &[&KnotVector]) -> Vec<f64> {
 /// Writes every curve in one basis: the highest degree and the union of the knots.
 /// Every returned curve has the same knot vector; each traces the same points as before.
 ///
+/// ```
+/// use splinessm_geometry::{common_basis_curves, BSplineCurve, KnotVector};
+/// let line = BSplineCurve::try_new(KnotVector::uniform(1, 2).unwrap(), &[vec![0.0], vec![1.0]]).unwrap();
+/// let quad = BSplineCurve::try_new(KnotVector::uniform(2, 4).unwrap(), &[vec![0.0], vec![1.0], vec![0.0], vec![1.0]]).unwrap();
+/// let both = common_basis_curves(&[line.clone(), quad.clone()]).unwrap();
+/// assert_eq!(both[0].knots(), both[1].knots());
+/// assert_eq!(both[0].knots().knots(), &[0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0]);
+/// for (old, new) in [line, quad].iter().zip(&both) {
+///     assert!((old.point(0.3)[0] - new.point(0.3)[0]).abs() < 1e-15);
+/// }
+/// ```
+///
 /// # Errors
 /// [`GeometryError::OutsideDomain`] when the curves do not share one parameter domain.
 pub fn common_basis_curves(curves: &[BSplineCurve]) -> Result<Vec<BSplineCurve>, GeometryError> {

@@ -19,6 +19,21 @@ pub struct BSplineCurve {
 impl BSplineCurve {
     /// A curve from its knot vector and control points (each a slice of `dim` coordinates).
     ///
+    /// ```
+    /// use splinessm_geometry::{BSplineCurve, GeometryError, KnotVector};
+    /// // The quadratic Bezier with control points (0, 0), (1/2, 0), (1, 1) is (u, u^2).
+    /// let knots = KnotVector::uniform(2, 3).unwrap();
+    /// let curve = BSplineCurve::try_new(knots.clone(), &[vec![0.0, 0.0], vec![0.5, 0.0], vec![1.0, 1.0]]).unwrap();
+    /// assert_eq!((curve.degree(), curve.dim(), curve.n_control()), (2, 2, 3));
+    /// assert_eq!(curve.point(0.5), vec![0.5, 0.25]);
+    /// // S(u), S'(u) = (1, 2u), S''(u) = (0, 2).
+    /// let d = curve.derivatives(0.25, 2);
+    /// assert_eq!(d, vec![vec![0.25, 0.0625], vec![1.0, 0.5], vec![0.0, 2.0]]);
+    /// // Three control points need 3 + 2 + 1 = 6 knots; four do not fit.
+    /// let four = [vec![0.0, 0.0], vec![1.0, 0.0], vec![2.0, 0.0], vec![3.0, 0.0]];
+    /// assert!(matches!(BSplineCurve::try_new(knots, &four), Err(GeometryError::Knots { .. })));
+    /// ```
+    ///
     /// # Errors
     /// [`GeometryError`] when there are no points, points of different dimension, a
     /// coordinate is not finite, or the knot count is not `n_control + degree + 1`.
@@ -139,6 +154,23 @@ impl BSplineCurve {
     /// The same curve with every interior knot in `new_knots` inserted once more (knot
     /// refinement, The NURBS Book A5.4). The geometry is unchanged.
     ///
+    /// ```
+    /// use splinessm_geometry::{BSplineCurve, GeometryError, KnotVector};
+    /// let knots = KnotVector::uniform(3, 5).unwrap();
+    /// let pts: Vec<Vec<f64>> = (0..5).map(|i| vec![i as f64, (i * i % 3) as f64]).collect();
+    /// let curve = BSplineCurve::try_new(knots, &pts).unwrap();
+    /// let fine = curve.refine(&[0.2, 0.5, 0.7]).unwrap();
+    /// assert_eq!(fine.n_control(), 8);
+    /// assert_eq!(fine.knots().multiplicity(0.5), 2);
+    /// for k in 0..=20 {
+    ///     let u = k as f64 / 20.0;
+    ///     let (a, b) = (curve.point(u), fine.point(u));
+    ///     assert!((a[0] - b[0]).abs() < 1e-13 && (a[1] - b[1]).abs() < 1e-13);
+    /// }
+    /// // A knot at an end of the domain is not an interior knot.
+    /// assert!(matches!(curve.refine(&[1.0]), Err(GeometryError::OutsideDomain { .. })));
+    /// ```
+    ///
     /// # Errors
     /// [`GeometryError::OutsideDomain`] for a knot not strictly inside the domain,
     /// [`GeometryError::TooManyInsertions`] when a knot would exceed multiplicity `p`.
@@ -162,6 +194,23 @@ impl BSplineCurve {
 
     /// The same curve written with degree `p + t` (The NURBS Book A5.9): every knot's
     /// multiplicity grows by `t`, the geometry is unchanged.
+    ///
+    /// ```
+    /// use splinessm_geometry::{BSplineCurve, KnotVector};
+    /// let knots = KnotVector::try_new(2, vec![0.0, 0.0, 0.0, 0.4, 1.0, 1.0, 1.0]).unwrap();
+    /// let pts = [vec![0.0, 0.0], vec![1.0, 2.0], vec![3.0, 2.0], vec![4.0, 0.0]];
+    /// let curve = BSplineCurve::try_new(knots, &pts).unwrap();
+    /// let cubic = curve.elevate(1);
+    /// assert_eq!(cubic.degree(), 3);
+    /// // Each of the two spans' knots grows by one: 4 + 4 + 2 knots, 6 control points.
+    /// assert_eq!(cubic.knots().knots(), &[0.0, 0.0, 0.0, 0.0, 0.4, 0.4, 1.0, 1.0, 1.0, 1.0]);
+    /// assert_eq!(cubic.n_control(), 6);
+    /// for k in 0..=20 {
+    ///     let u = k as f64 / 20.0;
+    ///     let (a, b) = (curve.point(u), cubic.point(u));
+    ///     assert!((a[0] - b[0]).abs() < 1e-13 && (a[1] - b[1]).abs() < 1e-13);
+    /// }
+    /// ```
     pub fn elevate(&self, t: usize) -> Self {
         let (knots, control) = net::elevate(&self.knots, self.dim, &self.control, t);
         Self {
@@ -172,6 +221,19 @@ impl BSplineCurve {
     }
 
     /// The Bezier pieces of the curve, one per non-empty knot span, in order.
+    ///
+    /// ```
+    /// use splinessm_geometry::{BSplineCurve, KnotVector};
+    /// let knots = KnotVector::uniform(2, 4).unwrap();
+    /// let pts = [vec![0.0], vec![1.0], vec![3.0], vec![4.0]];
+    /// let curve = BSplineCurve::try_new(knots, &pts).unwrap();
+    /// let pieces = curve.bezier_pieces();
+    /// assert_eq!(pieces.len(), 2);
+    /// assert_eq!((pieces[1].start, pieces[1].end), (0.5, 1.0));
+    /// // The pieces meet at the knot, at the mid-point of P_1 P_2.
+    /// assert_eq!(pieces[0].control_point(2), &[2.0]);
+    /// assert!((pieces[1].point(0.75)[0] - curve.point(0.75)[0]).abs() < 1e-14);
+    /// ```
     pub fn bezier_pieces(&self) -> Vec<crate::BezierCurve> {
         net::bezier_segments(&self.knots, self.dim, &self.control)
             .into_iter()

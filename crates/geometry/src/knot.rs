@@ -28,6 +28,19 @@ pub struct KnotVector {
 impl KnotVector {
     /// Checks `knots` for degree `degree` and wraps them.
     ///
+    /// ```
+    /// use splinessm_geometry::{KnotError, KnotVector};
+    /// let knots = KnotVector::try_new(2, vec![0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0]).unwrap();
+    /// assert_eq!((knots.degree(), knots.n_basis(), knots.domain()), (2, 4, (0.0, 1.0)));
+    /// assert_eq!(knots.breakpoints(), vec![0.0, 0.5, 1.0]);
+    /// // Decreasing knots are refused with the offending values, never repaired.
+    /// let err = KnotVector::try_new(2, vec![0.0, 0.0, 0.0, 0.6, 0.4, 1.0, 1.0, 1.0]).unwrap_err();
+    /// assert_eq!(err, KnotError::Decreasing { index: 4, previous: 0.6, value: 0.4 });
+    /// // An interior knot repeated more than p times would break continuity.
+    /// let err = KnotVector::try_new(1, vec![0.0, 0.0, 0.5, 0.5, 1.0, 1.0]).unwrap_err();
+    /// assert!(matches!(err, KnotError::Multiplicity { multiplicity: 2, max: 1, interior: true, .. }));
+    /// ```
+    ///
     /// # Errors
     /// [`KnotError`] naming the first violated invariant and the values that violate it.
     pub fn try_new(degree: usize, knots: Vec<f64>) -> Result<Self, KnotError> {
@@ -99,6 +112,17 @@ impl KnotVector {
     /// A clamped knot vector on `[0, 1]` with `n_basis` basis functions of degree `degree`
     /// and uniformly spaced simple interior knots `i / (n_basis - degree)`.
     ///
+    /// ```
+    /// use splinessm_geometry::KnotVector;
+    /// let knots = KnotVector::uniform(3, 6).unwrap();
+    /// assert_eq!(knots.knots(), &[0.0, 0.0, 0.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0, 1.0, 1.0, 1.0]);
+    /// // The basis is a partition of unity: the p + 1 nonzero functions sum to 1.
+    /// let (span, basis) = knots.basis(0.4);
+    /// assert_eq!(span, 4);
+    /// assert!((basis.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    /// assert!(KnotVector::uniform(3, 3).is_err());
+    /// ```
+    ///
     /// # Errors
     /// [`KnotError::TooFew`] when `n_basis <= degree`, [`KnotError::ZeroDegree`] for degree 0.
     pub fn uniform(degree: usize, n_basis: usize) -> Result<Self, KnotError> {
@@ -167,7 +191,8 @@ impl KnotVector {
         }
     }
 
-    /// The distinct knot values (breakpoints) `0 = x_0 < x_1 < ... < x_m = 1`, ends included.
+    /// The distinct knot values (breakpoints) `u_0 = x_0 < x_1 < ... < x_m = u_last`, ends
+    /// included (`0` and `1` on the unit domain).
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut out: Vec<f64> = Vec::new();
         for &k in &self.knots {

@@ -24,6 +24,24 @@ fn binomial(n: usize, k: usize) -> f64 {
 
 impl Piecewise {
     /// The pieces of `curve`.
+    ///
+    /// ```
+    /// use splinessm_geometry::{BSplineCurve, KnotVector, Piecewise};
+    /// let knots = KnotVector::try_new(3, vec![0.0, 0.0, 0.0, 0.0, 0.3, 0.7, 1.0, 1.0, 1.0, 1.0]).unwrap();
+    /// let pts: Vec<Vec<f64>> = (0..6).map(|i| vec![i as f64, ((i * 5) % 4) as f64]).collect();
+    /// let curve = BSplineCurve::try_new(knots, &pts).unwrap();
+    /// let pieces = Piecewise::new(&curve);
+    /// let mut out = [0.0; 6];
+    /// for u in [0.0, 0.1, 0.3, 0.55, 0.99, 1.0] {
+    ///     pieces.eval2(u, &mut out);
+    ///     let d = curve.derivatives(u, 2);
+    ///     for (k, row) in d.iter().enumerate() {
+    ///         for c in 0..2 {
+    ///             assert!((out[k * 2 + c] - row[c]).abs() < 1e-10 * (1.0 + row[c].abs()));
+    ///         }
+    ///     }
+    /// }
+    /// ```
     pub fn new(curve: &BSplineCurve) -> Self {
         let dim = curve.dim();
         let p = curve.degree();

@@ -120,6 +120,18 @@ pub fn gauss_legendre(n: usize) -> Result<Rule, QuadratureError> {
 
 /// The `n`-point Gauss-Legendre rule on `[a, b]`.
 ///
+/// ```
+/// use splinessm_geometry::quadrature::gauss_legendre_on;
+/// // Three points integrate polynomials up to degree 2 * 3 - 1 = 5 exactly.
+/// let rule = gauss_legendre_on(3, 0.0, 2.0).unwrap();
+/// assert_eq!(rule.len(), 3);
+/// assert!((rule.integrate(|x| x.powi(5) - 2.0 * x + 1.0) - (32.0 / 3.0 - 4.0 + 2.0)).abs() < 1e-13);
+/// // Two points miss x^4: 56/9 instead of 32/5.
+/// let two = gauss_legendre_on(2, 0.0, 2.0).unwrap();
+/// assert!((two.integrate(|x| x.powi(4)) - 56.0 / 9.0).abs() < 1e-13);
+/// assert!(gauss_legendre_on(0, 0.0, 1.0).is_err());
+/// ```
+///
 /// # Errors
 /// As [`gauss_legendre`].
 pub fn gauss_legendre_on(n: usize, a: f64, b: f64) -> Result<Rule, QuadratureError> {
@@ -127,6 +139,15 @@ pub fn gauss_legendre_on(n: usize, a: f64, b: f64) -> Result<Rule, QuadratureErr
 }
 
 /// The `n`-point mid-point rule on `[a, b]`: nodes `a + (j + 1/2) (b - a) / n`, equal weights.
+///
+/// ```
+/// let rule = splinessm_geometry::quadrature::midpoint_on(4, 0.0, 1.0).unwrap();
+/// assert_eq!(rule.nodes, vec![0.125, 0.375, 0.625, 0.875]);
+/// assert_eq!(rule.weights, vec![0.25; 4]);
+/// // Exact for lines, not for x^2: the error is (b - a) h^2 f'' / 24 = 1/192 with h = 1/4.
+/// assert_eq!(rule.integrate(|x| 2.0 * x), 1.0);
+/// assert!((rule.integrate(|x| x * x) - (1.0 / 3.0 - 1.0 / 192.0)).abs() < 1e-15);
+/// ```
 ///
 /// # Errors
 /// [`QuadratureError::NoPoints`] for `n = 0`.

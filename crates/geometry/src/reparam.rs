@@ -88,6 +88,18 @@ pub struct CurveReparam {
 impl CurveReparam {
     /// Checks and wraps a reparameterization.
     ///
+    /// ```
+    /// use splinessm_geometry::{CurveReparam, KnotVector, ReparamError};
+    /// // b = (0, 1/4, 1) on one quadratic span: R(u) = (u + u^2) / 2.
+    /// let r = CurveReparam::try_new(KnotVector::uniform(2, 3).unwrap(), vec![0.0, 0.25, 1.0]).unwrap();
+    /// assert_eq!(r.eval(0.5), 0.375);
+    /// assert_eq!(r.eval_with_derivative(0.5), (0.375, 1.0));
+    /// assert!((r.inverse(0.375) - 0.5).abs() < 1e-15);
+    /// // Eq. 32: the coefficients must strictly increase.
+    /// let err = CurveReparam::try_new(KnotVector::uniform(2, 4).unwrap(), vec![0.0, 0.6, 0.5, 1.0]);
+    /// assert_eq!(err.unwrap_err(), ReparamError::NotIncreasing { index: 1, value: 0.6, next: 0.5 });
+    /// ```
+    ///
     /// # Errors
     /// [`ReparamError`] for a count mismatch, non-finite values, ends other than 0 and 1, or
     /// coefficients that do not strictly increase.
@@ -177,6 +189,17 @@ impl CurveReparam {
 
     /// The `u` with `R(u) = x` (eq. 45), by safeguarded Newton iteration, to rounding. `u`
     /// lies in the knot domain (normally `[0, 1]`); `x` outside `[0, 1]` gives its ends.
+    ///
+    /// ```
+    /// use splinessm_geometry::{CurveReparam, KnotVector};
+    /// let knots = KnotVector::uniform(3, 6).unwrap();
+    /// let r = CurveReparam::try_new(knots, vec![0.0, 0.05, 0.1, 0.5, 0.9, 1.0]).unwrap();
+    /// for k in 0..=10 {
+    ///     let u = k as f64 / 10.0;
+    ///     assert!((r.inverse(r.eval(u)) - u).abs() < 1e-12);
+    /// }
+    /// assert_eq!((r.inverse(-0.5), r.inverse(2.0)), (0.0, 1.0));
+    /// ```
     pub fn inverse(&self, x: f64) -> f64 {
         let (a, b) = self.knots.domain();
         if x <= 0.0 {
@@ -236,6 +259,23 @@ pub struct SurfaceReparam {
 
 impl SurfaceReparam {
     /// Checks and wraps a reparameterization; `coefficients[i][j] = [bu_ij, bv_ij]`.
+    ///
+    /// ```
+    /// use splinessm_geometry::{KnotVector, ReparamError, SurfaceReparam};
+    /// let identity = SurfaceReparam::identity((1, 1), (3, 3)).unwrap();
+    /// let [u, v] = identity.eval(0.3, 0.7);
+    /// assert!((u - 0.3).abs() < 1e-15 && (v - 0.7).abs() < 1e-15);
+    /// // Moving the centre coefficient of the 3 x 3 bilinear net keeps a bijection...
+    /// let mut c = identity.coefficients();
+    /// c[1][1] = [0.6, 0.4];
+    /// let knots = identity.knots_u().clone();
+    /// let moved = SurfaceReparam::try_new(knots.clone(), knots.clone(), &c).unwrap();
+    /// assert_eq!(moved.eval(0.5, 0.5), [0.6, 0.4]);
+    /// // ...moving it past the corner folds the square over itself (eq. 34 fails).
+    /// c[1][1] = [1.2, 1.2];
+    /// let folded = SurfaceReparam::try_new(knots.clone(), knots, &c);
+    /// assert!(matches!(folded, Err(ReparamError::NotBijective { .. })));
+    /// ```
     ///
     /// # Errors
     /// [`ReparamError`] for counts, non-finite values, a boundary coefficient off its side,

@@ -33,6 +33,24 @@ pub enum Direction {
 impl BSplineSurface {
     /// A surface from its knot vectors and control net `control[i][j]` = `P_ij`.
     ///
+    /// ```
+    /// use splinessm_geometry::{BSplineSurface, KnotVector};
+    /// // The bilinear patch through (0,0,0), (0,1,0), (1,0,0), (1,1,1) is (u, v, u v).
+    /// let k = KnotVector::uniform(1, 2).unwrap();
+    /// let net = vec![
+    ///     vec![vec![0.0, 0.0, 0.0], vec![0.0, 1.0, 0.0]],
+    ///     vec![vec![1.0, 0.0, 0.0], vec![1.0, 1.0, 1.0]],
+    /// ];
+    /// let s = BSplineSurface::try_new(k.clone(), k, &net).unwrap();
+    /// assert_eq!((s.degree(), s.n_control(), s.dim()), ((1, 1), (2, 2), 3));
+    /// assert_eq!(s.point(0.5, 0.25), vec![0.5, 0.25, 0.125]);
+    /// // S_u = (1, 0, v), S_v = (0, 1, u), S_uv = (0, 0, 1).
+    /// let d = s.partials(0.5, 0.25, 2);
+    /// assert_eq!((d[1][0].clone(), d[0][1].clone(), d[1][1].clone()), (vec![1.0, 0.0, 0.25], vec![0.0, 1.0, 0.5], vec![0.0, 0.0, 1.0]));
+    /// // The normal S_u x S_v = (-v, -u, 1) (eq. 14: its length is the area element).
+    /// assert_eq!(s.normal(0.5, 0.25).unwrap(), [-0.25, -0.5, 1.0]);
+    /// ```
+    ///
     /// # Errors
     /// [`GeometryError`] for an empty or ragged net, non-finite coordinates or knot counts
     /// that do not fit the net.
