@@ -21,6 +21,19 @@ pub struct WeightedSamples {
 impl WeightedSamples {
     /// Wraps samples with per-point weights `w_g` and the normalizer `W`.
     ///
+    /// ```
+    /// use faer::Mat;
+    /// use splinessm_stats::{StatsError, WeightedSamples};
+    /// // Three shapes of two 2-D points: 3 rows, 2 * 2 columns.
+    /// let values = Mat::from_fn(3, 4, |i, k| (i * 4 + k) as f64);
+    /// let s = WeightedSamples::try_new(values.clone(), 2, vec![0.25, 0.75], 1.0).unwrap();
+    /// assert_eq!((s.n_shapes(), s.n_points(), s.dim()), (3, 2, 2));
+    /// assert_eq!(s.mean(), vec![4.0, 5.0, 6.0, 7.0]);
+    /// // Three weights do not fit 4 columns of 2-D points.
+    /// let err = WeightedSamples::try_new(values, 2, vec![1.0; 3], 1.0).unwrap_err();
+    /// assert_eq!(err, StatsError::Layout { columns: 4, n_points: 3, dim: 2 });
+    /// ```
+    ///
     /// # Errors
     /// [`StatsError`] for fewer than two shapes, a layout mismatch, negative or non-finite
     /// weights, or a normalizer that is not positive.
@@ -81,6 +94,21 @@ impl WeightedSamples {
 
     /// The features `F[i][(g, c)] = sqrt(w_g / (W (nS - 1))) (X_i(g) - Xbar(g))_c`, so that
     /// the covariance is `C = F F^T`.
+    ///
+    /// ```
+    /// use faer::Mat;
+    /// use splinessm_stats::{Par, WeightedSamples};
+    /// // Two shapes of one 2-D point, (0, 0) and (2, 4), weight 3, normalizer 6.
+    /// let values = Mat::from_fn(2, 2, |i, k| [[0.0, 0.0], [2.0, 4.0]][i][k]);
+    /// let s = WeightedSamples::try_new(values, 2, vec![3.0], 6.0).unwrap();
+    /// let f = s.features();
+    /// // sqrt(w / (W (nS - 1))) = sqrt(1/2) times the offsets from the mean (1, 2).
+    /// let h = 0.5f64.sqrt();
+    /// assert!((f.matrix[(0, 0)] + h).abs() < 1e-15 && (f.matrix[(1, 1)] - 2.0 * h).abs() < 1e-15);
+    /// // C_12 = (1/2) (-1, -2) . (1, 2) = -5/2.
+    /// let c = f.covariance(Par::Seq);
+    /// assert!((c[(0, 1)] + 2.5).abs() < 1e-14 && (c[(0, 0)] - 2.5).abs() < 1e-14);
+    /// ```
     pub fn features(&self) -> Features {
         let n = self.n_shapes();
         let mean = self.mean();
@@ -147,6 +175,12 @@ impl Features {
 }
 
 /// The Frobenius norm `|C| = sqrt(sum_ij C_ij^2)` (eq. 48).
+///
+/// ```
+/// use faer::Mat;
+/// let c = Mat::from_fn(2, 2, |i, j| [[1.0, 2.0], [2.0, 4.0]][i][j]);
+/// assert_eq!(splinessm_stats::frobenius_norm(c.as_ref()), 5.0);
+/// ```
 pub fn frobenius_norm(c: MatRef<'_, f64>) -> f64 {
     let mut s = 0.0;
     for j in 0..c.ncols() {

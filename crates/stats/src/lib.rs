@@ -15,6 +15,22 @@
 //! [`Features`] holds the centered, weighted samples `F` with `C = F F^T`; [`Spectrum`]
 //! finds the eigenpairs of `C` through the smaller of `F F^T` (nS x nS, eq. 7a) and
 //! `F^T F` (the big covariance of eq. 2), which share their nonzero spectrum (eq. 9).
+//!
+//! ```
+//! use faer::Mat;
+//! use splinessm_stats::{Par, Spectrum, WeightedSamples};
+//! // Four 1-D shapes of two landmarks each, already centred: (1, 0), (-1, 0), (0, 2), (0, -2).
+//! let rows = [[1.0, 0.0], [-1.0, 0.0], [0.0, 2.0], [0.0, -2.0]];
+//! let values = Mat::from_fn(4, 2, |i, k| rows[i][k]);
+//! // Eq. 7a: weights 1 / nP, normalizer 1.
+//! let samples = WeightedSamples::try_new(values, 1, vec![0.5, 0.5], 1.0).unwrap();
+//! let spectrum = Spectrum::of_features(&samples.features(), Par::Seq).unwrap();
+//! // C = X X^T / (nP (nS - 1)); its nonzero eigenvalues are those of X^T X / 6 = diag(2, 8) / 6.
+//! assert_eq!(spectrum.eigenvalues.len(), 2);
+//! assert!((spectrum.eigenvalues[0] - 4.0 / 3.0).abs() < 1e-14);
+//! assert!((spectrum.eigenvalues[1] - 1.0 / 3.0).abs() < 1e-14);
+//! assert_eq!(spectrum.rank(), 2);
+//! ```
 
 #![warn(missing_docs)]
 

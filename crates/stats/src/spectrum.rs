@@ -62,6 +62,22 @@ fn convert(
 impl Spectrum {
     /// The spectrum of the covariance `F F^T`, computed on the smaller side.
     ///
+    /// ```
+    /// use faer::Mat;
+    /// use splinessm_stats::{Features, Par, Spectrum};
+    /// // Two shapes whose feature rows are orthogonal, each of squared length 3.
+    /// let s = 1.5f64.sqrt();
+    /// let f = Features::new(Mat::from_fn(2, 3, |i, k| [[s, s, 0.0], [s, -s, 0.0]][i][k]));
+    /// let spectrum = Spectrum::of_features(&f, Par::Seq).unwrap();
+    /// // C = F F^T = 3 I: both eigenvalues 3, two modes sharing the variance equally.
+    /// assert!(spectrum.eigenvalues.iter().all(|l| (l - 3.0).abs() < 1e-14));
+    /// assert!(spectrum.explained_variance().iter().all(|e| (e - 0.5).abs() < 1e-14));
+    /// assert!((spectrum.frobenius() - 18f64.sqrt()).abs() < 1e-14);
+    /// // Feature vectors w solve F^T F w = lambda w and are unit vectors (eq. 9).
+    /// let w = spectrum.feature_vectors.col(0);
+    /// assert!((w.norm_l2() - 1.0).abs() < 1e-14 && w[2].abs() < 1e-14);
+    /// ```
+    ///
     /// # Errors
     /// [`StatsError::Eigen`] if the eigensolver fails.
     pub fn of_features(features: &Features, par: Par) -> Result<Self, StatsError> {
@@ -89,6 +105,18 @@ impl Spectrum {
     }
 
     /// The spectrum of a given symmetric covariance matrix (nS x nS).
+    ///
+    /// ```
+    /// use faer::Mat;
+    /// use splinessm_stats::Spectrum;
+    /// // [2 1; 1 2] has eigenvalues 3 and 1, eigenvectors (1, 1) / sqrt(2) and (1, -1) / sqrt(2).
+    /// let c = Mat::from_fn(2, 2, |i, j| if i == j { 2.0 } else { 1.0 });
+    /// let spectrum = Spectrum::of_matrix(c.as_ref()).unwrap();
+    /// assert!((spectrum.eigenvalues[0] - 3.0).abs() < 1e-14 && (spectrum.eigenvalues[1] - 1.0).abs() < 1e-14);
+    /// let v = spectrum.shape_vectors.col(0);
+    /// assert!((v[0] - v[1]).abs() < 1e-14 && (v[0].abs() - 0.5f64.sqrt()).abs() < 1e-14);
+    /// assert!((spectrum.explained_variance()[0] - 0.75).abs() < 1e-15);
+    /// ```
     ///
     /// # Errors
     /// [`StatsError::Eigen`] if the eigensolver fails.
