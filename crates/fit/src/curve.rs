@@ -158,6 +158,12 @@ fn segment_distance(x: &[f64], a: &[f64], b: &[f64]) -> f64 {
 /// };
 /// let fit = fit_curve(&pts, &options).unwrap();
 /// assert!(fit.residuals.max < 1e-14);
+/// assert_eq!(fit.residuals.n_points, 11);
+/// // A repeated point has a zero chord: refused, naming both points.
+/// let mut twice = pts.clone();
+/// twice.insert(3, pts[3].clone());
+/// let err = fit_curve(&twice, &CurveFitOptions { degree: 2, n_control: 4, ..CurveFitOptions::default() });
+/// assert!(matches!(err, Err(splinessm_fit::FitError::RepeatedPoint { previous: 3, index: 4, .. })));
 /// ```
 ///
 /// # Errors
@@ -181,6 +187,24 @@ pub fn fit_curve(points: &[Vec<f64>], options: &CurveFitOptions) -> Result<Curve
 /// Fits the control points of a B-spline on the given knots to points at the given data
 /// parameters (one per point, non-decreasing, in the knot domain; with `interpolate_ends`,
 /// the first and last at the domain's ends).
+///
+/// ```
+/// use splinessm_fit::fit_curve_with;
+/// use splinessm_geometry::{BSplineCurve, KnotVector};
+/// // Samples of a known cubic B-spline at known parameters give back its control points.
+/// let knots = KnotVector::uniform(3, 6).unwrap();
+/// let control: Vec<Vec<f64>> = (0..6).map(|i| vec![i as f64, ((i * 7) % 4) as f64]).collect();
+/// let truth = BSplineCurve::try_new(knots.clone(), &control).unwrap();
+/// let t: Vec<f64> = (0..25).map(|j| j as f64 / 24.0).collect();
+/// let pts: Vec<Vec<f64>> = t.iter().map(|&u| truth.point(u)).collect();
+/// let fit = fit_curve_with(&pts, &t, &knots, false).unwrap();
+/// for (a, b) in fit.curve.control_points().iter().zip(&control) {
+///     assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12);
+/// }
+/// assert!(fit.residuals.rms < 1e-13 && fit.condition >= 1.0);
+/// // One parameter per point.
+/// assert!(fit_curve_with(&pts, &t[1..], &knots, false).is_err());
+/// ```
 ///
 /// # Errors
 /// As [`fit_curve`], and [`FitError::Parameter`] for bad parameters.

@@ -180,6 +180,25 @@ pub fn fit_surface(
 /// Fits the control net of a surface on the given knots `[knots_u, knots_v]` to an
 /// `nu x nv` grid of points at the given data parameters `[u, v]`.
 ///
+/// ```
+/// use splinessm_fit::fit_surface_with;
+/// use splinessm_geometry::{BSplineSurface, KnotVector};
+/// // A bi-quadratic surface of 4 x 3 control points, sampled on a 9 x 7 grid.
+/// let (ku, kv) = (KnotVector::uniform(2, 4).unwrap(), KnotVector::uniform(2, 3).unwrap());
+/// let net: Vec<Vec<Vec<f64>>> = (0..4)
+///     .map(|i| (0..3).map(|j| vec![i as f64, j as f64, ((i + 2 * j) % 3) as f64]).collect())
+///     .collect();
+/// let truth = BSplineSurface::try_new(ku.clone(), kv.clone(), &net).unwrap();
+/// let u: Vec<f64> = (0..9).map(|k| k as f64 / 8.0).collect();
+/// let v: Vec<f64> = (0..7).map(|l| l as f64 / 6.0).collect();
+/// let pts: Vec<Vec<f64>> = u.iter().flat_map(|&a| v.iter().map(move |&b| (a, b))).map(|(a, b)| truth.point(a, b)).collect();
+/// let fit = fit_surface_with(&pts, (9, 7), [&u, &v], [&ku, &kv], false).unwrap();
+/// assert_eq!(fit.surface.n_control(), (4, 3));
+/// assert!(fit.residuals.max < 1e-12);
+/// let (a, b) = (fit.surface.control_point(2, 1), truth.control_point(2, 1));
+/// assert!(a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12));
+/// ```
+///
 /// # Errors
 /// As [`fit_surface`], and [`FitError::Parameter`] (wrapped in [`FitError::Along`]) for
 /// bad parameters.
