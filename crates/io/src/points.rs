@@ -102,6 +102,22 @@ pub fn read_input(path: impl AsRef<Path>) -> Result<Population, PointsError> {
 
 /// Reads point data from a `.npy`, `.csv` or population file (see the module docs).
 ///
+/// ```
+/// use splinessm_io::{read_points, PointsError, Population, ShapeKind};
+/// let dir = tempfile::tempdir().unwrap();
+/// let csv = dir.path().join("landmarks.CSV");
+/// std::fs::write(&csv, "shape,x,y\na,0,0\na,1,0\nb,0,1\nb,1,2\n").unwrap();
+/// let Population::Points(shapes) = read_points(&csv).unwrap() else { unreachable!() };
+/// assert_eq!((shapes.len(), shapes[0].len(), shapes[0].dim()), (2, 2, 2));
+/// // A population file of curves is no point data.
+/// let json = dir.path().join("curves.json");
+/// std::fs::write(&json, r#"{"shapes": [{"type": "curve", "degree": 1, "knots": [0, 0, 1, 1],
+///     "control_points": [[0, 0], [1, 1]]}]}"#).unwrap();
+/// let err = read_points(&json).unwrap_err();
+/// assert!(matches!(err, PointsError::NotPoints { kind: ShapeKind::Curve }));
+/// assert!(!err.is_read());
+/// ```
+///
 /// # Errors
 /// As [`read_input`], and [`PointsError::NotPoints`] for a population file of curves or
 /// surfaces.

@@ -77,6 +77,20 @@ pub fn parse_population(text: &str) -> Result<Population, PopulationError> {
 
 /// Reads and checks a population from a parsed JSON document.
 ///
+/// ```
+/// use serde_json::json;
+/// use splinessm_io::{population_from_json, PopulationError};
+/// let line = |name: &str, knots: Vec<f64>| json!({"type": "curve", "name": name, "degree": 1,
+///     "knots": knots, "control_points": [[0, 0], [1, 1], [2, 0]]});
+/// let good = json!({"shapes": [line("a", vec![0.0, 0.0, 0.5, 1.0, 1.0])]});
+/// assert_eq!(population_from_json(&good).unwrap().len(), 1);
+/// // The second shape's knots decrease: the error names the shape, its name and the field.
+/// let bad = json!({"shapes": [line("a", vec![0.0, 0.0, 0.5, 1.0, 1.0]), line("b", vec![0.0, 0.0, 1.5, 1.0, 1.0])]});
+/// let err = population_from_json(&bad).unwrap_err();
+/// assert!(matches!(&err, PopulationError::Field { shape, field, .. } if shape.index == 1 && field == "knots"));
+/// assert_eq!(err.to_string(), "shape 1 (\"b\"): field \"knots\": knots decrease at index 3: 1.5 is followed by 1");
+/// ```
+///
 /// # Errors
 /// [`PopulationError::TopLevel`] unless the document is `{"shapes": [...]}`,
 /// [`PopulationError::Empty`] for no shapes, [`PopulationError::NotAnObject`],

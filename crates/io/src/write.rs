@@ -102,6 +102,29 @@ impl<'a> ShapeOut<'a> {
 ///
 /// Layout: `{"shapes": [` then one shape per line, compact, then `]}`.
 ///
+/// ```
+/// use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
+/// use splinessm_io::{read_population, write_population_to, CurveShape, Population};
+/// // A quadratic on [0, 2] with a reparameterization: its knots are mapped onto [0, 1].
+/// let knots = KnotVector::try_new(2, vec![0.0, 0.0, 0.0, 1.0, 2.0, 2.0, 2.0]).unwrap();
+/// let pts = [vec![0.0, 0.0], vec![1.0, 2.0], vec![2.0, 2.0], vec![3.0, 0.0]];
+/// let curve = BSplineCurve::try_new(knots, &pts).unwrap();
+/// let r = CurveReparam::try_new(KnotVector::uniform(2, 3).unwrap(), vec![0.0, 0.25, 1.0]).unwrap();
+/// let shape = CurveShape::new(Some("arch".into()), curve.clone(), Some(r)).unwrap();
+/// assert_eq!(shape.curve.knots().knots(), &[0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0]);
+/// // S(R(1/2)) = S(3/8) on [0, 1], which is S(3/4) on the curve's own [0, 2].
+/// let (a, b) = (shape.point(0.5), curve.point(0.75));
+/// assert!((a[0] - b[0]).abs() < 1e-14 && (a[1] - b[1]).abs() < 1e-14);
+///
+/// let population = Population::Curves(vec![shape]);
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("population.json");
+/// write_population_to(std::fs::File::create(&path).unwrap(), &population).unwrap();
+/// assert_eq!(read_population(&path).unwrap(), population);
+/// // An empty population is not valid and is not written.
+/// assert!(write_population_to(Vec::new(), &Population::Curves(vec![])).is_err());
+/// ```
+///
 /// # Errors
 /// The validation error, or [`PopulationError::Write`] when `out` fails.
 pub fn write_population_to<W: Write>(
