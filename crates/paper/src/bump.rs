@@ -81,7 +81,23 @@ impl LineBumpDesign {
     };
 
     /// The `n_shapes` curves of the design (shape `k` has its bump offset by
-    /// `travel k / (n_shapes − 1)` control points).
+    /// `travel k / (n_shapes − 1)` control points; a single shape has it offset by half
+    /// the travel).
+    ///
+    /// ```
+    /// use splinessm_paper::{ExampleError, LineBumpDesign};
+    /// let curves = LineBumpDesign::PAPER.build(4).unwrap();
+    /// // Flat ends at y = 0 from x = 0 to 60; shape 0's raised points are 3, 4, 5.
+    /// assert_eq!(curves[0].control_point(0), &[0.0, 0.0]);
+    /// assert_eq!(curves[3].control_point(11), &[60.0, 0.0]);
+    /// assert_eq!(curves[0].control_point(4)[1], 14.0);
+    /// // The bump of shape 3 has moved by 3 control points.
+    /// assert_eq!(curves[3].control_point(7)[1], 14.0);
+    /// assert_eq!(curves[3].control_point(4)[1], 0.0);
+    /// // A bump moving off the end of the line does not fit.
+    /// let far = LineBumpDesign { travel: 9.0, ..LineBumpDesign::PAPER };
+    /// assert!(matches!(far.build(4), Err(ExampleError::Design(_))));
+    /// ```
     ///
     /// # Errors
     /// [`ExampleError::NoShapes`] for `n_shapes = 0`, [`ExampleError::Design`] when the
@@ -163,6 +179,15 @@ pub struct LineBumpReparams {
 
 /// The reparameterizations `Ra` and `Rb` of Fig. 10(b) (see [`LineBumpReparams`]), both
 /// strictly increasing maps of `[0, 1]` onto itself (eq. 31-32).
+///
+/// ```
+/// let r = splinessm_paper::line_bump_reparams();
+/// assert!((r.ra.eval(0.5) - 0.45).abs() < 1e-15);
+/// assert!((r.rb.eval(0.5) - 0.835).abs() < 1e-15);
+/// let (_, slope) = r.rb.eval_with_derivative(0.0);
+/// assert!((slope - 2.8).abs() < 1e-14);
+/// assert_eq!((r.ra.eval(0.0), r.ra.eval(1.0)), (0.0, 1.0));
+/// ```
 pub fn line_bump_reparams() -> LineBumpReparams {
     let knots = KnotVector::uniform(2, 4).expect("valid knots");
     let make = |b: Vec<f64>| CurveReparam::try_new(knots.clone(), b).expect("increasing");

@@ -173,6 +173,17 @@ impl FromStr for SamplingScheme {
 /// The parameters `u_j` (`j = 0..n`) at which scheme `scheme` samples each of the four
 /// arcs of eq. 49: `result[i][j]` is the parameter of landmark `j` on arc `i + 1`.
 ///
+/// ```
+/// use splinessm_paper::{quarter_circle_parameters, ExampleError, SamplingScheme};
+/// // Uniform in angle: the same parameters on every arc.
+/// let angle = quarter_circle_parameters(SamplingScheme::Angle, 5).unwrap();
+/// assert!(angle.iter().all(|u| u == &vec![0.0, 0.25, 0.5, 0.75, 1.0]));
+/// // Uniform in x: x = sin(pi u / 2) = 1/2 at u = 1/3 on arc 1.
+/// let x = quarter_circle_parameters(SamplingScheme::X, 3).unwrap();
+/// assert!((x[0][1] - 1.0 / 3.0).abs() < 1e-15);
+/// assert_eq!(quarter_circle_parameters(SamplingScheme::Chord, 1), Err(ExampleError::TooFewPoints(1)));
+/// ```
+///
 /// # Errors
 /// [`ExampleError::TooFewPoints`] for `n_points < 2`.
 pub fn quarter_circle_parameters(
@@ -274,13 +285,32 @@ pub fn quarter_circle_points_population(
 }
 
 /// The cubic Bezier arm length `k = 4 (√2 − 1) / 3` of the classic approximation of a
-/// quarter circle of unit radius (radial error at most 2.7e-4).
+/// quarter circle of unit radius (radial error at most 2.73e-4).
 pub const CUBIC_ARC_ARM: f64 = 4.0 * (SQRT_2 - 1.0) / 3.0;
 
 /// The four quarter circles of eq. 49 as B-spline curves: each the single-span cubic Bezier
 /// with the arc's end points and end tangents and arm length [`CUBIC_ARC_ARM`] (the classic
 /// non-rational approximation; the paper notes that an exact circle needs a rational
 /// B-spline). Their parameter is close to, but not exactly, proportional to the angle.
+///
+/// ```
+/// let curves = splinessm_paper::quarter_circle_curves();
+/// assert_eq!(curves.len(), 4);
+/// assert_eq!((curves[0].degree(), curves[0].n_control()), (3, 4));
+/// // Each stays within 2.73e-4 of its unit circle about the arc's centre.
+/// let centres = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+/// for (curve, c) in curves.iter().zip(centres) {
+///     for k in 0..=32 {
+///         let p = curve.point(k as f64 / 32.0);
+///         let r = (p[0] - c[0]).hypot(p[1] - c[1]);
+///         assert!((r - 1.0).abs() <= 2.73e-4, "radius {r}");
+///     }
+/// }
+/// // Arc 2 runs from (0, 0) to (1, 1), the ends of the exact arc.
+/// let (a, b) = (curves[1].point(0.0), curves[1].point(1.0));
+/// assert!(a[0].abs() < 1e-15 && a[1].abs() < 1e-15);
+/// assert!((b[0] - 1.0).abs() < 1e-15 && (b[1] - 1.0).abs() < 1e-15);
+/// ```
 pub fn quarter_circle_curves() -> Vec<BSplineCurve> {
     let knots =
         KnotVector::try_new(3, vec![0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]).expect("Bezier knots");

@@ -32,6 +32,19 @@ fn direction(k: usize, n: usize) -> (f64, f64) {
 
 /// The smooth reparameterization of shape `k` of `n` with amplitude `amp`.
 ///
+/// ```
+/// use splinessm_geometry::SurfaceReparam;
+/// use splinessm_paper::smooth_reparam;
+/// // Amplitude 0 is the identity; a small one keeps the boundary and moves the inside.
+/// assert_eq!(smooth_reparam(0, 4, 0.0).unwrap(), SurfaceReparam::identity((2, 2), (6, 6)).unwrap());
+/// let r = smooth_reparam(1, 4, 0.1).unwrap();
+/// assert_eq!(r.eval(0.0, 0.3)[0], 0.0);
+/// let [u, v] = r.eval(0.5, 0.5);
+/// assert!((u - 0.5).hypot(v - 0.5) > 0.01);
+/// // Too large an amplitude folds the square: det J > 0 cannot be certified (eq. 34).
+/// assert!(smooth_reparam(1, 4, 5.0).is_err());
+/// ```
+///
 /// # Errors
 /// [`ReparamError`] when `amp` is too large for `det J > 0` to be certified.
 pub fn smooth_reparam(k: usize, n: usize, amp: f64) -> Result<SurfaceReparam, ReparamError> {
