@@ -189,6 +189,26 @@ impl Chart {
 
 /// Draws `chart` into the SVG file `path` (written atomically).
 ///
+/// ```
+/// use splinessm_plot::{chart, Chart, Mark, PlotError, Series};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("error.svg");
+/// // An error falling on a log scale against its limit, dashed, in the same colour.
+/// let error = Series::new("error", vec![(4.0, 1e-1), (8.0, 1e-3), (16.0, f64::NAN), (32.0, 1e-7)]);
+/// let c = Chart::new("Gauss error", "points", "error")
+///     .log_y(true)
+///     .size(640, 480)
+///     .with(error, Mark::LineMarkers)
+///     .with_color(Series::horizontal("rounding", 1e-15, 4.0, 32.0), Mark::Dashed, 0);
+/// chart(&path, &c).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains(r#"width="640""#) && svg.contains("Gauss error") && svg.contains("rounding"));
+/// // A destination in a missing folder is an I/O error naming the file; nothing is left.
+/// let missing = dir.path().join("no-such-dir").join("error.svg");
+/// assert!(matches!(chart(&missing, &c), Err(PlotError::Io { path, .. }) if path == missing));
+/// assert!(!missing.exists());
+/// ```
+///
 /// # Errors
 /// [`PlotError`] when the file cannot be written.
 pub fn chart(path: &Path, chart: &Chart) -> Result<(), PlotError> {
@@ -224,6 +244,18 @@ pub fn line_chart(
 
 /// Functions of `u` in `[0, 1]` with values in `[0, 1]` (reparameterizations `R_i(u)`,
 /// Fig. 10(b)) on a square chart with both axes fixed to `[0, 1]`.
+///
+/// ```
+/// use splinessm_plot::{functions_plot, Series};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("reparams.svg");
+/// let r = |name: &str, f: fn(f64) -> f64| {
+///     Series::new(name, (0..=20).map(|k| k as f64 / 20.0).map(|u| (u, f(u))).collect())
+/// };
+/// functions_plot(&path, "R(u)", &[r("identity", |u| u), r("Ra", |u| u * u)]).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains(r#"width="600" height="600""#) && svg.contains("Ra"));
+/// ```
 ///
 /// # Errors
 /// [`PlotError`] when the file cannot be written.

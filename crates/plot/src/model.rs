@@ -36,6 +36,17 @@ pub struct ModeShapes {
 /// 20 modes) and one panel per entry of `modes` (mean in black, `-k sd` in blue, `+k sd` in
 /// red), two panels a row.
 ///
+/// ```
+/// use splinessm_plot::{model_plot, ModeShapes};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("model.svg");
+/// let line = |y: f64| vec![[0.0, y], [1.0, y], [2.0, y]];
+/// let mode = ModeShapes { mode: 1, explained: 0.9, minus: line(-1.0), mean: line(0.0), plus: line(1.0) };
+/// model_plot(&path, "line model", &[0.9, 0.1], &[mode], 2.0).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.starts_with("<svg") && svg.contains("line model"));
+/// ```
+///
 /// # Errors
 /// [`PlotError`] when the file cannot be written.
 pub fn model_plot(

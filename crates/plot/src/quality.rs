@@ -39,6 +39,20 @@ pub struct MeasurePanel {
 /// the number of modes, with bars of +- one standard error. Points that are not finite are
 /// skipped.
 ///
+/// ```
+/// use splinessm_plot::{quality_plot, MeasureCurve, MeasurePanel};
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("quality.svg");
+/// let panel = |title: &str| MeasurePanel {
+///     title: title.into(),
+///     y_label: "value".into(),
+///     curves: vec![MeasureCurve { name: "model A".into(), points: vec![(1.0, 2.0, 0.1), (2.0, 1.5, 0.1), (3.0, 1.2, f64::NAN)] }],
+/// };
+/// quality_plot(&path, "quality", &[panel("compactness"), panel("generalization")]).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains("compactness") && svg.contains("generalization") && svg.contains("model A"));
+/// ```
+///
 /// # Errors
 /// [`PlotError`] when the file cannot be written.
 pub fn quality_plot(path: &Path, title: &str, panels: &[MeasurePanel]) -> Result<(), PlotError> {

@@ -56,6 +56,19 @@ pub(crate) fn plane_axes<'a, 'b>(
 /// drawn as dots in the colour of curve `i`), with equal scales on both axes, into the SVG
 /// file `path`. Curves are named `shape 1, shape 2, ...` in the legend (up to 12 curves).
 ///
+/// ```
+/// let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("shapes.svg");
+/// let arc = |r: f64| -> Vec<[f64; 2]> {
+///     (0..=16).map(|k| k as f64 * std::f64::consts::FRAC_PI_2 / 16.0).map(|t| [r * t.cos(), r * t.sin()]).collect()
+/// };
+/// let landmarks = vec![vec![[1.0, 0.0], [0.0, 1.0]], vec![[2.0, 0.0], [0.0, 2.0]]];
+/// splinessm_plot::curves_plot(&path, "arcs", &[arc(1.0), arc(2.0)], Some(&landmarks)).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains("shape 2") && !svg.contains("shape 3"));
+/// assert!(svg.matches("<circle").count() >= 4);
+/// ```
+///
 /// # Errors
 /// [`PlotError`] when the file cannot be written.
 pub fn curves_plot(
