@@ -13,8 +13,10 @@ use crate::gram::Features;
 /// Eigenpairs of a covariance, eigenvalues in descending order.
 #[derive(Debug, Clone)]
 pub struct Spectrum {
-    /// Eigenvalues `lambda_1 >= lambda_2 >= ...`, `min(nS, columns)` of them. Values below
-    /// rounding (`|lambda| <= eps * lambda_1 * size`) are set to 0.
+    /// Eigenvalues `lambda_1 >= lambda_2 >= ...`, `min(nS, columns)` of them (`nS` from
+    /// [`Spectrum::of_matrix`]). Values at or below rounding, `lambda <= 16 eps |lambda_1|
+    /// size` (`size` the larger side of `F`, or `nS` from [`Spectrum::of_matrix`]), negative
+    /// ones included, are set to 0.
     pub eigenvalues: Vec<f64>,
     /// Unit eigenvectors of the nS x nS covariance, one column per eigenvalue (zero
     /// columns where the eigenvalue is 0 and the feature road was taken).
