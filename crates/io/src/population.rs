@@ -205,6 +205,14 @@ fn check_points(points: &[Vec<f64>]) -> Result<(), ShapeProblem> {
 /// again: the basis functions are composed with the same affine map, so a shape keeps its
 /// geometry and only its parameter is rescaled.
 ///
+/// ```
+/// use splinessm_geometry::KnotVector;
+/// let knots = KnotVector::try_new(2, vec![-1.0, -1.0, -1.0, 0.0, 3.0, 3.0, 3.0]).unwrap();
+/// let unit = splinessm_io::unit_knots(&knots).unwrap();
+/// assert_eq!(unit.knots(), &[0.0, 0.0, 0.0, 0.25, 1.0, 1.0, 1.0]);
+/// assert_eq!(unit.degree(), 2);
+/// ```
+///
 /// # Errors
 /// [`ShapeProblem::UnitDomain`] in the rare case where rounding merges two distinct knots.
 pub fn unit_knots(knots: &KnotVector) -> Result<KnotVector, ShapeProblem> {

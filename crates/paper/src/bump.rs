@@ -252,6 +252,19 @@ impl PlaneBumpDesign {
 
     /// The `n_shapes` surfaces of the design.
     ///
+    /// ```
+    /// use splinessm_paper::PlaneBumpDesign;
+    /// let small = PlaneBumpDesign { n_control: 7, top_u: 2, top_v: 2, first_u: 1, first_v: 2, travel: 2.0, ..PlaneBumpDesign::PAPER };
+    /// let surfaces = small.build(3).unwrap();
+    /// assert_eq!((surfaces.len(), surfaces[0].n_control()), (3, (7, 7)));
+    /// // The corners stay on the plane z = 0 of the square [0, 110]^2.
+    /// assert_eq!(surfaces[2].control_point(6, 6), &[110.0, 110.0, 0.0]);
+    /// // Shape 0's bump starts at row 1, shape 2's at row 1 + 2.
+    /// assert_eq!(surfaces[0].control_point(1, 2)[2], 16.2);
+    /// assert_eq!(surfaces[2].control_point(1, 2)[2], 0.0);
+    /// assert_eq!(surfaces[2].control_point(3, 2)[2], 16.2);
+    /// ```
+    ///
     /// # Errors
     /// [`ExampleError::NoShapes`] for `n_shapes = 0`, [`ExampleError::Design`] when the bump
     /// does not fit inside the plane.

@@ -68,6 +68,21 @@ pub fn smooth_reparam(k: usize, n: usize, amp: f64) -> Result<SurfaceReparam, Re
 /// The cell-preserving reparameterization of shape `k` of `n` on `knots` (uniform, simple,
 /// quadratic) with amplitude `amp`.
 ///
+/// ```
+/// use splinessm_geometry::KnotVector;
+/// // Four uniform quadratic spans: interior knots 1/4, 1/2, 3/4.
+/// let knots = KnotVector::uniform(2, 6).unwrap();
+/// let r = splinessm_paper::cellwise_reparam(&knots, 0, 4, 0.05).unwrap();
+/// // Every knot line maps onto itself...
+/// for knot in [0.25, 0.5, 0.75] {
+///     assert!((r.eval(knot, 0.6)[0] - knot).abs() < 1e-15);
+///     assert!((r.eval(0.3, knot)[1] - knot).abs() < 1e-15);
+/// }
+/// // ...while the inside of the cells moves.
+/// let [u, _] = r.eval(0.375, 0.5);
+/// assert!((u - 0.375).abs() > 1e-3);
+/// ```
+///
 /// # Errors
 /// [`ReparamError`] when `amp` is too large for `det J > 0` to be certified.
 pub fn cellwise_reparam(
