@@ -12,7 +12,7 @@
 //!
 //! Uniform knots need data in every span's neighbourhood: where the data parameters leave
 //! a basis function without data the fit refuses with
-//! [`FitError::Underdetermined`](crate::FitError::Underdetermined). Averaged knots satisfy the
+//! [`FitError::Underdetermined`]. Averaged knots satisfy the
 //! Schoenberg-Whitney condition by construction (The NURBS Book, Sec. 9.4.1).
 
 use splinessm_geometry::KnotVector;
