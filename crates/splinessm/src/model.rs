@@ -105,6 +105,41 @@ impl ShapeModel {
         })
     }
 
+    /// A one-screen summary: the shapes, how the covariance was computed, and the explained
+    /// variance of the first modes (at most 8), per mode and cumulative.
+    pub fn summary(&self) -> String {
+        let p = &self.provenance;
+        let points = p.points.map_or(String::new(), |n| format!(", {n} points"));
+        let aligned = match p.align_iterations {
+            Some(k) => format!(", aligned in {k} Procrustes iterations"),
+            None => String::new(),
+        };
+        let mut out = format!(
+            "{} shapes, formulation {} ({}{points}){aligned}; {} modes\n",
+            p.n_shapes,
+            p.formulation,
+            p.method,
+            self.n_modes()
+        );
+        let mut cumulative = 0.0;
+        for (m, e) in self
+            .explained_variance
+            .iter()
+            .take(self.n_modes().min(8))
+            .enumerate()
+        {
+            cumulative += e;
+            out.push_str(&format!(
+                "  mode {:<2}  lambda {:<11.4e} {:5.1} %  (cumulative {:5.1} %)\n",
+                m + 1,
+                self.eigenvalues[m],
+                100.0 * e,
+                100.0 * cumulative
+            ));
+        }
+        out
+    }
+
     /// Number of modes kept.
     pub fn n_modes(&self) -> usize {
         self.flats().1.len()

@@ -132,6 +132,11 @@ pub fn run(args: Args) -> Result<()> {
     let model = build(&pop, &args.compute, align, args.modes)?;
     // The model first: the other files are its companions.
     write_model(&model, &output)?;
+    eprint!(
+        "model of {}: {}",
+        args.population.display(),
+        model.summary()
+    );
     if let Some(out) = variations {
         write_variations(&model, args.k, args.variation_modes, &out)?;
     }
