@@ -62,7 +62,7 @@ enum Command {
     /// generalization (leave one out) and specificity against the number of modes.
     Evaluate(commands::evaluate::Args),
     /// Correspondence optimization by minimum description length (eq. 47): reparameterize
-    /// every curve but the first; writes the optimized population, history, landmarks,
+    /// every curve or surface but the first; writes the optimized population, history, landmarks,
     /// report and plots into a folder.
     Optimize(commands::optimize::Args),
 }

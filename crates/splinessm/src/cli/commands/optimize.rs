@@ -1,5 +1,5 @@
 //! `splinessm optimize`: correspondence optimization by minimum description length (Sec. 5
-//! of the paper, eq. 47): every curve but the first gets a B-spline reparameterization
+//! of the paper, eq. 47): every shape but the first gets a B-spline reparameterization
 //! `R_i` (eq. 31-32) chosen to minimize the description length of the covariance of the
 //! shapes `S_i(R_i(u))`. Writes into DIR:
 //!
@@ -38,7 +38,7 @@ pub enum OptMethod {
 /// Arguments of `splinessm optimize`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Population file of curves.
+    /// Population file of curves or surfaces.
     #[arg(value_name = "POP.json")]
     population: PathBuf,
     /// Formulation of the covariance (II, eq. 12, resists the collapse of landmarks).
