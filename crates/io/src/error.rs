@@ -249,6 +249,10 @@ pub enum ShapeProblem {
         /// The value found.
         found: String,
     },
+    /// A key given twice in one object: JSON parsers keep one of them silently, so the file
+    /// is refused rather than read with either.
+    #[error("given twice (a JSON object holds each key once: remove one of them)")]
+    DuplicateKey,
     /// A value of the wrong JSON type.
     #[error("{at} must be {expected}, found {found}")]
     WrongType {

@@ -33,6 +33,7 @@
 #![warn(missing_docs)]
 
 mod csv;
+mod duplicates;
 mod error;
 mod json;
 mod locate;

@@ -12,6 +12,7 @@ use splinessm_geometry::{
     SurfaceReparam,
 };
 
+use crate::duplicates::{self, Step};
 use crate::error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 use crate::json;
 use crate::locate;
@@ -72,7 +73,46 @@ pub fn read_population(path: impl AsRef<Path>) -> Result<Population, PopulationE
 pub fn parse_population(text: &str) -> Result<Population, PopulationError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let document: Value = serde_json::from_str(text).map_err(|e| locate::syntax_error(text, &e))?;
+    if let Some((path, key)) = duplicates::first_duplicate(text) {
+        return Err(duplicate_key(&document, &path, key));
+    }
     population_from_json(&document)
+}
+
+/// The error for `key` given twice in the object at `path` of `document`.
+fn duplicate_key(document: &Value, path: &[Step], key: String) -> PopulationError {
+    let render = |steps: &[Step]| {
+        let mut out = String::new();
+        for step in steps {
+            match step {
+                Step::Key(k) if out.is_empty() => out.push_str(k),
+                Step::Key(k) => {
+                    out.push('.');
+                    out.push_str(k);
+                }
+                Step::Index(i) => out.push_str(&format!("[{i}]")),
+            }
+        }
+        out
+    };
+    match path {
+        [Step::Key(shapes), Step::Index(index), rest @ ..] if shapes == "shapes" => {
+            let name = document["shapes"][*index]["name"].as_str();
+            let mut field = rest.to_vec();
+            field.push(Step::Key(key));
+            PopulationError::Field {
+                shape: ShapeId::new(*index, name),
+                field: render(&field),
+                problem: Box::new(ShapeProblem::DuplicateKey),
+            }
+        }
+        [] => PopulationError::TopLevel {
+            problem: format!("{key:?} is given twice"),
+        },
+        _ => PopulationError::TopLevel {
+            problem: format!("{key:?} is given twice in {}", render(path)),
+        },
+    }
 }
 
 /// Reads and checks a population from a parsed JSON document.

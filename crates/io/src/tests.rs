@@ -719,3 +719,30 @@ fn shared_data_sets_read() {
     let again = parse_population(&write_population(&worms).unwrap()).unwrap();
     assert_eq!(again, worms);
 }
+
+#[test]
+fn duplicate_keys_are_refused_naming_the_shape_and_the_key() {
+    let good = curve("a").to_string();
+    let twice = r#"{"type": "curve", "name": "b", "degree": 2, "degree": 1,
+        "knots": [0, 0, 0, 1, 1, 1], "control_points": [[0, 0], [1, 1], [2, 0]]}"#;
+    let text = format!(r#"{{"shapes": [{good}, {twice}]}}"#);
+    assert_eq!(
+        error(&text),
+        r#"shape 1 ("b"): field "degree": given twice (a JSON object holds each key once: remove one of them)"#
+    );
+    let reparam = r#"{"type": "curve", "name": "c", "degree": 2,
+        "knots": [0, 0, 0, 1, 1, 1], "control_points": [[0, 0], [1, 1], [2, 0]],
+        "reparam": {"degree": 1, "knots": [0, 0, 1, 1], "coefficients": [0, 1], "knots": [0, 0, 1, 1]}}"#;
+    let text = format!(r#"{{"shapes": [{reparam}]}}"#);
+    assert!(
+        error(&text).starts_with(r#"shape 0 ("c"): field "reparam.knots": given twice"#),
+        "{}",
+        error(&text)
+    );
+    let top = format!(r#"{{"shapes": [{good}], "shapes": [{good}]}}"#);
+    assert!(
+        error(&top).contains(r#""shapes" is given twice"#),
+        "{}",
+        error(&top)
+    );
+}
