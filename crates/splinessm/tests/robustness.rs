@@ -356,3 +356,27 @@ fn populations_too_large_for_an_ns_by_ns_matrix_are_refused() {
         .assert()
         .success();
 }
+
+#[test]
+fn a_key_given_twice_is_refused_naming_the_shape_and_the_key() {
+    // serde_json keeps the last of two equal keys; the file must be refused instead.
+    let dir = tempfile::tempdir().unwrap();
+    curves(dir.path());
+    let text = std::fs::read_to_string(dir.path().join("pop.json")).unwrap();
+    let twice = text.replacen(r#""degree":2"#, r#""degree":2,"degree":1"#, 2);
+    assert_ne!(twice, text, "the population names its degree as expected");
+    write_text(dir.path(), "twice.json", &twice);
+    refused(
+        dir.path(),
+        &["covariance", "twice.json"],
+        r#"twice.json: shape 0 ("c0"): field "degree": given twice"#,
+    );
+    let inner = text.replacen(r#""knots":["#, r#""knots":[0,0,1,1],"knots":["#, 1);
+    write_text(dir.path(), "knots.json", &inner);
+    refused(
+        dir.path(),
+        &["model", "knots.json", "-o", "m.json"],
+        r#"shape 0 ("c0"): field "knots": given twice"#,
+    );
+    assert!(!dir.path().join("m.json").exists());
+}

@@ -11,7 +11,7 @@ use splinessm::{covariance, CovarianceSummary, Population, MATRIX_UP_TO};
 
 use crate::convert::ComputeArgs;
 use crate::input;
-use crate::output::{Output, OutputArgs};
+use crate::output::{distinct_outputs, Output, OutputArgs, Staged};
 
 /// Shapes up to which the summary prints the whole matrix.
 const PRINT_MATRIX_UP_TO: usize = 12;
@@ -36,24 +36,26 @@ pub struct Args {
     output: OutputArgs,
 }
 
-/// Writes the rows of a square matrix as a float64 `.npy` (NPY format, C order).
-fn write_npy(rows: &[Vec<f64>], out: &Output) -> Result<()> {
+/// Stages the rows of a square matrix as a float64 `.npy` (NPY format, C order).
+fn write_npy(rows: &[Vec<f64>], staged: &mut Staged, out: &Output) -> Result<()> {
     let n = rows.len() as u64;
-    out.write_with(|w: &mut dyn Write| {
-        let mut npy = npyz::WriteOptions::<f64>::new()
-            .default_dtype()
-            .shape(&[n, n])
-            .writer(w)
-            .begin_nd()?;
-        npy.extend(rows.iter().flatten().copied())?;
-        npy.finish()?;
-        Ok(())
-    })
-    .context("writing the .npy matrix")
+    staged
+        .write(out, |w: &mut dyn Write| {
+            let mut npy = npyz::WriteOptions::<f64>::new()
+                .default_dtype()
+                .shape(&[n, n])
+                .writer(w)
+                .begin_nd()?;
+            npy.extend(rows.iter().flatten().copied())?;
+            npy.finish()?;
+            Ok(())
+        })
+        .context("writing the .npy matrix")
 }
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    distinct_outputs(&[("-o", args.output.path()), ("--npy", args.npy.as_deref())])?;
     let output = args.output.open()?;
     let npy = match &args.npy {
         Some(p) if p.as_os_str() == "-" => {
@@ -77,10 +79,12 @@ pub fn run(args: Args) -> Result<()> {
     let with_matrix = args.json || n <= PRINT_MATRIX_UP_TO || npy.is_some();
     let summary = CovarianceSummary::of(&pop, &cov, with_matrix, options.par)?;
     let rows = &summary.matrix;
+    // Both files are staged and moved into place together: a failure leaves neither.
+    let mut staged = Staged::new();
     if let Some(out) = &npy {
-        write_npy(rows, out)?;
+        write_npy(rows, &mut staged, out)?;
     }
-    output.write_with(|out: &mut dyn Write| {
+    staged.write(&output, |out: &mut dyn Write| {
         if args.json {
             // Through a JSON value, whose keys are sorted.
             serde_json::to_writer(&mut *out, &serde_json::to_value(&summary)?)?;
@@ -135,5 +139,6 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
         Ok(())
-    })
+    })?;
+    staged.commit()
 }

@@ -3,16 +3,15 @@
 //! eq. 12), the shape model with its mean +- 2 sd variations and their plot, and the correspondence
 //! optimization by minimum description length (eq. 47, formulation II), into one folder.
 
-use std::fs;
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use splinessm::{ExampleName, SamplingScheme};
 use splinessm_io::write_population_to;
 
 use crate::convert::{ComputeArgs, FormulationArg};
-use crate::output::{check_dir, OutputArgs};
+use crate::output::{check_dir, OutputArgs, StagedDir};
 
 /// Arguments of `splinessm demo`.
 #[derive(clap::Args, Debug)]
@@ -29,9 +28,10 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     check_dir(&args.dir, args.force, "--dir")?;
-    fs::create_dir_all(&args.dir)
-        .with_context(|| format!("cannot create {}", args.dir.display()))?;
-    let file = |name: &str| OutputArgs::to(args.dir.join(name), true);
+    // Locked from here; the files are staged and moved into place together.
+    let stage = StagedDir::new(&args.dir, args.force)?;
+    let staged = stage.path().to_path_buf();
+    let file = |name: &str| OutputArgs::to(staged.join(name), true);
     let pop = splinessm::example_population(ExampleName::LineBump, None, SamplingScheme::Angle)?;
     let pop_path = args.dir.join("line-bump.json");
     file("line-bump.json")
@@ -63,14 +63,23 @@ pub fn run(args: Args) -> Result<()> {
         let model = super::model::build(&pop, &compute, None, None)?;
         let model_name = format!("model-{tag}.json");
         let variations_name = format!("variations-{tag}.json");
-        super::model::write_model(&model, &file(&model_name).open()?)?;
-        super::model::write_variations(&model, 2.0, 3, &file(&variations_name).open()?)?;
+        let mut files = crate::output::Staged::new();
+        super::model::write_model(&model, &mut files, &file(&model_name).open()?)?;
+        super::model::write_variations(
+            &model,
+            2.0,
+            3,
+            &mut files,
+            &file(&variations_name).open()?,
+        )?;
+        files.commit()?;
         let plot_name = format!("model-{tag}.svg");
         super::model::write_plot(
             &model,
             2.0,
             3,
             &format!("shape model of line-bump (4 shapes, formulation {tag})"),
+            &staged.join(&plot_name),
             &args.dir.join(&plot_name),
         )?;
         report.push_str(&format!(
@@ -87,6 +96,8 @@ pub fn run(args: Args) -> Result<()> {
     file("summary.txt")
         .open()?
         .write_with(|w: &mut dyn Write| Ok(w.write_all(report.as_bytes())?))?;
+    // Held while the optimization writes into its own folder inside.
+    let _lock = stage.commit()?;
     write!(std::io::stdout(), "{report}")?;
     writeln!(
         std::io::stdout(),
@@ -95,6 +106,7 @@ pub fn run(args: Args) -> Result<()> {
     super::optimize::run(super::optimize::Args::defaults(
         pop_path.clone(),
         args.dir.join("optimize"),
+        args.force,
     ))?;
     writeln!(
         std::io::stdout(),

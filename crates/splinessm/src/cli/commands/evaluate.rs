@@ -24,7 +24,7 @@ use splinessm::{
 use crate::convert::ThreadsArgs;
 use crate::figures::write_quality_plot;
 use crate::input;
-use crate::output::{distinct_outputs, OutputArgs};
+use crate::output::{distinct_outputs, OutputArgs, Staged};
 
 /// Arguments of `splinessm evaluate`.
 #[derive(clap::Args, Debug)]
@@ -88,14 +88,14 @@ pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     distinct_outputs(&[("-o", args.output.path()), ("--plot", args.plot.as_deref())])?;
     let output = args.output.open()?;
-    match &args.plot {
+    let plot = match &args.plot {
         Some(p) if p.as_os_str() == "-" => {
             bail!("--plot needs a file name (the SVG is not written to standard output)")
         }
         // Checked like every output, before any work: an existing file needs --force.
-        Some(p) => drop(OutputArgs::to(p.clone(), args.output.force()).open()?),
-        None => {}
-    }
+        Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
+        None => None,
+    };
     let pop = input::load(&args.population)?;
     if let (Some(n), false) = (args.landmarks, matches!(pop, Population::Points(_))) {
         if n == 0 {
@@ -113,7 +113,9 @@ pub fn run(args: Args) -> Result<()> {
         },
     };
     let q = evaluate(&pop, &options)?;
-    output.write_with(|out: &mut dyn Write| {
+    // Both files are staged and moved into place together: a failure leaves neither.
+    let mut staged = Staged::new();
+    staged.write(&output, |out: &mut dyn Write| {
         if args.json {
             let mut value = serde_json::to_value(&q)?;
             value["population"] = json!(args.population.display().to_string());
@@ -177,7 +179,8 @@ pub fn run(args: Args) -> Result<()> {
         Ok(())
     })?;
     // The plot after the table or JSON: it is their companion.
-    if let Some(path) = &args.plot {
+    if let Some(plot) = &plot {
+        let path = &staged.file(plot)?;
         let name = args.population.file_name().map_or_else(
             || args.population.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
@@ -188,7 +191,7 @@ pub fn run(args: Args) -> Result<()> {
             &[("model", &q.quality())],
         )?;
     }
-    Ok(())
+    staged.commit()
 }
 
 /// `value ± std_error`, 27 characters.

@@ -20,7 +20,7 @@ use splinessm_io::write_population_to;
 
 use crate::convert::ThreadsArgs;
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{distinct_outputs, OutputArgs, Staged};
 
 /// Shapes up to which the fitting errors are printed one line per shape.
 pub const TABLE_UP_TO: usize = 20;
@@ -101,6 +101,10 @@ impl From<KnotsArg> for KnotPlacement {
 /// Runs `splinessm fit`.
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
+    distinct_outputs(&[
+        ("-o", args.output.path()),
+        ("--report", args.report.as_deref()),
+    ])?;
     let output = args.output.open()?;
     let report = match &args.report {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
@@ -116,17 +120,22 @@ pub fn run(args: Args) -> Result<()> {
     let points = input::load_points(&args.points)?;
     let fitted = fit(&points, &options).map_err(|e| e.in_file(&args.points))?;
     print_errors(&fitted);
-    if let Some(report) = report {
+    // Both files are staged and moved into place together: a failure leaves neither.
+    let mut staged = Staged::new();
+    if let Some(report) = &report {
         let value = fitted.report_json();
-        report
-            .write_with(|w: &mut dyn Write| {
+        staged
+            .write(report, |w: &mut dyn Write| {
                 serde_json::to_writer_pretty(&mut *w, &value)?;
                 writeln!(w)?;
                 Ok(())
             })
             .context("writing the report")?;
     }
-    output.write_with(|out: &mut dyn Write| Ok(write_population_to(out, &fitted.population)?))
+    staged.write(&output, |out: &mut dyn Write| {
+        Ok(write_population_to(out, &fitted.population)?)
+    })?;
+    staged.commit()
 }
 
 /// The shape's label in the table: its name, or `#index`.

@@ -13,7 +13,7 @@ use splinessm_plot::{model_plot, ModeShapes};
 
 use crate::convert::ComputeArgs;
 use crate::input;
-use crate::output::{distinct_outputs, Output, OutputArgs};
+use crate::output::{distinct_outputs, Output, OutputArgs, Staged};
 
 /// Arguments of `splinessm model`.
 #[derive(clap::Args, Debug)]
@@ -67,16 +67,25 @@ pub fn build(
     Ok(ShapeModel::fit(pop, &options)?)
 }
 
-/// Writes the model file.
-pub fn write_model(model: &ShapeModel, out: &Output) -> Result<()> {
-    out.write_with(|w: &mut dyn Write| Ok(model.write_to(w)?))
+/// Stages the model file.
+pub fn write_model(model: &ShapeModel, staged: &mut Staged, out: &Output) -> Result<()> {
+    staged.write(out, |w: &mut dyn Write| Ok(model.write_to(w)?))
 }
 
-/// Writes mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes as a
+/// Stages mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes as a
 /// population file.
-pub fn write_variations(model: &ShapeModel, k: f64, n_modes: usize, out: &Output) -> Result<()> {
+pub fn write_variations(
+    model: &ShapeModel,
+    k: f64,
+    n_modes: usize,
+    staged: &mut Staged,
+    out: &Output,
+) -> Result<()> {
     let variations = model.variations(k, n_modes)?;
-    out.write_with(|w: &mut dyn Write| Ok(splinessm_io::write_population_to(w, &variations)?))
+    staged
+        .write(out, |w: &mut dyn Write| {
+            Ok(splinessm_io::write_population_to(w, &variations)?)
+        })
         .context("writing the variations")
 }
 
@@ -104,13 +113,15 @@ fn drawable(shape: &Population) -> Option<Vec<[f64; 2]>> {
 const PLOT_SAMPLES: usize = 200;
 
 /// Draws the model (spectrum, and the first `n_modes` modes of 2-D shapes as mean -/+ k sd)
-/// into `path`; says on standard error when the modes cannot be drawn.
+/// into `path`; says on standard error when the modes cannot be drawn, naming the plot
+/// `shown` (where `path` is a staged file for it).
 pub fn write_plot(
     model: &ShapeModel,
     k: f64,
     n_modes: usize,
     title: &str,
     path: &Path,
+    shown: &Path,
 ) -> Result<()> {
     let mean_pts = drawable(&model.mean()?);
     let mut panels = Vec::new();
@@ -133,7 +144,7 @@ pub fn write_plot(
     } else {
         eprintln!(
             "note: {} shows the spectrum only: modes are drawn for 2-D curves and 2-D point sets",
-            path.display()
+            shown.display()
         );
     }
     model_plot(path, title, &model.explained_variance, &panels, k).context("writing the model plot")
@@ -156,10 +167,7 @@ pub fn run(args: Args) -> Result<()> {
             bail!("--plot needs a file name (the SVG is not written to standard output)")
         }
         // Checked like every output: an existing file is refused without --force.
-        Some(p) => {
-            OutputArgs::to(p.clone(), args.output.force()).open()?;
-            Some(p.clone())
-        }
+        Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
     if !args.k.is_finite() {
@@ -171,12 +179,13 @@ pub fn run(args: Args) -> Result<()> {
         ..AlignOptions::default()
     });
     let model = build(&pop, &args.compute, align, args.modes)?;
-    // The model first: the other files are its companions.
-    write_model(&model, &output)?;
-    if let Some(out) = variations {
-        write_variations(&model, args.k, args.variation_modes, &out)?;
+    // All files are staged and moved into place together: a failure leaves none.
+    let mut staged = Staged::new();
+    write_model(&model, &mut staged, &output)?;
+    if let Some(out) = &variations {
+        write_variations(&model, args.k, args.variation_modes, &mut staged, out)?;
     }
-    if let Some(path) = &plot {
+    if let Some(out) = &plot {
         let title = format!(
             "shape model of {} ({} shapes, formulation {})",
             args.population.file_name().map_or_else(
@@ -186,7 +195,9 @@ pub fn run(args: Args) -> Result<()> {
             model.provenance.n_shapes,
             model.provenance.formulation
         );
-        write_plot(&model, args.k, args.variation_modes, &title, path)?;
+        let at = staged.file(out)?;
+        let shown = out.path().unwrap_or(&at).to_path_buf();
+        write_plot(&model, args.k, args.variation_modes, &title, &at, &shown)?;
     }
-    Ok(())
+    staged.commit()
 }

@@ -88,8 +88,9 @@ pub struct Args {
 }
 
 impl Args {
-    /// The defaults for `population`, writing into `dir` (the demo's optimization step).
-    pub fn defaults(population: PathBuf, dir: PathBuf) -> Self {
+    /// The defaults for `population`, writing into `dir` (the demo's optimization step);
+    /// files of an earlier run are replaced only when `force`.
+    pub fn defaults(population: PathBuf, dir: PathBuf, force: bool) -> Self {
         Self {
             population,
             formulation: FormulationArg::II,
@@ -101,7 +102,7 @@ impl Args {
             lambda_cut: None,
             max_iterations: 3000,
             dir,
-            force: true,
+            force,
             quiet: false,
             threads: ThreadsArgs::default(),
         }
@@ -169,6 +170,8 @@ pub fn run(args: Args) -> Result<()> {
     if reparameterized {
         eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
     }
+    // Locked from here: a second run into the folder is refused before it does any work.
+    let stage = StagedDir::new(&args.dir, args.force)?;
     let options = args.options();
     let bar = progress_bar(&args);
     let result = optimize(&pop, &options, &mut |r: &Record| {
@@ -178,7 +181,6 @@ pub fn run(args: Args) -> Result<()> {
     bar.finish_and_clear();
     let mut result = result?;
     result.report.population = args.population.display().to_string();
-    let stage = StagedDir::new(&args.dir)?;
     write_common(stage.path(), &result)?;
     let landmark_plots = match (&pop, &result.outcome) {
         (Population::Curves(shapes), Outcome::Curves(o)) => {
@@ -199,7 +201,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         _ => unreachable!("the outcome is of the population's kind"),
     };
-    stage.commit()?;
+    drop(stage.commit()?);
     print_summary(&args, &result, landmark_plots)?;
     Ok(())
 }

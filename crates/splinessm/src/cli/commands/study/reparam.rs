@@ -113,6 +113,8 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     check_dir(&args.dir, args.force, "-o")?;
+    // Locked from here: a second run into the folder is refused before it does any work.
+    let staged = StagedDir::new(&args.dir, args.force)?;
     let curves = splinessm_paper::line_bump(splinessm_paper::PAPER_N_SHAPES)?;
     let r = splinessm_paper::line_bump_reparams();
     let cases = [
@@ -176,7 +178,6 @@ pub fn run(args: Args) -> Result<()> {
         })
         .collect();
     // Every file is staged and moved into place at the end: a failure leaves no part.
-    let staged = StagedDir::new(&args.dir)?;
     let dir = staged.path();
     write_csv(
         &dir.join("reparam.csv"),

@@ -96,6 +96,8 @@ pub fn run(args: Args) -> Result<()> {
     }
     let max = args.max_points.min(MAX_GAUSS_POINTS);
     check_dir(&args.dir, args.force, "-o")?;
+    // Locked from here: a second run into the folder is refused before it does any work.
+    let staged = StagedDir::new(&args.dir, args.force)?;
     let surfaces = splinessm_paper::plane_bump(splinessm_paper::PAPER_N_SHAPES)?;
     let ns = surfaces.len();
     let knots = surfaces[0].knots_u().clone();
@@ -148,7 +150,6 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     // Every file is staged and moved into place at the end: a failure leaves no part.
-    let staged = StagedDir::new(&args.dir)?;
     let dir = staged.path();
     let table: Vec<Vec<String>> = rows
         .iter()
