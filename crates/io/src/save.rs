@@ -101,8 +101,8 @@ pub fn write_population_as<W: Write>(
 }
 
 /// Writes `population` to `path` in the format of its extension (see the module docs),
-/// atomically: into a temporary file beside it, renamed over `path` when complete. An
-/// existing file at `path` is replaced.
+/// atomically: into a temporary file beside it (`.splinessm-PID-XXXX.tmp`), renamed over
+/// `path` when complete. An existing file at `path` is replaced.
 ///
 /// # Errors
 /// As [`write_population_as`], and [`PopulationError::Write`] when the file cannot be
@@ -118,7 +118,7 @@ pub fn save_population(population: &Population, path: &Path) -> Result<(), Popul
     };
     let io = PopulationError::Write;
     let mut tmp = tempfile::Builder::new()
-        .prefix(".splinessm-")
+        .prefix(&format!(".splinessm-{}-", std::process::id()))
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(io)?;

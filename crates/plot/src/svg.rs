@@ -59,14 +59,15 @@ pub(crate) fn panel_figure(
     })
 }
 
-/// Writes to a temporary file beside `path`, then renames it onto `path`.
+/// Writes to a temporary file beside `path` (`.splinessm-PID-plot-XXXX.tmp`, the process id
+/// telling a later run whether its writer was killed), then renames it onto `path`.
 fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
     let mut temp = tempfile::Builder::new()
-        .prefix(".splinessm-plot-")
+        .prefix(&format!(".splinessm-{}-plot-", std::process::id()))
         .suffix(".tmp")
         .tempfile_in(dir)?;
     temp.write_all(bytes)?;

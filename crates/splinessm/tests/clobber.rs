@@ -550,4 +550,10 @@ fn a_closed_pipe_ends_every_command_quietly() {
         &["study", "reparam", "--max-points", "10", "-o", "st"],
         0,
     );
+    into_a_closed_pipe(d, &["demo", "--dir", "dm"], 0);
+    assert!(
+        d.join("dm/summary.txt").exists(),
+        "the demo's files are written"
+    );
+    assert!(d.join("dm/optimize/report.json").exists());
 }

@@ -98,11 +98,8 @@ pub fn run(args: Args) -> Result<()> {
         .write_with(|w: &mut dyn Write| Ok(w.write_all(report.as_bytes())?))?;
     // Held while the optimization writes into its own folder inside.
     let _lock = stage.commit()?;
-    write!(std::io::stdout(), "{report}")?;
-    writeln!(
-        std::io::stdout(),
-        "correspondence optimization (formulation II, eq. 47):"
-    )?;
+    say(&report)?;
+    say("correspondence optimization (formulation II, eq. 47):\n")?;
     super::optimize::run(super::optimize::Args::defaults(
         pop_path.clone(),
         args.dir.join("optimize"),
@@ -114,4 +111,13 @@ pub fn run(args: Args) -> Result<()> {
         args.dir.display()
     )?;
     Ok(())
+}
+
+/// Prints `text` on standard output; a reader that went away (`splinessm demo | head`) does
+/// not stop the demo, whose results are its files.
+fn say(text: &str) -> Result<()> {
+    match std::io::stdout().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        written => Ok(written?),
+    }
 }
