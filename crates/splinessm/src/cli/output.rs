@@ -111,10 +111,10 @@ fn check_file(path: &Path, force: bool) -> Result<bool> {
             check_folder(path, folder_of(path))?;
             Ok(false)
         }
-        Err(_) => {
-            // Not a directory somewhere on the way (a file where a folder should be).
+        Err(e) => {
+            // Most often a file where a folder should be, which the folder's check names.
             check_folder(path, folder_of(path))?;
-            bail!("output {}: cannot be written", path.display())
+            bail!("output {}: {}", path.display(), e.kind())
         }
     }
 }
