@@ -519,7 +519,9 @@ fn is_staging(name: &OsStr) -> bool {
 /// staging folders, temporary files), which do not make the folder "used".
 fn is_own(name: &OsStr) -> bool {
     let n = name.to_string_lossy();
-    n == LOCK_NAME || is_staging(name) || (n.starts_with(TEMP_PREFIX) && n.ends_with(".tmp"))
+    n.starts_with(LOCK_NAME)
+        || is_staging(name)
+        || (n.starts_with(TEMP_PREFIX) && n.ends_with(".tmp"))
 }
 
 /// The key of an output path by which two outputs are compared: the file's canonical path
@@ -667,10 +669,7 @@ impl DirLock {
                         .ok()
                         .and_then(|s| s.trim().parse::<u32>().ok());
                     match holder.map(|pid| (pid, alive(pid))) {
-                        Some((_, Some(false))) => {
-                            // Left by a run that was killed.
-                            let _ = fs::remove_file(&path);
-                        }
+                        Some((pid, Some(false))) => take_over(dir, &path, pid)?,
                         Some((pid, _)) => bail!(
                             "{} is in use by another splinessm run (process {pid}): wait for \
                              it to finish, or write elsewhere (if no such run is going on, \
@@ -699,6 +698,52 @@ impl DirLock {
             path.display()
         )
     }
+}
+
+/// Removes the lock `path` of `dir` left by process `dead`, which was killed. Two runs that
+/// find it at once must not both remove it (the second would remove the first one's new
+/// lock): the removal happens only while holding `.splinessm.lock.takeover` (created only
+/// if absent, so by one run at a time), and only if the lock still names `dead`.
+fn take_over(dir: &Path, path: &Path, dead: u32) -> Result<()> {
+    let guard = dir.join(format!("{LOCK_NAME}.takeover"));
+    let busy = || {
+        anyhow!(
+            "{} is in use by another splinessm run (one is taking over the lock of process              {dead}, which ended): try again (if no run is going on, remove {})",
+            dir.display(),
+            guard.display()
+        )
+    };
+    match OpenOptions::new().write(true).create_new(true).open(&guard) {
+        Ok(_) => {}
+        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
+            // A guard left by a run killed in these few instructions is old.
+            let old = fs::metadata(&guard)
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|m| SystemTime::now().duration_since(m).ok())
+                .is_some_and(|age| age > Duration::from_secs(60));
+            if !old {
+                return Err(busy());
+            }
+            let _ = fs::remove_file(&guard);
+            OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&guard)
+                .map_err(|_| busy())?;
+        }
+        Err(e) => {
+            return Err(e).with_context(|| format!("cannot create {}", guard.display()));
+        }
+    }
+    let still = fs::read_to_string(path)
+        .ok()
+        .and_then(|s| s.trim().parse::<u32>().ok());
+    if still == Some(dead) {
+        let _ = fs::remove_file(path);
+    }
+    let _ = fs::remove_file(&guard);
+    Ok(())
 }
 
 impl Drop for DirLock {
