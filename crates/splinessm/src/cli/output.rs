@@ -228,6 +228,15 @@ fn alive(pid: u32) -> Option<bool> {
     }
     if cfg!(target_os = "linux") {
         Some(Path::new("/proc").join(pid.to_string()).exists())
+    } else if cfg!(unix) {
+        // `ps -p` succeeds for a process of any user (`kill -0` fails for another's).
+        std::process::Command::new("ps")
+            .args(["-p", &pid.to_string()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status()
+            .ok()
+            .map(|s| s.success())
     } else {
         None
     }
