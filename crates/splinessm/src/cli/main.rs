@@ -6,8 +6,10 @@
 //! `pub struct Args` and `pub fn run(args: Args) -> anyhow::Result<()>`, declare it in
 //! `commands/mod.rs`, and add a variant `Foo(commands::foo::Args)` to [`Command`] and its arm
 //! to [`Command::run`]. Read populations with [`input::load`] and write results with
-//! [`output::OutputArgs`], so that every command refuses to overwrite without `--force` and
-//! writes atomically.
+//! [`output::OutputArgs`] (several outputs through [`output::Staged`], checked with
+//! [`output::distinct_outputs`]; a folder through [`output::check_dir`] and
+//! [`output::StagedDir`]), so that every command refuses to overwrite without `--force`,
+//! writes atomically and leaves no part of its outputs when it fails.
 //!
 //! Errors print as one line `error: ...` on stderr with exit code 1; usage errors keep
 //! clap's exit code 2.
