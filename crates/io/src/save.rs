@@ -101,8 +101,8 @@ pub fn write_population_as<W: Write>(
 }
 
 /// Writes `population` to `path` in the format of its extension (see the module docs),
-/// atomically: into a temporary file beside it, renamed over `path` when complete. An
-/// existing file at `path` is replaced.
+/// atomically: into a temporary file beside it (`.splinessm-PID-XXXX.tmp`), renamed over
+/// `path` when complete. An existing file at `path` is replaced.
 ///
 /// # Errors
 /// As [`write_population_as`], and [`PopulationError::Write`] when the file cannot be
@@ -127,7 +127,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         _ => Path::new("."),
     };
     let mut tmp = tempfile::Builder::new()
-        .prefix(".splinessm-")
+        .prefix(&format!(".splinessm-{}-", std::process::id()))
         .suffix(".tmp")
         .tempfile_in(dir)?;
     tmp.write_all(bytes)?;

@@ -325,7 +325,7 @@ fn model_writes_descending_eigenvalues_and_mean_and_modes_as_curves() {
             .args(["-o", &out, "--variations", &var])
             .assert()
             .success()
-            .stdout("")
+            .stdout(predicate::str::contains("cumulative"))
             .stderr("");
         let text = std::fs::read_to_string(dir.path().join(&out)).unwrap();
         let m: Value = serde_json::from_str(&text).unwrap();
@@ -372,7 +372,11 @@ fn model_plot_draws_the_spectrum_and_the_modes_and_is_not_overwritten() {
         .args(["--k", "3", "--variation-modes", "5"])
         .assert()
         .success()
-        .stdout("")
+        // The model went to a file: its summary goes to standard output.
+        .stdout(
+            predicate::str::starts_with("model of lb.json -> m.json: 4 shapes, formulation I")
+                .and(predicate::str::contains("mode 1 ")),
+        )
         .stderr("");
     let svg = std::fs::read_to_string(dir.path().join("m.svg")).unwrap();
     assert!(svg.starts_with("<svg"));

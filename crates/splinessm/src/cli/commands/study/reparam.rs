@@ -54,8 +54,9 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     check_dir(&args.dir, args.force, "-o")?;
-    // Every file is staged and moved into place at the end: a failure leaves no part.
-    let staged = StagedDir::new(&args.dir)?;
+    // Locked from here: a second run into the folder is refused before it does any work;
+    // every file is staged and moved into place at the end: a failure leaves no part.
+    let staged = StagedDir::new(&args.dir, args.force)?;
     let summary = splinessm::studies::reparam_study(args.max_points, staged.path())?;
     staged.commit()?;
     write!(std::io::stdout(), "{summary}")?;

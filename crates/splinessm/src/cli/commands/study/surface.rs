@@ -60,8 +60,9 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     check_dir(&args.dir, args.force, "-o")?;
-    // Every file is staged and moved into place at the end: a failure leaves no part.
-    let staged = StagedDir::new(&args.dir)?;
+    // Locked from here: a second run into the folder is refused before it does any work;
+    // every file is staged and moved into place at the end: a failure leaves no part.
+    let staged = StagedDir::new(&args.dir, args.force)?;
     let summary = splinessm::studies::surface_study(
         args.max_points,
         args.reference,
