@@ -157,6 +157,7 @@ fn summary(fits: &[ShapeFit]) -> FitSummary {
 ///
 /// # Errors
 /// [`Error::Invalid`] for curves or surfaces, or a mix of lists and grids;
+/// [`Error::Population`] for point sets that are not valid ([`Population::validate`]);
 /// [`Error::Fit`] naming the first shape (in shape order) that cannot be fitted.
 ///
 /// ```
@@ -176,6 +177,8 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
             points.kind().as_str()
         )));
     };
+    // Each shape is fitted alone: grids of different layouts are fine.
+    points.validate()?;
     let id = |i: usize| ShapeId::new(i, shapes[i].name.as_deref());
     let grids = shapes.iter().filter(|s| s.grid.is_some()).count();
     if grids != 0 && grids != shapes.len() {

@@ -343,6 +343,7 @@ pub fn optimize(
             "the number of landmarks must be at least 2".into(),
         ));
     }
+    crate::population::check(population)?;
     let n = options.landmarks;
     let (optimized, before, after, grid, outcome, curve_options, sizes) = match population {
         Population::Points(_) => {

@@ -41,10 +41,11 @@ pub fn read(path: impl AsRef<Path>) -> Result<Population> {
 /// file. An existing file is replaced.
 ///
 /// # Errors
-/// [`Error::Population`] when the population cannot be written in that format, or writing
-/// fails.
+/// [`Error::File`] naming the file, with [`Error::Population`] inside: the population is not
+/// valid, cannot be written in that format, or writing fails.
 pub fn write(population: &Population, path: impl AsRef<Path>) -> Result<()> {
-    Ok(splinessm_io::save_population(population, path.as_ref())?)
+    let path = path.as_ref();
+    splinessm_io::save_population(population, path).map_err(|e| Error::from(e).in_file(path))
 }
 
 /// Where the `N` sample parameters lie in `[0, 1]`.
@@ -123,6 +124,7 @@ pub(crate) fn check_samples(per_shape: Option<usize>, population: &Population) -
 /// reparameterization (`S_i(R_i(u))`), with the names kept.
 ///
 /// # Errors
+/// [`Error::Population`] for a population that is not valid ([`Population::validate`]);
 /// [`Error::Invalid`] for a points population, a `count` too small for the scheme, or more
 /// than [`MAX_COORDINATES`] coordinates in all.
 ///
@@ -135,6 +137,7 @@ pub(crate) fn check_samples(per_shape: Option<usize>, population: &Population) -
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<Population> {
+    check(population)?;
     let n = count;
     let shapes = match population {
         Population::Curves(curves) => {
@@ -183,8 +186,37 @@ pub(crate) enum Shapes {
     Points(PointPopulation),
 }
 
-/// Converts a checked population.
+/// Checks a population built in memory as [`read`] checks a file's ([`Population::validate`]),
+/// and that the point sets of a points population share one grid layout (or none).
+///
+/// # Errors
+/// [`Error::Population`] naming the shape and field at fault; [`Error::Invalid`] for point
+/// sets of different layouts.
+pub(crate) fn check(pop: &Population) -> Result<()> {
+    pop.validate()?;
+    if let Population::Points(p) = pop {
+        let grid = p[0].grid;
+        if let Some(i) = p.iter().position(|s| s.grid != grid) {
+            let layout = |g: Option<(usize, usize)>| match g {
+                Some((nu, nv)) => format!("a {nu} x {nv} grid"),
+                None => "a point list".to_string(),
+            };
+            return Err(Error::Invalid(format!(
+                "{}: field \"grid\": {}, but {} is {}: the point sets of a population share one \
+                 layout",
+                ShapeId::new(i, p[i].name.as_deref()),
+                layout(p[i].grid),
+                ShapeId::new(0, p[0].name.as_deref()),
+                layout(grid)
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Converts a population, checked first ([`check`]).
 pub(crate) fn shapes(pop: &Population) -> Result<Shapes> {
+    check(pop)?;
     Ok(match pop {
         Population::Curves(c) => Shapes::Curves(CurvePopulation::try_new(
             c.iter().map(|s| s.curve.clone()).collect(),
