@@ -124,11 +124,18 @@ impl ShapeModel {
     /// population of one shape named `name`.
     ///
     /// # Errors
-    /// [`Error::Invalid`] for a non-finite score; [`Error::Geometry`] should the shape not
-    /// be representable.
+    /// [`Error::Invalid`] for a non-finite score or more scores than modes;
+    /// [`Error::Geometry`] should the shape not be representable.
     pub fn synthesize(&self, b: &[f64], name: &str) -> Result<Population> {
         if let Some(x) = b.iter().find(|x| !x.is_finite()) {
             return Err(Error::Invalid(format!("score {x} is not a finite number")));
+        }
+        if b.len() > self.n_modes() {
+            return Err(Error::Invalid(format!(
+                "{} scores, but the model has {} modes",
+                b.len(),
+                self.n_modes()
+            )));
         }
         self.shape_of(name, self.synthesize_flat(b))
     }
@@ -138,7 +145,8 @@ impl ShapeModel {
         self.shape_of("mean", self.flats().0.to_vec())
     }
 
-    /// The modes (displacements), as a population named `mode-1`, `mode-2`, ...
+    /// The modes (displacements), as a population named `mode-1`, `mode-2`, ... (of the
+    /// model's kind, and empty for a model without modes).
     pub fn modes(&self) -> Result<Population> {
         let modes: Vec<Vec<f64>> = self.flats().1.iter().map(|m| m.to_vec()).collect();
         let parts = modes
@@ -146,6 +154,13 @@ impl ShapeModel {
             .enumerate()
             .map(|(m, phi)| self.shape_of(&format!("mode-{}", m + 1), phi))
             .collect::<Result<Vec<_>>>()?;
+        if parts.is_empty() {
+            return Ok(match &self.geometry {
+                ModelGeometry::Curves { .. } => Population::Curves(Vec::new()),
+                ModelGeometry::Surfaces { .. } => Population::Surfaces(Vec::new()),
+                ModelGeometry::Points { .. } => Population::Points(Vec::new()),
+            });
+        }
         Ok(merge(parts))
     }
 
@@ -260,13 +275,28 @@ impl ShapeModel {
         }
         if file.eigenvalues.len() < n_modes {
             return Err(Error::ModelFile(format!(
-                "{} eigenvalues for {n_modes} modes",
+                "eigenvalues: {} eigenvalues for {n_modes} modes",
                 file.eigenvalues.len()
+            )));
+        }
+        if let Some(m) = file.eigenvalues[..n_modes].iter().position(|l| *l < 0.0) {
+            return Err(Error::ModelFile(format!(
+                "eigenvalues: eigenvalue {m} of mode {} is negative ({})",
+                m + 1,
+                file.eigenvalues[m]
+            )));
+        }
+        if file.scores.len() != file.provenance.n_shapes {
+            return Err(Error::ModelFile(format!(
+                "scores: {} rows of scores, but the model was built from n_shapes = {} shapes",
+                file.scores.len(),
+                file.provenance.n_shapes
             )));
         }
         if let Some(i) = file.scores.iter().position(|s| s.len() != n_modes) {
             return Err(Error::ModelFile(format!(
-                "the scores of shape {i} have {} entries, but the model has {n_modes} modes",
+                "scores: the scores of shape {i} have {} entries, but the model has {n_modes} \
+                 modes",
                 file.scores[i].len()
             )));
         }
@@ -307,18 +337,25 @@ impl ShapeModel {
             (Population::Points(mut m), modes) => {
                 let mean = m.remove(0);
                 let dim = mean.points.first().map_or(0, Vec::len);
-                let modes: Vec<Vec<f64>> = match modes {
-                    Some(Population::Points(v)) => {
-                        v.into_iter().map(|s| s.points.concat()).collect()
-                    }
+                let modes = match modes {
+                    Some(Population::Points(v)) => v,
                     _ => Vec::new(),
                 };
-                let flat = mean.points.concat();
-                if modes.iter().any(|m| m.len() != flat.len()) {
-                    return Err(Error::ModelFile(
-                        "every mode must have the mean's landmarks".into(),
-                    ));
+                if let Some(m) = modes
+                    .iter()
+                    .position(|m| m.points.len() != mean.points.len() || m.dim() != dim)
+                {
+                    return Err(Error::ModelFile(format!(
+                        "modes: mode {} has {} points of dimension {}, but the mean has {} of \
+                         dimension {dim}: every mode must have the mean's landmarks",
+                        m + 1,
+                        modes[m].points.len(),
+                        modes[m].dim(),
+                        mean.points.len()
+                    )));
                 }
+                let modes: Vec<Vec<f64>> = modes.into_iter().map(|s| s.points.concat()).collect();
+                let flat = mean.points.concat();
                 ModelGeometry::Points {
                     dim,
                     grid: mean.grid,
@@ -361,12 +398,17 @@ impl ShapeModel {
     /// ```
     ///
     /// # Errors
-    /// [`Error::Io`] when the file cannot be written.
+    /// [`Error::Io`] naming the file when it cannot be written.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let mut bytes = Vec::new();
         self.write_to(&mut bytes)?;
-        Ok(splinessm_io::write_atomic(path, &bytes)?)
+        splinessm_io::write_atomic(path, &bytes).map_err(|e| {
+            Error::Io(std::io::Error::new(
+                e.kind(),
+                format!("cannot write {}: {e}", path.display()),
+            ))
+        })
     }
 
     /// Loads a model file.
