@@ -53,6 +53,18 @@ pub fn write_population_as<W: Write>(
                     shapes[i].points.len()
                 )));
             }
+            if let Some(i) = shapes.iter().position(|s| s.grid != shapes[0].grid) {
+                let layout = |g: Option<(usize, usize)>| match g {
+                    Some((nu, nv)) => format!("a {nu} x {nv} grid"),
+                    None => "a point list".to_string(),
+                };
+                return Err(PopulationError::Format(format!(
+                    "shape {i} is {} but shape 0 is {}: a .npy array needs one layout for every \
+                     shape (use .json)",
+                    layout(shapes[i].grid),
+                    layout(shapes[0].grid)
+                )));
+            }
             let mut shape = vec![shapes.len() as u64];
             match shapes[0].grid {
                 Some((nu, nv)) => shape.extend([nu as u64, nv as u64]),
