@@ -252,8 +252,9 @@ fn mean(shapes: &[Vec<f64>]) -> Vec<f64> {
 }
 
 /// Generalized Procrustes alignment of shapes given as flat `n x dim` control arrays on one
-/// basis (or landmark sets) in the given metric. The first shape fixes the orientation;
-/// with `scale`, the mean is kept at size 1.
+/// basis (or landmark sets) in the given metric. The first shape fixes the orientation:
+/// the mean is turned to it, so the first shape is only translated (and scaled) and the
+/// alignment of an aligned population is itself. With `scale`, the mean is kept at size 1.
 ///
 /// # Errors
 /// [`CovarianceError::Unsupported`] if an SVD fails (not expected for finite input).
@@ -281,6 +282,7 @@ pub fn align(
     if options.scale {
         normalize(&mut reference);
     }
+    let first = reference.clone();
     let mut converged = false;
     let mut iterations = 0;
     for it in 0..options.max_iterations {
@@ -307,6 +309,12 @@ pub fn align(
             break;
         }
     }
+    // The mean takes the first shape's orientation (the best rotation between them is the
+    // identity): the first shape is only translated (and scaled), and aligning an aligned
+    // population changes nothing. Without this, the orientation would be that of the
+    // intermediate means, and every new alignment would turn the population a little.
+    let (r, _) = procrustes(metric, &reference, &first, dim, false)?;
+    reference = transform(&reference, r.as_ref(), 1.0, dim);
     // A last pass onto the final reference.
     for p in cur.iter_mut() {
         let (r, s) = procrustes(metric, p, &reference, dim, options.scale)?;

@@ -10,7 +10,8 @@ use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, Surf
 /// scale with `options.scale`), minimizing the integrated squared distance between the
 /// continuous shapes (the mass-matrix metric of their common basis; the plain landmark
 /// distance for points). Curves and surfaces come back on their common basis, with their
-/// names; the first shape fixes the orientation.
+/// names; the first shape fixes the orientation (it is only translated, and scaled with
+/// `options.scale`), so aligning an aligned population leaves it as it is.
 ///
 /// # Errors
 /// [`Error::Invalid`] for reparameterized shapes (align their samples instead);
