@@ -91,14 +91,36 @@ pub fn write_population_as<W: Write>(
                         .into(),
                 ));
             }
+            // The shape column is the only record of which rows make a shape: a name that
+            // would not read back as itself (or as one shape) is refused.
+            let names: Vec<String> = shapes
+                .iter()
+                .enumerate()
+                .map(|(i, s)| s.name.clone().unwrap_or_else(|| i.to_string()))
+                .collect();
+            let mut seen = std::collections::HashMap::new();
+            for (i, name) in names.iter().enumerate() {
+                if name.is_empty() || name.trim() != name || name.starts_with('#') {
+                    return Err(PopulationError::Format(format!(
+                        "shape {i} is named {name:?}: the shape column of a .csv cannot hold a \
+                         name that is empty, starts with '#' or has spaces at its ends (use \
+                         .json)"
+                    )));
+                }
+                if let Some(j) = seen.insert(name.as_str(), i) {
+                    return Err(PopulationError::Format(format!(
+                        "shapes {j} and {i} are both named {name:?} in the shape column of a \
+                         .csv: their rows would read back as one shape (use .json)"
+                    )));
+                }
+            }
             let mut w = csv::Writer::from_writer(&mut out);
             let csv_err = |e: csv::Error| PopulationError::Write(std::io::Error::other(e));
             let mut header = vec!["shape".to_string()];
             header.extend(["x", "y", "z"].iter().take(dim).map(|s| s.to_string()));
             header.extend((3..dim).map(|c| format!("x{c}")));
             w.write_record(&header).map_err(csv_err)?;
-            for (i, s) in shapes.iter().enumerate() {
-                let name = s.name.clone().unwrap_or_else(|| i.to_string());
+            for (s, name) in shapes.iter().zip(&names) {
                 for p in &s.points {
                     let mut row = vec![name.clone()];
                     row.extend(p.iter().map(|x| format!("{x:?}")));
