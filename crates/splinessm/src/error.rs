@@ -108,5 +108,16 @@ impl Error {
     }
 }
 
+/// Writes `bytes` to `path` atomically ([`splinessm_io::write_atomic`]); an error names the
+/// file.
+pub(crate) fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    splinessm_io::write_atomic(path, bytes).map_err(|e| {
+        Error::Io(std::io::Error::new(
+            e.kind(),
+            format!("cannot write {}: {e}", path.display()),
+        ))
+    })
+}
+
 /// The facade's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -403,12 +403,7 @@ impl ShapeModel {
         let path = path.as_ref();
         let mut bytes = Vec::new();
         self.write_to(&mut bytes)?;
-        splinessm_io::write_atomic(path, &bytes).map_err(|e| {
-            Error::Io(std::io::Error::new(
-                e.kind(),
-                format!("cannot write {}: {e}", path.display()),
-            ))
-        })
+        crate::error::write_file(path, &bytes)
     }
 
     /// Loads a model file.

@@ -222,9 +222,10 @@ impl Optimized {
     /// [`crate::optimization_figures`].
     ///
     /// # Errors
-    /// [`Error::Io`] or [`Error::Population`] when a file cannot be written.
+    /// [`Error::Io`] naming the file, or [`Error::Population`], when a file cannot be
+    /// written.
     pub fn write_files(&self, dir: &std::path::Path) -> Result<()> {
-        let atomic = |name: &str, bytes: &[u8]| splinessm_io::write_atomic(&dir.join(name), bytes);
+        let atomic = |name: &str, bytes: &[u8]| crate::error::write_file(&dir.join(name), bytes);
         atomic(
             "optimized.json",
             splinessm_io::write_population(&self.population)?.as_bytes(),

@@ -19,7 +19,7 @@ use splinessm_covariance::{Covariance, Par};
 pub use reparam::reparam_study;
 pub use surface::surface_study;
 
-use crate::error::{Error, Result};
+use crate::error::{write_file as write_bytes, Error, Result};
 
 /// Writes a CSV table (header, then rows) atomically.
 fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
@@ -32,12 +32,12 @@ fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> Result<()> {
     let bytes = csv
         .into_inner()
         .map_err(|e| Error::Io(std::io::Error::other(e.to_string())))?;
-    Ok(splinessm_io::write_atomic(path, &bytes)?)
+    write_bytes(path, &bytes)
 }
 
 /// Writes text atomically.
 fn write_text(path: &Path, text: &str) -> Result<()> {
-    Ok(splinessm_io::write_atomic(path, text.as_bytes())?)
+    write_bytes(path, text.as_bytes())
 }
 
 /// `|C|` (eq. 48) and `λ1` of a covariance.
