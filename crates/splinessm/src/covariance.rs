@@ -20,8 +20,10 @@ pub const MATRIX_UP_TO: usize = splinessm_geometry::limits::MAX_SHAPES;
 ///
 /// # Errors
 /// [`Error::Covariance`] for a population the formulation cannot take (a mean shape of
-/// zero length for formulation II, analytic formulation I of reparameterized surfaces),
-/// [`Error::Invalid`] for a method or point count that does not apply.
+/// zero length for formulation II), [`Error::Invalid`] for a method or point count that
+/// does not apply (the closed form of formulation II, or of formulation I for
+/// reparameterized surfaces, which the analytic default of formulation I asks for: choose
+/// [`Method::Gauss`] for them).
 ///
 /// ```
 /// use splinessm::{covariance, CovarianceOptions, Formulation, Par};
@@ -35,6 +37,19 @@ pub const MATRIX_UP_TO: usize = splinessm_geometry::limits::MAX_SHAPES;
 pub fn covariance(population: &Population, options: &CovarianceOptions) -> Result<Covariance> {
     let shapes = shapes(population)?;
     check_options(&shapes, options)?;
+    if let Shapes::Surfaces(p) = &shapes {
+        if p.is_reparameterized()
+            && options.formulation == Formulation::I
+            && options.resolved_method() == Method::Analytic
+        {
+            return Err(Error::Invalid(
+                "formulation I of reparameterized surfaces has no closed form (the image of a \
+                 knot span is not a rectangle, Sec. 4.2.1): choose the Gauss or the mid-point \
+                 method"
+                    .into(),
+            ));
+        }
+    }
     Ok(match &shapes {
         Shapes::Curves(p) => curve_covariance(p, options)?,
         Shapes::Surfaces(p) => surface_covariance(p, options)?,
@@ -62,6 +77,13 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         ));
     }
     let method = options.resolved_method();
+    if method == Method::Analytic && options.formulation == Formulation::II {
+        return Err(Error::Invalid(
+            "formulation II has no closed form (its weight |J| is the square root of a \
+             polynomial, Sec. 3.2 of the paper): choose the Gauss or the mid-point method"
+                .into(),
+        ));
+    }
     if let (Method::Gauss, Some(n)) = (method, options.points) {
         let max = splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
         if n > max {
