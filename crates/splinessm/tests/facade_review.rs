@@ -923,3 +923,64 @@ fn csv_refuses_names_that_would_not_read_back_as_the_same_shapes() {
     assert_eq!(back.name(1), Some("left hand, 2"));
     assert_eq!(max_difference(&back, &pop), 0.0);
 }
+
+#[test]
+fn methods_that_do_not_apply_are_refused_without_naming_a_flag() {
+    let pop = splinessm::example("line-bump", None).unwrap();
+    let ii_analytic = CovarianceOptions {
+        formulation: Formulation::II,
+        method: Some(Method::Analytic),
+        ..Default::default()
+    };
+    for err in [
+        covariance(&pop, &ii_analytic).unwrap_err(),
+        ShapeModel::fit(
+            &pop,
+            &ModelOptions {
+                covariance: ii_analytic,
+                ..Default::default()
+            },
+        )
+        .unwrap_err(),
+    ] {
+        let message = err.to_string();
+        assert!(message.contains("closed form"), "{message}");
+        assert!(!message.contains("--"), "{message}");
+    }
+    // Reparameterized surfaces have no closed form for formulation I either.
+    let surfaces = splinessm::example("plane-bump", Some(3)).unwrap();
+    let options = OptimizeOptions {
+        landmarks: 6,
+        reparam_coefficients: 4,
+        max_iterations: 2,
+        ..Default::default()
+    };
+    let optimized = optimize(&surfaces, &options, &mut |_| {})
+        .unwrap()
+        .population;
+    for method in [None, Some(Method::Analytic)] {
+        let opts = CovarianceOptions {
+            method,
+            ..Default::default()
+        };
+        let message = covariance(&optimized, &opts).unwrap_err().to_string();
+        assert!(message.contains("closed form"), "{message}");
+        assert!(!message.contains("--"), "{message}");
+    }
+    let gauss = CovarianceOptions {
+        method: Some(Method::Gauss),
+        ..Default::default()
+    };
+    assert_eq!(covariance(&optimized, &gauss).unwrap().n_shapes(), 3);
+}
+
+#[test]
+fn example_counts_out_of_range_are_errors() {
+    for name in ["line-bump", "plane-bump", "quarter-circles"] {
+        for n in [0, usize::MAX] {
+            let err = splinessm::example(name, Some(n)).unwrap_err();
+            assert!(!err.to_string().contains("--"), "{name} {n}: {err}");
+        }
+    }
+    assert!(splinessm::example("no-such-example", None).is_err());
+}
