@@ -273,6 +273,38 @@ impl ShapeModel {
                 "the modes are not of the mean's kind".into(),
             ));
         }
+        let p = &file.provenance;
+        if !["I", "II"].contains(&p.formulation.as_str()) {
+            return Err(Error::ModelFile(format!(
+                "formulation: {:?} is not a formulation (I or II)",
+                p.formulation
+            )));
+        }
+        let points = matches!(mean, Population::Points(_));
+        let methods: &[&str] = if points {
+            &["discrete"]
+        } else {
+            &["analytic", "gauss", "midpoint"]
+        };
+        if !methods.contains(&p.method.as_str()) {
+            return Err(Error::ModelFile(format!(
+                "method: {:?} is not a method of a model of {} ({})",
+                p.method,
+                if points {
+                    "points"
+                } else {
+                    "curves or surfaces"
+                },
+                methods.join(", ")
+            )));
+        }
+        if file.explained_variance.len() != file.eigenvalues.len() {
+            return Err(Error::ModelFile(format!(
+                "explained_variance: {} entries for {} eigenvalues",
+                file.explained_variance.len(),
+                file.eigenvalues.len()
+            )));
+        }
         if file.eigenvalues.len() < n_modes {
             return Err(Error::ModelFile(format!(
                 "eigenvalues: {} eigenvalues for {n_modes} modes",

@@ -652,6 +652,26 @@ fn hand_broken_model_files_are_refused_naming_the_file_and_what_is_wrong() {
         &edit(&|v| v["eigenvalues"][0] = Value::from(-1.0)),
         "eigenvalue",
     );
+    assert_broken(
+        d,
+        "formulation.json",
+        &edit(&|v| v["formulation"] = Value::from("III")),
+        "formulation",
+    );
+    assert_broken(
+        d,
+        "method.json",
+        &edit(&|v| v["method"] = Value::from("discrete")),
+        "method",
+    );
+    assert_broken(
+        d,
+        "explained.json",
+        &edit(&|v| {
+            v["explained_variance"].as_array_mut().unwrap().pop();
+        }),
+        "explained_variance",
+    );
     // An unreadable file names the file too.
     let missing = d.join("nowhere.json");
     let err = ShapeModel::load(&missing).unwrap_err();
