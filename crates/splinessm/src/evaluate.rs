@@ -84,7 +84,8 @@ pub struct Evaluation {
     pub landmarks: usize,
     /// The landmark grid, for surfaces.
     pub grid: Option<[usize; 2]>,
-    /// `uniform` or `arclength` (area, for grids).
+    /// `uniform`, `arclength`, or `area` (the arc-length weighting of a grid), as the
+    /// optimization report says.
     pub weights: String,
     /// Random shapes of the specificity.
     pub samples: usize,
@@ -141,7 +142,12 @@ pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Ev
         dim: points.dim(),
         landmarks: points.n_points(),
         grid: points.grid().map(|(u, v)| [u, v]),
-        weights: weighting_name(options.weighting).into(),
+        // The weight of eq. 30 on a grid is the area around each landmark.
+        weights: match (options.weighting, points.grid()) {
+            (Weighting::ArcLength, Some(_)) => "area",
+            (w, _) => weighting_name(w),
+        }
+        .into(),
         samples: options.quality.samples,
         seed: options.quality.seed,
         compactness: q.compactness,

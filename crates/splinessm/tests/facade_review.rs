@@ -1004,3 +1004,33 @@ fn example_counts_out_of_range_are_errors() {
     }
     assert!(splinessm::example("no-such-example", None).is_err());
 }
+
+#[test]
+fn evaluate_names_the_weighting_it_used() {
+    let curves = splinessm::example("line-bump", None).unwrap();
+    let grids = sample(
+        &splinessm::example("plane-bump", Some(3)).unwrap(),
+        Scheme::Midpoint,
+        4,
+    )
+    .unwrap();
+    let options = |weighting| EvaluateOptions {
+        weighting,
+        ..Default::default()
+    };
+    use splinessm::Weighting::{ArcLength, Uniform};
+    let e = evaluate(&curves, &options(ArcLength)).unwrap();
+    assert_eq!((e.weights.as_str(), e.grid), ("arclength", None));
+    let e = evaluate(&grids, &options(ArcLength)).unwrap();
+    assert_eq!((e.weights.as_str(), e.grid), ("area", Some([4, 4])));
+    assert_eq!(
+        evaluate(&grids, &options(Uniform)).unwrap().weights,
+        "uniform"
+    );
+    // A landmark count for a points population is refused.
+    let counted = EvaluateOptions {
+        landmarks: Some(8),
+        ..Default::default()
+    };
+    assert!(matches!(evaluate(&grids, &counted), Err(Error::Invalid(_))));
+}
