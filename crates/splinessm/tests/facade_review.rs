@@ -338,8 +338,10 @@ fn a_model_with_zero_modes_is_still_a_model_of_its_kind() {
         random_surfaces(&mut rng, 3),
         random_points(&mut rng, 4, 6, 2),
     ] {
-        let mut opts = ModelOptions::default();
-        opts.max_modes = Some(0);
+        let opts = ModelOptions {
+            max_modes: Some(0),
+            ..Default::default()
+        };
         let model = ShapeModel::fit(&pop, &opts).unwrap();
         assert_eq!(model.n_modes(), 0);
         assert!(model.scores.iter().all(Vec::is_empty));
@@ -541,10 +543,11 @@ fn sample_gives_count_names_and_grid() {
         .iter()
         .all(|s| s.points.len() == 9 && s.grid == Some((3, 3))));
     // u-major: point i * nv + j is (u_i, v_j).
+    let (i, j, nv) = (1, 2, 3);
     let Population::Surfaces(f) = &surfaces else {
         panic!()
     };
-    assert_eq!(s[0].points[1 * 3 + 2], f[0].point(0.5, 5.0 / 6.0));
+    assert_eq!(s[0].points[i * nv + j], f[0].point(0.5, 5.0 / 6.0));
     // Odd counts are errors, not panics.
     assert!(sample(&curves, Scheme::Uniform, 1).is_err());
     assert!(sample(&curves, Scheme::Midpoint, 0).is_err());
