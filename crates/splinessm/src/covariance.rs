@@ -58,7 +58,8 @@ pub fn covariance(population: &Population, options: &CovarianceOptions) -> Resul
 }
 
 /// Refuses options that do not apply to `shapes`, before any work: a method or point
-/// count for points, 0 points, more Gauss points than the rules have, and a mid-point rule
+/// count for points, 0 points, a point count for the closed form, the closed form of
+/// formulation II, more Gauss points than the rules have, and a mid-point rule
 /// that would sample more than the library's limit of coordinates.
 pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Result<()> {
     if matches!(shapes, Shapes::Points(_)) {
@@ -83,6 +84,17 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
              polynomial, Sec. 3.2 of the paper): choose the Gauss or the mid-point method"
                 .into(),
         ));
+    }
+    if let (Method::Analytic, Some(n)) = (method, options.points) {
+        return Err(Error::Invalid(format!(
+            "{n} points: the closed form (the analytic method{}) takes no number of points; \
+             choose the Gauss or the mid-point method to set one",
+            if options.method.is_none() {
+                ", the default of formulation I"
+            } else {
+                ""
+            }
+        )));
     }
     if let (Method::Gauss, Some(n)) = (method, options.points) {
         let max = splinessm_geometry::quadrature::MAX_GAUSS_POINTS;

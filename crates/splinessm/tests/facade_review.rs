@@ -1037,3 +1037,36 @@ fn evaluate_names_the_weighting_it_used() {
     };
     assert!(matches!(evaluate(&grids, &counted), Err(Error::Invalid(_))));
 }
+
+#[test]
+fn a_point_count_for_the_closed_form_is_refused_not_ignored() {
+    let pop = splinessm::example("line-bump", None).unwrap();
+    for method in [None, Some(Method::Analytic)] {
+        let opts = CovarianceOptions {
+            method,
+            points: Some(5),
+            ..Default::default()
+        };
+        let err = covariance(&pop, &opts).unwrap_err();
+        assert!(matches!(err, Error::Invalid(_)), "{err:?}");
+        assert!(!err.to_string().contains("--"), "{err}");
+    }
+    // With Gauss the count is used and recorded.
+    let gauss = CovarianceOptions {
+        method: Some(Method::Gauss),
+        points: Some(5),
+        ..Default::default()
+    };
+    let model = ShapeModel::fit(
+        &pop,
+        &ModelOptions {
+            covariance: gauss,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        (model.provenance.method.as_str(), model.provenance.points),
+        ("gauss", Some(5))
+    );
+}
