@@ -20,8 +20,10 @@ pub const MATRIX_UP_TO: usize = splinessm_geometry::limits::MAX_SHAPES;
 ///
 /// # Errors
 /// [`Error::Covariance`] for a population the formulation cannot take (a mean shape of
-/// zero length for formulation II, analytic formulation I of reparameterized surfaces),
-/// [`Error::Invalid`] for a method or point count that does not apply.
+/// zero length for formulation II), [`Error::Invalid`] for a method or point count that
+/// does not apply (the closed form of formulation II, or of formulation I for
+/// reparameterized surfaces, which the analytic default of formulation I asks for: choose
+/// [`Method::Gauss`] for them).
 ///
 /// ```
 /// use splinessm::{covariance, CovarianceOptions, Formulation, Par};
@@ -35,6 +37,19 @@ pub const MATRIX_UP_TO: usize = splinessm_geometry::limits::MAX_SHAPES;
 pub fn covariance(population: &Population, options: &CovarianceOptions) -> Result<Covariance> {
     let shapes = shapes(population)?;
     check_options(&shapes, options)?;
+    if let Shapes::Surfaces(p) = &shapes {
+        if p.is_reparameterized()
+            && options.formulation == Formulation::I
+            && options.resolved_method() == Method::Analytic
+        {
+            return Err(Error::Invalid(
+                "formulation I of reparameterized surfaces has no closed form (the image of a \
+                 knot span is not a rectangle, Sec. 4.2.1): choose the Gauss or the mid-point \
+                 method"
+                    .into(),
+            ));
+        }
+    }
     Ok(match &shapes {
         Shapes::Curves(p) => curve_covariance(p, options)?,
         Shapes::Surfaces(p) => surface_covariance(p, options)?,
@@ -43,7 +58,8 @@ pub fn covariance(population: &Population, options: &CovarianceOptions) -> Resul
 }
 
 /// Refuses options that do not apply to `shapes`, before any work: a method or point
-/// count for points, 0 points, more Gauss points than the rules have, and a mid-point rule
+/// count for points, 0 points, a point count for the closed form, the closed form of
+/// formulation II, more Gauss points than the rules have, and a mid-point rule
 /// that would sample more than the library's limit of coordinates.
 pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Result<()> {
     if matches!(shapes, Shapes::Points(_)) {
@@ -62,6 +78,24 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         ));
     }
     let method = options.resolved_method();
+    if method == Method::Analytic && options.formulation == Formulation::II {
+        return Err(Error::Invalid(
+            "formulation II has no closed form (its weight |J| is the square root of a \
+             polynomial, Sec. 3.2 of the paper): choose the Gauss or the mid-point method"
+                .into(),
+        ));
+    }
+    if let (Method::Analytic, Some(n)) = (method, options.points) {
+        return Err(Error::Invalid(format!(
+            "{n} points: the closed form (the analytic method{}) takes no number of points; \
+             choose the Gauss or the mid-point method to set one",
+            if options.method.is_none() {
+                ", the default of formulation I"
+            } else {
+                ""
+            }
+        )));
+    }
     if let (Method::Gauss, Some(n)) = (method, options.points) {
         let max = splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
         if n > max {
