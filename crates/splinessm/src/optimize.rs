@@ -124,7 +124,7 @@ pub struct BeforeAfter<T> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OptimizationReport {
     /// The population's file, when it came from one.
-    pub population: String,
+    pub population: Option<String>,
     /// Number of shapes.
     pub n_shapes: usize,
     /// `I` or `II`.
@@ -444,7 +444,7 @@ pub fn optimize(
         run.n_shapes,
     );
     let report = OptimizationReport {
-        population: String::new(),
+        population: None,
         n_shapes,
         formulation: crate::covariance::formulation_name(options.formulation).into(),
         method: match curve_options.integration {

@@ -167,7 +167,7 @@ pub fn run(args: Args) -> Result<()> {
     });
     bar.finish_and_clear();
     let mut result = result?;
-    result.report.population = args.population.display().to_string();
+    result.report.population = Some(args.population.display().to_string());
     result.write_files(stage.path())?;
     let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result)?;
     drop(stage.commit()?);
