@@ -46,6 +46,21 @@ pub enum CovarianceError {
         /// Landmarks per shape.
         points: usize,
     },
+    /// A shape whose parameter domain is not the first shape's: a population integrates
+    /// over its shapes' common knot domain.
+    #[error("shape {shape} has the parameter domain {domain}, but shape 0 has {expected}; a population integrates over one common domain (normalize the knots to one domain first)")]
+    Domain {
+        /// Index of the shape.
+        shape: usize,
+        /// Its domain.
+        domain: String,
+        /// The first shape's.
+        expected: String,
+    },
+    /// A reparameterized shape whose domain is not the unit interval or square, which
+    /// reparameterizations map onto itself (eq. 32, 34).
+    #[error("reparameterizations map [0, 1] onto itself, but the shapes' domain is {0}; normalize the knots to [0, 1] first")]
+    ReparamDomain(String),
     /// The requested method does not exist for this formulation or input.
     #[error("{0}")]
     Unsupported(String),

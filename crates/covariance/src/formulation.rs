@@ -1,25 +1,27 @@
 //! One entry point per kind of population: the covariance features `F` (with `C = F F^T`)
 //! of a formulation (I or II) by a method (analytic, Gauss, mid-point; discrete for point
-//! populations). Everything below is the pipeline rule -> samples -> weights -> Gram.
+//! populations). The sampled roads run on the engine of [`crate::family`]: the family's rule,
+//! samples and weights, then the weighted Gram of `splinessm-stats`.
 
 use faer::{Mat, Par};
-use splinessm_stats::{frobenius_norm, Features, Spectrum, WeightedSamples};
+use rayon::prelude::*;
+use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
 use crate::error::CovarianceError;
+use crate::family::{
+    curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration,
+    Needs, ShapeFamily, SurfaceFamily, Weighting,
+};
 use crate::options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
     DEFAULT_MIDPOINT_POINTS,
 };
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
-use crate::rule::{gauss_on_breaks, midpoint, union_breaks, TensorRule};
-use crate::sampling::{sample_curves, sample_surfaces};
-use crate::weights::{
-    curve_jacobian, grid_area_weights, polyline_weights, surface_jacobian, surface_jacobian_on_grid,
-};
+use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
 use crate::{analytic, coefficient};
-use splinessm_geometry::quadrature::Rule;
 use splinessm_geometry::{
-    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface,
+    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,
+    SurfaceReparam,
 };
 
 /// The covariance of a population in factored form, with what produced it.
@@ -67,25 +69,14 @@ impl Covariance {
 }
 
 /// Packs per-shape samples into the samples matrix.
-fn samples_matrix(values: &[Vec<f64>]) -> Mat<f64> {
-    Mat::from_fn(values.len(), values[0].len(), |i, k| values[i][k])
+fn samples_matrix<R: AsRef<[f64]>>(values: &[R]) -> Mat<f64> {
+    Mat::from_fn(values.len(), values[0].as_ref().len(), |i, k| {
+        values[i].as_ref()[k]
+    })
 }
 
-/// Column means of per-shape samples.
-fn mean_samples(values: &[Vec<f64>]) -> Vec<f64> {
-    let mut m = vec![0.0; values[0].len()];
-    for v in values {
-        for (a, b) in m.iter_mut().zip(v) {
-            *a += b;
-        }
-    }
-    let inv = 1.0 / values.len() as f64;
-    m.iter_mut().for_each(|x| *x *= inv);
-    m
-}
-
-fn weighted(
-    values: &[Vec<f64>],
+fn weighted<R: AsRef<[f64]>>(
+    values: &[R],
     dim: usize,
     weights: Vec<f64>,
 ) -> Result<Features, CovarianceError> {
@@ -96,28 +87,21 @@ fn weighted(
     Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, total)?.features())
 }
 
-fn plain(values: &[Vec<f64>], dim: usize, weights: Vec<f64>) -> Result<Features, CovarianceError> {
+fn plain<R: AsRef<[f64]>>(
+    values: &[R],
+    dim: usize,
+    weights: Vec<f64>,
+) -> Result<Features, CovarianceError> {
     Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, 1.0)?.features())
 }
 
 fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
     match formulation {
         Formulation::II => Err(CovarianceError::Unsupported(
-            "formulation II has no closed form (its weight |J| is the square root of a polynomial, Sec. 3.2 of the paper); use --method gauss or --method midpoint".into(),
+            "formulation II has no closed form (its weight |J| is the square root of a polynomial, Sec. 3.2 of the paper); use Method::Gauss or Method::Midpoint".into(),
         )),
         Formulation::I => Ok(()),
     }
-}
-
-/// How the points of a rule are weighted.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Weighting {
-    /// The rule's own weights, normalizer 1 (formulation I, eq. 10 and 26).
-    Plain,
-    /// Rule weight times `|J|` of the mean shape, normalized by their sum (eq. 12-14).
-    Jacobian,
-    /// Arc length (eq. 29) or area (eq. 30) around each point of the mean shape, normalized.
-    Discrete,
 }
 
 /// Normalizes weights by their sum, refusing a degenerate mean shape.
@@ -133,22 +117,25 @@ fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
 /// Features of curves on one basis by a rule, in coefficient space ([`crate::coefficient`]).
 fn curve_coefficient_road(
     pop: &CurvePopulation,
-    rule: &Rule,
+    integration: Integration,
     weighting: Weighting,
     par: Par,
 ) -> Result<Features, CovarianceError> {
     let common = common_basis_curves(pop.curves())?;
     let dim = pop.dim();
     let knots = common[0].knots().clone();
+    let rule = curve_rule_of(pop.curves(), &[], integration)?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_samples_slices(&rows))?;
+    let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
     let weights = match weighting {
         Weighting::Plain => rule.weights.clone(),
         Weighting::Jacobian => normalized(
             rule.nodes
                 .iter()
                 .zip(&rule.weights)
-                .map(|(&u, &w)| w * curve_jacobian(&mean.derivatives(u, 1)[1], dim)[0])
+                .map(|(&u, &w)| {
+                    w * crate::weights::curve_jacobian(&mean.derivatives(u, 1)[1], dim)[0]
+                })
                 .collect(),
         )?,
         Weighting::Discrete => {
@@ -168,7 +155,7 @@ fn curve_coefficient_road(
 /// Features of surfaces on one basis by a tensor rule, in coefficient space.
 fn surface_coefficient_road(
     pop: &SurfacePopulation,
-    rule: &TensorRule,
+    integration: Integration,
     weighting: Weighting,
     par: Par,
 ) -> Result<Features, CovarianceError> {
@@ -176,6 +163,7 @@ fn surface_coefficient_road(
     let dim = pop.dim();
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
     let (nu, nv) = common[0].n_control();
+    let rule = surface_rule_of(pop.surfaces(), std::iter::empty(), integration)?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean = BSplineSurface::from_flat(
         ku.clone(),
@@ -183,7 +171,7 @@ fn surface_coefficient_road(
         dim,
         nu,
         nv,
-        mean_samples_slices(&rows),
+        mean_of_shapes(&rows),
     )?;
     let base = rule.weights();
     let weights = match weighting {
@@ -206,7 +194,7 @@ fn surface_coefficient_road(
             normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
         }
     };
-    let m = coefficient::weighted_mass_surface(&ku, &kv, rule, &weights);
+    let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
     Ok(coefficient::features(
         &rows,
         dim,
@@ -215,45 +203,61 @@ fn surface_coefficient_road(
     ))
 }
 
-/// Column means of flat rows.
-fn mean_samples_slices(rows: &[&[f64]]) -> Vec<f64> {
-    let mut m = vec![0.0; rows[0].len()];
-    for r in rows {
-        m.iter_mut()
-            .zip(r.iter())
-            .for_each(|(a, b)| *a += b / rows.len() as f64);
+/// The features of the weighted Gram of the samples `S_i(R_i(u_g))` at the points of a
+/// family's rule (eq. 35-37): the forward covariance on the engine of [`crate::family`],
+/// the same rule, samples and weights as the optimizer's objectives.
+fn sampled_features<F: ShapeFamily>(
+    family: &F,
+    reparams: &[Option<&F::Reparam>],
+    integration: Integration,
+    weighting: Weighting,
+) -> Result<Features, CovarianceError> {
+    let dim = family.dim();
+    let rule = family.rule(integration, reparams)?;
+    let needs = Needs {
+        tangents: weighting == Weighting::Jacobian,
+        gradient: false,
+    };
+    let jets: Vec<F::Jet> = (0..family.n_shapes())
+        .into_par_iter()
+        .map(|i| family.sample(i, reparams[i], &rule, needs))
+        .collect();
+    let values: Vec<&[f64]> = jets.iter().map(F::values).collect();
+    let w = family.rule_weights(&rule);
+    match weighting {
+        Weighting::Plain => plain(&values, dim, w),
+        Weighting::Jacobian => {
+            let tangents: Vec<&[f64]> = jets.iter().map(F::tangents).collect();
+            let j = family.jacobian(&mean_of_shapes(&tangents));
+            let w = w.iter().zip(&j).map(|(a, b)| a * b).collect();
+            weighted(&values, dim, w)
+        }
+        Weighting::Discrete => {
+            let dw = family.discrete_weights(&mean_of_shapes(&values), &rule);
+            weighted(&values, dim, dw.raw().to_vec())
+        }
     }
-    m
 }
 
 /// The breakpoints that make every span one polynomial piece of every `S_i(R_i(u))`: the
-/// reparameterizations' knots and the shapes' knots mapped back through `R_i^{-1}` (eq. 45).
+/// reparameterizations' knots and the shapes' knots mapped back through `R_i^{-1}` (eq. 45),
+/// inside the population's domain ([`CurveFamily::breaks`]).
+///
 pub fn curve_breaks(pop: &CurvePopulation) -> Vec<f64> {
-    union_breaks(
-        pop.curves()
-            .iter()
-            .zip(pop.reparams())
-            .map(|(c, r)| match r {
-                None => c.knots().breakpoints(),
-                Some(r) => {
-                    let mut b: Vec<f64> = c
-                        .knots()
-                        .breakpoints()
-                        .iter()
-                        .map(|&x| r.inverse(x))
-                        .collect();
-                    b.extend(r.knots().breakpoints());
-                    b
-                }
-            }),
-    )
+    let domain = curve_domain(pop.curves()).expect("a population's curves share one domain");
+    curve_breaks_of(pop.curves(), &reparam_refs(pop.reparams()), domain)
+}
+
+fn reparam_refs<R>(reparams: &[Option<R>]) -> Vec<Option<&R>> {
+    reparams.iter().map(Option::as_ref).collect()
 }
 
 /// Covariance of a curve population.
 ///
 /// # Errors
 /// [`CovarianceError::Unsupported`] for analytic formulation II, [`CovarianceError`] for a
-/// degenerate mean shape (II) or an invalid number of points.
+/// degenerate mean shape (II) or an invalid number of points (a Gauss count above
+/// [`splinessm_geometry::quadrature::MAX_GAUSS_POINTS`] included).
 pub fn curve_covariance(
     pop: &CurvePopulation,
     options: &CovarianceOptions,
@@ -273,13 +277,13 @@ pub fn surface_covariance(
     covariance(pop, options)
 }
 
-/// What the formulations need of a population of curves or of surfaces, so that one
-/// function ([`covariance`]) chooses the road for both: analytic, quadrature in coefficient
-/// space (no reparameterization: every sample is linear in the control points), or
-/// quadrature on the samples `S_i(R_i(u_g))`.
-trait Domain {
-    /// A quadrature rule on the parameter domain.
-    type Rule;
+/// What the forward covariance needs of a population besides its [`ShapeFamily`]: the
+/// roads that do not sample `S_i(R_i)` (analytic, and quadrature folded into a weighted
+/// mass matrix when no shape is reparameterized), so that one function ([`covariance`])
+/// chooses the road for curves and surfaces.
+trait Roads {
+    /// The population's shape family.
+    type Family: ShapeFamily;
     /// Whether any shape has a reparameterization.
     fn is_reparameterized(&self) -> bool;
     /// The highest degree `p` of the shapes and `d` of the reparameterizations (1 without),
@@ -287,68 +291,64 @@ trait Domain {
     fn degrees(&self) -> (usize, usize);
     /// Analytic formulation I (eq. 20, 22; eq. 44 under reparameterization).
     fn analytic(&self, par: Par) -> Result<Features, CovarianceError>;
-    /// `n` Gauss points per span of every span that is one polynomial piece of every
-    /// `S_i(R_i)` (eq. 45), in each direction.
-    fn gauss_rule(&self, n: usize) -> Result<Self::Rule, CovarianceError>;
-    /// `n` mid-points in each direction.
-    fn midpoint_rule(n: usize) -> Result<Self::Rule, CovarianceError>;
     /// The rule folded into a weighted mass matrix (shapes without reparameterization).
     fn coefficient_road(
         &self,
-        rule: &Self::Rule,
+        integration: Integration,
         weighting: Weighting,
         par: Par,
     ) -> Result<Features, CovarianceError>;
-    /// The weighted Gram of the samples at the rule's points.
+    /// The weighted Gram of the samples at the rule's points, by the family.
     fn sample_road(
         &self,
-        rule: &Self::Rule,
+        integration: Integration,
         weighting: Weighting,
     ) -> Result<Features, CovarianceError>;
 }
 
+/// The [`Integration`] of a method with an optional count: Gauss by default with the
+/// exact count of Table 2 (formulation I) or [`default_gauss_points_ii`] (II), mid-point
+/// with [`DEFAULT_MIDPOINT_POINTS`]. `None` for the analytic method.
+pub fn integration_of(
+    formulation: Formulation,
+    method: Method,
+    points: Option<usize>,
+    degrees: (usize, usize),
+) -> Option<Integration> {
+    let (p, d) = degrees;
+    match method {
+        Method::Analytic => None,
+        Method::Gauss => Some(Integration::Gauss(points.unwrap_or(
+            match formulation {
+                Formulation::II => default_gauss_points_ii(p, d),
+                Formulation::I => exact_gauss_points_i(p, d),
+            },
+        ))),
+        Method::Midpoint => Some(Integration::Midpoint(
+            points.unwrap_or(DEFAULT_MIDPOINT_POINTS),
+        )),
+    }
+}
+
 /// The covariance of a population of curves or surfaces by `options`.
-fn covariance<D: Domain>(
-    pop: &D,
-    options: &CovarianceOptions,
-) -> Result<Covariance, CovarianceError> {
-    let ii = options.formulation == Formulation::II;
-    let (features, points) = match options.method {
-        Method::Analytic => {
-            analytic_refused(options.formulation)?;
-            (pop.analytic(options.par)?, None)
-        }
-        method => {
-            let (n, rule, weighting) = if method == Method::Gauss {
-                let (p, d) = pop.degrees();
-                let n = options.points.unwrap_or(if ii {
-                    default_gauss_points_ii(p, d)
+fn covariance<D: Roads>(pop: &D, options: &CovarianceOptions) -> Result<Covariance, CovarianceError> {
+    let (features, points) =
+        match integration_of(options.formulation, options.method, options.points, pop.degrees()) {
+            None => {
+                analytic_refused(options.formulation)?;
+                (pop.analytic(options.par)?, None)
+            }
+            Some(integration) => {
+                integration.check()?;
+                let weighting = Weighting::of(options.formulation, integration);
+                let features = if pop.is_reparameterized() {
+                    pop.sample_road(integration, weighting)?
                 } else {
-                    exact_gauss_points_i(p, d)
-                });
-                let weighting = if ii {
-                    Weighting::Jacobian
-                } else {
-                    Weighting::Plain
+                    pop.coefficient_road(integration, weighting, options.par)?
                 };
-                (n, pop.gauss_rule(n)?, weighting)
-            } else {
-                let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
-                let weighting = if ii {
-                    Weighting::Discrete
-                } else {
-                    Weighting::Plain
-                };
-                (n, D::midpoint_rule(n)?, weighting)
-            };
-            let features = if pop.is_reparameterized() {
-                pop.sample_road(&rule, weighting)?
-            } else {
-                pop.coefficient_road(&rule, weighting, options.par)?
-            };
-            (features, Some(n))
-        }
-    };
+                (features, Some(integration.points()))
+            }
+        };
     Ok(Covariance {
         features,
         formulation: options.formulation,
@@ -357,8 +357,8 @@ fn covariance<D: Domain>(
     })
 }
 
-impl Domain for CurvePopulation {
-    type Rule = Rule;
+impl Roads for CurvePopulation {
+    type Family = CurveFamily;
 
     fn is_reparameterized(&self) -> bool {
         CurvePopulation::is_reparameterized(self)
@@ -370,7 +370,7 @@ impl Domain for CurvePopulation {
             .reparams()
             .iter()
             .flatten()
-            .map(|r| r.degree())
+            .map(CurveReparam::degree)
             .max()
             .unwrap_or(1);
         (p, d)
@@ -384,43 +384,27 @@ impl Domain for CurvePopulation {
         }
     }
 
-    fn gauss_rule(&self, n: usize) -> Result<Rule, CovarianceError> {
-        Ok(gauss_on_breaks(&curve_breaks(self), n)?)
-    }
-
-    fn midpoint_rule(n: usize) -> Result<Rule, CovarianceError> {
-        Ok(midpoint(n)?)
-    }
-
     fn coefficient_road(
         &self,
-        rule: &Rule,
+        integration: Integration,
         weighting: Weighting,
         par: Par,
     ) -> Result<Features, CovarianceError> {
-        curve_coefficient_road(self, rule, weighting, par)
+        curve_coefficient_road(self, integration, weighting, par)
     }
 
-    fn sample_road(&self, rule: &Rule, weighting: Weighting) -> Result<Features, CovarianceError> {
-        let dim = self.dim();
-        let s = sample_curves(self, &rule.nodes, weighting == Weighting::Jacobian);
-        match weighting {
-            Weighting::Plain => plain(&s.values, dim, rule.weights.clone()),
-            Weighting::Jacobian => {
-                let j = curve_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
-                let w = rule.weights.iter().zip(&j).map(|(a, b)| a * b).collect();
-                weighted(&s.values, dim, w)
-            }
-            Weighting::Discrete => {
-                let w = polyline_weights(&mean_samples(&s.values), dim);
-                weighted(&s.values, dim, w)
-            }
-        }
+    fn sample_road(
+        &self,
+        integration: Integration,
+        weighting: Weighting,
+    ) -> Result<Features, CovarianceError> {
+        let family = CurveFamily::new(self.curves().to_vec())?;
+        sampled_features(&family, &reparam_refs(self.reparams()), integration, weighting)
     }
 }
 
-impl Domain for SurfacePopulation {
-    type Rule = TensorRule;
+impl Roads for SurfacePopulation {
+    type Family = SurfaceFamily;
 
     fn is_reparameterized(&self) -> bool {
         SurfacePopulation::is_reparameterized(self)
@@ -437,7 +421,7 @@ impl Domain for SurfacePopulation {
             .reparams()
             .iter()
             .flatten()
-            .map(|r| r.knots_u().degree().max(r.knots_v().degree()))
+            .map(|r: &SurfaceReparam| r.knots_u().degree().max(r.knots_v().degree()))
             .max()
             .unwrap_or(1);
         (p, d)
@@ -446,67 +430,28 @@ impl Domain for SurfacePopulation {
     fn analytic(&self, par: Par) -> Result<Features, CovarianceError> {
         if SurfacePopulation::is_reparameterized(self) {
             return Err(CovarianceError::Unsupported(
-                "formulation I of reparameterized surfaces has no closed form (the image of a knot span is not a rectangle, Sec. 4.2.1); use --method gauss".into(),
+                "formulation I of reparameterized surfaces has no closed form (the image of a knot span is not a rectangle, Sec. 4.2.1); use Method::Gauss or Method::Midpoint".into(),
             ));
         }
         analytic::surface_features(self, par)
     }
 
-    fn gauss_rule(&self, n: usize) -> Result<TensorRule, CovarianceError> {
-        let (bu, bv): (Vec<Vec<f64>>, Vec<Vec<f64>>) = self
-            .surfaces()
-            .iter()
-            .zip(self.reparams())
-            .map(|(s, r)| match r {
-                None => (s.knots_u().breakpoints(), s.knots_v().breakpoints()),
-                Some(r) => (
-                    [r.knots_u().breakpoints(), s.knots_u().breakpoints()].concat(),
-                    [r.knots_v().breakpoints(), s.knots_v().breakpoints()].concat(),
-                ),
-            })
-            .unzip();
-        Ok(TensorRule {
-            u: gauss_on_breaks(&union_breaks(bu), n)?,
-            v: gauss_on_breaks(&union_breaks(bv), n)?,
-        })
-    }
-
-    fn midpoint_rule(n: usize) -> Result<TensorRule, CovarianceError> {
-        Ok(TensorRule {
-            u: midpoint(n)?,
-            v: midpoint(n)?,
-        })
-    }
-
     fn coefficient_road(
         &self,
-        rule: &TensorRule,
+        integration: Integration,
         weighting: Weighting,
         par: Par,
     ) -> Result<Features, CovarianceError> {
-        surface_coefficient_road(self, rule, weighting, par)
+        surface_coefficient_road(self, integration, weighting, par)
     }
 
     fn sample_road(
         &self,
-        rule: &TensorRule,
+        integration: Integration,
         weighting: Weighting,
     ) -> Result<Features, CovarianceError> {
-        let dim = self.dim();
-        let s = sample_surfaces(self, rule, weighting == Weighting::Jacobian);
-        match weighting {
-            Weighting::Plain => plain(&s.values, dim, rule.weights()),
-            Weighting::Jacobian => {
-                let j = surface_jacobian(s.mean_derivatives.as_deref().unwrap_or_default(), dim);
-                let w = rule.weights().iter().zip(&j).map(|(a, b)| a * b).collect();
-                weighted(&s.values, dim, w)
-            }
-            Weighting::Discrete => {
-                let w =
-                    grid_area_weights(&mean_samples(&s.values), dim, rule.u.len(), rule.v.len());
-                weighted(&s.values, dim, w)
-            }
-        }
+        let family = SurfaceFamily::new(self.surfaces().to_vec())?;
+        sampled_features(&family, &reparam_refs(self.reparams()), integration, weighting)
     }
 }
 
@@ -525,7 +470,7 @@ pub fn point_covariance(
     let features = match formulation {
         Formulation::I => plain(pop.shapes(), dim, vec![1.0 / np as f64; np])?,
         Formulation::II => {
-            let mean = mean_samples(pop.shapes());
+            let mean = mean_of_shapes(pop.shapes());
             let w = match pop.grid() {
                 Some((nu, nv)) => grid_area_weights(&mean, dim, nu, nv),
                 None => polyline_weights(&mean, dim),

@@ -12,15 +12,24 @@
 //! | II | mid-point | 28-30 |
 //! | discrete (points) | plain / weighted | 7a, 26-27 / 28-30 |
 //!
-//! The pipeline is rule ([`rule`]) -> samples ([`sampling`]) -> weights ([`weights`]) ->
-//! Gram and spectrum (`splinessm-stats`); the analytic road replaces the first three by the
-//! exact mass matrix ([`mass`]).
+//! The pipeline is rule ([`rule`]) -> samples -> weights ([`weights`]) -> Gram and spectrum
+//! (`splinessm-stats`), run by one engine ([`family`]): a [`ShapeFamily`] (curves,
+//! surfaces) owns the rule on its breaks, the samples `S_i(R_i(u))` with their derivatives,
+//! the weights and the pull-back of gradients to reparameterization coefficients, and both
+//! the forward covariance and the optimizer of `splinessm-mdl` run on it. Without
+//! reparameterizations the quadrature is folded into a weighted mass matrix
+//! ([`coefficient`]); the analytic road replaces rule, samples and weights by the exact mass
+//! matrix ([`mass`]).
+//!
+//! A population integrates over its shapes' common knot domain (shapes whose domains differ
+//! are refused), so analytic, Gauss and mid-point roads integrate the same integral.
 
 pub mod align;
 pub mod analytic;
 pub mod banded;
 pub mod coefficient;
 mod error;
+pub mod family;
 mod formulation;
 pub mod mass;
 pub mod model;
@@ -29,12 +38,15 @@ mod population;
 pub mod quality;
 mod reparam_analytic;
 pub mod rule;
-pub mod sampling;
 pub mod weights;
 
 pub use error::CovarianceError;
+pub use family::{
+    CurveFamily, Integration, JacobianTerm, Needs, ShapeFamily, SurfaceFamily, Weighting,
+};
 pub use formulation::{
-    curve_breaks, curve_covariance, point_covariance, surface_covariance, Covariance,
+    curve_breaks, curve_covariance, integration_of, point_covariance, surface_covariance,
+    Covariance,
 };
 pub use options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,

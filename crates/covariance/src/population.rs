@@ -17,8 +17,10 @@ impl CurvePopulation {
     /// Checks and wraps curves; `reparams` is empty or has one entry per curve.
     ///
     /// # Errors
-    /// [`CovarianceError`] for fewer than two curves, mixed dimensions or a reparam count
-    /// that does not match.
+    /// [`CovarianceError`] for fewer than two curves, mixed dimensions, a reparam count
+    /// that does not match, knot domains that differ ([`CovarianceError::Domain`]: a
+    /// population integrates over its shapes' common knot domain), or reparameterized
+    /// curves off the unit domain ([`CovarianceError::ReparamDomain`]).
     pub fn try_new(
         curves: Vec<BSplineCurve>,
         reparams: Vec<Option<CurveReparam>>,
@@ -44,6 +46,13 @@ impl CurvePopulation {
                 reparams: reparams.len(),
                 shapes: curves.len(),
             });
+        }
+        let domain = crate::family::curve_domain(&curves)?;
+        if domain != (0.0, 1.0) && reparams.iter().any(Option::is_some) {
+            return Err(CovarianceError::ReparamDomain(format!(
+                "[{}, {}]",
+                domain.0, domain.1
+            )));
         }
         Ok(Self { curves, reparams })
     }
@@ -124,6 +133,12 @@ impl SurfacePopulation {
                 reparams: reparams.len(),
                 shapes: surfaces.len(),
             });
+        }
+        let ((a, b), (c, d)) = crate::family::surface_domain(&surfaces)?;
+        if ((a, b), (c, d)) != ((0.0, 1.0), (0.0, 1.0)) && reparams.iter().any(Option::is_some) {
+            return Err(CovarianceError::ReparamDomain(format!(
+                "[{a}, {b}] x [{c}, {d}]"
+            )));
         }
         Ok(Self { surfaces, reparams })
     }

@@ -1,6 +1,10 @@
 //! Weights of formulation II: the Jacobian of the mean shape (eq. 13-14) at quadrature
 //! points, and its discrete stand-ins, arc length (eq. 29) and area (eq. 30) around each
-//! landmark of the mean shape.
+//! landmark of the mean shape, with what their derivatives need (the optimizer's gradient,
+//! Sec. 5): [`DiscreteWeights`] carries the segment directions and triangle corners, and
+//! the Jacobian's derivative `d|J| = (T . dT) / |J|` (curves) or
+//! `alpha . dT_u + beta . dT_v` (surfaces) is taken by the shape families
+//! ([`crate::family`]) from the mean tangents these functions read.
 
 use splinessm_geometry::BSplineSurface;
 
@@ -86,57 +90,228 @@ pub fn surface_jacobian(mean_partials: &[f64], dim: usize) -> Vec<f64> {
         .collect()
 }
 
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        .sqrt()
-}
-
 /// Arc length around each landmark of the mean polyline (eq. 29): half of each adjacent
-/// segment, so the weights sum to the polyline's length.
+/// segment, so the weights sum to the polyline's length. The raw weights of
+/// [`ArcLengthWeights`].
 pub fn polyline_weights(mean: &[f64], dim: usize) -> Vec<f64> {
-    let pts: Vec<&[f64]> = mean.chunks(dim).collect();
-    let n = pts.len();
-    let seg: Vec<f64> = pts.windows(2).map(|w| distance(w[0], w[1])).collect();
-    (0..n)
-        .map(|j| {
-            let before = if j > 0 { seg[j - 1] } else { 0.0 };
-            let after = if j + 1 < n { seg[j] } else { 0.0 };
-            0.5 * (before + after)
-        })
-        .collect()
+    ArcLengthWeights::new(mean, dim).raw
 }
 
 /// Area around each landmark of a mean grid of `nu x nv` points, u-major (eq. 30): each
 /// quadrangle of the grid, split into two triangles, gives a quarter of its area to each
 /// of its four corners, so the weights sum to the area of the mean grid. This is the
 /// two-dimensional counterpart of eq. 29 (the paper leaves the last row and column of its
-/// quadrangles unspecified).
+/// quadrangles unspecified). The raw weights of [`AreaWeights`].
 pub fn grid_area_weights(mean: &[f64], dim: usize, nu: usize, nv: usize) -> Vec<f64> {
-    let p = |a: usize, b: usize| &mean[(a * nv + b) * dim..(a * nv + b + 1) * dim];
-    let mut w = vec![0.0; nu * nv];
-    for a in 0..nu.saturating_sub(1) {
-        for b in 0..nv.saturating_sub(1) {
-            let area = triangle_area(p(a, b), p(a + 1, b), p(a + 1, b + 1), dim)
-                + triangle_area(p(a, b), p(a + 1, b + 1), p(a, b + 1), dim);
-            for (i, j) in [(a, b), (a + 1, b), (a, b + 1), (a + 1, b + 1)] {
-                w[i * nv + j] += 0.25 * area;
+    AreaWeights::new(mean, dim, nu, nv).raw
+}
+
+/// The discrete weights of formulation II at mid-point landmarks (eq. 28-30), with what
+/// their derivative in the mean landmarks needs: arc length for curves, area for surfaces.
+#[derive(Debug, Clone)]
+pub enum DiscreteWeights {
+    /// Arc length around each landmark of a mean polyline (eq. 29).
+    ArcLength(ArcLengthWeights),
+    /// Area around each landmark of a mean grid (eq. 30).
+    Area(AreaWeights),
+}
+
+impl DiscreteWeights {
+    /// The weights before normalization (they sum to the length or area of the mean).
+    pub fn raw(&self) -> &[f64] {
+        match self {
+            Self::ArcLength(w) => &w.raw,
+            Self::Area(w) => &w.raw,
+        }
+    }
+
+    /// The normalized weights `omega_g` (they sum to 1).
+    pub fn omega(&self) -> &[f64] {
+        match self {
+            Self::ArcLength(w) => &w.omega,
+            Self::Area(w) => &w.omega,
+        }
+    }
+
+    /// The total length or area, the normalizer of [`DiscreteWeights::omega`].
+    pub fn total(&self) -> f64 {
+        match self {
+            Self::ArcLength(w) => w.length,
+            Self::Area(w) => w.total,
+        }
+    }
+
+    /// Adds `scale * d(sum_g q_g omega_g)/d(mean landmark)` to every shape's sample gradient
+    /// in `dx` (each flat like the samples). The mean landmark is the mean over shapes, so
+    /// pass `scale = 1 / ((nS - 1) nS)` for `dDL/domega_g = q_g / (nS - 1)`.
+    pub fn add_landmark_gradient(&self, q: &[f64], qbar: f64, scale: f64, dx: &mut [Vec<f64>]) {
+        match self {
+            Self::ArcLength(w) => {
+                for dxi in dx.iter_mut() {
+                    w.add_landmark_gradient(q, qbar, scale, dxi);
+                }
+            }
+            Self::Area(w) => {
+                let mut common = vec![0.0; w.mean.len()];
+                w.add_landmark_gradient(q, qbar, scale, &mut common);
+                for dxi in dx.iter_mut() {
+                    dxi.iter_mut().zip(&common).for_each(|(a, b)| *a += b);
+                }
             }
         }
     }
-    w
 }
 
-/// Area of a triangle in any dimension: `|e1| |e2| sin / 2` by the Gram determinant.
-fn triangle_area(a: &[f64], b: &[f64], c: &[f64], dim: usize) -> f64 {
-    let e1: Vec<f64> = (0..dim).map(|k| b[k] - a[k]).collect();
-    let e2: Vec<f64> = (0..dim).map(|k| c[k] - a[k]).collect();
+/// Arc-length weights of mean landmarks (eq. 29), raw and normalized, with the segment
+/// directions their derivative needs.
+#[derive(Debug, Clone)]
+pub struct ArcLengthWeights {
+    raw: Vec<f64>,
+    omega: Vec<f64>,
+    /// Unit direction of each segment `j -> j + 1` (zero for a zero-length segment).
+    dirs: Vec<Vec<f64>>,
+    length: f64,
+}
+
+impl ArcLengthWeights {
+    /// The weights of the mean polyline `mean` (flat, `dim` per landmark).
+    pub fn new(mean: &[f64], dim: usize) -> Self {
+        let pts: Vec<&[f64]> = mean.chunks(dim).collect();
+        let n = pts.len();
+        let mut seg = Vec::with_capacity(n.saturating_sub(1));
+        let mut dirs = Vec::with_capacity(n.saturating_sub(1));
+        for w in pts.windows(2) {
+            let e: Vec<f64> = (0..dim).map(|c| w[1][c] - w[0][c]).collect();
+            let l = e.iter().map(|x| x * x).sum::<f64>().sqrt();
+            dirs.push(if l > 0.0 {
+                e.iter().map(|x| x / l).collect()
+            } else {
+                vec![0.0; dim]
+            });
+            seg.push(l);
+        }
+        let length: f64 = seg.iter().sum();
+        let raw: Vec<f64> = (0..n)
+            .map(|j| {
+                let before = if j > 0 { seg[j - 1] } else { 0.0 };
+                let after = if j + 1 < n { seg[j] } else { 0.0 };
+                0.5 * (before + after)
+            })
+            .collect();
+        let omega = raw.iter().map(|w| w / length).collect();
+        Self {
+            raw,
+            omega,
+            dirs,
+            length,
+        }
+    }
+
+    /// Adds `scale * d(sum_j q_j omega_j)/d(mean landmark j)` to `out` (flat, per landmark):
+    /// segment `s` contributes `a_s = ((q_s + q_{s+1}) / 2 - qbar) / L` along its direction.
+    pub fn add_landmark_gradient(&self, q: &[f64], qbar: f64, scale: f64, out: &mut [f64]) {
+        let dim = self.dirs.first().map_or(0, Vec::len);
+        for (s, e) in self.dirs.iter().enumerate() {
+            let a = ((q[s] + q[s + 1]) / 2.0 - qbar) / self.length * scale;
+            for c in 0..dim {
+                out[(s + 1) * dim + c] += a * e[c];
+                out[s * dim + c] -= a * e[c];
+            }
+        }
+    }
+}
+
+/// Area weights of a mean grid (eq. 30, a quarter of each quadrangle to each corner), raw
+/// and normalized, with what their derivative needs.
+#[derive(Debug, Clone)]
+pub struct AreaWeights {
+    raw: Vec<f64>,
+    omega: Vec<f64>,
+    quads: Vec<[usize; 4]>,
+    mean: Vec<f64>,
+    dim: usize,
+    total: f64,
+}
+
+/// Area of the triangle `a b c` in any dimension (`|e1| |e2| sin / 2` by the Gram
+/// determinant) and its gradient in `b` and in `c`.
+fn triangle_area_and_gradient(a: &[f64], b: &[f64], c: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
+    let e1: Vec<f64> = b.iter().zip(a).map(|(x, y)| x - y).collect();
+    let e2: Vec<f64> = c.iter().zip(a).map(|(x, y)| x - y).collect();
     let aa: f64 = e1.iter().map(|x| x * x).sum();
     let bb: f64 = e2.iter().map(|x| x * x).sum();
     let ab: f64 = e1.iter().zip(&e2).map(|(x, y)| x * y).sum();
-    0.5 * (aa * bb - ab * ab).max(0.0).sqrt()
+    let area = 0.5 * (aa * bb - ab * ab).max(0.0).sqrt();
+    if area == 0.0 {
+        return (0.0, vec![0.0; a.len()], vec![0.0; a.len()]);
+    }
+    // dA/de1 = (|e2|^2 e1 - (e1.e2) e2) / (4A), dA/de2 = (|e1|^2 e2 - (e1.e2) e1) / (4A).
+    let g1 = e1
+        .iter()
+        .zip(&e2)
+        .map(|(x, y)| (bb * x - ab * y) / (4.0 * area))
+        .collect();
+    let g2 = e2
+        .iter()
+        .zip(&e1)
+        .map(|(y, x)| (aa * y - ab * x) / (4.0 * area))
+        .collect();
+    (area, g1, g2)
+}
+
+impl AreaWeights {
+    /// The weights of the mean grid `mean` (`nu x nv` landmarks, u-major, `dim` each).
+    pub fn new(mean: &[f64], dim: usize, nu: usize, nv: usize) -> Self {
+        let p = |a: usize, b: usize| &mean[(a * nv + b) * dim..(a * nv + b + 1) * dim];
+        let mut raw = vec![0.0; nu * nv];
+        let mut quads = Vec::new();
+        for a in 0..nu.saturating_sub(1) {
+            for b in 0..nv.saturating_sub(1) {
+                let area = triangle_area_and_gradient(p(a, b), p(a + 1, b), p(a + 1, b + 1)).0
+                    + triangle_area_and_gradient(p(a, b), p(a + 1, b + 1), p(a, b + 1)).0;
+                let corners = [
+                    a * nv + b,
+                    (a + 1) * nv + b,
+                    (a + 1) * nv + b + 1,
+                    a * nv + b + 1,
+                ];
+                for &k in &corners {
+                    raw[k] += 0.25 * area;
+                }
+                quads.push(corners);
+            }
+        }
+        let total: f64 = raw.iter().sum();
+        let omega = raw.iter().map(|x| x / total).collect();
+        Self {
+            raw,
+            omega,
+            quads,
+            mean: mean.to_vec(),
+            dim,
+            total,
+        }
+    }
+
+    /// Adds `scale * d(sum_g q_g omega_g)/d(mean landmark)` to `out` (flat, per landmark).
+    pub fn add_landmark_gradient(&self, q: &[f64], qbar: f64, scale: f64, out: &mut [f64]) {
+        let dim = self.dim;
+        let p = |k: usize| &self.mean[k * dim..(k + 1) * dim];
+        for corners in &self.quads {
+            let a = (corners.iter().map(|&k| q[k]).sum::<f64>() / 4.0 - qbar) / self.total * scale;
+            for [i0, i1, i2] in [
+                [corners[0], corners[1], corners[2]],
+                [corners[0], corners[2], corners[3]],
+            ] {
+                let (_, g1, g2) = triangle_area_and_gradient(p(i0), p(i1), p(i2));
+                for c in 0..dim {
+                    out[i1 * dim + c] += a * g1[c];
+                    out[i2 * dim + c] += a * g2[c];
+                    out[i0 * dim + c] -= a * (g1[c] + g2[c]);
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -134,10 +134,12 @@ pub fn midpoint_on(n: usize, a: f64, b: f64) -> Result<Rule, QuadratureError> {
     if n == 0 {
         return Err(QuadratureError::NoPoints);
     }
-    let h = (b - a) / n as f64;
+    let (len, nf) = (b - a, n as f64);
+    // `(j + 1/2) (b - a) / n` divides last, so that on `[0, 1]` the nodes are exactly the
+    // `(j + 1/2) / n` of the paper's landmarks.
     Ok(Rule {
-        nodes: (0..n).map(|j| a + (j as f64 + 0.5) * h).collect(),
-        weights: vec![h; n],
+        nodes: (0..n).map(|j| a + (j as f64 + 0.5) * len / nf).collect(),
+        weights: vec![len / nf; n],
     })
 }
 

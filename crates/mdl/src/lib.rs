@@ -6,17 +6,21 @@
 //! reparameterized shapes, with analytic gradients (eigenvalue derivatives `v^T dC v`) and
 //! every iterate a valid reparameterization (eq. 32 by construction for curves, eq. 34 by a
 //! certificate for surfaces).
+//!
+//! The objectives run on the engine of `splinessm-covariance` ([`splinessm_covariance::family`]):
+//! the same rule, samples and weights as the forward covariance, one generic evaluation for
+//! curves and surfaces, and the Gram, spectrum and gradient kernel of `splinessm-stats`.
 
 pub mod curve_objective;
-mod eigen;
 pub mod lbfgs;
 pub mod objective;
 pub mod optimize;
 mod parallel;
 pub mod param;
+mod sampled;
 pub mod surface_objective;
 
-pub use curve_objective::{CurveObjective, Evaluation, Integration};
+pub use curve_objective::{CurveObjective, Evaluation, Integration, ObjectiveError};
 pub use lbfgs::{Record, Stopping, Termination};
 pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,

@@ -12,6 +12,7 @@ use splinessm_geometry::{
 };
 
 use crate::curve_objective::{CurveObjective, Evaluation, Integration};
+use splinessm_stats::mean_of_shapes;
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
 use crate::param::{CurveParam, SurfaceParam};
@@ -199,13 +200,8 @@ impl Objective for Problem<'_> {
 
 /// The mean of the curves' points at `u`.
 fn mean_point(curves: &[BSplineCurve], u: f64) -> Vec<f64> {
-    let mut p = vec![0.0; curves[0].dim()];
-    for c in curves {
-        p.iter_mut()
-            .zip(c.point(u))
-            .for_each(|(a, b)| *a += b / curves.len() as f64);
-    }
-    p
+    let points: Vec<Vec<f64>> = curves.iter().map(|c| c.point(u)).collect();
+    mean_of_shapes(&points)
 }
 
 /// RMS distance of points (flat, `dim` each) from their centroid, with weights: the size
@@ -282,7 +278,8 @@ pub fn optimize_curves(
             options.formulation,
             options.integration,
             1.0,
-        );
+        )
+        .map_err(|e| OptimizeError::Options(e.to_string()))?;
         let (nodes, weights) = probe.rule(&vec![identity.clone(); ns]);
         let mean: Vec<f64> = nodes.iter().flat_map(|&u| mean_point(&curves, u)).collect();
         Ok(default_lambda_cut(rms_radius(
@@ -297,7 +294,8 @@ pub fn optimize_curves(
         options.formulation,
         options.integration,
         lambda_cut,
-    );
+    )
+    .map_err(|e| OptimizeError::Options(e.to_string()))?;
     let n = param.n_free();
     let problem = Problem {
         objective: &objective,
@@ -411,9 +409,7 @@ pub fn optimize_surfaces(
         )
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
         let samples = probe.samples(&vec![param.identity().clone(); ns]);
-        let mean: Vec<f64> = (0..samples[0].len())
-            .map(|k| samples.iter().map(|s| s[k]).sum::<f64>() / ns as f64)
-            .collect();
+        let mean = mean_of_shapes(&samples);
         Ok(default_lambda_cut(rms_radius(
             &mean,
             surfaces[0].dim(),

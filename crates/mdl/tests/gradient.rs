@@ -9,7 +9,7 @@ fn check(formulation: Formulation, integration: Integration, tol: f64) {
     let curves = splinessm_paper::line_bump(4).unwrap();
     let knots = KnotVector::uniform(2, 8).unwrap();
     let param = CurveParam::new(knots.clone());
-    let obj = CurveObjective::new(curves, knots, formulation, integration, 0.05);
+    let obj = CurveObjective::new(curves, knots, formulation, integration, 0.05).unwrap();
     // Seeded, non-trivial reparameterizations (shape 0 stays the identity).
     let mut seed = 5u64;
     let mut rnd = || {

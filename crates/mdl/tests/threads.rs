@@ -37,7 +37,8 @@ fn one_thread_and_two_give_the_same_bits() {
             formulation,
             integration,
             0.05,
-        );
+        )
+        .unwrap();
         let run = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

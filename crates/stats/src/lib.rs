@@ -15,13 +15,18 @@
 //! [`Features`] holds the centered, weighted samples `F` with `C = F F^T`; [`Spectrum`]
 //! finds the eigenpairs of `C` through the smaller of `F F^T` (nS x nS, eq. 7a) and
 //! `F^T F` (the big covariance of eq. 2), which share their nonzero spectrum (eq. 9).
+//! [`kernel`] holds what an objective of the spectrum needs (the description length of
+//! Sec. 5): the Gram of centered samples stored one shape per column, its eigenpairs, and the
+//! kernel of the eigenvalue derivatives; [`mean_of_shapes`] is the one mean over shapes.
 
 mod error;
 mod gram;
+pub mod kernel;
 mod spectrum;
 
 pub use error::StatsError;
 pub use gram::{frobenius_norm, Features, WeightedSamples};
+pub use kernel::{centered, mean_of_shapes, SampleGradient, WeightedGram};
 pub use spectrum::Spectrum;
 
 /// faer's parallelism setting, re-exported so that callers choose threads without
