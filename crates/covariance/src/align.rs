@@ -243,12 +243,7 @@ fn transform(p: &[f64], r: MatRef<'_, f64>, s: f64, dim: usize) -> Vec<f64> {
 }
 
 fn mean(shapes: &[Vec<f64>]) -> Vec<f64> {
-    let mut m = vec![0.0; shapes[0].len()];
-    for s in shapes {
-        m.iter_mut().zip(s).for_each(|(a, b)| *a += b);
-    }
-    m.iter_mut().for_each(|x| *x /= shapes.len() as f64);
-    m
+    splinessm_stats::mean_of_shapes(shapes)
 }
 
 /// Generalized Procrustes alignment of shapes given as flat `n x dim` control arrays on one

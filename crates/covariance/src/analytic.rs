@@ -17,20 +17,7 @@ use crate::population::{CurvePopulation, SurfacePopulation};
 
 /// Mean-removed flat control vectors of shapes that share a basis.
 pub(crate) fn centered(rows: &[&[f64]]) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let m = rows[0].len();
-    let mut mean = vec![0.0; m];
-    for r in rows {
-        for (a, b) in mean.iter_mut().zip(r.iter()) {
-            *a += b;
-        }
-    }
-    let inv = 1.0 / rows.len() as f64;
-    mean.iter_mut().for_each(|x| *x *= inv);
-    let c = rows
-        .iter()
-        .map(|r| r.iter().zip(&mean).map(|(a, b)| a - b).collect())
-        .collect();
-    (mean, c)
+    splinessm_stats::centered(rows)
 }
 
 /// Analytic formulation I features of a curve population without reparameterization.

@@ -171,12 +171,7 @@ fn dense_block(l: MatRef<'_, f64>, start: usize, width: usize) -> (usize, Mat<f6
 pub fn features(controls: &[&[f64]], dim: usize, l: &Factor, par: Par) -> Features {
     let ns = controls.len();
     let n = l.n();
-    let mut mean = vec![0.0; n * dim];
-    for c in controls {
-        mean.iter_mut()
-            .zip(c.iter())
-            .for_each(|(m, x)| *m += x / ns as f64);
-    }
+    let mean = splinessm_stats::mean_of_shapes(controls);
     let scale = 1.0 / ((ns - 1) as f64).sqrt();
     let mut out = Mat::zeros(ns, n * dim);
     let mut fc = Mat::zeros(ns, n);

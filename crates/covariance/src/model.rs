@@ -123,12 +123,7 @@ fn modes_and_scores(
     let spectrum = cov.spectrum(par)?;
     let ns = controls.len();
     let width = controls[0].len();
-    let mut mean = vec![0.0; width];
-    for c in controls {
-        mean.iter_mut()
-            .zip(c.iter())
-            .for_each(|(m, x)| *m += x / ns as f64);
-    }
+    let mean = splinessm_stats::mean_of_shapes(controls);
     let keep = spectrum.rank().min(opts.max_modes.unwrap_or(usize::MAX));
     let mut modes = Vec::with_capacity(keep);
     for m in 0..keep {

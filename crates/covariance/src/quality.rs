@@ -387,13 +387,7 @@ fn mean_and_deviation(values: &[f64]) -> (f64, f64) {
 
 /// Mean of flat shapes.
 fn mean_of(shapes: &[&[f64]]) -> Vec<f64> {
-    let n = shapes.len() as f64;
-    let mut mean = vec![0.0; shapes[0].len()];
-    for x in shapes {
-        mean.iter_mut().zip(*x).for_each(|(m, v)| *m += v);
-    }
-    mean.iter_mut().for_each(|m| *m /= n);
-    mean
+    splinessm_stats::mean_of_shapes(shapes)
 }
 
 /// The PCA model of some shapes in the weighted metric, through the `n x n` Gram matrix.

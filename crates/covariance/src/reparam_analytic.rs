@@ -90,12 +90,7 @@ pub fn curve_features(pop: &CurvePopulation) -> Result<Features, CovarianceError
         })
         .collect();
     let cols = spans.len() * width;
-    let mut mean = vec![0.0; cols];
-    for y in &composed {
-        for (m, v) in mean.iter_mut().zip(y) {
-            *m += v / ns as f64;
-        }
-    }
+    let mean = splinessm_stats::mean_of_shapes(&composed);
     let mut features = Mat::zeros(ns, cols);
     for (s, &(t0, t1)) in spans.iter().enumerate() {
         let scale = ((t1 - t0) / (ns - 1) as f64).sqrt();
