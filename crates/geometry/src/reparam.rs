@@ -177,6 +177,12 @@ impl CurveReparam {
 
     /// The `u` with `R(u) = x` (eq. 45), by safeguarded Newton iteration, to rounding. `u`
     /// lies in the knot domain (normally `[0, 1]`); `x` outside `[0, 1]` gives its ends.
+    ///
+    /// This is the one inverse of the workspace (the rules of the covariance and of the
+    /// optimizer's objective both map knots back with it). Newton steps are kept inside a
+    /// bisection bracket; the iteration stops when a step is below 4 ulps of `u` (relative,
+    /// so small parameters keep their digits) or the bracket is one rounding of the domain
+    /// wide.
     pub fn inverse(&self, x: f64) -> f64 {
         let (a, b) = self.knots.domain();
         if x <= 0.0 {
@@ -496,3 +502,4 @@ impl SurfaceReparam {
         .expect("a validated reparameterization is a valid 2-D surface")
     }
 }
+

@@ -525,3 +525,26 @@ fn nan_parameters_give_nan() {
     let s = SurfaceReparam::identity((2, 2), (4, 4)).unwrap();
     assert!(s.eval(f64::NAN, 0.5)[0].is_nan());
 }
+
+#[test]
+fn inverse_reaches_rounding_on_uneven_knots() {
+    use splinessm_geometry::{CurveReparam, KnotVector};
+    for degree in 1..=4 {
+        let n = degree + 6;
+        let mut k = vec![0.0; degree + 1];
+        let inner: Vec<f64> = (1..n - degree).map(|j| (j as f64 / (n - degree) as f64).powf(1.7)).collect();
+        k.extend(&inner);
+        k.extend(vec![1.0; degree + 1]);
+        let knots = KnotVector::try_new(degree, k).unwrap();
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 / (n - 1) as f64).powi(2)).collect();
+        let r = CurveReparam::try_new(knots, b).unwrap();
+        for j in 0..=200 {
+            let u = j as f64 / 200.0;
+            let x = r.eval(u);
+            let back = r.inverse(x);
+            assert!((r.eval(back) - x).abs() <= 4.0 * f64::EPSILON, "degree {degree}, u {u}");
+            let (_, slope) = r.eval_with_derivative(u);
+            assert!((back - u).abs() <= 16.0 * f64::EPSILON / slope.max(1e-3), "degree {degree}, u {u}: {back}");
+        }
+    }
+}
