@@ -56,9 +56,7 @@ impl Integration {
     /// [`QuadratureError`] for such a count.
     pub fn check(self) -> Result<(), QuadratureError> {
         match self {
-            Self::Gauss(n) if n == 0 || n > MAX_GAUSS_POINTS => {
-                Err(QuadratureError::GaussOrder(n))
-            }
+            Self::Gauss(n) if n == 0 || n > MAX_GAUSS_POINTS => Err(QuadratureError::GaussOrder(n)),
             Self::Midpoint(0) => Err(QuadratureError::NoPoints),
             _ => Ok(()),
         }
@@ -638,7 +636,9 @@ impl ShapeFamily for CurveFamily {
         // dx_g/db_k = S'(R(u_g)) N_k(u_g).
         for g in 0..ng {
             let (first, n, _) = basis.row(g);
-            let dot: f64 = (0..dim).map(|c| dx[g * dim + c] * jet.s1[g * dim + c]).sum();
+            let dot: f64 = (0..dim)
+                .map(|c| dx[g * dim + c] * jet.s1[g * dim + c])
+                .sum();
             for k in 0..=d {
                 grad[first + k] += dot * n[k];
             }
@@ -817,7 +817,10 @@ impl ShapeFamily for SurfaceFamily {
     ) -> Result<SurfaceRule, CovarianceError> {
         let quadrature = self.tensor_rule(
             integration,
-            reparams.iter().flatten().map(|r| (r.knots_u(), r.knots_v())),
+            reparams
+                .iter()
+                .flatten()
+                .map(|r| (r.knots_u(), r.knots_v())),
         )?;
         Ok(SurfaceRule {
             quadrature,
@@ -1005,8 +1008,12 @@ impl ShapeFamily for SurfaceFamily {
         for (a, (su, nbu, _)) in bu.iter().enumerate() {
             for (b, (sv, nbv, _)) in bv.iter().enumerate() {
                 let g = a * nv + b;
-                let gx: f64 = (0..dim).map(|c| dx[g * dim + c] * jet.sx[g * dim + c]).sum();
-                let gy: f64 = (0..dim).map(|c| dx[g * dim + c] * jet.sy[g * dim + c]).sum();
+                let gx: f64 = (0..dim)
+                    .map(|c| dx[g * dim + c] * jet.sx[g * dim + c])
+                    .sum();
+                let gy: f64 = (0..dim)
+                    .map(|c| dx[g * dim + c] * jet.sy[g * dim + c])
+                    .sum();
                 for (r, wu) in nbu.iter().enumerate() {
                     for (s, wv) in nbv.iter().enumerate() {
                         let k = (su - d + r) * nv_r + (sv - e + s);

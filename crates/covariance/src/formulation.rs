@@ -9,8 +9,8 @@ use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, Weight
 
 use crate::error::CovarianceError;
 use crate::family::{
-    curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration,
-    Needs, ShapeFamily, SurfaceFamily, Weighting,
+    curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration, Needs,
+    ShapeFamily, SurfaceFamily, Weighting,
 };
 use crate::options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
@@ -165,14 +165,8 @@ fn surface_coefficient_road(
     let (nu, nv) = common[0].n_control();
     let rule = surface_rule_of(pop.surfaces(), std::iter::empty(), integration)?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    let mean = BSplineSurface::from_flat(
-        ku.clone(),
-        kv.clone(),
-        dim,
-        nu,
-        nv,
-        mean_of_shapes(&rows),
-    )?;
+    let mean =
+        BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, mean_of_shapes(&rows))?;
     let base = rule.weights();
     let weights = match weighting {
         Weighting::Plain => base,
@@ -318,12 +312,10 @@ pub fn integration_of(
     let (p, d) = degrees;
     match method {
         Method::Analytic => None,
-        Method::Gauss => Some(Integration::Gauss(points.unwrap_or(
-            match formulation {
-                Formulation::II => default_gauss_points_ii(p, d),
-                Formulation::I => exact_gauss_points_i(p, d),
-            },
-        ))),
+        Method::Gauss => Some(Integration::Gauss(points.unwrap_or(match formulation {
+            Formulation::II => default_gauss_points_ii(p, d),
+            Formulation::I => exact_gauss_points_i(p, d),
+        }))),
         Method::Midpoint => Some(Integration::Midpoint(
             points.unwrap_or(DEFAULT_MIDPOINT_POINTS),
         )),
@@ -331,24 +323,31 @@ pub fn integration_of(
 }
 
 /// The covariance of a population of curves or surfaces by `options`.
-fn covariance<D: Roads>(pop: &D, options: &CovarianceOptions) -> Result<Covariance, CovarianceError> {
-    let (features, points) =
-        match integration_of(options.formulation, options.method, options.points, pop.degrees()) {
-            None => {
-                analytic_refused(options.formulation)?;
-                (pop.analytic(options.par)?, None)
-            }
-            Some(integration) => {
-                integration.check()?;
-                let weighting = Weighting::of(options.formulation, integration);
-                let features = if pop.is_reparameterized() {
-                    pop.sample_road(integration, weighting)?
-                } else {
-                    pop.coefficient_road(integration, weighting, options.par)?
-                };
-                (features, Some(integration.points()))
-            }
-        };
+fn covariance<D: Roads>(
+    pop: &D,
+    options: &CovarianceOptions,
+) -> Result<Covariance, CovarianceError> {
+    let (features, points) = match integration_of(
+        options.formulation,
+        options.method,
+        options.points,
+        pop.degrees(),
+    ) {
+        None => {
+            analytic_refused(options.formulation)?;
+            (pop.analytic(options.par)?, None)
+        }
+        Some(integration) => {
+            integration.check()?;
+            let weighting = Weighting::of(options.formulation, integration);
+            let features = if pop.is_reparameterized() {
+                pop.sample_road(integration, weighting)?
+            } else {
+                pop.coefficient_road(integration, weighting, options.par)?
+            };
+            (features, Some(integration.points()))
+        }
+    };
     Ok(Covariance {
         features,
         formulation: options.formulation,
@@ -399,7 +398,12 @@ impl Roads for CurvePopulation {
         weighting: Weighting,
     ) -> Result<Features, CovarianceError> {
         let family = CurveFamily::new(self.curves().to_vec())?;
-        sampled_features(&family, &reparam_refs(self.reparams()), integration, weighting)
+        sampled_features(
+            &family,
+            &reparam_refs(self.reparams()),
+            integration,
+            weighting,
+        )
     }
 }
 
@@ -451,7 +455,12 @@ impl Roads for SurfacePopulation {
         weighting: Weighting,
     ) -> Result<Features, CovarianceError> {
         let family = SurfaceFamily::new(self.surfaces().to_vec())?;
-        sampled_features(&family, &reparam_refs(self.reparams()), integration, weighting)
+        sampled_features(
+            &family,
+            &reparam_refs(self.reparams()),
+            integration,
+            weighting,
+        )
     }
 }
 

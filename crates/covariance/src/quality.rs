@@ -48,14 +48,14 @@
 //! a fixed generic vector of landmark space), so that reordering the shapes leaves the random
 //! shapes, and so every measure, unchanged up to rounding.
 
+use crate::weights::{grid_area_weights, polyline_weights};
+use crate::PointPopulation;
 use faer::Mat;
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use crate::weights::{grid_area_weights, polyline_weights};
-use crate::PointPopulation;
 use splinessm_stats::{Par, Spectrum, StatsError, WeightedSamples};
 
 /// Default number of random shapes of the specificity (Davies et al. 2002).

@@ -59,7 +59,10 @@ fn formulation_i_roads_agree_on_a_domain_other_than_the_unit_interval() {
     let half = matrix(&unit, opts(Formulation::I, Method::Analytic, None));
     let twice = Mat::from_fn(half.nrows(), half.ncols(), |i, j| 2.0 * half[(i, j)]);
     let d = relative(&analytic, &twice);
-    assert!(d < 1e-13, "formulation I on [0, 2] is not twice that on [0, 1]: {d:e}");
+    assert!(
+        d < 1e-13,
+        "formulation I on [0, 2] is not twice that on [0, 1]: {d:e}"
+    );
 }
 
 #[test]
@@ -70,18 +73,28 @@ fn formulation_ii_roads_agree_on_a_domain_other_than_the_unit_interval() {
     // Formulation II does not see the parameterization, so not the domain's length either.
     let same = matrix(&unit, opts(Formulation::II, Method::Gauss, Some(60)));
     let d = relative(&gauss, &same);
-    assert!(d < 1e-12, "formulation II by Gauss changed with the domain: {d:e}");
+    assert!(
+        d < 1e-12,
+        "formulation II by Gauss changed with the domain: {d:e}"
+    );
     // The mid-point landmarks lie on the whole domain: the same points in space as on [0, 1].
-    let mid = |pop: &CurvePopulation, n| matrix(pop, opts(Formulation::II, Method::Midpoint, Some(n)));
+    let mid =
+        |pop: &CurvePopulation, n| matrix(pop, opts(Formulation::II, Method::Midpoint, Some(n)));
     let (m10, m20) = (mid(&pop, 10_000), mid(&pop, 20_000));
     let d = relative(&m20, &mid(&unit, 20_000));
-    assert!(d < 1e-12, "formulation II by mid-point changed with the domain: {d:e}");
+    assert!(
+        d < 1e-12,
+        "formulation II by mid-point changed with the domain: {d:e}"
+    );
     // The discrete form (eq. 29) converges to the integral at first order: the polyline of
     // the mid-point landmarks misses half an interval at each end.
     let (e10, e20) = (relative(&m10, &gauss), relative(&m20, &gauss));
     eprintln!("formulation II on [0, 2]: mid-point against Gauss (60): {e10:.2e} (10000), {e20:.2e} (20000)");
     assert!(e20 < 2e-4, "mid-point (20000) against Gauss: {e20:e}");
-    assert!((e10 / e20 - 2.0).abs() < 0.1, "first-order convergence: {e10:e} -> {e20:e}");
+    assert!(
+        (e10 / e20 - 2.0).abs() < 0.1,
+        "first-order convergence: {e10:e} -> {e20:e}"
+    );
 }
 
 #[test]
@@ -89,7 +102,10 @@ fn shapes_on_differing_domains_are_refused() {
     let mut mixed = curves(&[0., 0., 0., 1., 2., 2., 2.]);
     mixed[3] = curves(&[0., 0., 0., 0.5, 1., 1., 1.]).remove(3);
     let err = CurvePopulation::try_new(mixed, vec![]).unwrap_err();
-    assert!(matches!(err, CovarianceError::Domain { shape: 3, .. }), "{err}");
+    assert!(
+        matches!(err, CovarianceError::Domain { shape: 3, .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("[0, 1]"), "{err}");
 
     // Reparameterizations map [0, 1] onto itself: they need shapes on [0, 1].
@@ -107,7 +123,10 @@ fn shapes_on_differing_domains_are_refused() {
         BSplineSurface::try_new(k.clone(), k, &net).unwrap()
     };
     let err = SurfacePopulation::try_new(vec![surface(1.0), surface(2.0)], vec![]).unwrap_err();
-    assert!(matches!(err, CovarianceError::Domain { shape: 1, .. }), "{err}");
+    assert!(
+        matches!(err, CovarianceError::Domain { shape: 1, .. }),
+        "{err}"
+    );
 }
 
 #[test]

@@ -7,10 +7,10 @@ use faer::{Mat, Side};
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use splinessm_covariance::{point_covariance, Formulation, Par, PointPopulation};
 use splinessm_covariance::quality::{
     landmark_weights, quality, Measure, Quality, QualityError, QualityOptions, Weighting,
 };
+use splinessm_covariance::{point_covariance, Formulation, Par, PointPopulation};
 
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
     StandardNormal.sample(rng)

@@ -9,8 +9,8 @@
 #[path = "../tests/fig5_study/mod.rs"]
 mod study;
 
-use splinessm_paper::SamplingScheme;
 use splinessm_fit::Parameterization;
+use splinessm_paper::SamplingScheme;
 
 fn main() {
     for parameterization in Parameterization::ALL {

@@ -15,8 +15,8 @@
 mod fig5_study;
 
 use fig5_study::{fitted, norms, Norms, CONTROL_POINTS, N_POINTS};
-use splinessm_paper::SamplingScheme;
 use splinessm_fit::Parameterization;
+use splinessm_paper::SamplingScheme;
 
 /// `|C_I|` of the exact arcs (docs/examples.md; the paper's 0.1284).
 const EXACT_FI: f64 = 0.128_364_011_6;

@@ -175,6 +175,50 @@ impl CurveReparam {
         out
     }
 
+    /// `R(u)` and `R'(u)` without allocation (the inverse's Newton iteration): the Cox-de
+    /// Boor triangle on the stack, and `R'` from its degree `d - 1` row,
+    /// `R' = d sum_i N_{i,d-1} (b_i - b_{i-1}) / (t_{i+d} - t_i)`.
+    fn value_and_slope(&self, u: f64) -> (f64, f64) {
+        const MAX: usize = 24;
+        let d = self.degree();
+        if d >= MAX {
+            return self.eval_with_derivative(u);
+        }
+        let (a, b) = self.knots.domain();
+        let u = u.clamp(a, b);
+        let span = self.knots.find_span(u);
+        let t = self.knots.knots();
+        let c = &self.coefficients;
+        let mut n = [0.0f64; MAX + 1];
+        let mut left = [0.0f64; MAX + 1];
+        let mut right = [0.0f64; MAX + 1];
+        n[0] = 1.0;
+        let mut slope = 0.0;
+        for j in 1..=d {
+            if j == d {
+                // n[..d] holds N_{i,d-1}(u) for i = span - d + 1 + k.
+                for (k, nk) in n.iter().enumerate().take(d) {
+                    let i = span + 1 + k - d;
+                    let h = t[i + d] - t[i];
+                    if h > 0.0 {
+                        slope += nk * d as f64 * (c[i] - c[i - 1]) / h;
+                    }
+                }
+            }
+            left[j] = u - t[span + 1 - j];
+            right[j] = t[span + j] - u;
+            let mut saved = 0.0;
+            for r in 0..j {
+                let temp = n[r] / (right[r + 1] + left[j - r]);
+                n[r] = saved + right[r + 1] * temp;
+                saved = left[j - r] * temp;
+            }
+            n[j] = saved;
+        }
+        let value = (0..=d).map(|k| n[k] * c[span - d + k]).sum();
+        (value, slope)
+    }
+
     /// The `u` with `R(u) = x` (eq. 45), by safeguarded Newton iteration, to rounding. `u`
     /// lies in the knot domain (normally `[0, 1]`); `x` outside `[0, 1]` gives its ends.
     ///
@@ -182,7 +226,7 @@ impl CurveReparam {
     /// optimizer's objective both map knots back with it). Newton steps are kept inside a
     /// bisection bracket; the iteration stops when a step is below 4 ulps of `u` (relative,
     /// so small parameters keep their digits) or the bracket is one rounding of the domain
-    /// wide.
+    /// wide; no evaluation allocates.
     pub fn inverse(&self, x: f64) -> f64 {
         let (a, b) = self.knots.domain();
         if x <= 0.0 {
@@ -196,7 +240,7 @@ impl CurveReparam {
         // Bracket width below which the bisection stops: one rounding of the domain's size.
         let width = f64::EPSILON * a.abs().max(b.abs()).max(b - a);
         for _ in 0..200 {
-            let (r, dr) = self.eval_with_derivative(u);
+            let (r, dr) = self.value_and_slope(u);
             let f = r - x;
             if f == 0.0 {
                 return u;
@@ -503,3 +547,31 @@ impl SurfaceReparam {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_and_slope_is_eval_with_derivative() {
+        for degree in 1..=4 {
+            let n = degree + 6;
+            let mut k = vec![0.0; degree + 1];
+            k.extend((1..n - degree).map(|j| (j as f64 / (n - degree) as f64).powf(1.7)));
+            k.extend(vec![1.0; degree + 1]);
+            let knots = KnotVector::try_new(degree, k).unwrap();
+            let b: Vec<f64> = (0..n)
+                .map(|i| (i as f64 / (n - 1) as f64).powi(2))
+                .collect();
+            let r = CurveReparam::try_new(knots, b).unwrap();
+            for j in 0..=200 {
+                let u = j as f64 / 200.0;
+                let (v0, s0) = r.eval_with_derivative(u);
+                let (v1, s1) = r.value_and_slope(u);
+                assert!(
+                    (v0 - v1).abs() < 1e-15 && (s0 - s1).abs() < 1e-13 * s0.abs().max(1.0),
+                    "degree {degree}, u {u}: ({v0}, {s0}) vs ({v1}, {s1})"
+                );
+            }
+        }
+    }
+}

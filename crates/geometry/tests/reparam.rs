@@ -532,19 +532,31 @@ fn inverse_reaches_rounding_on_uneven_knots() {
     for degree in 1..=4 {
         let n = degree + 6;
         let mut k = vec![0.0; degree + 1];
-        let inner: Vec<f64> = (1..n - degree).map(|j| (j as f64 / (n - degree) as f64).powf(1.7)).collect();
+        let inner: Vec<f64> = (1..n - degree)
+            .map(|j| (j as f64 / (n - degree) as f64).powf(1.7))
+            .collect();
         k.extend(&inner);
         k.extend(vec![1.0; degree + 1]);
         let knots = KnotVector::try_new(degree, k).unwrap();
-        let b: Vec<f64> = (0..n).map(|i| (i as f64 / (n - 1) as f64).powi(2)).collect();
+        let b: Vec<f64> = (0..n)
+            .map(|i| (i as f64 / (n - 1) as f64).powi(2))
+            .collect();
         let r = CurveReparam::try_new(knots, b).unwrap();
         for j in 0..=200 {
             let u = j as f64 / 200.0;
             let x = r.eval(u);
             let back = r.inverse(x);
-            assert!((r.eval(back) - x).abs() <= 4.0 * f64::EPSILON, "degree {degree}, u {u}");
+            // Newton stops at a step of 4 ulps of u: the residual is that times R'.
             let (_, slope) = r.eval_with_derivative(u);
-            assert!((back - u).abs() <= 16.0 * f64::EPSILON / slope.max(1e-3), "degree {degree}, u {u}: {back}");
+            let residual = (r.eval(back) - x).abs();
+            assert!(
+                residual <= 8.0 * f64::EPSILON * slope.max(1.0),
+                "degree {degree}, u {u}: {residual:e}"
+            );
+            assert!(
+                (back - u).abs() <= 16.0 * f64::EPSILON / slope.max(1e-3),
+                "degree {degree}, u {u}: {back}"
+            );
         }
     }
 }

@@ -3,8 +3,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use splinessm_covariance::Formulation;
-use splinessm_paper::PlaneBumpDesign;
 use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Integration, Stopping};
+use splinessm_paper::PlaneBumpDesign;
 
 fn line_bump(c: &mut Criterion) {
     let curves = splinessm_paper::line_bump(4).unwrap();

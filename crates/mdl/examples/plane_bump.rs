@@ -4,8 +4,8 @@
 //! `cargo run --release -p splinessm-mdl --example plane_bump`
 
 use splinessm_covariance::Formulation;
-use splinessm_paper::PlaneBumpDesign;
 use splinessm_mdl::{optimize_surfaces, CurveOptions, Integration, Stopping};
+use splinessm_paper::PlaneBumpDesign;
 
 fn main() {
     let design = PlaneBumpDesign {

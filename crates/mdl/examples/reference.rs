@@ -5,8 +5,8 @@
 //! (docs/benchmarks.md). `cargo run --release -p splinessm-mdl --example reference`
 
 use splinessm_covariance::{
-    curve_covariance, surface_covariance, CovarianceOptions, CurvePopulation, Formulation,
-    Method, Par, SurfacePopulation,
+    curve_covariance, surface_covariance, CovarianceOptions, CurvePopulation, Formulation, Method,
+    Par, SurfacePopulation,
 };
 use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Integration, Stopping};
 use splinessm_paper::PlaneBumpDesign;
@@ -36,10 +36,26 @@ fn curve_options(formulation: Formulation, integration: Integration, max: usize)
 fn main() {
     let curves = splinessm_paper::line_bump(4).unwrap();
     for (name, formulation, integration) in [
-        ("line-bump FII gauss 5", Formulation::II, Integration::Gauss(5)),
-        ("line-bump FII midpoint 19", Formulation::II, Integration::Midpoint(19)),
-        ("line-bump FI midpoint 19", Formulation::I, Integration::Midpoint(19)),
-        ("line-bump FI gauss 4", Formulation::I, Integration::Gauss(4)),
+        (
+            "line-bump FII gauss 5",
+            Formulation::II,
+            Integration::Gauss(5),
+        ),
+        (
+            "line-bump FII midpoint 19",
+            Formulation::II,
+            Integration::Midpoint(19),
+        ),
+        (
+            "line-bump FI midpoint 19",
+            Formulation::I,
+            Integration::Midpoint(19),
+        ),
+        (
+            "line-bump FI gauss 4",
+            Formulation::I,
+            Integration::Gauss(4),
+        ),
     ] {
         let options = curve_options(formulation, integration, 5000);
         let out = optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap();
@@ -74,9 +90,24 @@ fn main() {
     };
     let surfaces = design.build(6).unwrap();
     for (name, formulation, integration, max) in [
-        ("plane-bump FII midpoint 31", Formulation::II, Integration::Midpoint(31), 1000),
-        ("plane-bump FII gauss 3", Formulation::II, Integration::Gauss(3), 30),
-        ("plane-bump FI gauss 3", Formulation::I, Integration::Gauss(3), 30),
+        (
+            "plane-bump FII midpoint 31",
+            Formulation::II,
+            Integration::Midpoint(31),
+            1000,
+        ),
+        (
+            "plane-bump FII gauss 3",
+            Formulation::II,
+            Integration::Gauss(3),
+            30,
+        ),
+        (
+            "plane-bump FI gauss 3",
+            Formulation::I,
+            Integration::Gauss(3),
+            30,
+        ),
     ] {
         let options = CurveOptions {
             reparam_coefficients: 8,
@@ -104,19 +135,27 @@ fn main() {
             (Formulation::II, Method::Midpoint, Some(50)),
         ] {
             let c = curve_covariance(&pop, &opts(f, m, p)).unwrap();
-            println!("line-bump {name} {f:?} {m:?} {p:?}: |C| = {:.16e}", c.frobenius(Par::Seq));
+            println!(
+                "line-bump {name} {f:?} {m:?} {p:?}: |C| = {:.16e}",
+                c.frobenius(Par::Seq)
+            );
         }
     }
-    let quarter = CurvePopulation::try_new(splinessm_paper::quarter_circle_curves(), vec![]).unwrap();
+    let quarter =
+        CurvePopulation::try_new(splinessm_paper::quarter_circle_curves(), vec![]).unwrap();
     for (f, m, p) in [
         (Formulation::I, Method::Analytic, None),
         (Formulation::II, Method::Gauss, Some(20)),
         (Formulation::II, Method::Midpoint, Some(50)),
     ] {
         let c = curve_covariance(&quarter, &opts(f, m, p)).unwrap();
-        println!("quarter-circle cubics {f:?} {m:?} {p:?}: |C| = {:.16e}", c.frobenius(Par::Seq));
+        println!(
+            "quarter-circle cubics {f:?} {m:?} {p:?}: |C| = {:.16e}",
+            c.frobenius(Par::Seq)
+        );
     }
-    let plane = SurfacePopulation::try_new(splinessm_paper::plane_bump(4).unwrap(), vec![]).unwrap();
+    let plane =
+        SurfacePopulation::try_new(splinessm_paper::plane_bump(4).unwrap(), vec![]).unwrap();
     for (f, m, p) in [
         (Formulation::I, Method::Analytic, None),
         (Formulation::I, Method::Gauss, None),
@@ -124,18 +163,25 @@ fn main() {
         (Formulation::II, Method::Midpoint, Some(40)),
     ] {
         let c = surface_covariance(&plane, &opts(f, m, p)).unwrap();
-        println!("plane-bump {f:?} {m:?} {p:?}: |C| = {:.16e}", c.frobenius(Par::Seq));
+        println!(
+            "plane-bump {f:?} {m:?} {p:?}: |C| = {:.16e}",
+            c.frobenius(Par::Seq)
+        );
     }
     let reparams: Vec<_> = (0..4)
         .map(|k| Some(splinessm_paper::smooth_reparam(k, 6, 0.05).unwrap()))
         .collect();
-    let pop = SurfacePopulation::try_new(splinessm_paper::plane_bump(4).unwrap(), reparams).unwrap();
+    let pop =
+        SurfacePopulation::try_new(splinessm_paper::plane_bump(4).unwrap(), reparams).unwrap();
     for (f, m, p) in [
         (Formulation::I, Method::Gauss, Some(6)),
         (Formulation::II, Method::Gauss, Some(6)),
         (Formulation::II, Method::Midpoint, Some(40)),
     ] {
         let c = surface_covariance(&pop, &opts(f, m, p)).unwrap();
-        println!("plane-bump reparameterized {f:?} {m:?} {p:?}: |C| = {:.16e}", c.frobenius(Par::Seq));
+        println!(
+            "plane-bump reparameterized {f:?} {m:?} {p:?}: |C| = {:.16e}",
+            c.frobenius(Par::Seq)
+        );
     }
 }

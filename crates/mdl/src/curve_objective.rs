@@ -119,7 +119,10 @@ impl CurveObjective {
     /// Nodes and weights of the rule for these reparameterizations.
     pub fn rule(&self, reparams: &[CurveReparam]) -> (Vec<f64>, Vec<f64>) {
         let rule = self.curve_rule(reparams);
-        (rule.quadrature.nodes.clone(), rule.quadrature.weights.clone())
+        (
+            rule.quadrature.nodes.clone(),
+            rule.quadrature.weights.clone(),
+        )
     }
 
     /// The description length, eigenvalues and (optionally) the gradient in the coefficients.

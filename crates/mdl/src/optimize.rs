@@ -12,11 +12,11 @@ use splinessm_geometry::{
 };
 
 use crate::curve_objective::{CurveObjective, Evaluation, Integration};
-use splinessm_stats::mean_of_shapes;
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
 use crate::param::{CurveParam, SurfaceParam};
 use crate::surface_objective::SurfaceObjective;
+use splinessm_stats::mean_of_shapes;
 
 /// Options of a curve optimization.
 #[derive(Debug, Clone, PartialEq)]

@@ -77,7 +77,9 @@ impl SurfaceObjective {
             .iter()
             .enumerate()
             .map(|(i, r)| {
-                let jet = self.family.sample(i, Some(r), &self.rule, Default::default());
+                let jet = self
+                    .family
+                    .sample(i, Some(r), &self.rule, Default::default());
                 SurfaceFamily::values(&jet).to_vec()
             })
             .collect()

@@ -17,8 +17,8 @@ use splinessm_covariance::{
     CovarianceOptions, CurvePopulation, Formulation, Method, Par, PointPopulation,
     SurfacePopulation,
 };
-use splinessm_paper::*;
 use splinessm_geometry::quadrature::{gauss_legendre_on, Rule};
+use splinessm_paper::*;
 use splinessm_stats::{frobenius_norm, Spectrum, WeightedSamples};
 
 // ---------------------------------------------------------------------------------------

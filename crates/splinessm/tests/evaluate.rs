@@ -6,8 +6,8 @@ mod common;
 
 use common::{curve, points, splinessm, surface, write_population};
 use serde_json::{json, Value};
-use splinessm_covariance::PointPopulation;
 use splinessm_covariance::quality::{landmark_weights, quality, QualityOptions, Weighting};
+use splinessm_covariance::PointPopulation;
 
 /// Runs `splinessm evaluate ARGS --json` in `dir` and parses its output.
 fn evaluate_json(dir: &std::path::Path, args: &[&str]) -> Value {

@@ -138,7 +138,11 @@ impl WeightedGram {
         let ns = xc.len();
         assert!(ns >= 2, "a Gram of {ns} shapes");
         let width = xc[0].len();
-        assert_eq!(width, omega.len() * dim, "samples and weights differ in length");
+        assert_eq!(
+            width,
+            omega.len() * dim,
+            "samples and weights differ in length"
+        );
         let wexp: Vec<f64> = (0..width).map(|k| omega[k / dim]).collect();
         // One shape per column: each is a contiguous copy of the shape's samples.
         let mut xt = Mat::<f64>::zeros(width, ns);
@@ -239,6 +243,10 @@ mod tests {
         a[1][2] += h;
         b[1][2] -= h;
         let fd = (f(&a) - f(&b)) / (2.0 * h);
-        assert!((fd - grad.dx[1][2]).abs() < 1e-7, "{fd} vs {}", grad.dx[1][2]);
+        assert!(
+            (fd - grad.dx[1][2]).abs() < 1e-7,
+            "{fd} vs {}",
+            grad.dx[1][2]
+        );
     }
 }

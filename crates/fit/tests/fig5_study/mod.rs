@@ -9,8 +9,8 @@
 use splinessm_covariance::{
     curve_covariance, CovarianceOptions, CurvePopulation, Formulation, Method, Par,
 };
-use splinessm_paper::{quarter_circles, SamplingScheme};
 use splinessm_fit::{fit_curve, CurveFitOptions, KnotPlacement, Parameterization};
+use splinessm_paper::{quarter_circles, SamplingScheme};
 
 /// Points per arc (Sec. 6.1: "we choose nP = 100 sampled points").
 pub const N_POINTS: usize = 100;

@@ -8,8 +8,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use splinessm_paper::{ExampleName, SamplingScheme};
 use splinessm_io::write_population_to;
+use splinessm_paper::{ExampleName, SamplingScheme};
 
 use crate::convert::{shapes, ComputeArgs, FormulationArg};
 use crate::output::{check_dir, OutputArgs};

@@ -16,11 +16,11 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use clap::ValueEnum;
 use serde_json::json;
-use splinessm_covariance::PointPopulation;
-use splinessm_io::Population;
 use splinessm_covariance::quality::{
     landmark_weights, quality, Measure, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
+use splinessm_covariance::PointPopulation;
+use splinessm_io::Population;
 
 use crate::commands::sample::{sample, Scheme, MAX_COORDINATES};
 use crate::convert::{shapes, Shapes, ThreadsArgs};

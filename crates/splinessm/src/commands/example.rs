@@ -11,10 +11,10 @@
 use std::io::Write;
 
 use anyhow::Result;
+use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
 use splinessm_paper::{
     line_bump, plane_bump, quarter_circle_points_population, ExampleName, SamplingScheme,
 };
-use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
 
 use crate::output::OutputArgs;
 

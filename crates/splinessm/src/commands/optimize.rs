@@ -19,10 +19,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
+use splinessm_covariance::quality::{
+    landmark_weights, quality, Quality, QualityOptions, Weighting,
+};
 use splinessm_covariance::{Formulation, PointPopulation};
 use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
 use splinessm_io::{write_population_to, CurveShape, PointShape, Population, SurfaceShape};
-use splinessm_covariance::quality::{landmark_weights, quality, Quality, QualityOptions, Weighting};
 use splinessm_mdl::{
     optimize_curves, optimize_surfaces, CurveOptions, Integration, Optimization, OptimizeError,
     Record, Stopping,

@@ -26,9 +26,9 @@ use anyhow::{bail, Result};
 use splinessm_covariance::{
     surface_covariance, Covariance, CovarianceOptions, Formulation, Method, Par, SurfacePopulation,
 };
-use splinessm_paper::{cellwise_reparam, smooth_reparam};
 use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::SurfaceReparam;
+use splinessm_paper::{cellwise_reparam, smooth_reparam};
 use splinessm_plot::{chart, Chart, Legend, Mark, Series};
 
 use super::{cell, norm_and_lambda1, write_csv, write_text};
