@@ -258,13 +258,14 @@ pub fn curve_domain(curves: &[BSplineCurve]) -> Result<(f64, f64), CovarianceErr
     Ok(d.unwrap_or((0.0, 1.0)))
 }
 
+/// A surface's parameter domain, `((u0, u1), (v0, v1))`.
+pub type SurfaceDomain = ((f64, f64), (f64, f64));
+
 /// The common knot domain of surfaces, `((u0, u1), (v0, v1))`.
 ///
 /// # Errors
 /// [`CovarianceError::Domain`] for a surface whose domain is not the first's.
-pub fn surface_domain(
-    surfaces: &[BSplineSurface],
-) -> Result<((f64, f64), (f64, f64)), CovarianceError> {
+pub fn surface_domain(surfaces: &[BSplineSurface]) -> Result<SurfaceDomain, CovarianceError> {
     let d = common(
         surfaces
             .iter()
@@ -656,7 +657,7 @@ impl ShapeFamily for CurveFamily {
 #[derive(Debug, Clone)]
 pub struct SurfaceFamily {
     surfaces: Vec<BSplineSurface>,
-    domain: ((f64, f64), (f64, f64)),
+    domain: SurfaceDomain,
     dim: usize,
 }
 
@@ -718,7 +719,7 @@ impl SurfaceFamily {
     }
 
     /// The common parameter domain, `((u0, u1), (v0, v1))`.
-    pub fn domain(&self) -> ((f64, f64), (f64, f64)) {
+    pub fn domain(&self) -> SurfaceDomain {
         self.domain
     }
 
@@ -861,11 +862,11 @@ impl ShapeFamily for SurfaceFamily {
         let mut tan = vec![0.0; if jac { ng * 2 * dim } else { 0 }];
         let mut second = vec![0.0; if with_second { ng * 3 * dim } else { 0 }];
         let mut rjac = vec![0.0; if jac { ng * 4 } else { 0 }];
-        for a in 0..nu {
-            for b in 0..nv {
+        for (a, &u) in us.iter().enumerate() {
+            for (b, &v) in vs.iter().enumerate() {
                 let (rx, ry, [xu, yu, xv, yv]) = match &map {
                     Some(map) => {
-                        let rp = map.partials(us[a], vs[b], usize::from(jac));
+                        let rp = map.partials(u, v, usize::from(jac));
                         let d = if jac {
                             [rp[1][0][0], rp[1][0][1], rp[0][1][0], rp[0][1][1]]
                         } else {
@@ -873,7 +874,7 @@ impl ShapeFamily for SurfaceFamily {
                         };
                         (rp[0][0][0], rp[0][0][1], d)
                     }
-                    None => (us[a], vs[b], [1.0, 0.0, 0.0, 1.0]),
+                    None => (u, v, [1.0, 0.0, 0.0, 1.0]),
                 };
                 let p = self.surfaces[i].partials(rx, ry, order);
                 let g = a * nv + b;
