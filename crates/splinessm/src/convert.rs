@@ -140,6 +140,12 @@ impl ComputeArgs {
                 );
             }
         }
+        if !is_points && formulation == Formulation::II && method == Method::Analytic {
+            bail!(
+                "formulation II has no closed form (its weight |J| is the square root of a \
+                 polynomial, Sec. 3.2 of the paper): use --method gauss or --method midpoint"
+            );
+        }
         let threads = set_threads(self.threads)?;
         let par = if threads > 1 {
             Par::rayon(threads)
