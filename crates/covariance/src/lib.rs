@@ -24,6 +24,8 @@
 //! A population integrates over its shapes' common knot domain (shapes whose domains differ
 //! are refused), so analytic, Gauss and mid-point roads integrate the same integral.
 
+#![warn(missing_docs)]
+
 pub mod align;
 pub mod analytic;
 pub mod banded;

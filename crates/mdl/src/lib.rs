@@ -11,6 +11,8 @@
 //! the same rule, samples and weights as the forward covariance, one generic evaluation for
 //! curves and surfaces, and the Gram, spectrum and gradient kernel of `splinessm-stats`.
 
+#![warn(missing_docs)]
+
 pub mod curve_objective;
 pub mod lbfgs;
 pub mod objective;

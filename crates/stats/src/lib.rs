@@ -19,6 +19,8 @@
 //! Sec. 5): the Gram of centered samples stored one shape per column, its eigenpairs, and the
 //! kernel of the eigenvalue derivatives; [`mean_of_shapes`] is the one mean over shapes.
 
+#![warn(missing_docs)]
+
 mod error;
 mod gram;
 pub mod kernel;
