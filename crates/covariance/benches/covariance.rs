@@ -1,4 +1,4 @@
-//! Speed of the covariance (issue 3, item 6), recorded in docs/benchmarks.md:
+//! Speed of the covariance, recorded in docs/benchmarks.md:
 //!
 //! * `surfaces/*`: covariance and spectrum of 10, 100 and 1000 bi-quadratic 30 x 30
 //!   surfaces (seeded smooth perturbations of a plane and of a bump), formulation I
@@ -9,7 +9,7 @@
 //!   matmuls of the same shape, `A B^T` (the Gram's memory layout) and `A B` (both
 //!   column-major), with the throughput in floating-point operations (`2 nS^2 k`; criterion
 //!   prints it as elements/s, i.e. FLOP/s);
-//! * `worms/*`: the shape model of the 6376 worms of `../shared/data/worms` (formulation I
+//! * `worms/*`: the shape model of the 6376 worms of `data/worms` (formulation I
 //!   and II), file reading included, as `splinessm model` does it (less its JSON writing).
 //!   Skipped when the file is not there; `SPLINESSM_WORMS` names another path.
 //!
@@ -210,13 +210,13 @@ fn bench_gram(c: &mut Criterion) {
     group.finish();
 }
 
-/// The worms file: `SPLINESSM_WORMS`, else `../shared/data/worms/worms-6376.bspline.json`
+/// The worms file: `SPLINESSM_WORMS`, else `data/worms/worms-6376.bspline.json`
 /// beside the repository.
 fn worms_path() -> Option<PathBuf> {
     let path = std::env::var_os("SPLINESSM_WORMS").map_or_else(
         || {
             PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("../../../shared/data/worms/worms-6376.bspline.json")
+                .join("../../data/worms/worms-6376.bspline.json")
         },
         PathBuf::from,
     );

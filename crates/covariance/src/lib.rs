@@ -23,6 +23,31 @@
 //!
 //! A population integrates over its shapes' common knot domain (shapes whose domains differ
 //! are refused), so analytic, Gauss and mid-point roads integrate the same integral.
+//!
+//! The closed form and Gauss with the counts of Table 2 give the same covariance, and
+//! formulation II does not change when one reparameterization is applied to every shape:
+//!
+//! ```
+//! use splinessm_covariance::{
+//!     curve_covariance, CovarianceOptions, CurvePopulation, Formulation, Method, Par,
+//! };
+//! let curves = splinessm_paper::line_bump(4).unwrap();
+//! let pop = CurvePopulation::try_new(curves.clone(), vec![]).unwrap();
+//! let exact = curve_covariance(&pop, &CovarianceOptions::default()).unwrap();
+//! let gauss = CovarianceOptions { method: Some(Method::Gauss), ..Default::default() };
+//! let gauss = curve_covariance(&pop, &gauss).unwrap();
+//! let (a, b) = (exact.frobenius(Par::Seq), gauss.frobenius(Par::Seq));
+//! assert!((a - b).abs() < 1e-12 * a, "{a} {b}");
+//!
+//! let ii = CovarianceOptions { formulation: Formulation::II, ..Default::default() };
+//! let r = splinessm_paper::line_bump_reparams().ra;
+//! let moved = CurvePopulation::try_new(curves, vec![Some(r); 4]).unwrap();
+//! let (c, d) = (
+//!     curve_covariance(&pop, &ii).unwrap().frobenius(Par::Seq),
+//!     curve_covariance(&moved, &ii).unwrap().frobenius(Par::Seq),
+//! );
+//! assert!((c - d).abs() < 1e-6 * c, "{c} {d}");
+//! ```
 
 #![warn(missing_docs)]
 

@@ -137,7 +137,20 @@ fn modes_and_scores(
     let ns = controls.len();
     let width = controls[0].len();
     let mean = splinessm_stats::mean_of_shapes(controls);
-    let keep = spectrum.rank().min(opts.max_modes.unwrap_or(usize::MAX));
+    // A mode is kept when its eigenvalue stands above the rounding of the data itself: the
+    // spectrum's own cutoff is relative to its largest eigenvalue, which is itself rounding
+    // noise when the shapes are all equal (a variance below (1e-12 |x|_max)^2 is noise).
+    let scale = controls
+        .iter()
+        .flat_map(|c| c.iter())
+        .fold(0.0f64, |a, x| a.max(x.abs()));
+    let floor = (1e-12 * scale).powi(2);
+    let rank = spectrum
+        .eigenvalues
+        .iter()
+        .take_while(|&&l| l > floor)
+        .count();
+    let keep = rank.min(opts.max_modes.unwrap_or(usize::MAX));
     let mut modes = Vec::with_capacity(keep);
     for m in 0..keep {
         let lambda = spectrum.eigenvalues[m];

@@ -14,7 +14,7 @@ use splinessm_fit::{
 };
 use splinessm_geometry::{BSplineCurve, KnotVector};
 
-/// Recovery tolerance of the issue: 1e-10 on coordinates of order 1.
+/// Recovery tolerance: 1e-10 on coordinates of order 1.
 const RECOVER: f64 = 1e-10;
 
 fn sample(curve: &BSplineCurve, t: &[f64]) -> Vec<Vec<f64>> {

@@ -692,19 +692,10 @@ fn surface_shapes_evaluate_through_their_reparameterization() {
     assert!((r.eval(0.3) - 0.3).abs() < 1e-15);
 }
 
-/// The real data sets of `shared/data` (hands: 40 point sets; worms: 200 cubic curves), where
-/// the checkout has them beside it; skipped otherwise.
+/// The real data sets shipped in `data/` (hands: 40 point sets; worms: 200 cubic curves).
 #[test]
-fn shared_data_sets_read() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let Some(data) = ["../../shared/data", "../../../shared/data"]
-        .iter()
-        .map(|p| root.join(p))
-        .find(|p| p.is_dir())
-    else {
-        eprintln!("shared/data not found beside the checkout: skipped");
-        return;
-    };
+fn shipped_data_sets_read() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
     let hands = read_population(data.join("hands/hands.points.json")).unwrap();
     assert_eq!(
         (hands.kind(), hands.len(), hands.dim()),

@@ -1,4 +1,4 @@
-//! Speed targets of issue 6 on this machine: line-bump FII to convergence (< 0.5 s), the
+//! Speed targets on this machine: line-bump FII to convergence (< 0.5 s), the
 //! surface case (< 120 s). `cargo bench -p splinessm-mdl`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -47,9 +47,9 @@ fn line_bump(c: &mut Criterion) {
         },
         ..CurveOptions::default()
     };
-    // The hands (../shared/data), fitted as in docs/optimization.md, when the data is there.
-    let hands = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/hands/hands.points.json");
+    // The hands (data/), fitted as in docs/optimization.md, when the data is there.
+    let hands =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/hands/hands.points.json");
     if let Ok(splinessm_io::Population::Points(shapes)) = splinessm_io::read_population(&hands) {
         let fit = splinessm_fit::CurveFitOptions {
             degree: 3,

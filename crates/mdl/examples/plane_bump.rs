@@ -1,4 +1,4 @@
-//! A surface population optimized with formulation II (issue 6): 6 bi-quadratic plane-bumps
+//! A surface population optimized with formulation II: 6 bi-quadratic plane-bumps
 //! of 20 x 20 control points whose bump moves along u, 8 x 8 reparameterizations, 31 x 31
 //! mid-point landmarks (as the paper's femur example, Sec. 6.4.2).
 //! `cargo run --release -p splinessm-mdl --example plane_bump`

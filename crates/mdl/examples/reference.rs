@@ -61,8 +61,8 @@ fn main() {
         let out = optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap();
         report(name, &out);
     }
-    let hands = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/hands/hands.points.json");
+    let hands =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/hands/hands.points.json");
     if let Ok(splinessm_io::Population::Points(shapes)) = splinessm_io::read_population(&hands) {
         let fit = splinessm_fit::CurveFitOptions {
             degree: 3,

@@ -10,6 +10,22 @@
 //! The objectives run on the engine of `splinessm-covariance` ([`splinessm_covariance::family`]):
 //! the same rule, samples and weights as the forward covariance, one generic evaluation for
 //! curves and surfaces, and the Gram, spectrum and gradient kernel of `splinessm-stats`.
+//!
+//! ```
+//! use splinessm_mdl::lbfgs::Stopping;
+//! use splinessm_mdl::{description_length, optimize_curves, CurveOptions, Integration};
+//! // Both branches of eq. 47a meet at lambda_cut.
+//! assert_eq!(description_length(&[2.0], 2.0), 1.0);
+//! let curves = splinessm_paper::line_bump(4).unwrap();
+//! let options = CurveOptions {
+//!     integration: Integration::Midpoint(19),
+//!     stopping: Stopping { max_iterations: 40, ..Stopping::default() },
+//!     ..CurveOptions::default()
+//! };
+//! let result = optimize_curves(curves, &options, &mut |_| {}).unwrap();
+//! assert!(result.last.description_length < result.initial.description_length);
+//! assert_eq!(result.reparams.len(), 4);
+//! ```
 
 #![warn(missing_docs)]
 
