@@ -420,8 +420,12 @@ impl CurveFamily {
                     let first = knots.find_span(u) - d;
                     pieces.eval2_coordinates(u, first, w, &mut buf);
                     out.first[g] = first;
-                    out.n[g * w..(g + 1) * w].copy_from_slice(&buf[..w]);
-                    out.dn[g * w..(g + 1) * w].copy_from_slice(&buf[w..2 * w]);
+                    // Element by element: `copy_from_slice` of d + 1 numbers is a call to
+                    // memmove, which cost an eighth of an optimizer's evaluation.
+                    for k in 0..w {
+                        out.n[g * w + k] = buf[k];
+                        out.dn[g * w + k] = buf[w + k];
+                    }
                 }
             }
             _ => {

@@ -15,14 +15,15 @@ use splinessm_geometry::quadrature::{self, QuadratureError, Rule};
 /// [`QuadratureError`] for `n` outside `1..=MAX_GAUSS_POINTS`
 /// ([`splinessm_geometry::quadrature::MAX_GAUSS_POINTS`]).
 pub fn gauss_on_breaks(breaks: &[f64], n: usize) -> Result<Rule, QuadratureError> {
-    let reference = quadrature::gauss_legendre(n)?;
+    let reference = quadrature::gauss_legendre_shared(n)?;
     let mut nodes = Vec::with_capacity(n * breaks.len());
     let mut weights = Vec::with_capacity(n * breaks.len());
     for w in breaks.windows(2) {
         if w[1] > w[0] {
-            let r = reference.mapped((-1.0, 1.0), w[0], w[1]);
-            nodes.extend(r.nodes);
-            weights.extend(r.weights);
+            // `Rule::mapped` from (-1, 1) onto the span, without its two allocations.
+            let scale = (w[1] - w[0]) / 2.0;
+            nodes.extend(reference.nodes.iter().map(|&x| w[0] + (x + 1.0) * scale));
+            weights.extend(reference.weights.iter().map(|&v| v * scale));
         }
     }
     Ok(Rule { nodes, weights })

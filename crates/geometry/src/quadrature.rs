@@ -138,6 +138,20 @@ pub fn gauss_legendre_on(n: usize, a: f64, b: f64) -> Result<Rule, QuadratureErr
     Ok(gauss_legendre(n)?.mapped((-1.0, 1.0), a, b))
 }
 
+/// [`gauss_legendre`] computed once per `n` and kept for the life of the process (the
+/// optimizer rebuilds its Gauss rule in every evaluation).
+///
+/// # Errors
+/// As [`gauss_legendre`].
+pub fn gauss_legendre_shared(n: usize) -> Result<&'static Rule, QuadratureError> {
+    static RULES: [std::sync::OnceLock<Rule>; MAX_GAUSS_POINTS] =
+        [const { std::sync::OnceLock::new() }; MAX_GAUSS_POINTS];
+    if n == 0 || n > MAX_GAUSS_POINTS {
+        return Err(QuadratureError::GaussOrder(n));
+    }
+    Ok(RULES[n - 1].get_or_init(|| gauss_legendre(n).expect("n was checked")))
+}
+
 /// The `n`-point mid-point rule on `[a, b]`: nodes `a + (j + 1/2) (b - a) / n`, equal weights.
 ///
 /// ```
