@@ -18,3 +18,21 @@ pub const MAX_VARIABLES: usize = 10_000_000;
 pub const MAX_DRAWS: usize = 100_000_000;
 
 pub use crate::quadrature::MAX_GAUSS_POINTS;
+
+/// Whether `n` samples per shape (an `n x n` grid when `grid`, as for surfaces) of `shapes`
+/// shapes in `dim` dimensions stay within [`MAX_COORDINATES`] (false when the count
+/// overflows).
+///
+/// ```
+/// use splinessm_geometry::limits::samples_fit;
+/// assert!(samples_fit(1000, false, 100, 2));
+/// assert!(!samples_fit(10_000, true, 4, 3)); // 1.2e9 coordinates
+/// assert!(!samples_fit(usize::MAX, false, 2, 2));
+/// ```
+pub fn samples_fit(n: usize, grid: bool, shapes: usize, dim: usize) -> bool {
+    let per_shape = if grid { n.checked_mul(n) } else { Some(n) };
+    per_shape
+        .and_then(|p| p.checked_mul(shapes))
+        .and_then(|p| p.checked_mul(dim))
+        .is_some_and(|total| total <= MAX_COORDINATES)
+}

@@ -56,7 +56,7 @@ pub use npy::{parse_npy_points, read_npy_points, NpyError};
 pub use points::{read_input, read_points, PointsError, PointsFormat};
 pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
 pub use read::{parse_population, population_from_json, read_population};
-pub use save::{save_population, writable, write_atomic, write_population_as};
+pub use save::{save_population, write_atomic, write_population_as};
 pub use write::{write_population, write_population_to};
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use std::path::Path;
 
 use npyz::WriterBuilder;
 
-use crate::error::{PopulationError, ShapeKind};
+use crate::error::PopulationError;
 use crate::points::PointsFormat;
 use crate::population::Population;
 use crate::write::write_population_to;
@@ -168,9 +168,4 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     tmp.as_file().sync_all()?;
     tmp.persist(path).map_err(|e| e.error)?;
     Ok(())
-}
-
-/// Whether `kind` can be written in `format`.
-pub fn writable(kind: ShapeKind, format: PointsFormat) -> bool {
-    format == PointsFormat::Json || kind == ShapeKind::Points
 }

@@ -125,11 +125,7 @@ fn check_size(
         )),
         Integration::Midpoint(0) => too_large("the mid-point rule needs at least 1 point".into()),
         Integration::Midpoint(n) => {
-            let per_shape = if surfaces { n.checked_mul(n) } else { Some(n) };
-            let total = per_shape
-                .and_then(|p| p.checked_mul(ns))
-                .and_then(|p| p.checked_mul(dim));
-            if total.is_none_or(|t| t > MAX_COORDINATES) {
+            if !splinessm_geometry::limits::samples_fit(n, surfaces, ns, dim) {
                 return too_large(format!(
                     "{n} mid-point landmarks would sample more than {MAX_COORDINATES} coordinates in all ({ns} shapes of dimension {dim}): choose fewer"
                 ));

@@ -106,16 +106,13 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
     }
     if method == Method::Midpoint {
         let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
-        let (per_shape, len, dim) = match shapes {
-            Shapes::Curves(p) => (Some(n), p.len(), p.dim()),
-            Shapes::Surfaces(p) => (n.checked_mul(n), p.len(), p.dim()),
+        let (grid, len, dim) = match shapes {
+            Shapes::Curves(p) => (false, p.len(), p.dim()),
+            Shapes::Surfaces(p) => (true, p.len(), p.dim()),
             Shapes::Points(_) => return Ok(()),
         };
         let max = splinessm_geometry::limits::MAX_COORDINATES;
-        let total = per_shape
-            .and_then(|p| p.checked_mul(len))
-            .and_then(|p| p.checked_mul(dim));
-        if total.is_none_or(|t| t > max) {
+        if !splinessm_geometry::limits::samples_fit(n, grid, len, dim) {
             return Err(Error::Invalid(format!(
                 "{n} points per direction: the mid-point rule would sample more than {max} \
                  coordinates in all ({len} shapes of dimension {dim}): choose fewer points"

@@ -353,7 +353,7 @@ pub fn optimize(
             ))
         }
         Population::Curves(shapes) => {
-            crate::population::check_samples(Some(n), population)?;
+            crate::population::check_samples(n, population)?;
             let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
             let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
             let curve_options = options.curve_options(p, false);

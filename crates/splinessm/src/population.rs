@@ -5,7 +5,7 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use splinessm_covariance::{CurvePopulation, PointPopulation, SurfacePopulation};
-use splinessm_geometry::limits::MAX_COORDINATES;
+use splinessm_geometry::limits::{samples_fit, MAX_COORDINATES};
 pub use splinessm_io::{
     CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind, SurfaceShape,
 };
@@ -102,15 +102,13 @@ impl Scheme {
     }
 }
 
-/// Refuses more than [`MAX_COORDINATES`] coordinates for `per_shape` points per shape
-/// (`None` when that count overflowed).
-pub(crate) fn check_samples(per_shape: Option<usize>, population: &Population) -> Result<()> {
-    let total = per_shape
-        .and_then(|p| p.checked_mul(population.len()))
-        .and_then(|p| p.checked_mul(population.dim()));
-    match total {
-        Some(total) if total <= MAX_COORDINATES => Ok(()),
-        _ => Err(Error::Invalid(format!(
+/// Refuses more than [`MAX_COORDINATES`] coordinates for `n` samples per curve (an
+/// `n x n` grid per surface).
+pub(crate) fn check_samples(n: usize, population: &Population) -> Result<()> {
+    let grid = matches!(population, Population::Surfaces(_));
+    match samples_fit(n, grid, population.len(), population.dim()) {
+        true => Ok(()),
+        false => Err(Error::Invalid(format!(
             "the samples would have more than {MAX_COORDINATES} coordinates in all ({} \
              shapes of dimension {}): choose fewer points",
             population.len(),
@@ -141,7 +139,7 @@ pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<P
     let n = count;
     let shapes = match population {
         Population::Curves(curves) => {
-            check_samples(Some(n), population)?;
+            check_samples(n, population)?;
             let parameters = scheme.parameters(n)?;
             curves
                 .par_iter()
@@ -153,7 +151,7 @@ pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<P
                 .collect()
         }
         Population::Surfaces(surfaces) => {
-            check_samples(n.checked_mul(n), population)?;
+            check_samples(n, population)?;
             let parameters = scheme.parameters(n)?;
             surfaces
                 .par_iter()

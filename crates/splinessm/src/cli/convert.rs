@@ -135,14 +135,8 @@ impl ThreadsArgs {
 /// have more coordinates than the library samples at once.
 pub fn check_landmarks(n: usize, pop: &splinessm::Population) -> Result<()> {
     let max = splinessm_geometry::limits::MAX_COORDINATES;
-    let per_shape = match pop {
-        splinessm::Population::Surfaces(_) => n.checked_mul(n),
-        _ => Some(n),
-    };
-    let total = per_shape
-        .and_then(|p| p.checked_mul(pop.len()))
-        .and_then(|p| p.checked_mul(pop.dim()));
-    if total.is_none_or(|t| t > max) {
+    let grid = matches!(pop, splinessm::Population::Surfaces(_));
+    if !splinessm_geometry::limits::samples_fit(n, grid, pop.len(), pop.dim()) {
         bail!(
             "--landmarks {n}: the landmarks would have more than {max} coordinates in all ({} \
              shapes of dimension {}): choose a smaller --landmarks",

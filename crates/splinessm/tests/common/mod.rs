@@ -45,3 +45,25 @@ pub fn surface(name: &str) -> Value {
 pub fn points(name: &str) -> Value {
     json!({"type": "points", "name": name, "points": [[0, 0], [1, 0], [1, 1], [0, 1]]})
 }
+
+/// Runs `args` in `dir` and checks the refusal: exit code 1, one line on stderr that
+/// starts with `error:` and holds `expected` (notes aside), nothing on stdout.
+pub fn refused(dir: &Path, args: &[&str], expected: &str) {
+    let out = splinessm(dir).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| !l.starts_with("note:")).collect();
+    assert_eq!(errors.len(), 1, "{args:?}: {stderr}");
+    assert!(errors[0].starts_with("error: "), "{args:?}: {stderr}");
+    assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    assert!(out.stdout.is_empty(), "{args:?}");
+}
+
+/// Four 2-D curves (the second control point a little higher in each), as `pop.json`.
+pub fn curves(dir: &Path) {
+    let mut shapes: Vec<Value> = (0..4).map(|i| curve(&format!("c{i}"))).collect();
+    for (i, s) in shapes.iter_mut().enumerate() {
+        s["control_points"][1][1] = json!(2.0 + 0.3 * i as f64);
+    }
+    write_population(dir, "pop.json", &shapes);
+}

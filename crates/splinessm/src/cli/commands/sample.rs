@@ -78,15 +78,9 @@ pub fn run(args: Args) -> Result<()> {
         }
         _ => {}
     }
-    let per_shape = match population {
-        Population::Surfaces(_) => n.checked_mul(n),
-        _ => Some(n),
-    };
-    let total = per_shape
-        .and_then(|p| p.checked_mul(population.len()))
-        .and_then(|p| p.checked_mul(population.dim()));
     let max = splinessm_geometry::limits::MAX_COORDINATES;
-    if total.is_none_or(|t| t > max) {
+    let grid = matches!(population, Population::Surfaces(_));
+    if !splinessm_geometry::limits::samples_fit(n, grid, population.len(), population.dim()) {
         bail!(
             "--count would sample more than {max} coordinates in all ({} shapes of dimension \
              {}): choose a smaller --count",
