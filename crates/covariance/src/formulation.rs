@@ -18,6 +18,7 @@ use crate::options::{
 };
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
+use crate::banded::SymmetricBand;
 use crate::{analytic, coefficient};
 use splinessm_geometry::{
     common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,
@@ -95,7 +96,7 @@ fn plain<R: AsRef<[f64]>>(
     Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, 1.0)?.features())
 }
 
-fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
+pub(crate) fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
     match formulation {
         Formulation::II => Err(CovarianceError::Unsupported(
             "formulation II has no closed form (its weight |J| is the square root of a polynomial, Sec. 3.2 of the paper); use Method::Gauss or Method::Midpoint".into(),
@@ -114,19 +115,23 @@ fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
     Ok(w)
 }
 
-/// Features of curves on one basis by a rule, in coefficient space ([`crate::coefficient`]).
-fn curve_coefficient_road(
-    pop: &CurvePopulation,
+/// The weighted mass matrix `M_w` of a rule on the basis of `mean` ([`coefficient`]): the
+/// rule of `integration` on the breaks of `rule_curves`, weighted by `weighting`, whose
+/// Jacobian (eq. 12-14) or arc-length (eq. 28-29) weights depend on the mean shape only.
+/// This is what makes the covariance of shapes on one basis a function of their mean and
+/// scatter ([`crate::moments`]).
+///
+/// # Errors
+/// [`CovarianceError`] for a rule that cannot be built or a degenerate mean shape.
+pub(crate) fn curve_metric(
+    rule_curves: &[BSplineCurve],
+    mean: &BSplineCurve,
     integration: Integration,
     weighting: Weighting,
-    par: Par,
-) -> Result<Features, CovarianceError> {
-    let common = common_basis_curves(pop.curves())?;
-    let dim = pop.dim();
-    let knots = common[0].knots().clone();
-    let rule = curve_rule_of(pop.curves(), &[], integration)?;
-    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
+) -> Result<SymmetricBand, CovarianceError> {
+    let dim = mean.dim();
+    let knots = mean.knots();
+    let rule = curve_rule_of(rule_curves, &[], integration)?;
     let weights = match weighting {
         Weighting::Plain => rule.weights.clone(),
         Weighting::Jacobian => normalized(
@@ -143,7 +148,66 @@ fn curve_coefficient_road(
             normalized(polyline_weights(&pts, dim))?
         }
     };
-    let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
+    Ok(coefficient::weighted_mass_curve(
+        knots,
+        &rule.nodes,
+        &weights,
+    ))
+}
+
+/// As [`curve_metric`], for surfaces by a tensor rule.
+///
+/// # Errors
+/// As [`curve_metric`].
+pub(crate) fn surface_metric(
+    rule_surfaces: &[BSplineSurface],
+    mean: &BSplineSurface,
+    integration: Integration,
+    weighting: Weighting,
+) -> Result<SymmetricBand, CovarianceError> {
+    let dim = mean.dim();
+    let rule = surface_rule_of(rule_surfaces, std::iter::empty(), integration)?;
+    let base = rule.weights();
+    let weights = match weighting {
+        Weighting::Plain => base,
+        Weighting::Jacobian => normalized(
+            surface_jacobian_on_grid(mean, &rule.u.nodes, &rule.v.nodes)
+                .iter()
+                .zip(&base)
+                .map(|(j, w)| w * j)
+                .collect(),
+        )?,
+        Weighting::Discrete => {
+            let pts: Vec<f64> = rule
+                .u
+                .nodes
+                .iter()
+                .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
+                .collect();
+            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
+        }
+    };
+    Ok(coefficient::weighted_mass_surface(
+        mean.knots_u(),
+        mean.knots_v(),
+        &rule,
+        &weights,
+    ))
+}
+
+/// Features of curves on one basis by a rule, in coefficient space ([`crate::coefficient`]).
+fn curve_coefficient_road(
+    pop: &CurvePopulation,
+    integration: Integration,
+    weighting: Weighting,
+    par: Par,
+) -> Result<Features, CovarianceError> {
+    let common = common_basis_curves(pop.curves())?;
+    let dim = pop.dim();
+    let knots = common[0].knots().clone();
+    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
+    let mean = BSplineCurve::from_flat(knots, dim, mean_of_shapes(&rows))?;
+    let m = curve_metric(pop.curves(), &mean, integration, weighting)?;
     Ok(coefficient::features(
         &rows,
         dim,
@@ -163,32 +227,9 @@ fn surface_coefficient_road(
     let dim = pop.dim();
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
     let (nu, nv) = common[0].n_control();
-    let rule = surface_rule_of(pop.surfaces(), std::iter::empty(), integration)?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    let mean =
-        BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, mean_of_shapes(&rows))?;
-    let base = rule.weights();
-    let weights = match weighting {
-        Weighting::Plain => base,
-        Weighting::Jacobian => normalized(
-            surface_jacobian_on_grid(&mean, &rule.u.nodes, &rule.v.nodes)
-                .iter()
-                .zip(&base)
-                .map(|(j, w)| w * j)
-                .collect(),
-        )?,
-        Weighting::Discrete => {
-            let mean = &mean;
-            let pts: Vec<f64> = rule
-                .u
-                .nodes
-                .iter()
-                .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
-                .collect();
-            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
-        }
-    };
-    let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
+    let mean = BSplineSurface::from_flat(ku, kv, dim, nu, nv, mean_of_shapes(&rows))?;
+    let m = surface_metric(pop.surfaces(), &mean, integration, weighting)?;
     Ok(coefficient::features(
         &rows,
         dim,

@@ -19,7 +19,8 @@
 //! the forward covariance and the optimizer of `splinessm-mdl` run on it. Without
 //! reparameterizations the quadrature is folded into a weighted mass matrix
 //! ([`coefficient`]); the analytic road replaces rule, samples and weights by the exact mass
-//! matrix ([`mass`]).
+//! matrix ([`mass`]). On one basis, count, mean and scatter of the control points determine
+//! the spectrum and the model, and merge shard by shard ([`moments`]).
 //!
 //! A population integrates over its shapes' common knot domain (shapes whose domains differ
 //! are refused), so analytic, Gauss and mid-point roads integrate the same integral.
@@ -60,6 +61,7 @@ pub mod family;
 mod formulation;
 pub mod mass;
 pub mod model;
+pub mod moments;
 mod options;
 mod population;
 pub mod quality;
@@ -79,5 +81,6 @@ pub use options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
     DEFAULT_MIDPOINT_POINTS,
 };
+pub use moments::{Basis, MomentModel, Moments};
 pub use population::{CurvePopulation, PointPopulation, SurfacePopulation};
 pub use splinessm_stats::{Par, Spectrum};

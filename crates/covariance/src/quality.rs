@@ -40,9 +40,12 @@
 //! eigenvalues and of `lambda_cut` in eq. 47a). Styner et al. report distances (the square
 //! root): take the square root of `value` for that.
 //!
-//! Cost: compactness one eigendecomposition of `nS x nS`; generalization `nS` of
-//! `(nS - 1) x (nS - 1)` plus `O(nS^2 nP d)` each (in parallel), meant for tens to hundreds
-//! of shapes; specificity `O(K nS M)` after the model.
+//! Cost (`D = nP d` landmark coordinates): compactness one eigendecomposition of the
+//! smaller of `nS x nS` and `D x D` (eq. 9); generalization, for `nS - 1 <= D`, `nS`
+//! eigendecompositions of `(nS - 1) x (nS - 1)` plus `O(nS^2 D)` each (in parallel), and for
+//! more shapes than coordinates `nS` rank-one downdates of the scatter, each a `D x D`
+//! eigendecomposition (`O(nS D^3)` in all, linear in `nS`); specificity `O(K nS M)` after
+//! the model.
 //!
 //! Each mode's sign is fixed by the shapes, not by their order (a positive dot product with
 //! a fixed generic vector of landmark space), so that reordering the shapes leaves the random
@@ -294,14 +297,19 @@ fn generalization(
     modes: usize,
 ) -> Result<Vec<Measure>, QualityError> {
     let n = shapes.len();
-    let errors: Vec<Vec<f64>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let others: Vec<&[f64]> = (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
-            let model = Model::fit(&others, dim, weights)?;
-            Ok(model.reconstruction_errors(shapes[i], modes))
-        })
-        .collect::<Result<_, QualityError>>()?;
+    let errors: Vec<Vec<f64>> = if n > 2 && n - 1 > shapes[0].len() {
+        downdated_errors(shapes, dim, weights, modes)?
+    } else {
+        (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let others: Vec<&[f64]> =
+                    (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
+                let model = Model::fit(&others, dim, weights)?;
+                Ok(model.reconstruction_errors(shapes[i], modes))
+            })
+            .collect::<Result<_, QualityError>>()?
+    };
     Ok((1..=modes)
         .map(|m| {
             let values: Vec<f64> = errors.iter().map(|e| e[m - 1]).collect();
@@ -313,6 +321,95 @@ fn generalization(
             }
         })
         .collect())
+}
+
+/// The leave-one-out reconstruction errors `|x_i - x_i'(M)|^2_w`, `M = 1 ..= modes`, by
+/// rank-one downdates of the scatter, for more shapes than landmark coordinates
+/// (`n - 1 > D`). Without shape `i` the mean is `xbar - d_i / (n - 1)` and the scatter
+/// `S - n / (n - 1) d_i d_i^T` (`d_i = x_i - xbar`), so the model of the other shapes is the
+/// eigendecomposition of the `D x D` matrix `K_i = W^(1/2) S_-i W^(1/2) / (n - 2)` (eq. 9),
+/// with modes `phi_m` proportional to `S_-i W^(1/2) w_m`: no pass over the other shapes,
+/// `O(D^3)` per shape instead of `O(n D^2)`, so the whole measure is linear in `n`. The
+/// spectrum's rounding cut, the modes and the reconstruction are those of [`Model`].
+fn downdated_errors(
+    shapes: &[&[f64]],
+    dim: usize,
+    weights: &[f64],
+    modes: usize,
+) -> Result<Vec<Vec<f64>>, QualityError> {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Side};
+    let n = shapes.len();
+    let width = shapes[0].len();
+    let mean = mean_of(shapes);
+    let xc = Mat::from_fn(n, width, |i, k| shapes[i][k] - mean[k]);
+    let mut scatter = Mat::<f64>::zeros(width, width);
+    matmul(
+        scatter.as_mut(),
+        Accum::Replace,
+        xc.transpose(),
+        xc.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    let wexp: Vec<f64> = (0..width).map(|k| weights[k / dim]).collect();
+    let root: Vec<f64> = wexp.iter().map(|w| w.sqrt()).collect();
+    let c = n as f64 / (n - 1) as f64;
+    let denom = (n - 2) as f64;
+    let dot = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&wexp)
+            .map(|((x, y), w)| w * x * y)
+            .sum()
+    };
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let d: Vec<f64> = (0..width).map(|k| xc[(i, k)]).collect();
+            // S_-i y = S y - c d (d . y).
+            let downdated = |y: &[f64]| -> Vec<f64> {
+                let dy: f64 = d.iter().zip(y).map(|(a, b)| a * b).sum();
+                (0..width)
+                    .map(|r| {
+                        (0..width).map(|k| scatter[(r, k)] * y[k]).sum::<f64>() - c * d[r] * dy
+                    })
+                    .collect()
+            };
+            let k = Mat::from_fn(width, width, |r, q| {
+                root[r] * (scatter[(r, q)] - c * d[r] * d[q]) * root[q] / denom
+            });
+            let evd = k
+                .self_adjoint_eigen(Side::Lower)
+                .map_err(|_| QualityError::Stats(StatsError::Eigen))?;
+            let values = evd.S().column_vector();
+            let u = evd.U();
+            let top = values[width - 1].abs();
+            let cut = top * f64::EPSILON * ((n - 1).max(width) as f64) * 16.0;
+            let rank = (0..width)
+                .rev()
+                .take_while(|&m| values[m] > cut && values[m] > 0.0)
+                .count();
+            // x_i - xbar' = d + d / (n - 1) = c d.
+            let mut residual: Vec<f64> = d.iter().map(|x| c * x).collect();
+            let mut error = dot(&residual, &residual);
+            Ok((0..modes)
+                .map(|m| {
+                    if m < rank {
+                        let col = width - 1 - m;
+                        let y: Vec<f64> = (0..width).map(|r| root[r] * u[(r, col)]).collect();
+                        let mut phi = downdated(&y);
+                        let norm = dot(&phi, &phi).sqrt();
+                        phi.iter_mut().for_each(|p| *p /= norm);
+                        let b = dot(&residual, &phi);
+                        residual.iter_mut().zip(&phi).for_each(|(r, p)| *r -= b * p);
+                        error = dot(&residual, &residual);
+                    }
+                    error
+                })
+                .collect())
+        })
+        .collect()
 }
 
 /// `S(M)` and `sigma_S(M)` for `M = 1 ..= modes` from `samples` random shapes of `model`.
@@ -535,4 +632,77 @@ impl Model {
 fn generic(k: usize) -> f64 {
     let golden = 0.618_033_988_749_894_9;
     0.5 + ((k + 1) as f64 * golden).fract()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The leave-one-out errors by refitting the model of the other shapes, shape by shape
+    /// (the road for fewer shapes than coordinates).
+    fn by_refits(shapes: &[&[f64]], dim: usize, weights: &[f64], modes: usize) -> Vec<Vec<f64>> {
+        let n = shapes.len();
+        (0..n)
+            .map(|i| {
+                let others: Vec<&[f64]> =
+                    (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
+                Model::fit(&others, dim, weights)
+                    .unwrap()
+                    .reconstruction_errors(shapes[i], modes)
+            })
+            .collect()
+    }
+
+    /// The hands (40 outlines), every fourth landmark: 14 points, 28 coordinates < 39.
+    fn hands() -> Vec<Vec<f64>> {
+        let text = include_str!("../../../data/hands/hands.points.json");
+        let v: serde_json::Value = serde_json::from_str(text).unwrap();
+        v["shapes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                s["points"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .step_by(4)
+                    .flat_map(|p| p.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn downdates_of_the_scatter_equal_refits_on_the_hands() {
+        let rows = hands();
+        let shapes: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
+        assert_eq!((shapes.len(), shapes[0].len()), (40, 28));
+        let np = 14;
+        let uniform = vec![1.0 / np as f64; np];
+        let arc = {
+            let w = polyline_weights(&mean_of(&shapes), 2);
+            let t: f64 = w.iter().sum();
+            w.iter().map(|x| x / t).collect::<Vec<_>>()
+        };
+        for weights in [uniform, arc] {
+            let modes = 39;
+            let fast = downdated_errors(&shapes, 2, &weights, modes).unwrap();
+            let slow = by_refits(&shapes, 2, &weights, modes);
+            let mut worst: f64 = 0.0;
+            for (a, b) in fast.iter().zip(&slow) {
+                // Relative to the error without modes, the scale of every later error.
+                let scale = b[0];
+                for (x, y) in a.iter().zip(b) {
+                    worst = worst.max((x - y).abs() / scale);
+                }
+            }
+            assert!(worst <= 1e-10, "largest relative difference {worst:e}");
+            // The measure itself, through `quality`, takes the downdates here.
+            let pop = PointPopulation::try_new(2, rows.clone(), None).unwrap();
+            let q = quality(&pop, &weights, &QualityOptions::default()).unwrap();
+            let g3 = fast.iter().map(|e| e[2]).sum::<f64>() / 40.0;
+            assert!((q.generalization[2].value - g3).abs() <= 1e-14 * g3);
+        }
+    }
 }

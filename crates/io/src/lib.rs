@@ -13,6 +13,9 @@
 //! * [`write_population`] / [`write_population_to`] write one that reads back equal.
 //! * [`read_points`] / [`read_input`] read point data by extension: a numpy `.npy` array
 //!   ([`read_npy_points`]), a CSV landmark table ([`read_csv_points`]) or a population file.
+//! * [`NpzReader`] / [`NpzWriter`] read and write a large population of curves or surfaces
+//!   on one basis as a numpy `.npz` archive, streamed in chunks ([`read_npz_population`]
+//!   reads it whole).
 //!
 //! Knots given on a range other than `[0, 1]` are mapped affinely onto `[0, 1]` when read
 //! ([`unit_knots`]): the geometry is unchanged, only the parameter is rescaled, and a file
@@ -38,6 +41,7 @@ mod error;
 mod json;
 mod locate;
 mod npy;
+mod npz;
 mod points;
 mod population;
 mod read;
@@ -53,6 +57,10 @@ pub const MAX_COORDINATE: f64 = 1e100;
 pub use csv::{parse_csv_points, read_csv_points, CsvError};
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 pub use npy::{parse_npy_points, read_npy_points, NpyError};
+pub use npz::{
+    npz_chunk_shapes, read_npz_population, write_npz, NpzBasis, NpzError, NpzLayout, NpzReader,
+    NpzWriter, NPZ_CHUNK_BYTES,
+};
 pub use points::{read_input, read_points, PointsError, PointsFormat};
 pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
 pub use read::{parse_population, population_from_json, read_population};

@@ -4,6 +4,7 @@
 //! |---|---|---|
 //! | `.npy` | numpy array `(nS, nP, d)` or `(nS, nu, nv, d)`, float64/float32 | [`crate::read_npy_points`] |
 //! | `.csv` | one row per landmark, `shape,x,y[,z]` | [`crate::read_csv_points`] |
+//! | `.npz` | curves or surfaces on one basis (`control_points`, `knots`, `degree`) | [`crate::read_npz_population`] |
 //! | anything else (`.json`) | the population file, `"type": "points"` | [`crate::read_population`] |
 //!
 //! [`read_points`] wants point data; [`read_input`] takes any population (curves and
@@ -17,6 +18,7 @@ use thiserror::Error;
 use crate::csv::{read_csv_points, CsvError};
 use crate::error::{PopulationError, ShapeKind};
 use crate::npy::{read_npy_points, NpyError};
+use crate::npz::{read_npz_population, NpzError};
 use crate::population::Population;
 use crate::read::read_population;
 
@@ -29,10 +31,13 @@ pub enum PointsFormat {
     Npy,
     /// A `.csv` landmark table.
     Csv,
+    /// A numpy `.npz` archive of curves or surfaces on one basis ([`crate::NpzReader`]).
+    Npz,
 }
 
 impl PointsFormat {
-    /// The format of `path` by its extension (case-insensitive): `.npy`, `.csv`, else JSON.
+    /// The format of `path` by its extension (case-insensitive): `.npy`, `.csv`, `.npz`,
+    /// else JSON.
     pub fn of_path(path: &Path) -> Self {
         match path
             .extension()
@@ -42,6 +47,7 @@ impl PointsFormat {
         {
             Some("npy") => Self::Npy,
             Some("csv") => Self::Csv,
+            Some("npz") => Self::Npz,
             _ => Self::Json,
         }
     }
@@ -59,6 +65,9 @@ pub enum PointsError {
     /// The `.csv` file could not be read as point data.
     #[error(transparent)]
     Csv(#[from] CsvError),
+    /// The `.npz` file could not be read as a population.
+    #[error(transparent)]
+    Npz(#[from] NpzError),
     /// A population file of curves or surfaces where points are needed.
     #[error(
         "the population holds {}s, not point sets: this needs \"type\": \"points\"",
@@ -79,6 +88,7 @@ impl PointsError {
             Self::Population(PopulationError::Read { .. })
                 | Self::Npy(NpyError::Read { .. })
                 | Self::Csv(CsvError::Read { .. })
+                | Self::Npz(NpzError::Read { .. })
         )
     }
 }
@@ -95,6 +105,7 @@ pub fn read_input(path: impl AsRef<Path>) -> Result<Population, PointsError> {
         PointsFormat::Json => return Ok(read_population(path)?),
         PointsFormat::Npy => read_npy_points(path)?,
         PointsFormat::Csv => read_csv_points(path)?,
+        PointsFormat::Npz => read_npz_population(path)?,
     };
     population.validate()?;
     Ok(population)

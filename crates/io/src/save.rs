@@ -4,6 +4,7 @@
 //! |---|---|
 //! | `.npy` | point data only: a float64 array `(nS, nP, d)`, or `(nS, nu, nv, d)` for grids, C order |
 //! | `.csv` | point data only (no grids): a header `shape,x,y[,z]` and one row per landmark |
+//! | `.npz` | curves or surfaces on their common basis, no reparameterization ([`crate::write_npz`]) |
 //! | anything else (`.json`) | the population file ([`crate::write_population_to`]) |
 //!
 //! Every writer validates the population first, so what is written reads back to the same
@@ -33,6 +34,12 @@ pub fn write_population_as<W: Write>(
     population.validate()?;
     if format == PointsFormat::Json {
         return write_population_to(out, population);
+    }
+    if format == PointsFormat::Npz {
+        // The archive needs a seekable writer: it is built in memory, then copied out.
+        let bytes = crate::npz::write_npz(std::io::Cursor::new(Vec::new()), population)?;
+        out.write_all(bytes.get_ref()).map_err(PopulationError::Write)?;
+        return out.flush().map_err(PopulationError::Write);
     }
     let Population::Points(shapes) = population else {
         return Err(PopulationError::Format(format!(
@@ -129,7 +136,7 @@ pub fn write_population_as<W: Write>(
             }
             w.flush().map_err(io)?;
         }
-        PointsFormat::Json => unreachable!("handled above"),
+        PointsFormat::Json | PointsFormat::Npz => unreachable!("handled above"),
     }
     out.flush().map_err(io)
 }

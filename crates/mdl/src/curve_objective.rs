@@ -20,6 +20,7 @@
 use splinessm_covariance::family::{CurveFamily, CurveRule, ShapeFamily, Weighting};
 use splinessm_covariance::{CovarianceError, Formulation};
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
+pub use splinessm_stats::Road;
 
 pub use splinessm_covariance::Integration;
 
@@ -55,6 +56,8 @@ pub struct CurveObjective {
     /// The mid-point rule, which does not depend on the reparameterizations.
     fixed_rule: Option<CurveRule>,
     lambda_cut: f64,
+    /// The road of eq. 9 every evaluation takes (`None`: the cheaper one).
+    road: Option<Road>,
 }
 
 impl CurveObjective {
@@ -84,7 +87,17 @@ impl CurveObjective {
             integration,
             fixed_rule,
             lambda_cut,
+            road: None,
         })
+    }
+
+    /// The objective with every evaluation's spectrum and gradient taken by `road` (eq. 9:
+    /// the `nS x nS` Gram or the matrix of the sample coordinates) instead of the cheaper
+    /// one ([`Road::cheaper`]). Both give one value and one gradient to rounding; this is
+    /// for tests and timings.
+    pub fn with_road(mut self, road: Road) -> Self {
+        self.road = Some(road);
+        self
     }
 
     /// The reparameterization knots.
@@ -135,6 +148,7 @@ impl CurveObjective {
             self.weighting,
             self.lambda_cut,
             with_gradient,
+            self.road,
         )
     }
 }

@@ -38,7 +38,7 @@ pub mod param;
 mod sampled;
 pub mod surface_objective;
 
-pub use curve_objective::{CurveObjective, Evaluation, Integration, ObjectiveError};
+pub use curve_objective::{CurveObjective, Evaluation, Integration, ObjectiveError, Road};
 pub use lbfgs::{Record, Stopping, Termination};
 pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,

@@ -14,9 +14,14 @@
 //!   `omega` depends on `b` through the mean shape: its landmarks (mid-point, eq. 29-30,
 //!   [`splinessm_covariance::weights::DiscreteWeights`]) or its tangents, whose `|J|`
 //!   weights the Gauss points (eq. 13-14, [`JacobianTerm`]).
+//!
+//! The spectrum and `Z` come from the smaller side of eq. 9 ([`splinessm_stats::Road`]):
+//! the `nS x nS` Gram when shapes are fewer than the sample coordinates `nG dim`, else the
+//! `nG dim x nG dim` matrix of the coordinates, so that an evaluation costs
+//! `O(nS (nG dim)^2)` and not `O(nS^3)` for many shapes.
 
 use splinessm_covariance::family::{JacobianTerm, Needs, ShapeFamily, Weighting};
-use splinessm_stats::{centered, mean_of_shapes, SampleGradient, WeightedGram};
+use splinessm_stats::{centered, mean_of_shapes, Road, SampleGradient, WeightedGram};
 
 use crate::curve_objective::Evaluation;
 use crate::objective::{description_length, description_length_derivative};
@@ -31,6 +36,7 @@ pub(crate) fn evaluate<F: ShapeFamily>(
     weighting: Weighting,
     lambda_cut: f64,
     with_gradient: bool,
+    road: Option<Road>,
 ) -> Evaluation {
     let ns = family.n_shapes();
     let dim = family.dim();
@@ -68,7 +74,12 @@ pub(crate) fn evaluate<F: ShapeFamily>(
             omega
         }
     };
-    let gram = WeightedGram::new(&xc, &omega, dim);
+    // The smaller matrix of eq. 9 unless told: nS x nS for few shapes, the sample
+    // coordinates' for many, so the cost grows linearly in nS.
+    let gram = match road {
+        Some(road) => WeightedGram::with_road(&xc, &omega, dim, road),
+        None => WeightedGram::new(&xc, &omega, dim),
+    };
     let lambda = gram.eigenvalues().to_vec();
     let dl = description_length(&lambda, lambda_cut);
     if !with_gradient {

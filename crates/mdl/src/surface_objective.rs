@@ -95,6 +95,7 @@ impl SurfaceObjective {
             self.weighting,
             self.lambda_cut,
             with_gradient,
+            None,
         )
     }
 }

@@ -72,6 +72,30 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         }
         return Ok(());
     }
+    check_spline_options(options)?;
+    let method = options.resolved_method();
+    if method == Method::Midpoint {
+        let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
+        let (grid, len, dim) = match shapes {
+            Shapes::Curves(p) => (false, p.len(), p.dim()),
+            Shapes::Surfaces(p) => (true, p.len(), p.dim()),
+            Shapes::Points(_) => return Ok(()),
+        };
+        let max = splinessm_geometry::limits::MAX_COORDINATES;
+        if !splinessm_geometry::limits::samples_fit(n, grid, len, dim) {
+            return Err(Error::Invalid(format!(
+                "{n} points per direction: the mid-point rule would sample more than {max} \
+                 coordinates in all ({len} shapes of dimension {dim}): choose fewer points"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The checks of covariance options for curves and surfaces that do not depend on the
+/// population's size: a count of at least 1, no closed form of formulation II, no count for
+/// the closed form, Gauss counts in range.
+pub(crate) fn check_spline_options(options: &CovarianceOptions) -> Result<()> {
     if options.points == Some(0) {
         return Err(Error::Invalid(
             "the number of points must be at least 1".into(),
@@ -101,21 +125,6 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         if n > max {
             return Err(Error::Invalid(format!(
                 "{n} Gauss points per span: Gauss rules have 1 to {max} points per span"
-            )));
-        }
-    }
-    if method == Method::Midpoint {
-        let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
-        let (grid, len, dim) = match shapes {
-            Shapes::Curves(p) => (false, p.len(), p.dim()),
-            Shapes::Surfaces(p) => (true, p.len(), p.dim()),
-            Shapes::Points(_) => return Ok(()),
-        };
-        let max = splinessm_geometry::limits::MAX_COORDINATES;
-        if !splinessm_geometry::limits::samples_fit(n, grid, len, dim) {
-            return Err(Error::Invalid(format!(
-                "{n} points per direction: the mid-point rule would sample more than {max} \
-                 coordinates in all ({len} shapes of dimension {dim}): choose fewer points"
             )));
         }
     }

@@ -82,6 +82,12 @@ impl From<PopulationError> for Error {
     }
 }
 
+impl From<splinessm_io::NpzError> for Error {
+    fn from(e: splinessm_io::NpzError) -> Self {
+        Error::Points(Box::new(PointsError::Npz(e)))
+    }
+}
+
 impl From<PointsError> for Error {
     fn from(e: PointsError) -> Self {
         Error::Points(Box::new(e))

@@ -26,6 +26,7 @@
 //! | Procrustes alignment of the continuous shapes | [`align`] |
 //! | the covariance, its norm (eq. 48) and spectrum | [`covariance`], [`CovarianceSummary`] |
 //! | the shape model: mean, modes, scores; saved and loaded | [`ShapeModel`] |
+//! | mergeable moments (count, mean, scatter) of shards, and the model from them | [`Moments`] |
 //! | correspondence by minimum description length | [`optimize`] |
 //! | compactness, generalization, specificity | [`evaluate`] |
 //!
@@ -58,6 +59,7 @@ mod examples;
 mod figures;
 mod fitting;
 mod model;
+mod moments;
 mod optimize;
 mod population;
 pub mod studies;
@@ -79,6 +81,7 @@ pub use fitting::{
     SWING_SHARE,
 };
 pub use model::{ModelOptions, Provenance, ShapeModel};
+pub use moments::{Moments, MOMENTS_MAGIC, MOMENTS_VERSION};
 pub use optimize::{
     optimize, BeforeAfter, CurveOptimization, Integration, OptimizationReport, OptimizeMethod,
     OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,

@@ -5,7 +5,7 @@
 //! `n_shapes`, `aligned`, `align_iterations`, `splinessm_version`), the `eigenvalues` and
 //! `explained_variance`, the `mean` and every mode (`modes`) in the population file's shape
 //! format (a mode's control points are displacements), and the `scores` of the population's
-//! shapes in standard deviations. A shape of the model is
+//! shapes in standard deviations (empty for a model built from moments, [`crate::Moments`]). A shape of the model is
 //! `mean + sum_m b_m sqrt(eigenvalues[m]) modes[m]` (control points); see
 //! docs/population-format.md. [`ShapeModel::load`] reads back exactly what
 //! [`ShapeModel::save`] wrote, bit for bit.
@@ -103,6 +103,24 @@ impl ShapeModel {
             scores: inner.scores,
             geometry: inner.geometry,
         })
+    }
+
+    /// A model from its parts (for models built without the shapes, from moments: no
+    /// scores).
+    pub(crate) fn from_parts(
+        provenance: Provenance,
+        eigenvalues: Vec<f64>,
+        explained_variance: Vec<f64>,
+        scores: Vec<Vec<f64>>,
+        geometry: ModelGeometry,
+    ) -> Self {
+        Self {
+            provenance,
+            eigenvalues,
+            explained_variance,
+            scores,
+            geometry,
+        }
     }
 
     /// A one-screen summary: the shapes, how the covariance was computed, and the explained
@@ -353,7 +371,8 @@ impl ShapeModel {
                 file.eigenvalues[m]
             )));
         }
-        if file.scores.len() != file.provenance.n_shapes {
+        // A model built from moments has no scores (they need the shapes).
+        if !file.scores.is_empty() && file.scores.len() != file.provenance.n_shapes {
             return Err(Error::ModelFile(format!(
                 "scores: {} rows of scores, but the model was built from n_shapes = {} shapes",
                 file.scores.len(),

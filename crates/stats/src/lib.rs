@@ -44,7 +44,7 @@ mod spectrum;
 
 pub use error::StatsError;
 pub use gram::{frobenius_norm, Features, WeightedSamples};
-pub use kernel::{centered, mean_of_shapes, SampleGradient, WeightedGram};
+pub use kernel::{centered, mean_of_shapes, Road, SampleGradient, WeightedGram};
 pub use spectrum::Spectrum;
 
 /// faer's parallelism setting, re-exported so that callers choose threads without

@@ -47,6 +47,9 @@ enum Command {
     /// The statistical shape model: eigenvalues, mean and modes as B-splines, optionally
     /// after Procrustes alignment.
     Model(commands::model::Args),
+    /// The mergeable moments (count, mean, scatter of the control points on one basis) of a
+    /// population shard, as a binary file for `model --moments`.
+    Moments(commands::moments::Args),
     /// Generalized Procrustes alignment of the continuous shapes (rotation, translation,
     /// optionally scale), written as a population with the names kept.
     Align(commands::align::Args),
@@ -77,6 +80,7 @@ impl Command {
             Command::Fit(args) => commands::fit::run(args),
             Command::Covariance(args) => commands::covariance::run(args),
             Command::Model(args) => commands::model::run(args),
+            Command::Moments(args) => commands::moments::run(args),
             Command::Align(args) => commands::align::run(args),
             Command::Example(args) => commands::example::run(args),
             Command::Demo(args) => commands::demo::run(args),

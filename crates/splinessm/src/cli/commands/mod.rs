@@ -7,6 +7,7 @@ pub mod evaluate;
 pub mod example;
 pub mod fit;
 pub mod model;
+pub mod moments;
 pub mod optimize;
 pub mod sample;
 pub mod study;

@@ -2,13 +2,14 @@
 //! explained variance, the mean shape and every mode as B-splines, after an optional
 //! continuous Procrustes alignment. `--variations FILE` also writes the mean and
 //! `mean +- k sqrt(lambda_m) phi_m` of the first modes as a population file, and `--plot
-//! FILE.svg` draws the spectrum and, for 2-D shapes, those modes.
+//! FILE.svg` draws the spectrum and, for 2-D shapes, those modes. `--moments A.moments ...`
+//! builds the model from merged moments files instead of a population.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use splinessm::{AlignOptions, ModelOptions, Population, ShapeModel};
+use splinessm::{AlignOptions, ModelOptions, Moments, Population, ShapeModel};
 
 use crate::convert::ComputeArgs;
 use crate::input;
@@ -18,8 +19,12 @@ use crate::output::{distinct_outputs, Output, OutputArgs, Staged};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Population file (curves, surfaces or points).
-    #[arg(value_name = "POP.json")]
-    population: PathBuf,
+    #[arg(value_name = "POP.json", required_unless_present = "moments")]
+    population: Option<PathBuf>,
+    /// Build the model from these moments files (`splinessm moments`), merged, instead of
+    /// a population: eigenvalues, mean and modes of the whole population, without scores.
+    #[arg(long, value_name = "S.moments", num_args = 1.., conflicts_with_all = ["population", "align"])]
+    moments: Vec<PathBuf>,
     #[command(flatten)]
     compute: ComputeArgs,
     /// Align the shapes first (generalized Procrustes: translation and rotation,
@@ -64,6 +69,34 @@ pub fn build(
         max_modes,
     };
     Ok(ShapeModel::fit(pop, &options)?)
+}
+
+/// The model of the merged moments files `paths`.
+pub fn from_moments(
+    paths: &[PathBuf],
+    compute: &ComputeArgs,
+    max_modes: Option<usize>,
+) -> Result<ShapeModel> {
+    let covariance = compute.options(false)?;
+    let mut total: Option<Moments> = None;
+    for path in paths {
+        let m = Moments::load(path)?;
+        match &mut total {
+            None => total = Some(m),
+            Some(t) => t
+                .merge(&m)
+                .with_context(|| format!("merging {}", path.display()))?,
+        }
+    }
+    let Some(total) = total else {
+        bail!("--moments needs at least one file");
+    };
+    let options = ModelOptions {
+        covariance,
+        align: None,
+        max_modes,
+    };
+    Ok(total.model(&options)?)
 }
 
 /// Stages the model file.
@@ -132,12 +165,38 @@ pub fn run(args: Args) -> Result<()> {
     if !args.k.is_finite() {
         bail!("--k must be a finite number");
     }
-    let pop = input::load(&args.population)?;
-    let align = args.align.then_some(AlignOptions {
-        scale: args.scale,
-        ..AlignOptions::default()
-    });
-    let model = build(&pop, &args.compute, align, args.modes)?;
+    let (model, source) = if args.moments.is_empty() {
+        let Some(path) = &args.population else {
+            bail!("give a population file or --moments");
+        };
+        if splinessm::Format::of_path(path) == splinessm::Format::Npz && !args.align {
+            // A .npz is streamed: its moments, chunk by chunk, give the model.
+            let covariance = args.compute.options(false)?;
+            let moments = Moments::of_file(path, covariance.par)?;
+            let options = ModelOptions {
+                covariance,
+                align: None,
+                max_modes: args.modes,
+            };
+            eprintln!(
+                "note: {} is streamed through its moments: the model has no scores",
+                path.display()
+            );
+            (moments.model(&options)?, path.clone())
+        } else {
+        let pop = input::load(path)?;
+        let align = args.align.then_some(AlignOptions {
+            scale: args.scale,
+            ..AlignOptions::default()
+        });
+        (build(&pop, &args.compute, align, args.modes)?, path.clone())
+        }
+    } else {
+        (
+            from_moments(&args.moments, &args.compute, args.modes)?,
+            args.moments[0].clone(),
+        )
+    };
     // All files are staged and moved into place together: a failure leaves none.
     let mut staged = Staged::new();
     write_model(&model, &mut staged, &output)?;
@@ -147,8 +206,8 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(out) = &plot {
         let title = format!(
             "shape model of {} ({} shapes, formulation {})",
-            args.population.file_name().map_or_else(
-                || args.population.display().to_string(),
+            source.file_name().map_or_else(
+                || source.display().to_string(),
                 |n| n.to_string_lossy().into_owned()
             ),
             model.provenance.n_shapes,
@@ -163,8 +222,13 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(path) = output.path() {
         write!(
             std::io::stdout(),
-            "model of {} -> {}: {}",
-            args.population.display(),
+            "model of {}{} -> {}: {}",
+            source.display(),
+            if args.moments.len() > 1 {
+                format!(" and {} more moments files", args.moments.len() - 1)
+            } else {
+                String::new()
+            },
             path.display(),
             model.summary()
         )?;
