@@ -7,6 +7,7 @@ use faer::{Mat, Par};
 use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
+use crate::banded::SymmetricBand;
 use crate::error::CovarianceError;
 use crate::family::{
     curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration, Needs,
@@ -18,7 +19,6 @@ use crate::options::{
 };
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
-use crate::banded::SymmetricBand;
 use crate::{analytic, coefficient};
 use splinessm_geometry::{
     common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,

@@ -77,10 +77,10 @@ pub use formulation::{
     curve_breaks, curve_covariance, integration_of, point_covariance, surface_covariance,
     Covariance,
 };
+pub use moments::{Basis, MomentModel, Moments};
 pub use options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
     DEFAULT_MIDPOINT_POINTS,
 };
-pub use moments::{Basis, MomentModel, Moments};
 pub use population::{CurvePopulation, PointPopulation, SurfacePopulation};
 pub use splinessm_stats::{Par, Spectrum};

@@ -343,8 +343,12 @@ impl Moments {
         options: &CovarianceOptions,
     ) -> Result<(Mat<f64>, Option<usize>), CovarianceError> {
         let method = options.resolved_method();
-        let integration =
-            integration_of(options.formulation, method, options.points, (self.basis.degree(), 1));
+        let integration = integration_of(
+            options.formulation,
+            method,
+            options.points,
+            (self.basis.degree(), 1),
+        );
         let Some(integration) = integration else {
             analytic_refused(options.formulation)?;
             return Ok((
@@ -480,9 +484,8 @@ impl Moments {
             }
             Basis::Surface(ku, kv) => {
                 let (nu, nv) = (ku.n_basis(), kv.n_basis());
-                let to = |c: Vec<f64>| {
-                    BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c)
-                };
+                let to =
+                    |c: Vec<f64>| BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c);
                 ModelGeometry::Surfaces {
                     mean: to(self.mean.clone())?,
                     modes: modes.into_iter().map(to).collect::<Result<_, _>>()?,

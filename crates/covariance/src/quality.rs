@@ -303,16 +303,17 @@ fn generalization(
         (0..n)
             .into_par_iter()
             .map(|i| {
-                let others: Vec<&[f64]> =
-                    (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
+                let others: Vec<&[f64]> = (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
                 let model = Model::fit(&others, dim, weights)?;
                 Ok(model.reconstruction_errors(shapes[i], modes))
             })
             .collect::<Result<_, QualityError>>()?
     };
+    // An error list stops where its model has no more modes: later errors repeat its last.
+    let at = |e: &Vec<f64>, m: usize| e.get(m - 1).or(e.last()).copied().unwrap_or(0.0);
     Ok((1..=modes)
         .map(|m| {
-            let values: Vec<f64> = errors.iter().map(|e| e[m - 1]).collect();
+            let values: Vec<f64> = errors.iter().map(|e| at(e, m)).collect();
             let (mean, sigma) = mean_and_deviation(&values);
             Measure {
                 modes: m,
@@ -393,7 +394,8 @@ fn downdated_errors(
             // x_i - xbar' = d + d / (n - 1) = c d.
             let mut residual: Vec<f64> = d.iter().map(|x| c * x).collect();
             let mut error = dot(&residual, &residual);
-            Ok((0..modes)
+            // Past the rank the error stays: the list stops there (see `generalization`).
+            Ok((0..modes.min(rank.max(1)))
                 .map(|m| {
                     if m < rank {
                         let col = width - 1 - m;
@@ -443,11 +445,14 @@ fn specificity(model: &Model, modes: usize, samples: usize, seed: u64) -> Vec<Me
         .collect();
     // nearest[k][M - 1] = min_i |y_k(M) - x_i|^2_w
     //                   = min_i sum_{m <= M} (b_km - s_im)^2 + tail[i][M].
+    // Past the model's rank the random shapes and the scores have no more terms, so the
+    // distances stay: the lists stop there and the last value serves the later `M`.
+    let active = modes.min(model.rank().max(1));
     let nearest: Vec<Vec<f64>> = draws
         .par_iter()
         .map(|b| {
             let mut head = vec![0.0; n];
-            (0..modes)
+            (0..active)
                 .map(|m| {
                     let mut best = f64::INFINITY;
                     for (i, h) in head.iter_mut().enumerate() {
@@ -463,7 +468,7 @@ fn specificity(model: &Model, modes: usize, samples: usize, seed: u64) -> Vec<Me
         .collect();
     (1..=modes)
         .map(|m| {
-            let values: Vec<f64> = nearest.iter().map(|d| d[m - 1]).collect();
+            let values: Vec<f64> = nearest.iter().map(|d| d[(m - 1).min(active - 1)]).collect();
             let (mean, sigma) = mean_and_deviation(&values);
             Measure {
                 modes: m,
@@ -644,8 +649,7 @@ mod tests {
         let n = shapes.len();
         (0..n)
             .map(|i| {
-                let others: Vec<&[f64]> =
-                    (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
+                let others: Vec<&[f64]> = (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
                 Model::fit(&others, dim, weights)
                     .unwrap()
                     .reconstruction_errors(shapes[i], modes)

@@ -59,8 +59,7 @@ fn surfaces_on_one_basis(rng: &mut Rng, ns: usize) -> Vec<BSplineSurface> {
                         .collect()
                 })
                 .collect();
-            BSplineSurface::try_new(first.knots_u().clone(), first.knots_v().clone(), &net)
-                .unwrap()
+            BSplineSurface::try_new(first.knots_u().clone(), first.knots_v().clone(), &net).unwrap()
         })
         .collect()
 }
@@ -153,9 +152,11 @@ fn fewer_shapes_than_coefficients_keep_ns_eigenvalues() {
         },
     )
     .unwrap();
-    let from = merged(&curves, &[2, 3], |s| Moments::of_curves(s, Par::Seq).unwrap())
-        .model(&options, Some(3))
-        .unwrap();
+    let from = merged(&curves, &[2, 3], |s| {
+        Moments::of_curves(s, Par::Seq).unwrap()
+    })
+    .model(&options, Some(3))
+    .unwrap();
     assert_eq!(from.eigenvalues.len(), 6);
     assert_eq!(from.geometry.flats().1.len(), 3);
     let whole_three = curve_model(
@@ -251,5 +252,8 @@ fn moments_on_different_bases_or_too_few_shapes_are_refused() {
         faer::Mat::zeros(10, 10),
         1.0,
     );
-    assert!(bad.unwrap_err().to_string().contains("the mean has 3 numbers"));
+    assert!(bad
+        .unwrap_err()
+        .to_string()
+        .contains("the mean has 3 numbers"));
 }

@@ -196,14 +196,54 @@ fn degrees(archive: &mut zip::ZipArchive<BufReader<File>>) -> Result<Vec<usize>,
     };
     let decode = |e: std::io::Error| array(name, format!("cannot decode: {e}"));
     let values: Vec<i128> = match (t.type_char(), t.size_field()) {
-        (TypeChar::Int, 1) => npy.into_vec::<i8>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Int, 2) => npy.into_vec::<i16>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Int, 4) => npy.into_vec::<i32>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Int, 8) => npy.into_vec::<i64>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Uint, 1) => npy.into_vec::<u8>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Uint, 2) => npy.into_vec::<u16>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Uint, 4) => npy.into_vec::<u32>().map_err(decode)?.into_iter().map(i128::from).collect(),
-        (TypeChar::Uint, 8) => npy.into_vec::<u64>().map_err(decode)?.into_iter().map(i128::from).collect(),
+        (TypeChar::Int, 1) => npy
+            .into_vec::<i8>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Int, 2) => npy
+            .into_vec::<i16>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Int, 4) => npy
+            .into_vec::<i32>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Int, 8) => npy
+            .into_vec::<i64>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Uint, 1) => npy
+            .into_vec::<u8>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Uint, 2) => npy
+            .into_vec::<u16>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Uint, 4) => npy
+            .into_vec::<u32>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
+        (TypeChar::Uint, 8) => npy
+            .into_vec::<u64>()
+            .map_err(decode)?
+            .into_iter()
+            .map(i128::from)
+            .collect(),
         _ => return Err(array(name, format!("dtype {}: not an integer type", t))),
     };
     values
@@ -236,13 +276,10 @@ fn names_of(
         return Ok(None);
     };
     let npy = NpyFile::new(file).map_err(|e| array(name, format!("not a .npy array: {e}")))?;
-    if npy.shape() != [n_shapes as u64] {
+    if npy.shape() != &[n_shapes as u64][..] {
         return Err(array(
             name,
-            format!(
-                "shape {:?}: one name per shape ({n_shapes},)",
-                npy.shape()
-            ),
+            format!("shape {:?}: one name per shape ({n_shapes},)", npy.shape()),
         ));
     }
     match npy.dtype() {
@@ -317,7 +354,10 @@ impl NpzReader {
                 )
             })
         };
-        let dims: Vec<usize> = shape.iter().map(|&n| to_usize(n)).collect::<Result<_, _>>()?;
+        let dims: Vec<usize> = shape
+            .iter()
+            .map(|&n| to_usize(n))
+            .collect::<Result<_, _>>()?;
         if let Some(axis) = dims.iter().position(|&n| n == 0) {
             return Err(array(
                 "control_points",
@@ -327,10 +367,7 @@ impl NpzReader {
         let basis = match dims.len() {
             3 => {
                 if degree.len() != 1 {
-                    return Err(array(
-                        "degree",
-                        "curves have one degree (a 0-d integer)",
-                    ));
+                    return Err(array("degree", "curves have one degree (a 0-d integer)"));
                 }
                 let k = knots_of(&mut archive, "knots", degree[0])?;
                 if k.n_basis() != dims[1] {
@@ -470,7 +507,10 @@ impl NpzReader {
                 return Err(NpzError::Shape {
                     shape: ShapeId::new(
                         shape,
-                        names.as_ref().and_then(|n| n.get(shape)).map(String::as_str),
+                        names
+                            .as_ref()
+                            .and_then(|n| n.get(shape))
+                            .map(String::as_str),
                     ),
                     problem: format!(
                         "control point {} coordinate {} {what}",
@@ -586,7 +626,6 @@ fn npy_header(descr: &str, shape: &[usize]) -> Vec<u8> {
 pub struct NpzWriter<W: Write + Seek> {
     zip: zip::ZipWriter<W>,
     layout: NpzLayout,
-    names: Option<Vec<String>>,
     written: usize,
 }
 
@@ -616,17 +655,31 @@ impl<W: Write + Seek> NpzWriter<W> {
         let options = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Stored)
             .large_file(true);
-        let mut small = |zip: &mut zip::ZipWriter<W>, name: &str, descr: &str, shape: &[usize], data: &[u8]| {
-            zip.start_file(format!("{name}.npy"), options)
-                .map_err(write_error)?;
-            zip.write_all(&npy_header(descr, shape)).map_err(write_error)?;
-            zip.write_all(data).map_err(write_error)
-        };
+        let small =
+            |zip: &mut zip::ZipWriter<W>, name: &str, descr: &str, shape: &[usize], data: &[u8]| {
+                zip.start_file(format!("{name}.npy"), options)
+                    .map_err(write_error)?;
+                zip.write_all(&npy_header(descr, shape))
+                    .map_err(write_error)?;
+                zip.write_all(data).map_err(write_error)
+            };
         let floats = |x: &[f64]| x.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>();
         match &layout.basis {
             NpzBasis::Curve(k) => {
-                small(&mut zip, "degree", "<i8", &[], &(k.degree() as i64).to_le_bytes())?;
-                small(&mut zip, "knots", "<f8", &[k.knots().len()], &floats(k.knots()))?;
+                small(
+                    &mut zip,
+                    "degree",
+                    "<i8",
+                    &[],
+                    &(k.degree() as i64).to_le_bytes(),
+                )?;
+                small(
+                    &mut zip,
+                    "knots",
+                    "<f8",
+                    &[k.knots().len()],
+                    &floats(k.knots()),
+                )?;
             }
             NpzBasis::Surface(u, v) => {
                 let d: Vec<u8> = [u.degree() as i64, v.degree() as i64]
@@ -634,12 +687,29 @@ impl<W: Write + Seek> NpzWriter<W> {
                     .flat_map(|d| d.to_le_bytes())
                     .collect();
                 small(&mut zip, "degree", "<i8", &[2], &d)?;
-                small(&mut zip, "knots_u", "<f8", &[u.knots().len()], &floats(u.knots()))?;
-                small(&mut zip, "knots_v", "<f8", &[v.knots().len()], &floats(v.knots()))?;
+                small(
+                    &mut zip,
+                    "knots_u",
+                    "<f8",
+                    &[u.knots().len()],
+                    &floats(u.knots()),
+                )?;
+                small(
+                    &mut zip,
+                    "knots_v",
+                    "<f8",
+                    &[v.knots().len()],
+                    &floats(v.knots()),
+                )?;
             }
         }
         if let Some(names) = &names {
-            let wide = names.iter().map(|n| n.chars().count()).max().unwrap_or(0).max(1);
+            let wide = names
+                .iter()
+                .map(|n| n.chars().count())
+                .max()
+                .unwrap_or(0)
+                .max(1);
             let mut data = Vec::with_capacity(names.len() * wide * 4);
             for n in names {
                 let chars: Vec<char> = n.chars().collect();
@@ -648,7 +718,13 @@ impl<W: Write + Seek> NpzWriter<W> {
                     data.extend(c.to_le_bytes());
                 }
             }
-            small(&mut zip, "names", &format!("<U{wide}"), &[names.len()], &data)?;
+            small(
+                &mut zip,
+                "names",
+                &format!("<U{wide}"),
+                &[names.len()],
+                &data,
+            )?;
         }
         let mut shape = vec![layout.n_shapes];
         match &layout.basis {
@@ -663,7 +739,6 @@ impl<W: Write + Seek> NpzWriter<W> {
         Ok(Self {
             zip,
             layout,
-            names,
             written: 0,
         })
     }
@@ -701,7 +776,6 @@ impl<W: Write + Seek> NpzWriter<W> {
                 self.written, self.layout.n_shapes
             )));
         }
-        let _ = &self.names;
         self.zip.finish().map_err(write_error)
     }
 }
@@ -750,10 +824,7 @@ pub fn write_npz<W: Write + Seek>(out: W, population: &Population) -> Result<W, 
             let common = splinessm_geometry::common_basis_surfaces(&surfaces)
                 .map_err(|e| PopulationError::Format(format!("no common basis: {e}")))?;
             let layout = NpzLayout {
-                basis: NpzBasis::Surface(
-                    common[0].knots_u().clone(),
-                    common[0].knots_v().clone(),
-                ),
+                basis: NpzBasis::Surface(common[0].knots_u().clone(), common[0].knots_v().clone()),
                 dim: common[0].dim(),
                 n_shapes: common.len(),
             };

@@ -38,7 +38,8 @@ pub fn write_population_as<W: Write>(
     if format == PointsFormat::Npz {
         // The archive needs a seekable writer: it is built in memory, then copied out.
         let bytes = crate::npz::write_npz(std::io::Cursor::new(Vec::new()), population)?;
-        out.write_all(bytes.get_ref()).map_err(PopulationError::Write)?;
+        out.write_all(bytes.get_ref())
+            .map_err(PopulationError::Write)?;
         return out.flush().map_err(PopulationError::Write);
     }
     let Population::Points(shapes) = population else {

@@ -13,9 +13,7 @@ use splinessm_covariance::Formulation;
 use splinessm_mdl::{optimize_curves, CurveOptions, Integration, Stopping};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let iterations: usize = std::env::args()
-        .nth(1)
-        .map_or(Ok(100), |s| s.parse())?;
+    let iterations: usize = std::env::args().nth(1).map_or(Ok(100), |s| s.parse())?;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../data/worms/worms-6376.bspline.json");
     let splinessm_io::Population::Curves(shapes) = splinessm_io::read_population(&path)? else {

@@ -48,15 +48,26 @@ fn gram_and_coordinate_roads_give_one_value_and_gradient() {
         )
         .unwrap();
         let gram = obj.clone().with_road(Road::Gram).evaluate(&reparams, true);
-        let small = obj.clone().with_road(Road::Coordinates).evaluate(&reparams, true);
+        let small = obj
+            .clone()
+            .with_road(Road::Coordinates)
+            .evaluate(&reparams, true);
         let chosen = obj.evaluate(&reparams, true);
         let what = format!("{formulation:?} {integration:?}");
         let rel = (gram.description_length - small.description_length).abs()
             / gram.description_length.abs();
-        assert!(rel <= 1e-12, "{what}: DL {} vs {} ({rel:e})", gram.description_length, small.description_length);
+        assert!(
+            rel <= 1e-12,
+            "{what}: DL {} vs {} ({rel:e})",
+            gram.description_length,
+            small.description_length
+        );
         if matches!(integration, Integration::Midpoint(_)) {
             // 32 coordinates for 120 shapes: the coordinate road is the cheaper, and taken.
-            assert_eq!(chosen.description_length, small.description_length, "{what}");
+            assert_eq!(
+                chosen.description_length, small.description_length,
+                "{what}"
+            );
         }
         let (a, b) = (gram.gradient.unwrap(), small.gradient.unwrap());
         let size = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -66,7 +77,10 @@ fn gram_and_coordinate_roads_give_one_value_and_gradient() {
             .flatten()
             .zip(b.iter().flatten())
             .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-        assert!(worst <= 1e-12 * size, "{what}: gradient differs by {worst:e} of {size:e}");
+        assert!(
+            worst <= 1e-12 * size,
+            "{what}: gradient differs by {worst:e} of {size:e}"
+        );
         assert_eq!(gram.eigenvalues.len(), small.eigenvalues.len());
     }
 }

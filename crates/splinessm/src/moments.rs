@@ -159,7 +159,9 @@ impl Moments {
         let cov = &options.covariance;
         check_spline_options(cov)?;
         if cov.resolved_method() == splinessm_covariance::Method::Midpoint {
-            let n = cov.points.unwrap_or(splinessm_covariance::DEFAULT_MIDPOINT_POINTS);
+            let n = cov
+                .points
+                .unwrap_or(splinessm_covariance::DEFAULT_MIDPOINT_POINTS);
             let grid = matches!(self.inner.basis(), Basis::Surface(..));
             if !splinessm_geometry::limits::samples_fit(n, grid, 1, self.inner.dim()) {
                 return Err(Error::Invalid(format!(
@@ -258,7 +260,11 @@ impl Moments {
             let n = usize::try_from(n)
                 .ok()
                 .filter(|&n| n <= r.left() / 8)
-                .ok_or_else(|| bad(&format!("knots of direction {d}: {n} knots do not fit in the file")))?;
+                .ok_or_else(|| {
+                    bad(&format!(
+                        "knots of direction {d}: {n} knots do not fit in the file"
+                    ))
+                })?;
             let values = (0..n).map(|_| r.f64("knots")).collect::<Result<Vec<_>>>()?;
             let k = KnotVector::try_new(degree, values)
                 .map_err(|e| bad(&format!("knots of direction {d}: {e}")))?;
@@ -275,7 +281,12 @@ impl Moments {
             .checked_mul(dim)
             .ok_or_else(|| bad("dim: the mean does not fit in memory"))?;
         let expected = width
-            .checked_add(width.checked_mul(width + 1).map(|x| x / 2).unwrap_or(usize::MAX))
+            .checked_add(
+                width
+                    .checked_mul(width + 1)
+                    .map(|x| x / 2)
+                    .unwrap_or(usize::MAX),
+            )
             .and_then(|n| n.checked_mul(8));
         if expected != Some(r.left()) {
             return Err(bad(&format!(
@@ -285,7 +296,9 @@ impl Moments {
                 expected.map_or("more than fits in memory".into(), |n| n.to_string())
             )));
         }
-        let mean = (0..width).map(|_| r.f64("mean")).collect::<Result<Vec<_>>>()?;
+        let mean = (0..width)
+            .map(|_| r.f64("mean"))
+            .collect::<Result<Vec<_>>>()?;
         let mut scatter = Mat::zeros(width, width);
         for i in 0..width {
             for j in 0..=i {
@@ -350,7 +363,10 @@ impl<'a> Reader<'a> {
 
     fn take(&mut self, n: usize, field: &str) -> Result<&'a [u8]> {
         if self.left() < n {
-            return Err(bad(&format!("{field}: the file ends after {} bytes", self.bytes.len())));
+            return Err(bad(&format!(
+                "{field}: the file ends after {} bytes",
+                self.bytes.len()
+            )));
         }
         let out = &self.bytes[self.at..self.at + n];
         self.at += n;

@@ -10,7 +10,10 @@ use splinessm::{ModelOptions, Moments, Population, ShapeModel};
 
 /// The worms shipped in data/ (200 cubic outlines on one basis).
 fn worms() -> Population {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/worms/worms-200.bspline.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/worms/worms-200.bspline.json"
+    );
     splinessm::read(path).unwrap()
 }
 
@@ -45,7 +48,10 @@ fn assert_same_model(a: &ShapeModel, b: &ShapeModel, tol: f64) {
         assert!((x - y).abs() <= tol * scale, "mean {x} vs {y}");
     }
     assert_eq!(a.n_modes(), b.n_modes());
-    for (pa, pb) in flat(&a.modes().unwrap()).iter().zip(&flat(&b.modes().unwrap())) {
+    for (pa, pb) in flat(&a.modes().unwrap())
+        .iter()
+        .zip(&flat(&b.modes().unwrap()))
+    {
         let sign = pa.iter().zip(pb).map(|(x, y)| x * y).sum::<f64>().signum();
         let s = pa.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         for (x, y) in pa.iter().zip(pb) {
@@ -104,9 +110,16 @@ fn moments_refuse_alignment_points_and_bad_files() {
         align: Some(Default::default()),
         ..Default::default()
     };
-    assert!(m.model(&aligned).unwrap_err().to_string().contains("Procrustes"));
+    assert!(m
+        .model(&aligned)
+        .unwrap_err()
+        .to_string()
+        .contains("Procrustes"));
     let points = splinessm::example("quarter-circles", None).unwrap();
-    assert!(Moments::of(&points).unwrap_err().to_string().contains("not of points"));
+    assert!(Moments::of(&points)
+        .unwrap_err()
+        .to_string()
+        .contains("not of points"));
     let bytes = m.to_bytes();
     let bad = |b: &[u8], what: &str| {
         let e = Moments::from_bytes(b).unwrap_err().to_string();
@@ -131,7 +144,10 @@ fn npz_populations_read_back_stream_and_model_like_json() {
     let npz = dir.path().join("worms.npz");
     splinessm::write(&pop, &npz).unwrap();
     let back = splinessm::read(&npz).unwrap();
-    assert_eq!(back, pop, "names, knots and control points read back as written");
+    assert_eq!(
+        back, pop,
+        "names, knots and control points read back as written"
+    );
     let streamed = Moments::of_file(&npz, splinessm::Par::Seq).unwrap();
     let read = Moments::of(&pop).unwrap();
     let opts = ModelOptions::default();
@@ -168,11 +184,27 @@ fn moments_and_model_from_moments_on_the_command_line() {
             .success();
     }
     splinessm(d)
-        .args(["model", "--moments", "a.moments", "b.moments", "--formulation", "II", "-o", "m.json"])
+        .args([
+            "model",
+            "--moments",
+            "a.moments",
+            "b.moments",
+            "--formulation",
+            "II",
+            "-o",
+            "m.json",
+        ])
         .assert()
         .success();
     splinessm(d)
-        .args(["model", "all.json", "--formulation", "II", "-o", "whole.json"])
+        .args([
+            "model",
+            "all.json",
+            "--formulation",
+            "II",
+            "-o",
+            "whole.json",
+        ])
         .assert()
         .success();
     let read = |f: &str| -> Value {
@@ -200,7 +232,14 @@ fn moments_and_model_from_moments_on_the_command_line() {
     std::fs::write(d.join("bad.moments"), b"SSMMOMTS\x07\x00\x00\x00").unwrap();
     refused(
         d,
-        &["model", "--moments", "a.moments", "bad.moments", "-o", "x.json"],
+        &[
+            "model",
+            "--moments",
+            "a.moments",
+            "bad.moments",
+            "-o",
+            "x.json",
+        ],
         "bad.moments: moments file: version 7",
     );
     assert!(!d.join("x.json").exists());

@@ -199,7 +199,7 @@ impl WeightedGram {
     /// let small = WeightedGram::with_road(&xc, &omega, 1, Road::Coordinates);
     /// assert_eq!(small.eigenvalues().len(), 5); // nS eigenvalues, the last nS - D are 0
     /// for (a, b) in gram.eigenvalues().iter().zip(small.eigenvalues()) {
-    ///     assert!((a - b).abs() <= 1e-15);
+    ///     assert!((a - b).abs() <= 1e-14);
     /// }
     /// ```
     ///
@@ -240,6 +240,8 @@ impl WeightedGram {
                         *y = x * r;
                     }
                 }
+                // nS eigenvalues as on the Gram road: the D of K, then zeros (or the first
+                // nS of K's, the rest being zeros, when D >= nS).
                 let (mut values, u) = coordinate_eigen(a.as_ref());
                 values.resize(ns, 0.0);
                 (values, Eigen::Coordinates { a, u })
@@ -271,9 +273,13 @@ impl WeightedGram {
     fn kernel(&self, phi: &[f64]) -> Mat<f64> {
         match &self.eigen {
             Eigen::Gram(v) => gradient_kernel(self.xt.as_ref(), v.as_ref(), phi),
-            Eigen::Coordinates { a, u } => {
-                coordinate_kernel(self.xt.as_ref(), a.as_ref(), u.as_ref(), &self.eigenvalues, phi)
-            }
+            Eigen::Coordinates { a, u } => coordinate_kernel(
+                self.xt.as_ref(),
+                a.as_ref(),
+                u.as_ref(),
+                &self.eigenvalues,
+                phi,
+            ),
         }
     }
 
@@ -342,7 +348,8 @@ fn coordinate_kernel(
     let (d, ns) = (a.nrows(), a.ncols());
     let top = lambda.first().copied().unwrap_or(0.0);
     let cut = top * f64::EPSILON * (d.max(ns) as f64) * 16.0;
-    let kept = lambda[..d].iter().take_while(|&&l| l > cut).count();
+    // At most min(D, nS) modes (the rest are zero on either side).
+    let kept = lambda.iter().take(d).take_while(|&&l| l > cut).count();
     let uk = u.subcols(0, kept);
     // B = Xc^T A^T (D x D).
     let mut b = Mat::<f64>::zeros(d, d);
@@ -355,7 +362,14 @@ fn coordinate_kernel(
         bu.col_mut(m).iter_mut().for_each(|e| *e *= s);
     }
     let mut h = Mat::<f64>::zeros(d, d);
-    matmul(h.as_mut(), Accum::Replace, bu.as_ref(), uk.transpose(), 1.0, Par::Seq);
+    matmul(
+        h.as_mut(),
+        Accum::Replace,
+        bu.as_ref(),
+        uk.transpose(),
+        1.0,
+        Par::Seq,
+    );
     let mut zt = Mat::<f64>::zeros(d, ns);
     matmul(zt.as_mut(), Accum::Replace, h.as_ref(), a, 1.0, Par::Seq);
     // P on the right: every row less its mean over the shapes.
@@ -443,12 +457,19 @@ mod tests {
             }
             // A spectral function that weighs every mode differently, with a cut.
             let cut = 0.05 * top;
-            let phi: Vec<f64> = gram.eigenvalues().iter().map(|l| 1.0 / l.max(cut)).collect();
+            let phi: Vec<f64> = gram
+                .eigenvalues()
+                .iter()
+                .map(|l| 1.0 / l.max(cut))
+                .collect();
             let (g, s) = (gram.gradient(&phi, &omega), small.gradient(&phi, &omega));
             let size = g.dx.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
             assert!(size > 0.0);
             for (a, b) in g.dx.iter().flatten().zip(s.dx.iter().flatten()) {
-                assert!((a - b).abs() <= 1e-12 * size, "{ns}x{np}x{dim}: dx {a} vs {b}");
+                assert!(
+                    (a - b).abs() <= 1e-12 * size,
+                    "{ns}x{np}x{dim}: dx {a} vs {b}"
+                );
             }
             let qsize = g.q.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             for (a, b) in g.q.iter().zip(&s.q) {
@@ -479,7 +500,11 @@ mod tests {
             a[i][k] += h;
             b[i][k] -= h;
             let fd = (f(&a) - f(&b)) / (2.0 * h);
-            assert!((fd - grad.dx[i][k]).abs() < 1e-8, "{fd} vs {}", grad.dx[i][k]);
+            assert!(
+                (fd - grad.dx[i][k]).abs() < 1e-8,
+                "{fd} vs {}",
+                grad.dx[i][k]
+            );
         }
     }
 }

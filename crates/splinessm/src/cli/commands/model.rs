@@ -184,12 +184,12 @@ pub fn run(args: Args) -> Result<()> {
             );
             (moments.model(&options)?, path.clone())
         } else {
-        let pop = input::load(path)?;
-        let align = args.align.then_some(AlignOptions {
-            scale: args.scale,
-            ..AlignOptions::default()
-        });
-        (build(&pop, &args.compute, align, args.modes)?, path.clone())
+            let pop = input::load(path)?;
+            let align = args.align.then_some(AlignOptions {
+                scale: args.scale,
+                ..AlignOptions::default()
+            });
+            (build(&pop, &args.compute, align, args.modes)?, path.clone())
         }
     } else {
         (
