@@ -293,10 +293,9 @@ impl Moments {
             .map(|(b, a)| b - a)
             .collect();
         let f = na * nb / n;
-        let width = self.mean.len();
-        for j in 0..width {
-            for i in 0..width {
-                self.scatter[(i, j)] += other.scatter[(i, j)] + f * delta[i] * delta[j];
+        for (j, dj) in delta.iter().enumerate() {
+            for (i, di) in delta.iter().enumerate() {
+                self.scatter[(i, j)] += other.scatter[(i, j)] + f * di * dj;
             }
         }
         for (m, d) in self.mean.iter_mut().zip(&delta) {

@@ -455,7 +455,7 @@ impl NpzReader {
     ) -> Result<(), E> {
         let width = self.layout.width();
         let n_shapes = self.layout.n_shapes;
-        let per = max_shapes.max(1).min(n_shapes);
+        let per = max_shapes.clamp(1, n_shapes.max(1));
         let names = self.names.clone();
         let big = self.big_endian;
         let path = self.path.clone();

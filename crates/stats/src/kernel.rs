@@ -357,8 +357,8 @@ fn coordinate_kernel(
     // BU = B U diag(phi / lambda) (D x kept), then H = BU U^T (D x D).
     let mut bu = Mat::<f64>::zeros(d, kept);
     matmul(bu.as_mut(), Accum::Replace, b.as_ref(), uk, 1.0, Par::Seq);
-    for m in 0..kept {
-        let s = phi[m] / lambda[m];
+    for (m, (f, l)) in phi.iter().zip(lambda).take(kept).enumerate() {
+        let s = f / l;
         bu.col_mut(m).iter_mut().for_each(|e| *e *= s);
     }
     let mut h = Mat::<f64>::zeros(d, d);
