@@ -114,20 +114,19 @@ fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
     Ok(w)
 }
 
-/// Features of curves on one basis by a rule, in coefficient space ([`crate::coefficient`]).
-fn curve_coefficient_road(
-    pop: &CurvePopulation,
-    integration: Integration,
+/// The weights `omega_g / W` of a curve rule's points for `weighting`, from the `mean`
+/// shape: the rule's own (formulation I), times `|J|` of the mean (eq. 12-13), or the arc
+/// length around each point of the mean (eq. 29), normalized by their sum.
+///
+/// # Errors
+/// [`CovarianceError::DegenerateMean`] when the weights of the mean sum to zero.
+pub(crate) fn curve_rule_weights(
+    mean: &BSplineCurve,
+    rule: &splinessm_geometry::quadrature::Rule,
     weighting: Weighting,
-    par: Par,
-) -> Result<Features, CovarianceError> {
-    let common = common_basis_curves(pop.curves())?;
-    let dim = pop.dim();
-    let knots = common[0].knots().clone();
-    let rule = curve_rule_of(pop.curves(), &[], integration)?;
-    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
-    let weights = match weighting {
+) -> Result<Vec<f64>, CovarianceError> {
+    let dim = mean.dim();
+    Ok(match weighting {
         Weighting::Plain => rule.weights.clone(),
         Weighting::Jacobian => normalized(
             rule.nodes
@@ -142,7 +141,56 @@ fn curve_coefficient_road(
             let pts: Vec<f64> = rule.nodes.iter().flat_map(|&u| mean.point(u)).collect();
             normalized(polyline_weights(&pts, dim))?
         }
-    };
+    })
+}
+
+/// The weights of a surface tensor rule's points (u-major) for `weighting`, from the
+/// `mean` shape; as [`curve_rule_weights`] with `|J|` of eq. 14 and the area of eq. 30.
+///
+/// # Errors
+/// As [`curve_rule_weights`].
+pub(crate) fn surface_rule_weights(
+    mean: &BSplineSurface,
+    rule: &crate::rule::TensorRule,
+    weighting: Weighting,
+) -> Result<Vec<f64>, CovarianceError> {
+    let dim = mean.dim();
+    let base = rule.weights();
+    Ok(match weighting {
+        Weighting::Plain => base,
+        Weighting::Jacobian => normalized(
+            surface_jacobian_on_grid(mean, &rule.u.nodes, &rule.v.nodes)
+                .iter()
+                .zip(&base)
+                .map(|(j, w)| w * j)
+                .collect(),
+        )?,
+        Weighting::Discrete => {
+            let pts: Vec<f64> = rule
+                .u
+                .nodes
+                .iter()
+                .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
+                .collect();
+            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
+        }
+    })
+}
+
+/// Features of curves on one basis by a rule, in coefficient space ([`crate::coefficient`]).
+fn curve_coefficient_road(
+    pop: &CurvePopulation,
+    integration: Integration,
+    weighting: Weighting,
+    par: Par,
+) -> Result<Features, CovarianceError> {
+    let common = common_basis_curves(pop.curves())?;
+    let dim = pop.dim();
+    let knots = common[0].knots().clone();
+    let rule = curve_rule_of(pop.curves(), &[], integration)?;
+    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
+    let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
+    let weights = curve_rule_weights(&mean, &rule, weighting)?;
     let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
     Ok(coefficient::features(
         &rows,
@@ -167,27 +215,7 @@ fn surface_coefficient_road(
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean =
         BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, mean_of_shapes(&rows))?;
-    let base = rule.weights();
-    let weights = match weighting {
-        Weighting::Plain => base,
-        Weighting::Jacobian => normalized(
-            surface_jacobian_on_grid(&mean, &rule.u.nodes, &rule.v.nodes)
-                .iter()
-                .zip(&base)
-                .map(|(j, w)| w * j)
-                .collect(),
-        )?,
-        Weighting::Discrete => {
-            let mean = &mean;
-            let pts: Vec<f64> = rule
-                .u
-                .nodes
-                .iter()
-                .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
-                .collect();
-            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
-        }
-    };
+    let weights = surface_rule_weights(&mean, &rule, weighting)?;
     let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
     Ok(coefficient::features(
         &rows,

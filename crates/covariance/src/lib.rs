@@ -60,6 +60,7 @@ pub mod family;
 mod formulation;
 pub mod mass;
 pub mod model;
+pub mod projection;
 mod options;
 mod population;
 pub mod quality;

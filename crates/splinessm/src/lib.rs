@@ -26,6 +26,7 @@
 //! | Procrustes alignment of the continuous shapes | [`align`] |
 //! | the covariance, its norm (eq. 48) and spectrum | [`covariance`], [`CovarianceSummary`] |
 //! | the shape model: mean, modes, scores; saved and loaded | [`ShapeModel`] |
+//! | scores of new shapes and their residuals; shapes from scores | [`ShapeModel::project`], [`ShapeModel::reconstruct`], [`Scores`] |
 //! | correspondence by minimum description length | [`optimize`] |
 //! | compactness, generalization, specificity | [`evaluate`] |
 //!
@@ -60,6 +61,7 @@ mod fitting;
 mod model;
 mod optimize;
 mod population;
+mod projection;
 pub mod studies;
 
 pub use align::{align, align_counted, AlignOptions};
@@ -79,6 +81,7 @@ pub use fitting::{
     SWING_SHARE,
 };
 pub use model::{ModelOptions, Provenance, ShapeModel};
+pub use projection::Scores;
 pub use optimize::{
     optimize, BeforeAfter, CurveOptimization, Integration, OptimizationReport, OptimizeMethod,
     OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,

@@ -70,7 +70,7 @@ pub struct ShapeModel {
     pub explained_variance: Vec<f64>,
     /// Scores `b[i][m]` of the shapes the model was built from, in standard deviations.
     pub scores: Vec<Vec<f64>>,
-    geometry: ModelGeometry,
+    pub(crate) geometry: ModelGeometry,
 }
 
 impl ShapeModel {
@@ -227,7 +227,11 @@ impl ShapeModel {
 
     /// A flat control array as a one-shape population of the model's kind.
     fn shape_of(&self, name: &str, flat: Vec<f64>) -> Result<Population> {
-        let name = Some(name.to_owned());
+        self.shape_named(Some(name.to_owned()), flat)
+    }
+
+    /// A flat control array as a one-shape population of the model's kind, named `name`.
+    pub(crate) fn shape_named(&self, name: Option<String>, flat: Vec<f64>) -> Result<Population> {
         Ok(match &self.geometry {
             ModelGeometry::Curves { mean, .. } => Population::Curves(vec![CurveShape::new(
                 name,
@@ -507,7 +511,7 @@ struct ModelFile {
 }
 
 /// One population of the shapes of several one-shape populations of one kind.
-fn merge(parts: Vec<Population>) -> Population {
+pub(crate) fn merge(parts: Vec<Population>) -> Population {
     let mut it = parts.into_iter();
     let Some(mut first) = it.next() else {
         return Population::Points(Vec::new());

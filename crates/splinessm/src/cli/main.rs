@@ -50,6 +50,12 @@ enum Command {
     /// Generalized Procrustes alignment of the continuous shapes (rotation, translation,
     /// optionally scale), written as a population with the names kept.
     Align(commands::align::Args),
+    /// The scores of the shapes of a population on a shape model (in standard deviations)
+    /// and each shape's residual distance to the model, as .json, .npy or .csv.
+    Project(commands::project::Args),
+    /// The shapes of a shape model for the rows of a scores file (the inverse of project),
+    /// as a population.
+    Reconstruct(commands::reconstruct::Args),
     /// The paper's example populations as population files: quarter-circles (points,
     /// eq. 49), line-bump (Fig. 9), plane-bump (Fig. 6).
     Example(commands::example::Args),
@@ -78,6 +84,8 @@ impl Command {
             Command::Covariance(args) => commands::covariance::run(args),
             Command::Model(args) => commands::model::run(args),
             Command::Align(args) => commands::align::run(args),
+            Command::Project(args) => commands::project::run(args),
+            Command::Reconstruct(args) => commands::reconstruct::run(args),
             Command::Example(args) => commands::example::run(args),
             Command::Demo(args) => commands::demo::run(args),
             Command::Study(args) => commands::study::run(args),

@@ -8,5 +8,7 @@ pub mod example;
 pub mod fit;
 pub mod model;
 pub mod optimize;
+pub mod project;
+pub mod reconstruct;
 pub mod sample;
 pub mod study;
