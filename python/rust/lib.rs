@@ -18,8 +18,8 @@ use splinessm::layers::geometry::{BSplineCurve, KnotVector};
 use splinessm::{
     AlignOptions, CovarianceOptions, CovarianceSummary, CurveShape, EvaluateOptions, FitOptions,
     Formulation, KnotPlacement, Method, ModelOptions, OptimizeMethod, OptimizeOptions, Par,
-    Parameterization, PointShape, Population, QualityOptions, Scheme, Scores, ShapeId,
-    ShapeModel, Weighting,
+    Parameterization, PointShape, Population, QualityOptions, Scheme, Scores, ShapeId, ShapeModel,
+    Weighting,
 };
 
 pyo3::create_exception!(
@@ -62,17 +62,15 @@ struct Interrupted;
 
 /// Runs `work` without the GIL, turning a panic into a Python exception (and an
 /// interruption into the error Python raised).
-fn run<T: Send>(
-    py: Python<'_>,
-    work: impl FnOnce() -> splinessm::Result<T> + Send,
-) -> PyResult<T> {
+fn run<T: Send>(py: Python<'_>, work: impl FnOnce() -> splinessm::Result<T> + Send) -> PyResult<T> {
     let outcome = py.allow_threads(|| catch_unwind(AssertUnwindSafe(work)));
     match outcome {
         Ok(result) => result.map_err(to_py),
         Err(payload) => {
             if payload.is::<Interrupted>() {
-                return Err(pending()
-                    .unwrap_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err(())));
+                return Err(
+                    pending().unwrap_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err(()))
+                );
             }
             let message = payload
                 .downcast_ref::<String>()
@@ -322,7 +320,10 @@ impl PyPopulation {
             let mut shape = vec![arrays.len()];
             shape.extend(&arrays[0].0);
             let flat: Vec<f64> = arrays.into_iter().flat_map(|(_, v)| v).collect();
-            return Ok(PyArray1::from_vec(py, flat).reshape(shape)?.into_any().unbind());
+            return Ok(PyArray1::from_vec(py, flat)
+                .reshape(shape)?
+                .into_any()
+                .unbind());
         }
         let list = PyList::empty(py);
         for (shape, v) in arrays {
@@ -402,6 +403,7 @@ fn read(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyPopulation> {
 
 /// Curves from control points `(n, dim)` per shape, knot vectors and degrees.
 #[pyfunction]
+#[pyo3(signature = (control_points, knots, degree, names = None))]
 fn curves(
     py: Python<'_>,
     control_points: Vec<PyReadonlyArrayDyn<'_, f64>>,
@@ -431,6 +433,7 @@ fn curves(
 
 /// Point sets from an array `(nS, nP, dim)` or `(nS, nu, nv, dim)`.
 #[pyfunction]
+#[pyo3(signature = (array, names = None))]
 fn points(
     array: PyReadonlyArrayDyn<'_, f64>,
     names: Option<Vec<Option<String>>>,
@@ -526,7 +529,12 @@ fn covariance(
     let pop = population.inner.clone();
     let summary = run(py, move || {
         let cov = splinessm::covariance(&pop, &options)?;
-        CovarianceSummary::of(&pop, &cov, pop.len() <= splinessm::MATRIX_UP_TO, options.par)
+        CovarianceSummary::of(
+            &pop,
+            &cov,
+            pop.len() <= splinessm::MATRIX_UP_TO,
+            options.par,
+        )
     })?;
     let value = serde_json::to_value(&summary).map_err(|e| invalid(e.to_string()))?;
     json_to_py(py, &value)
@@ -654,6 +662,7 @@ impl PyModel {
     }
 
     /// The shapes of the rows of `scores` (nS, k), k at most n_modes.
+    #[pyo3(signature = (scores, names = None))]
     fn reconstruct(
         &self,
         py: Python<'_>,

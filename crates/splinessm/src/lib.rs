@@ -81,7 +81,6 @@ pub use fitting::{
     SWING_SHARE,
 };
 pub use model::{ModelOptions, Provenance, ShapeModel};
-pub use projection::Scores;
 pub use optimize::{
     optimize, BeforeAfter, CurveOptimization, Integration, OptimizationReport, OptimizeMethod,
     OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,
@@ -91,6 +90,7 @@ pub use population::{
     example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,
     ShapeId, ShapeKind, SurfaceShape,
 };
+pub use projection::Scores;
 
 /// The layers below the facade.
 pub mod layers {

@@ -49,7 +49,11 @@ impl ShapeModel {
         let formulation = match p.formulation.as_str() {
             "I" => Formulation::I,
             "II" => Formulation::II,
-            f => return Err(Error::ModelFile(format!("formulation: {f:?} is not I or II"))),
+            f => {
+                return Err(Error::ModelFile(format!(
+                    "formulation: {f:?} is not I or II"
+                )))
+            }
         };
         let method = match p.method.as_str() {
             "analytic" => Some(Method::Analytic),
@@ -72,9 +76,12 @@ impl ShapeModel {
             (ModelGeometry::Surfaces { mean, .. }, Some(m)) => {
                 surface_metric(mean, formulation, m, points)?
             }
-            (ModelGeometry::Points { dim, grid, mean, .. }, None) => {
-                point_metric(mean, *dim, *grid, formulation)?
-            }
+            (
+                ModelGeometry::Points {
+                    dim, grid, mean, ..
+                },
+                None,
+            ) => point_metric(mean, *dim, *grid, formulation)?,
             _ => {
                 return Err(Error::ModelFile(format!(
                     "method: {:?} is not a method of a model of {}s",
@@ -197,16 +204,13 @@ impl ShapeModel {
                     dim_of(i, name, s.surface.dim(), "control_points")?;
                     let pair = common_basis_surfaces(&[mean.clone(), s.surface.clone()])
                         .map_err(|e| on_domain(i, name, e))?;
-                    if pair[0].knots_u() == mean.knots_u() && pair[0].knots_v() == mean.knots_v()
-                    {
+                    if pair[0].knots_u() == mean.knots_u() && pair[0].knots_v() == mean.knots_v() {
                         return Ok(projector.project(pair[1].control_flat()));
                     }
                     let fine = &pair[0];
                     let modes = modes
                         .iter()
-                        .map(|m| {
-                            Ok(common_basis_surfaces(&[fine.clone(), m.clone()])?.remove(1))
-                        })
+                        .map(|m| Ok(common_basis_surfaces(&[fine.clone(), m.clone()])?.remove(1)))
                         .collect::<Result<Vec<_>>>()?;
                     let metric = surface_metric(fine, formulation, method_or(method)?, points)?;
                     let flats = modes.iter().map(|m| m.control_flat()).collect();
@@ -214,7 +218,12 @@ impl ShapeModel {
                     Ok(p.project(pair[1].control_flat()))
                 })
                 .collect::<Result<_>>()?,
-            (ModelGeometry::Points { dim, grid, mean, .. }, Population::Points(sets)) => {
+            (
+                ModelGeometry::Points {
+                    dim, grid, mean, ..
+                },
+                Population::Points(sets),
+            ) => {
                 let n = mean.len() / dim;
                 sets.par_iter()
                     .enumerate()
@@ -249,7 +258,13 @@ impl ShapeModel {
             names: crate::population::names(population),
             scores: rows
                 .iter()
-                .map(|r| r.coefficients.iter().zip(&roots).map(|(c, s)| c / s).collect())
+                .map(|r| {
+                    r.coefficients
+                        .iter()
+                        .zip(&roots)
+                        .map(|(c, s)| c / s)
+                        .collect()
+                })
                 .collect(),
             residuals: rows.iter().map(|r| r.residual).collect(),
         })
@@ -463,7 +478,11 @@ impl Scores {
                 )));
             }
         }
-        if let Some(i) = self.residuals.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
+        if let Some(i) = self
+            .residuals
+            .iter()
+            .position(|r| !(r.is_finite() && *r >= 0.0))
+        {
             return Err(Error::Invalid(format!(
                 "row {i}: field \"residuals\": {} is not a distance",
                 self.residuals[i]
@@ -534,7 +553,9 @@ fn parse_npy(bytes: &[u8]) -> Result<Scores> {
 
 /// A `.csv` table with columns `b1..bM`, optionally `shape` and `residual`.
 fn parse_csv(bytes: &[u8]) -> Result<Scores> {
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(bytes);
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(bytes);
     let header = reader
         .headers()
         .map_err(|e| Error::Invalid(format!("the .csv header: {e}")))?
@@ -548,7 +569,9 @@ fn parse_csv(bytes: &[u8]) -> Result<Scores> {
             "residual" if residual_col.is_none() => residual_col = Some(c),
             b if b.starts_with('b')
                 && b[1..].parse::<usize>().is_ok_and(|m| m >= 1)
-                && !modes.iter().any(|&(m, _)| Some(m) == b[1..].parse().ok()) =>
+                && !modes
+                    .iter()
+                    .any(|&(m, _)| Some(m + 1) == b[1..].parse().ok()) =>
             {
                 modes.push((b[1..].parse::<usize>().unwrap_or(1) - 1, c));
             }

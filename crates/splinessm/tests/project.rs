@@ -10,11 +10,15 @@ mod common;
 use common::splinessm;
 use splinessm::layers::geometry::BSplineCurve;
 use splinessm::{
-    example, CovarianceOptions, CurveShape, ExampleName, Format, Formulation, Method,
-    ModelOptions, Population, SamplingScheme, Scores, ShapeModel,
+    example, CovarianceOptions, CurveShape, ExampleName, Format, Formulation, Method, ModelOptions,
+    Population, SamplingScheme, Scores, ShapeModel,
 };
 
-fn options(formulation: Formulation, method: Option<Method>, points: Option<usize>) -> ModelOptions {
+fn options(
+    formulation: Formulation,
+    method: Option<Method>,
+    points: Option<usize>,
+) -> ModelOptions {
     ModelOptions {
         covariance: CovarianceOptions {
             formulation,
@@ -45,7 +49,11 @@ fn cases() -> Vec<(String, Population, ModelOptions)> {
         }
     }
     for f in [Formulation::I, Formulation::II] {
-        out.push((format!("quarter-circles {f:?}"), points.clone(), options(f, None, None)));
+        out.push((
+            format!("quarter-circles {f:?}"),
+            points.clone(),
+            options(f, None, None),
+        ));
     }
     out
 }
@@ -84,7 +92,9 @@ fn project_and_reconstruct_are_inverse_on_the_span() {
         // Seeded scores in standard deviations, three shapes.
         let mut state = 12345u64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64) * 4.0 - 2.0
         };
         let scores = Scores {
@@ -106,7 +116,11 @@ fn project_and_reconstruct_are_inverse_on_the_span() {
         // And the training shapes are their reconstructions: the same points.
         let again = model.reconstruct(&model.project(&pop).unwrap()).unwrap();
         let (a, b) = (sampled(&pop), sampled(&again));
-        let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
         assert!(worst < 1e-10, "{name}: reconstruction differs by {worst}");
     }
 }
@@ -127,19 +141,27 @@ fn the_residual_of_a_new_shape_is_its_distance_off_the_span() {
     // |x - mean|^2 = sum_m lambda_m b_m^2 + residual^2, and |x - mean|^2 is the integral of
     // the squared distance, here by a fine mid-point sum (an independent road).
     let pop = example("line-bump", None).unwrap();
-    let Population::Curves(all) = &pop else { panic!("curves") };
+    let Population::Curves(all) = &pop else {
+        panic!("curves")
+    };
     let training = Population::Curves(all[..3].to_vec());
     let new = Population::Curves(all[3..].to_vec());
     let model = ShapeModel::fit(&training, &options(Formulation::I, None, None)).unwrap();
     let p = model.project(&new).unwrap();
     let mean = model.mean().unwrap();
-    let Population::Curves(mean) = mean else { panic!("curves") };
+    let Population::Curves(mean) = mean else {
+        panic!("curves")
+    };
     let n = 200_000;
     let integral: f64 = (0..n)
         .map(|j| {
             let u = (j as f64 + 0.5) / n as f64;
             let (x, m) = (all[3].point(u), mean[0].point(u));
-            x.iter().zip(&m).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / n as f64
+            x.iter()
+                .zip(&m)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                / n as f64
         })
         .sum();
     let explained: f64 = p.scores[0]
@@ -148,7 +170,10 @@ fn the_residual_of_a_new_shape_is_its_distance_off_the_span() {
         .map(|(b, l)| b * b * l)
         .sum();
     let r = p.residuals[0];
-    assert!(r > 1e-3 * integral.sqrt(), "the fourth shape is off the span: {r}");
+    assert!(
+        r > 1e-3 * integral.sqrt(),
+        "the fourth shape is off the span: {r}"
+    );
     let pythagoras = explained + r * r;
     assert!(
         (pythagoras - integral).abs() < 1e-8 * integral,
@@ -161,24 +186,25 @@ fn a_shape_written_on_a_finer_basis_is_the_same_shape() {
     for f in [Formulation::I, Formulation::II] {
         let pop = example("line-bump", None).unwrap();
         let model = ShapeModel::fit(&pop, &options(f, None, None)).unwrap();
-        let Population::Curves(all) = &pop else { panic!("curves") };
+        let Population::Curves(all) = &pop else {
+            panic!("curves")
+        };
         let finer: Vec<CurveShape> = all
             .iter()
             .map(|s| {
-                let curve: BSplineCurve = s.curve.refine(&[0.123, 0.5, 0.77]).unwrap();
+                let curve: BSplineCurve = s.curve.refine(&[0.123, 0.77]).unwrap();
                 CurveShape::new(s.name.clone(), curve.elevate(1), None).unwrap()
             })
             .collect();
         let p = model.project(&Population::Curves(finer)).unwrap();
         for (a, b) in p.scores.iter().zip(&model.scores) {
             for (x, y) in a.iter().zip(b) {
-                // Formulation II's rule moves with the finer breakpoints: Gauss error only.
-                let tol = if f == Formulation::I { 1e-9 } else { 1e-5 };
-                assert!((x - y).abs() < tol, "{f:?}: {x} against {y}");
+                // The shape is on the span: any metric gives its coefficients exactly.
+                assert!((x - y).abs() < 1e-9, "{f:?}: {x} against {y}");
             }
         }
         for r in &p.residuals {
-            assert!(*r < 1e-5 * size(&model), "{f:?}: residual {r}");
+            assert!(*r < 1e-9 * size(&model), "{f:?}: residual {r}");
         }
     }
 }
@@ -189,7 +215,10 @@ fn shapes_that_do_not_fit_the_model_are_refused_by_name_and_field() {
     let model = ShapeModel::fit(&curves, &ModelOptions::default()).unwrap();
     let surfaces = example("plane-bump", Some(3)).unwrap();
     let e = model.project(&surfaces).unwrap_err().to_string();
-    assert!(e.contains("the model is of curves") && e.contains("surfaces"), "{e}");
+    assert!(
+        e.contains("the model is of curves") && e.contains("surfaces"),
+        "{e}"
+    );
     let points =
         splinessm::example_population(ExampleName::QuarterCircles, Some(40), SamplingScheme::Chord)
             .unwrap();
@@ -198,7 +227,10 @@ fn shapes_that_do_not_fit_the_model_are_refused_by_name_and_field() {
         splinessm::example_population(ExampleName::QuarterCircles, Some(30), SamplingScheme::Chord)
             .unwrap();
     let e = point_model.project(&fewer).unwrap_err().to_string();
-    assert!(e.contains("shape 0") && e.contains("\"points\"") && e.contains("30 landmarks"), "{e}");
+    assert!(
+        e.contains("shape 0") && e.contains("\"points\"") && e.contains("30 landmarks"),
+        "{e}"
+    );
     let scores = Scores {
         names: Vec::new(),
         scores: vec![vec![0.0; model.n_modes() + 1]],
@@ -211,7 +243,11 @@ fn shapes_that_do_not_fit_the_model_are_refused_by_name_and_field() {
         scores: vec![vec![f64::NAN]],
         residuals: Vec::new(),
     };
-    assert!(model.reconstruct(&scores).unwrap_err().to_string().contains("mode 1"));
+    assert!(model
+        .reconstruct(&scores)
+        .unwrap_err()
+        .to_string()
+        .contains("mode 1"));
 }
 
 #[test]
@@ -228,11 +264,17 @@ fn the_scores_file_reads_back_bit_for_bit_in_every_format() {
             assert_eq!(back.residuals, scores.residuals, "{format:?}");
         }
     }
-    let e = Scores::parse(b"shape,b1,b3\na,1,2\n", Format::Csv).unwrap_err().to_string();
+    let e = Scores::parse(b"shape,b1,b3\na,1,2\n", Format::Csv)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("b2"), "{e}");
-    let e = Scores::parse(b"shape,b1,x\na,1,2\n", Format::Csv).unwrap_err().to_string();
+    let e = Scores::parse(b"shape,b1,x\na,1,2\n", Format::Csv)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("\"x\""), "{e}");
-    let e = Scores::parse(b"b1\nfoo\n", Format::Csv).unwrap_err().to_string();
+    let e = Scores::parse(b"b1\nfoo\n", Format::Csv)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("row 1") && e.contains("b1"), "{e}");
     let e = Scores::parse(br#"{"scores": [[1, 2]], "extra": 1}"#, Format::Json)
         .unwrap_err()
