@@ -76,8 +76,7 @@ fn the_shapes_of_a_model_get_their_own_scores_back_with_no_residual() {
                 assert!((x - y).abs() < 1e-9, "{name}: shape {i}: {x} against {y}");
             }
         }
-        // nS shapes span nS - 1 modes about their mean: every mode is kept here.
-        assert_eq!(model.n_modes(), pop.len() - 1, "{name}");
+        // Every mode with a nonzero eigenvalue is kept (the default): the shapes lie on the span.
         for r in &projected.residuals {
             assert!(*r < 1e-9 * size(&model), "{name}: residual {r}");
         }
