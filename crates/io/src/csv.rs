@@ -1,4 +1,7 @@
-//! Point data from a CSV table with one row per landmark (read with the `csv` crate):
+//! Point data from a table: `.csv` (comma-separated, read with the `csv` crate) or `.txt`
+//! (fields separated by white space), in one of three layouts ([`Layout`]).
+//!
+//! **Long** (the default): one row per landmark.
 //!
 //! ```text
 //! shape,x,y
@@ -8,16 +11,34 @@
 //! hand-02,0.98,0.47
 //! ```
 //!
-//! * The first column names the shape (any text: a name or an index); the others are the
-//!   coordinates, as many as the first row has (`x,y` or `x,y,z`), the same in every row.
-//! * The header is optional: the first row is a header when its second field is not a
-//!   number. Its names are used in messages only; the columns are read by position, so the
-//!   shape must come first (a header whose first column is `x`, `y` or `z` is refused).
-//! * Shapes come in the order of their first row, their points in the order of their rows.
-//!   The shapes may have different numbers of points.
-//! * Fields are trimmed; lines starting with `#` are comments; empty lines are skipped.
-//! * Point grids (surfaces) are not expressible here: use `.npy` of shape
-//!   `(nS, nu, nv, d)` or a population file.
+//! * With a header (a first row in which no field is a number), the columns are read by
+//!   name, in any order: `shape`, `x`, `y`, `z` (then `c4`, `c5`, ... for more dimensions),
+//!   case-insensitive. A column of another name is refused with its name, and so are a
+//!   column given twice, a missing `shape` and a gap (`z` without `y`).
+//! * Without a header the columns are `shape,x,y` or `shape,x,y,z` by position. A row of
+//!   more than four fields is refused as a wide table ([`CsvError::Wide`]), with a hint to
+//!   read it with a wide layout: a table of one row per shape would otherwise be read as
+//!   one point of many dimensions.
+//! * The shape column is any text (a name or an index). Shapes come in the order of their
+//!   first row, their points in the order of their rows; shapes may have different numbers
+//!   of points.
+//!
+//! **Wide** ([`Layout::Wide`], `--layout wide --dim D`): one row per shape. A row may
+//! start with the shape's name (a field that is not a number), decided by the first row of
+//! data; a first row in which no field is a number is a header and is skipped. The numbers
+//! of a row are its points' coordinates, `D` per point, in one of two orders
+//! ([`Order`]): `blocks` (the default: `x1 .. xn` then `y1 .. yn`, then `z1 .. zn`) or
+//! `interleaved` (`x1 y1 x2 y2 ...`). Rows may have different numbers of points.
+//!
+//! **Columns** ([`Layout::Columns`], `--layout columns --dim D`): one column per shape
+//! (the hands' `shapes.txt`: 40 columns, rows 1-56 the x coordinates of the landmarks and
+//! rows 57-112 the y coordinates). A first row in which no field is a number names the
+//! shapes. Every row has one field per shape; the rows are the coordinates in the same two
+//! orders: `blocks` (all x rows, then all y rows) or `interleaved`.
+//!
+//! In every layout fields are trimmed; lines starting with `#` are comments; empty lines are
+//! skipped. Point grids (surfaces) are not expressible in a table: use `.npy` of shape
+//! `(nS, nu, nv, d)` or a population file.
 //!
 //! Every error names the row (its line in the file, from 1) and the column:
 //! `row 17: column "y": not a number: "0.3x"`.
@@ -29,7 +50,59 @@ use thiserror::Error;
 
 use crate::population::{PointShape, Population};
 
-/// Why a CSV file could not be read as point data.
+/// How the numbers of a table make shapes (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// One row per landmark: `shape,x,y[,z]`.
+    #[default]
+    Long,
+    /// One row per shape, `dim` coordinates per point.
+    Wide {
+        /// The points' dimension.
+        dim: usize,
+        /// How the coordinates follow each other in a row.
+        order: Order,
+    },
+    /// One column per shape, `dim` coordinates per point.
+    Columns {
+        /// The points' dimension.
+        dim: usize,
+        /// How the coordinates follow each other down a column.
+        order: Order,
+    },
+}
+
+impl Layout {
+    /// `long`, `wide` or `columns`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Long => "long",
+            Layout::Wide { .. } => "wide",
+            Layout::Columns { .. } => "columns",
+        }
+    }
+}
+
+/// The order of the coordinates of the points of one shape in a wide table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Order {
+    /// `x1 .. xn, y1 .. yn[, z1 .. zn]`: one block per coordinate.
+    #[default]
+    Blocks,
+    /// `x1, y1[, z1], x2, y2, ...`: point after point.
+    Interleaved,
+}
+
+/// How fields are separated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Separator {
+    /// `.csv`: commas, with CSV quoting.
+    Comma,
+    /// `.txt`: runs of spaces and tabs.
+    Whitespace,
+}
+
+/// Why a table could not be read as point data.
 #[derive(Debug, Error)]
 pub enum CsvError {
     /// The file could not be opened or read.
@@ -41,16 +114,16 @@ pub enum CsvError {
         #[source]
         source: std::io::Error,
     },
-    /// The CSV itself is malformed (bad quoting, invalid UTF-8).
+    /// The table itself is malformed (bad quoting, invalid UTF-8).
     #[error("row {row}: {message}")]
     Syntax {
         /// The line, from 1 (0 when unknown).
         row: u64,
-        /// The CSV reader's message.
+        /// The reader's message.
         message: String,
     },
-    /// No landmark rows.
-    #[error("no landmark rows: the file needs rows shape,x,y[,z]")]
+    /// No rows of data.
+    #[error("no rows of points: the file needs rows shape,x,y[,z]")]
     Empty,
     /// A row with fewer than two columns.
     #[error("row {row}: {found} column(s): a landmark row is shape,x,y[,z]")]
@@ -67,22 +140,83 @@ pub enum CsvError {
         row: u64,
         /// The number of columns found.
         found: usize,
-        /// The first landmark row.
+        /// The first row.
         first_row: u64,
         /// Its number of columns.
         expected: usize,
     },
-    /// A header whose first column is a coordinate, so the shape column is missing or not
-    /// first.
+    /// A header column that is none of `shape`, `x`, `y`, `z`, `c4`, ...
     #[error(
-        "row {row}: the header's first column is {name:?}: the first column must name the \
-         shape (shape,x,y[,z])"
+        "row {row}: unknown column {name:?}: a table of landmarks has the columns shape, x, \
+         y and z (c4, c5, ... beyond three dimensions), in any order"
     )]
-    ShapeColumn {
+    UnknownColumn {
         /// The header's line.
         row: u64,
-        /// The name found.
+        /// The column's name.
         name: String,
+    },
+    /// A header column given twice.
+    #[error("row {row}: column {name:?} is given twice")]
+    DuplicateColumn {
+        /// The header's line.
+        row: u64,
+        /// The column's name.
+        name: String,
+    },
+    /// A header without a column it needs.
+    #[error("row {row}: the header has no column {name:?}{}", after.as_ref().map_or(String::new(), |a| format!(" but has {a:?}")))]
+    MissingColumn {
+        /// The header's line.
+        row: u64,
+        /// The column missing: `shape`, or a coordinate before one that is there.
+        name: String,
+        /// The coordinate column that is there though `name` is not.
+        after: Option<String>,
+    },
+    /// A headerless row of more than four fields in the long layout: most likely a table of
+    /// one row (or one column) per shape.
+    #[error(
+        "row {row}: {found} fields, but a table of landmarks has one row per point, \
+         shape,x,y[,z]: this looks like a wide table of one shape per row (or per column); \
+         read it with the wide layout (--layout wide --dim D, or --layout columns --dim D \
+         for one shape per column), or give it a header shape,x,y,z,c4,... for points of \
+         more than three dimensions"
+    )]
+    Wide {
+        /// The line, from 1.
+        row: u64,
+        /// The number of fields found.
+        found: usize,
+    },
+    /// A wide layout of dimension 0.
+    #[error("the {layout} layout needs a dimension of at least 1")]
+    NoDimension {
+        /// `wide` or `columns`.
+        layout: &'static str,
+    },
+    /// A row of a wide table whose numbers are not whole points.
+    #[error(
+        "row {row}: {count} numbers, which is not a whole number of points of dimension {dim}"
+    )]
+    NotWholePoints {
+        /// The line, from 1.
+        row: u64,
+        /// The numbers in the row.
+        count: usize,
+        /// The dimension asked for.
+        dim: usize,
+    },
+    /// A table of one column per shape whose rows are not whole points.
+    #[error(
+        "{count} rows of numbers, which is not a whole number of points of dimension {dim} \
+         (one shape per column: the rows are the coordinates)"
+    )]
+    NotWholeRows {
+        /// The rows of numbers.
+        count: usize,
+        /// The dimension asked for.
+        dim: usize,
     },
     /// An empty shape field.
     #[error("row {row}: column {column:?}: empty: every row names its shape")]
@@ -97,7 +231,8 @@ pub enum CsvError {
     NotANumber {
         /// The line, from 1.
         row: u64,
-        /// The column's name (from the header, or `x`, `y`, `z`, `c4`, ...).
+        /// The column's name (from the header; `x`, `y`, `z`, `c4`, ... without one; the
+        /// field's position from 1 in a wide table).
         column: String,
         /// The text found.
         value: String,
@@ -127,22 +262,35 @@ pub enum CsvError {
     },
 }
 
-/// Reads the CSV file at `path` as a points population (see the module docs).
+/// Reads the CSV file at `path` as a points population in the long layout (see the module
+/// docs).
 ///
 /// # Errors
 /// [`CsvError::Read`] when the file cannot be read, and every error of
 /// [`parse_csv_points`].
 pub fn read_csv_points(path: impl AsRef<Path>) -> Result<Population, CsvError> {
+    read_table(path, Separator::Comma, Layout::Long)
+}
+
+/// Reads the table at `path`, its fields separated by `separator`, in `layout`.
+///
+/// # Errors
+/// [`CsvError::Read`] when the file cannot be read, and every error of [`parse_table`].
+pub fn read_table(
+    path: impl AsRef<Path>,
+    separator: Separator,
+    layout: Layout,
+) -> Result<Population, CsvError> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|source| CsvError::Read {
         path: path.to_owned(),
         source,
     })?;
-    parse_csv_points(&bytes)
+    parse_table(&bytes, separator, layout)
 }
 
-/// The default name of coordinate column `k` (from 0): `x`, `y`, `z`, then `c4`, `c5`, ...
-fn coordinate_name(k: usize) -> String {
+/// The name of coordinate column `k` (from 0): `x`, `y`, `z`, then `c4`, `c5`, ...
+pub fn coordinate_name(k: usize) -> String {
     match k {
         0 => "x".into(),
         1 => "y".into(),
@@ -151,7 +299,21 @@ fn coordinate_name(k: usize) -> String {
     }
 }
 
-/// Reads CSV text (bytes, UTF-8) as a points population (see the module docs).
+/// The coordinate (from 0) a header column names, if it names one.
+fn coordinate_of(name: &str) -> Option<usize> {
+    match name {
+        "x" => Some(0),
+        "y" => Some(1),
+        "z" => Some(2),
+        _ => {
+            let k: usize = name.strip_prefix('c')?.parse().ok()?;
+            (k >= 4 && name[1..] == k.to_string()).then(|| k - 1)
+        }
+    }
+}
+
+/// Reads CSV text (bytes, UTF-8) as a points population in the long layout (see the module
+/// docs).
 ///
 /// ```
 /// let text = "shape,x,y\na,0,0\na,1,0\nb,0,1\nb,1,1.5\n";
@@ -159,25 +321,76 @@ fn coordinate_name(k: usize) -> String {
 /// let splinessm_io::Population::Points(shapes) = population else { unreachable!() };
 /// assert_eq!(shapes[1].name.as_deref(), Some("b"));
 /// assert_eq!(shapes[1].points, vec![vec![0.0, 1.0], vec![1.0, 1.5]]);
+/// // Columns are read by name: y before x is the same table.
+/// let swapped = splinessm_io::parse_csv_points(b"y,shape,x\n0,a,0\n0,a,1\n1,b,0\n1.5,b,1\n");
+/// assert_eq!(swapped.unwrap(), splinessm_io::parse_csv_points(text.as_bytes()).unwrap());
 /// let err = splinessm_io::parse_csv_points(b"shape,x,y\na,0,0\na,1,zero\n").unwrap_err();
 /// assert_eq!(err.to_string(), "row 3: column \"y\": not a number: \"zero\"");
 /// ```
 ///
 /// # Errors
-/// [`CsvError`]: malformed CSV, no rows, rows of too few or of differing columns, an empty
-/// shape field, or a coordinate that is not a finite number.
+/// As [`parse_table`].
 pub fn parse_csv_points(bytes: &[u8]) -> Result<Population, CsvError> {
+    parse_table(bytes, Separator::Comma, Layout::Long)
+}
+
+/// Reads a table (bytes, UTF-8) as a points population (see the module docs).
+///
+/// ```
+/// use splinessm_io::{parse_table, Layout, Order, Population, Separator};
+/// // Two shapes of two 2-D points, one shape per row, x block then y block.
+/// let wide = Layout::Wide { dim: 2, order: Order::Blocks };
+/// let pop = parse_table(b"a 0 1 10 11\nb 2 3 12 13\n", Separator::Whitespace, wide).unwrap();
+/// let Population::Points(s) = &pop else { unreachable!() };
+/// assert_eq!(s[1].name.as_deref(), Some("b"));
+/// assert_eq!(s[1].points, vec![vec![2.0, 12.0], vec![3.0, 13.0]]);
+/// // The same shapes, one per column.
+/// let columns = Layout::Columns { dim: 2, order: Order::Blocks };
+/// let text = b"a,b\n0,2\n1,3\n10,12\n11,13\n";
+/// assert_eq!(parse_table(text, Separator::Comma, columns).unwrap(), pop);
+/// ```
+///
+/// # Errors
+/// [`CsvError`]: a malformed table, no rows, rows of too few or of differing columns, an
+/// unknown, repeated or missing header column, a headerless row of more than four fields in
+/// the long layout, rows that are not whole points, an empty shape field, or a coordinate
+/// that is not a finite number.
+pub fn parse_table(
+    bytes: &[u8],
+    separator: Separator,
+    layout: Layout,
+) -> Result<Population, CsvError> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let records = match separator {
+        Separator::Comma => comma_records(bytes)?,
+        Separator::Whitespace => whitespace_records(bytes)?,
+    };
+    let shapes = match layout {
+        Layout::Long => long(&records)?,
+        Layout::Wide { dim, order } => wide(&records, dim, order)?,
+        Layout::Columns { dim, order } => columns(&records, dim, order)?,
+    };
+    if shapes.is_empty() {
+        return Err(CsvError::Empty);
+    }
+    Ok(Population::Points(shapes))
+}
+
+/// One row of a table: its line (from 1) and its trimmed fields.
+struct Record {
+    row: u64,
+    fields: Vec<String>,
+}
+
+/// The non-empty records of CSV text.
+fn comma_records(bytes: &[u8]) -> Result<Vec<Record>, CsvError> {
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
         .trim(::csv::Trim::All)
         .comment(Some(b'#'))
         .from_reader(bytes);
-    let mut names: Option<Vec<String>> = None;
-    let mut first: Option<(u64, usize)> = None;
-    let mut index: HashMap<String, usize> = HashMap::new();
-    let mut shapes: Vec<PointShape> = Vec::new();
+    let mut out = Vec::new();
     for (k, record) in reader.records().enumerate() {
         let record = record.map_err(|e| CsvError::Syntax {
             row: e.position().map_or(0, |p| record_line(bytes, p)),
@@ -189,45 +402,34 @@ pub fn parse_csv_points(bytes: &[u8]) -> Result<Population, CsvError> {
         if record.iter().all(str::is_empty) {
             continue;
         }
-        if record.len() < 2 {
-            return Err(CsvError::TooFewColumns {
-                row,
-                found: record.len(),
-            });
-        }
-        let Some((first_row, expected)) = first else {
-            first = Some((row, record.len()));
-            if record[1].parse::<f64>().is_err() {
-                let header: Vec<String> = record.iter().map(str::to_owned).collect();
-                if ["x", "y", "z"].contains(&header[0].to_ascii_lowercase().as_str()) {
-                    let name = header[0].clone();
-                    return Err(CsvError::ShapeColumn { row, name });
-                }
-                names = Some(header);
-                continue;
-            }
-            names = Some(
-                std::iter::once("shape".to_owned())
-                    .chain((0..record.len() - 1).map(coordinate_name))
-                    .collect(),
-            );
-            push_row(&record, row, names.as_deref(), &mut index, &mut shapes)?;
-            continue;
-        };
-        if record.len() != expected {
-            return Err(CsvError::Ragged {
-                row,
-                found: record.len(),
-                first_row,
-                expected,
-            });
-        }
-        push_row(&record, row, names.as_deref(), &mut index, &mut shapes)?;
+        out.push(Record {
+            row,
+            fields: record.iter().map(str::to_owned).collect(),
+        });
     }
-    if shapes.is_empty() {
-        return Err(CsvError::Empty);
-    }
-    Ok(Population::Points(shapes))
+    Ok(out)
+}
+
+/// The non-empty, non-comment lines of white-space separated text.
+fn whitespace_records(bytes: &[u8]) -> Result<Vec<Record>, CsvError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let good = &bytes[..e.valid_up_to()];
+        CsvError::Syntax {
+            row: 1 + good.iter().filter(|&&b| b == b'\n').count() as u64,
+            message: "not UTF-8 text".into(),
+        }
+    })?;
+    Ok(text
+        .lines()
+        .enumerate()
+        .filter_map(|(k, line)| {
+            let line = line.trim();
+            (!line.is_empty() && !line.starts_with('#')).then(|| Record {
+                row: k as u64 + 1,
+                fields: line.split_whitespace().map(str::to_owned).collect(),
+            })
+        })
+        .collect())
 }
 
 /// The line (from 1) a record starts on. The reader's position is where it started to look
@@ -249,65 +451,261 @@ fn record_line(bytes: &[u8], position: &::csv::Position) -> u64 {
     line
 }
 
-/// Adds one landmark row to its shape.
-fn push_row(
-    record: &::csv::StringRecord,
-    row: u64,
-    names: Option<&[String]>,
-    index: &mut HashMap<String, usize>,
-    shapes: &mut Vec<PointShape>,
-) -> Result<(), CsvError> {
-    let column = |k: usize| -> String {
-        names
-            .and_then(|n| n.get(k).cloned())
-            .filter(|n| !n.is_empty())
-            .unwrap_or_else(|| {
-                if k == 0 {
-                    "shape".into()
-                } else {
-                    coordinate_name(k - 1)
-                }
-            })
-    };
-    let shape = &record[0];
-    if shape.is_empty() {
-        return Err(CsvError::EmptyShape {
+/// Whether `field` reads as a number (finite or not).
+fn is_number(field: &str) -> bool {
+    field.parse::<f64>().is_ok()
+}
+
+/// Whether a record is a header: none of its fields is a number.
+fn is_header(record: &Record) -> bool {
+    !record.fields.iter().any(|f| is_number(f))
+}
+
+/// The coordinate in `field`, checked.
+fn number(field: &str, row: u64, column: impl Fn() -> String) -> Result<f64, CsvError> {
+    let value = field.parse::<f64>().map_err(|_| CsvError::NotANumber {
+        row,
+        column: column(),
+        value: field.to_owned(),
+    })?;
+    if !value.is_finite() {
+        return Err(CsvError::NotFinite {
             row,
-            column: column(0),
+            column: column(),
+            value: field.to_owned(),
         });
     }
-    let mut point = Vec::with_capacity(record.len() - 1);
-    for (k, field) in record.iter().enumerate().skip(1) {
-        let value = field.parse::<f64>().map_err(|_| CsvError::NotANumber {
+    if value.abs() > crate::MAX_COORDINATE {
+        return Err(CsvError::TooLarge {
             row,
-            column: column(k),
+            column: column(),
             value: field.to_owned(),
-        })?;
-        if !value.is_finite() {
-            return Err(CsvError::NotFinite {
-                row,
-                column: column(k),
-                value: field.to_owned(),
-            });
-        }
-        if value.abs() > crate::MAX_COORDINATE {
-            return Err(CsvError::TooLarge {
-                row,
-                column: column(k),
-                value: field.to_owned(),
-            });
-        }
-        point.push(value);
+        });
     }
-    let next = shapes.len();
-    let at = *index.entry(shape.to_owned()).or_insert(next);
-    if at == next {
+    Ok(value)
+}
+
+/// The long layout: one row per landmark.
+fn long(records: &[Record]) -> Result<Vec<PointShape>, CsvError> {
+    let Some(first) = records.first() else {
+        return Ok(Vec::new());
+    };
+    if first.fields.len() < 2 {
+        return Err(CsvError::TooFewColumns {
+            row: first.row,
+            found: first.fields.len(),
+        });
+    }
+    // Where the shape and each coordinate are, and the columns' names.
+    let (shape_at, coordinate_at, names, data) = if is_header(first) {
+        let (shape_at, coordinate_at) = header_columns(first)?;
+        (shape_at, coordinate_at, first.fields.clone(), &records[1..])
+    } else {
+        let n = first.fields.len();
+        if n > 4 {
+            return Err(CsvError::Wide {
+                row: first.row,
+                found: n,
+            });
+        }
+        let names = std::iter::once("shape".to_owned())
+            .chain((0..n - 1).map(coordinate_name))
+            .collect();
+        (0, (1..n).collect(), names, records)
+    };
+    let expected = names.len();
+    let first_row = first.row;
+    let mut index: HashMap<&str, usize> = HashMap::new();
+    let mut shapes: Vec<PointShape> = Vec::new();
+    for record in data {
+        let row = record.row;
+        if record.fields.len() != expected {
+            if record.fields.len() < 2 {
+                return Err(CsvError::TooFewColumns {
+                    row,
+                    found: record.fields.len(),
+                });
+            }
+            return Err(CsvError::Ragged {
+                row,
+                found: record.fields.len(),
+                first_row,
+                expected,
+            });
+        }
+        let shape = record.fields[shape_at].as_str();
+        if shape.is_empty() {
+            return Err(CsvError::EmptyShape {
+                row,
+                column: names[shape_at].clone(),
+            });
+        }
+        let point = coordinate_at
+            .iter()
+            .map(|&k| number(&record.fields[k], row, || names[k].clone()))
+            .collect::<Result<Vec<f64>, _>>()?;
+        let next = shapes.len();
+        let at = *index.entry(shape).or_insert(next);
+        if at == next {
+            shapes.push(PointShape {
+                name: Some(shape.to_owned()),
+                points: Vec::new(),
+                grid: None,
+            });
+        }
+        shapes[at].points.push(point);
+    }
+    Ok(shapes)
+}
+
+/// The shape column and the column of each coordinate (in coordinate order) of a header.
+fn header_columns(header: &Record) -> Result<(usize, Vec<usize>), CsvError> {
+    let row = header.row;
+    let mut shape_at = None;
+    let mut by_coordinate: HashMap<usize, usize> = HashMap::new();
+    for (k, name) in header.fields.iter().enumerate() {
+        let lower = name.to_ascii_lowercase();
+        let taken = if lower == "shape" {
+            shape_at.replace(k).is_some()
+        } else if let Some(c) = coordinate_of(&lower) {
+            by_coordinate.insert(c, k).is_some()
+        } else {
+            return Err(CsvError::UnknownColumn {
+                row,
+                name: name.clone(),
+            });
+        };
+        if taken {
+            return Err(CsvError::DuplicateColumn {
+                row,
+                name: name.clone(),
+            });
+        }
+    }
+    let missing = |name: String, after: Option<String>| CsvError::MissingColumn { row, name, after };
+    let Some(shape_at) = shape_at else {
+        return Err(missing("shape".into(), None));
+    };
+    let dim = by_coordinate.keys().max().map_or(0, |&c| c + 1);
+    if dim == 0 {
+        return Err(missing("x".into(), None));
+    }
+    let mut coordinate_at = Vec::with_capacity(dim);
+    for c in 0..dim {
+        match by_coordinate.get(&c) {
+            Some(&k) => coordinate_at.push(k),
+            None => {
+                let last = header.fields[by_coordinate[&(dim - 1)]].clone();
+                return Err(missing(coordinate_name(c), Some(last)));
+            }
+        }
+    }
+    Ok((shape_at, coordinate_at))
+}
+
+/// Point `j` of `n` in `values` (`n * dim` of them) in `order`.
+fn point_of(values: &[f64], n: usize, dim: usize, j: usize, order: Order) -> Vec<f64> {
+    (0..dim)
+        .map(|c| match order {
+            Order::Blocks => values[c * n + j],
+            Order::Interleaved => values[j * dim + c],
+        })
+        .collect()
+}
+
+/// The wide layout: one row per shape.
+fn wide(records: &[Record], dim: usize, order: Order) -> Result<Vec<PointShape>, CsvError> {
+    if dim == 0 {
+        return Err(CsvError::NoDimension { layout: "wide" });
+    }
+    let data = match records.first() {
+        Some(first) if is_header(first) => &records[1..],
+        _ => records,
+    };
+    let named = data.first().is_some_and(|r| !is_number(&r.fields[0]));
+    let skip = usize::from(named);
+    let mut shapes = Vec::with_capacity(data.len());
+    for record in data {
+        let row = record.row;
+        let fields = &record.fields[skip.min(record.fields.len())..];
+        let values = fields
+            .iter()
+            .enumerate()
+            .map(|(k, f)| number(f, row, || (k + skip + 1).to_string()))
+            .collect::<Result<Vec<f64>, _>>()?;
+        if values.is_empty() || values.len() % dim != 0 {
+            return Err(CsvError::NotWholePoints {
+                row,
+                count: values.len(),
+                dim,
+            });
+        }
+        let name = named.then(|| record.fields[0].clone());
+        if name.as_deref() == Some("") {
+            return Err(CsvError::EmptyShape {
+                row,
+                column: "1".into(),
+            });
+        }
+        let n = values.len() / dim;
         shapes.push(PointShape {
-            name: Some(shape.to_owned()),
-            points: Vec::new(),
+            name,
+            points: (0..n).map(|j| point_of(&values, n, dim, j, order)).collect(),
             grid: None,
         });
     }
-    shapes[at].points.push(point);
-    Ok(())
+    Ok(shapes)
+}
+
+/// The columns layout: one column per shape.
+fn columns(records: &[Record], dim: usize, order: Order) -> Result<Vec<PointShape>, CsvError> {
+    if dim == 0 {
+        return Err(CsvError::NoDimension { layout: "columns" });
+    }
+    let Some(first) = records.first() else {
+        return Ok(Vec::new());
+    };
+    let (names, data) = if is_header(first) {
+        (Some(&first.fields), &records[1..])
+    } else {
+        (None, records)
+    };
+    let expected = first.fields.len();
+    if let Some(r) = data.iter().find(|r| r.fields.len() != expected) {
+        return Err(CsvError::Ragged {
+            row: r.row,
+            found: r.fields.len(),
+            first_row: first.row,
+            expected,
+        });
+    }
+    if data.is_empty() {
+        return Ok(Vec::new());
+    }
+    if data.len() % dim != 0 {
+        return Err(CsvError::NotWholeRows {
+            count: data.len(),
+            dim,
+        });
+    }
+    let column = |s: usize| -> String {
+        names.map_or_else(|| (s + 1).to_string(), |n| n[s].clone())
+    };
+    // Column by column: the values of shape s are data[.][s].
+    let mut values = vec![Vec::with_capacity(data.len()); expected];
+    for record in data {
+        for (s, field) in record.fields.iter().enumerate() {
+            values[s].push(number(field, record.row, || column(s))?);
+        }
+    }
+    let n = data.len() / dim;
+    Ok(values
+        .iter()
+        .enumerate()
+        .map(|(s, v)| PointShape {
+            name: names.map(|n| n[s].clone()),
+            points: (0..n).map(|j| point_of(v, n, dim, j, order)).collect(),
+            grid: None,
+        })
+        .collect())
 }

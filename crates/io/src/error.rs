@@ -116,6 +116,9 @@ pub enum PopulationError {
     /// lists of different lengths as `.npy`, grids as `.csv`).
     #[error("{0}")]
     Format(String),
+    /// The file's extension names no format that can be written.
+    #[error(transparent)]
+    UnknownFormat(#[from] crate::format::FormatError),
     /// The file is not UTF-8 text (JSON must be).
     #[error("not UTF-8 text at line {line} column {column}: JSON files must be UTF-8")]
     Utf8 {

@@ -11,8 +11,12 @@
 //!   [`Population`]; every error names the shape (index and name) and the field:
 //!   `shape 3 ("hand-04"): field "knots": knots decrease at index 4: 0.5 is followed by 0.25`.
 //! * [`write_population`] / [`write_population_to`] write one that reads back equal.
-//! * [`read_points`] / [`read_input`] read point data by extension: a numpy `.npy` array
-//!   ([`read_npy_points`]), a CSV landmark table ([`read_csv_points`]) or a population file.
+//! * [`read_points`] / [`read_input`] / [`read_input_with`] read by extension
+//!   ([`Format`]): a population file, a numpy `.npy` array ([`read_npy_points`]), or a
+//!   table of points, `.csv` or `.txt`, one row per landmark, per shape or one column per
+//!   shape ([`parse_table`], [`Layout`]); any other extension is refused with the list.
+//! * [`write_population_as`] / [`save_population`] write by extension: the population
+//!   file, `.npy`, `.csv`, and the 3-D formats `.vtk`, `.vtp` and `.ply` ([`write_mesh`]).
 //!
 //! Knots given on a range other than `[0, 1]` are mapped affinely onto `[0, 1]` when read
 //! ([`unit_knots`]): the geometry is unchanged, only the parameter is rescaled, and a file
@@ -35,8 +39,10 @@
 mod csv;
 mod duplicates;
 mod error;
+mod format;
 mod json;
 mod locate;
+mod mesh;
 mod npy;
 mod points;
 mod population;
@@ -50,10 +56,15 @@ mod write;
 /// coefficients are mapped onto `[0, 1]` and are not bound by it.
 pub const MAX_COORDINATE: f64 = 1e100;
 
-pub use csv::{parse_csv_points, read_csv_points, CsvError};
+pub use csv::{
+    coordinate_name, parse_csv_points, parse_table, read_csv_points, read_table, CsvError, Layout,
+    Order, Separator,
+};
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 pub use npy::{parse_npy_points, read_npy_points, NpyError};
-pub use points::{read_input, read_points, PointsError, PointsFormat};
+pub use format::{list as list_formats, Direction, Format, FormatError};
+pub use mesh::{write_mesh, MeshOptions};
+pub use points::{read_input, read_input_with, read_points, PointsError, ReadOptions};
 pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
 pub use read::{parse_population, population_from_json, read_population};
 pub use save::{save_population, write_atomic, write_population_as};

@@ -1,50 +1,35 @@
-//! Reading point data in any of the formats users have, chosen by the file's extension:
+//! Reading a population in any of the formats users have, chosen by the file's extension:
 //!
 //! | extension | format | reader |
 //! |---|---|---|
+//! | `.json` | the population file (curves, surfaces or points) | [`crate::read_population`] |
 //! | `.npy` | numpy array `(nS, nP, d)` or `(nS, nu, nv, d)`, float64/float32 | [`crate::read_npy_points`] |
-//! | `.csv` | one row per landmark, `shape,x,y[,z]` | [`crate::read_csv_points`] |
-//! | anything else (`.json`) | the population file, `"type": "points"` | [`crate::read_population`] |
+//! | `.csv` | a table of points, by default one row per landmark `shape,x,y[,z]` | [`crate::parse_table`] |
+//! | `.txt` | the same tables with fields separated by white space | [`crate::parse_table`] |
 //!
+//! Any other extension (or none) is refused with that list ([`crate::FormatError`]).
 //! [`read_points`] wants point data; [`read_input`] takes any population (curves and
-//! surfaces from a population file, points from any of the three), which is what a command
-//! that accepts every kind of population reads.
+//! surfaces from a population file, points from any of the four), which is what a command
+//! that accepts every kind of population reads. [`ReadOptions::layout`] says how a table
+//! makes shapes (one row per landmark, per shape, or one column per shape).
 
 use std::path::Path;
 
 use thiserror::Error;
 
-use crate::csv::{read_csv_points, CsvError};
+use crate::csv::{read_table, CsvError, Layout, Separator};
 use crate::error::{PopulationError, ShapeKind};
+use crate::format::{Format, FormatError};
 use crate::npy::{read_npy_points, NpyError};
 use crate::population::Population;
 use crate::read::read_population;
 
-/// The file formats of point data, by extension.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum PointsFormat {
-    /// The population file (JSON): every extension other than the two below.
-    Json,
-    /// A numpy `.npy` array.
-    Npy,
-    /// A `.csv` landmark table.
-    Csv,
-}
-
-impl PointsFormat {
-    /// The format of `path` by its extension (case-insensitive): `.npy`, `.csv`, else JSON.
-    pub fn of_path(path: &Path) -> Self {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref()
-        {
-            Some("npy") => Self::Npy,
-            Some("csv") => Self::Csv,
-            _ => Self::Json,
-        }
-    }
+/// How a file is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ReadOptions {
+    /// How the numbers of a `.csv` or `.txt` table make shapes (see [`crate::parse_table`]);
+    /// only [`Layout::Long`] for the other formats.
+    pub layout: Layout,
 }
 
 /// Why point data could not be read.
@@ -56,9 +41,23 @@ pub enum PointsError {
     /// The `.npy` file could not be read as point data.
     #[error(transparent)]
     Npy(#[from] NpyError),
-    /// The `.csv` file could not be read as point data.
+    /// The `.csv` or `.txt` file could not be read as point data.
     #[error(transparent)]
     Csv(#[from] CsvError),
+    /// The file's extension names no format that is read.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// A table layout for a file that is not a table.
+    #[error(
+        "the {layout} layout is for tables (.csv, .txt), not for {format} files",
+        layout = layout.name()
+    )]
+    LayoutNotTable {
+        /// The layout asked for.
+        layout: Layout,
+        /// The file's format.
+        format: Format,
+    },
     /// A population file of curves or surfaces where points are needed.
     #[error(
         "the population holds {}s, not point sets: this needs \"type\": \"points\"",
@@ -71,36 +70,75 @@ pub enum PointsError {
 }
 
 impl PointsError {
-    /// Whether the error is that the file could not be read at all (its message then names
-    /// the path already).
+    /// Whether the error is that the file could not be read at all, or not in the format
+    /// its extension names (its message then names the path already).
     pub fn is_read(&self) -> bool {
         matches!(
             self,
             Self::Population(PopulationError::Read { .. })
                 | Self::Npy(NpyError::Read { .. })
                 | Self::Csv(CsvError::Read { .. })
+                | Self::Format(_)
         )
     }
 }
 
-/// Reads any population: a population file of any type, or point data from `.npy` or
-/// `.csv` (see the module docs). Every population it returns passes
-/// [`Population::validate`].
+/// Reads any population: a population file of any type, or point data from `.npy`, `.csv`
+/// or `.txt` (see the module docs), tables in the long layout. Every population it returns
+/// passes [`Population::validate`].
 ///
 /// # Errors
-/// The reader's error, as a [`PointsError`].
+/// As [`read_input_with`].
 pub fn read_input(path: impl AsRef<Path>) -> Result<Population, PointsError> {
+    read_input_with(path, &ReadOptions::default())
+}
+
+/// Reads any population as [`read_input`] does, tables in the layout of `options`.
+///
+/// ```
+/// use splinessm_io::{read_input_with, Layout, Order, Population, ReadOptions};
+/// let dir = tempfile::tempdir().unwrap();
+/// // One shape per row, x block then y block: a long-layout reader refuses it.
+/// let path = dir.path().join("wide.csv");
+/// std::fs::write(&path, "0,1,2,10,11,12\n5,6,7,15,16,17\n").unwrap();
+/// let err = splinessm_io::read_input(&path).unwrap_err().to_string();
+/// assert!(err.contains("looks like a wide table"), "{err}");
+/// let layout = Layout::Wide { dim: 2, order: Order::Blocks };
+/// let pop = read_input_with(&path, &ReadOptions { layout }).unwrap();
+/// let Population::Points(s) = pop else { unreachable!() };
+/// assert_eq!(s[1].points, vec![vec![5.0, 15.0], vec![6.0, 16.0], vec![7.0, 17.0]]);
+/// // An extension that names no format is refused with the list of those that are.
+/// let err = splinessm_io::read_input(dir.path().join("pop.dat")).unwrap_err().to_string();
+/// assert!(err.ends_with("one of .json, .npy, .csv or .txt"), "{err}");
+/// ```
+///
+/// # Errors
+/// [`PointsError::Format`] for an extension that names no format that is read,
+/// [`PointsError::LayoutNotTable`] for a wide layout asked of a `.json` or `.npy` file, and
+/// the reader's error.
+pub fn read_input_with(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+) -> Result<Population, PointsError> {
     let path = path.as_ref();
-    let population = match PointsFormat::of_path(path) {
-        PointsFormat::Json => return Ok(read_population(path)?),
-        PointsFormat::Npy => read_npy_points(path)?,
-        PointsFormat::Csv => read_csv_points(path)?,
+    let format = Format::for_input(path)?;
+    if options.layout != Layout::Long && !matches!(format, Format::Csv | Format::Txt) {
+        return Err(PointsError::LayoutNotTable {
+            layout: options.layout,
+            format,
+        });
+    }
+    let population = match format {
+        Format::Npy => read_npy_points(path)?,
+        Format::Csv => read_table(path, Separator::Comma, options.layout)?,
+        Format::Txt => read_table(path, Separator::Whitespace, options.layout)?,
+        _ => return Ok(read_population(path)?),
     };
     population.validate()?;
     Ok(population)
 }
 
-/// Reads point data from a `.npy`, `.csv` or population file (see the module docs).
+/// Reads point data from a `.npy`, `.csv`, `.txt` or population file (see the module docs).
 ///
 /// ```
 /// use splinessm_io::{read_points, PointsError, Population, ShapeKind};

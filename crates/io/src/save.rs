@@ -2,12 +2,14 @@
 //!
 //! | extension | what is written |
 //! |---|---|
+//! | `.json` | the population file ([`crate::write_population_to`]) |
 //! | `.npy` | point data only: a float64 array `(nS, nP, d)`, or `(nS, nu, nv, d)` for grids, C order |
 //! | `.csv` | point data only (no grids): a header `shape,x,y[,z]` and one row per landmark |
-//! | anything else (`.json`) | the population file ([`crate::write_population_to`]) |
+//! | `.vtk`, `.vtp`, `.ply` | 3-D geometry: curves as polylines, surfaces as meshes, points with their index ([`crate::write_mesh`]) |
 //!
-//! Every writer validates the population first, so what is written reads back to the same
-//! population (names are lost in `.npy`, which has none).
+//! Any other extension is refused with that list ([`crate::FormatError`]). Every writer
+//! validates the population first, so what is written in `.json`, `.npy` and `.csv` reads
+//! back to the same population (names are lost in `.npy`, which has none).
 
 use std::io::Write;
 use std::path::Path;
@@ -15,7 +17,8 @@ use std::path::Path;
 use npyz::WriterBuilder;
 
 use crate::error::PopulationError;
-use crate::points::PointsFormat;
+use crate::format::Format;
+use crate::mesh::{write_mesh, MeshOptions};
 use crate::population::Population;
 use crate::write::write_population_to;
 
@@ -24,15 +27,26 @@ use crate::write::write_population_to;
 /// # Errors
 /// [`PopulationError`] when the population is not valid, when `.npy`/`.csv` is asked for
 /// curves or surfaces (or `.csv` for grids), when the point lists differ in length for
-/// `.npy`, or when writing fails.
+/// `.npy`, when a format is asked for that is read only (`.txt`), or when writing fails;
+/// the errors of [`write_mesh`] (with [`MeshOptions::default`]) for the 3-D formats.
 pub fn write_population_as<W: Write>(
     mut out: W,
     population: &Population,
-    format: PointsFormat,
+    format: Format,
 ) -> Result<(), PopulationError> {
     population.validate()?;
-    if format == PointsFormat::Json {
-        return write_population_to(out, population);
+    match format {
+        Format::Json => return write_population_to(out, population),
+        Format::Vtk | Format::Vtp | Format::Ply => {
+            return write_mesh(out, population, format, &MeshOptions::default())
+        }
+        Format::Txt => {
+            return Err(PopulationError::Format(format!(
+                ".txt tables are read, not written: write one of {}",
+                crate::format::list(Format::OUTPUT)
+            )))
+        }
+        Format::Npy | Format::Csv => {}
     }
     let Population::Points(shapes) = population else {
         return Err(PopulationError::Format(format!(
@@ -44,7 +58,7 @@ pub fn write_population_as<W: Write>(
     let dim = population.dim();
     let io = PopulationError::Write;
     match format {
-        PointsFormat::Npy => {
+        Format::Npy => {
             let n = shapes[0].points.len();
             if let Some(i) = shapes.iter().position(|s| s.points.len() != n) {
                 return Err(PopulationError::Format(format!(
@@ -84,7 +98,7 @@ pub fn write_population_as<W: Write>(
             }
             npy.finish().map_err(io)?;
         }
-        PointsFormat::Csv => {
+        Format::Csv => {
             if shapes.iter().any(|s| s.grid.is_some()) {
                 return Err(PopulationError::Format(
                     "point grids (surface samples) cannot be written as .csv: use .npy or .json"
@@ -117,8 +131,7 @@ pub fn write_population_as<W: Write>(
             let mut w = csv::Writer::from_writer(&mut out);
             let csv_err = |e: csv::Error| PopulationError::Write(std::io::Error::other(e));
             let mut header = vec!["shape".to_string()];
-            header.extend(["x", "y", "z"].iter().take(dim).map(|s| s.to_string()));
-            header.extend((3..dim).map(|c| format!("x{c}")));
+            header.extend((0..dim).map(crate::csv::coordinate_name));
             w.write_record(&header).map_err(csv_err)?;
             for (s, name) in shapes.iter().zip(&names) {
                 for p in &s.points {
@@ -129,7 +142,9 @@ pub fn write_population_as<W: Write>(
             }
             w.flush().map_err(io)?;
         }
-        PointsFormat::Json => unreachable!("handled above"),
+        Format::Json | Format::Txt | Format::Vtk | Format::Vtp | Format::Ply => {
+            unreachable!("handled above")
+        }
     }
     out.flush().map_err(io)
 }
@@ -139,10 +154,11 @@ pub fn write_population_as<W: Write>(
 /// `path` when complete. An existing file at `path` is replaced.
 ///
 /// # Errors
-/// As [`write_population_as`], and [`PopulationError::Write`] when the file cannot be
-/// created or renamed.
+/// [`PopulationError::UnknownFormat`] for an extension that names no output format; as
+/// [`write_population_as`]; and [`PopulationError::Write`] when the file cannot be created
+/// or renamed.
 pub fn save_population(population: &Population, path: &Path) -> Result<(), PopulationError> {
-    let format = PointsFormat::of_path(path);
+    let format = Format::for_output(path)?;
     // Validate and encode before touching the file system.
     let mut bytes = Vec::new();
     write_population_as(&mut bytes, population, format)?;

@@ -58,7 +58,7 @@ fn rows_are_lines_of_the_file_whatever_comes_between() {
     assert_eq!(error(text), "row 9: column \"y\": not a number: \"bad\"");
     let text = "shape,x,y\r\n\r\na,0,0\r\n#\r\na,x,1\r\n";
     assert_eq!(error(text), "row 5: column \"x\": not a number: \"x\"");
-    assert_eq!(error("# c\n\nx,y\n"), "row 3: the header's first column is \"x\": the first column must name the shape (shape,x,y[,z])");
+    assert_eq!(error("# c\n\nx,y\n"), "row 3: the header has no column \"shape\"");
 }
 
 #[test]
@@ -90,10 +90,10 @@ fn a_field_that_is_not_a_number_names_row_and_column() {
         error("a,0,0,0\na,1,1,one\n"),
         "row 2: column \"z\": not a number: \"one\""
     );
-    // The header's own names, whatever they are.
+    // The header's own names.
     assert_eq!(
-        error("id,px,py\na,0,0\n\na,,1\n"),
-        "row 4: column \"px\": not a number: \"\""
+        error("Shape,X,Y\na,0,0\n\na,,1\n"),
+        "row 4: column \"X\": not a number: \"\""
     );
 }
 
@@ -145,12 +145,55 @@ fn empty_shape_names_and_empty_files_are_refused() {
 }
 
 #[test]
-fn a_header_without_the_shape_column_first_is_refused() {
+fn header_columns_are_read_by_name_in_any_order() {
+    let plain = shapes("shape,x,y\na,1,2\na,3,4\nb,5,6\n");
+    for text in [
+        "y,x,shape\n2,1,a\n4,3,a\n6,5,b\n",
+        "x,shape,y\n1,a,2\n3,a,4\n5,b,6\n",
+        "SHAPE , Y , X\na,2,1\na,4,3\nb,6,5\n",
+    ] {
+        assert_eq!(shapes(text), plain, "{text}");
+    }
+    // shape,y,x is not x,y read by position: the axes follow the names.
+    let swapped = shapes("shape,y,x\na,1,2\n");
+    assert_eq!(swapped[0].points, vec![vec![2.0, 1.0]]);
+    let s = shapes("z,shape,y,x\n3,a,2,1\n");
+    assert_eq!(s[0].points, vec![vec![1.0, 2.0, 3.0]]);
+    let s = shapes("shape,c4,x,z,y\na,4,1,3,2\n");
+    assert_eq!(s[0].points, vec![vec![1.0, 2.0, 3.0, 4.0]]);
+}
+
+#[test]
+fn header_columns_that_are_unknown_repeated_or_missing_are_refused_by_name() {
     assert_eq!(
-        error("x,y,shape\n0,0,a\n"),
-        "row 1: the header's first column is \"x\": the first column must name the shape \
-         (shape,x,y[,z])"
+        error("shape,x,y,weight\na,0,0,1\n"),
+        "row 1: unknown column \"weight\": a table of landmarks has the columns shape, x, y \
+         and z (c4, c5, ... beyond three dimensions), in any order"
     );
+    assert!(error("id,x,y\na,0,0\n").starts_with("row 1: unknown column \"id\""));
+    assert_eq!(
+        error("shape,x,y,X\na,0,0,1\n"),
+        "row 1: column \"X\" is given twice"
+    );
+    assert_eq!(
+        error("x,y\n0,0\n"),
+        "row 1: the header has no column \"shape\""
+    );
+    assert_eq!(
+        error("shape,x,z\na,0,0\n"),
+        "row 1: the header has no column \"y\" but has \"z\""
+    );
+}
+
+#[test]
+fn a_headerless_wide_table_is_refused_with_a_hint() {
+    let err = parse_csv_points(b"1,2,3,4,5,6\n7,8,9,10,11,12\n").unwrap_err();
+    assert!(matches!(err, CsvError::Wide { row: 1, found: 6 }), "{err}");
+    let msg = err.to_string();
+    assert!(msg.contains("this looks like a wide table"), "{msg}");
+    assert!(msg.contains("--layout wide --dim D"), "{msg}");
+    // Four fields are shape,x,y,z.
+    assert_eq!(shapes("a,1,2,3\n")[0].points, vec![vec![1.0, 2.0, 3.0]]);
 }
 
 #[test]

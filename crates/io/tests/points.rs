@@ -4,7 +4,8 @@
 use std::path::Path;
 
 use splinessm_io::{
-    read_input, read_points, write_population, PointShape, PointsError, PointsFormat, Population,
+    read_input, read_points, save_population, write_population, Format, PointShape, PointsError,
+    Population, PopulationError,
 };
 
 fn npy_f64(shape: &[usize], values: &[f64]) -> Vec<u8> {
@@ -31,21 +32,68 @@ fn points(p: Population) -> Vec<Vec<Vec<f64>>> {
 
 #[test]
 fn the_format_follows_the_extension() {
-    assert_eq!(PointsFormat::of_path(Path::new("a.npy")), PointsFormat::Npy);
-    assert_eq!(PointsFormat::of_path(Path::new("a.NPY")), PointsFormat::Npy);
+    let input = |p: &str| Format::for_input(Path::new(p));
+    assert_eq!(input("a.npy"), Ok(Format::Npy));
+    assert_eq!(input("a.NPY"), Ok(Format::Npy));
+    assert_eq!(input("dir.csv/a.Csv"), Ok(Format::Csv));
+    assert_eq!(input("a.json"), Ok(Format::Json));
+    assert_eq!(input("shapes.txt"), Ok(Format::Txt));
+    // No guessing: an unknown extension, or none, is refused with the list.
+    for bad in ["a", "a.points", "a.vtk", "dir.json/a"] {
+        let err = input(bad).unwrap_err();
+        assert!(
+            err.to_string()
+                .ends_with("the format is chosen by the extension, one of .json, .npy, .csv or .txt"),
+            "{bad}: {err}"
+        );
+    }
     assert_eq!(
-        PointsFormat::of_path(Path::new("dir.csv/a.Csv")),
-        PointsFormat::Csv
+        input("a.points").unwrap_err().to_string(),
+        "a.points: unknown extension .points: the format is chosen by the extension, one of \
+         .json, .npy, .csv or .txt"
     );
     assert_eq!(
-        PointsFormat::of_path(Path::new("a.json")),
-        PointsFormat::Json
+        input("a.ply").unwrap_err().to_string(),
+        "a.ply: .ply files cannot be read here: the format is chosen by the extension, one of \
+         .json, .npy, .csv or .txt"
     );
-    assert_eq!(PointsFormat::of_path(Path::new("a")), PointsFormat::Json);
+    let output = |p: &str| Format::for_output(Path::new(p));
+    for (name, format) in [
+        ("a.json", Format::Json),
+        ("a.npy", Format::Npy),
+        ("a.csv", Format::Csv),
+        ("a.VTK", Format::Vtk),
+        ("a.vtp", Format::Vtp),
+        ("a.ply", Format::Ply),
+    ] {
+        assert_eq!(output(name), Ok(format), "{name}");
+    }
     assert_eq!(
-        PointsFormat::of_path(Path::new("a.points")),
-        PointsFormat::Json
+        output("a.txt").unwrap_err().to_string(),
+        "a.txt: .txt files cannot be written here: the format is chosen by the extension, one \
+         of .json, .npy, .csv, .vtk, .vtp or .ply"
     );
+}
+
+#[test]
+fn an_unknown_extension_is_refused_not_read_as_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("pop.dat");
+    std::fs::write(&path, r#"{"shapes": [{"type": "points", "points": [[0, 0]]}]}"#).unwrap();
+    let err = read_input(&path).unwrap_err();
+    assert!(matches!(err, PointsError::Format(_)), "{err}");
+    assert!(err.is_read(), "the message names the file: {err}");
+    assert!(err.to_string().contains("pop.dat: unknown extension .dat"), "{err}");
+    // Writing refuses the same way, before it writes anything.
+    let points = Population::Points(vec![PointShape {
+        name: None,
+        points: vec![vec![0.0, 0.0]],
+        grid: None,
+    }]);
+    let out = dir.path().join("out.xyz");
+    let err = save_population(&points, &out).unwrap_err();
+    assert!(matches!(err, PopulationError::UnknownFormat(_)), "{err}");
+    assert!(!out.exists());
 }
 
 #[test]

@@ -94,7 +94,7 @@ impl Error {
     pub fn in_file(self, path: impl Into<PathBuf>) -> Self {
         let names_path = matches!(
             &self,
-            Error::Population(e) if matches!(**e, PopulationError::Read { .. })
+            Error::Population(e) if matches!(**e, PopulationError::Read { .. } | PopulationError::UnknownFormat(_))
         ) || matches!(&self, Error::Io(_))
             || matches!(&self, Error::Points(e) if e.is_read());
         if names_path {

@@ -21,7 +21,7 @@
 //!
 //! | step | function |
 //! |---|---|
-//! | read and write every format (`.json`, `.npy`, `.csv`) | [`read`], [`write`] |
+//! | read and write every format by extension (`.json`, `.npy`, `.csv`, `.txt`; `.vtk`, `.vtp`, `.ply` for 3-D viewers) | [`read`], [`read_with`], [`write`], [`write_to`] |
 //! | fit B-splines to point data | [`fit`] |
 //! | Procrustes alignment of the continuous shapes | [`align`] |
 //! | the covariance, its norm (eq. 48) and spectrum | [`covariance`], [`CovarianceSummary`] |
@@ -85,8 +85,9 @@ pub use optimize::{
     MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
-    example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,
-    ShapeId, ShapeKind, SurfaceShape,
+    example, names, read, read_with, sample, write, write_to, CurveShape, Direction, Format,
+    FormatError, Layout, MeshOptions, Order, PointShape, Population, ReadOptions, Scheme, ShapeId,
+    ShapeKind, SurfaceShape,
 };
 
 /// The layers below the facade.

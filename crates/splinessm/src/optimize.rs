@@ -240,6 +240,38 @@ impl Optimized {
         atomic("report.json", report.as_bytes())?;
         Ok(())
     }
+
+    /// Writes `landmarks.EXT` (the landmarks, each carrying its `index` and `shape`, so a
+    /// viewer colours corresponding landmarks alike) and `optimized.EXT` (the optimized
+    /// shapes `S_i(R_i(u))`, sampled as polylines or meshes) into `dir` in the 3-D
+    /// `format` (`.vtk`, `.vtp` or `.ply`), each atomically. Returns the two names.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] for a format that is not a 3-D one; [`Error::Population`] or
+    /// [`Error::Io`] naming the file when a file cannot be written.
+    pub fn write_meshes(
+        &self,
+        dir: &std::path::Path,
+        format: crate::Format,
+    ) -> Result<[String; 2]> {
+        if !format.is_mesh() {
+            return Err(Error::Invalid(format!(
+                "{format} is not a 3-D format: the meshes are written as {}",
+                splinessm_io::list_formats(crate::Format::MESH)
+            )));
+        }
+        let mesh = splinessm_io::MeshOptions::default();
+        let names = [
+            format!("landmarks.{}", format.extension()),
+            format!("optimized.{}", format.extension()),
+        ];
+        for (name, pop) in names.iter().zip([&self.landmarks(), &self.population]) {
+            let mut bytes = Vec::new();
+            splinessm_io::write_mesh(&mut bytes, pop, format, &mesh)?;
+            crate::error::write_file(&dir.join(name), &bytes)?;
+        }
+        Ok(names)
+    }
 }
 
 /// What the report needs of an optimizer's outcome, whatever the kind of shape.

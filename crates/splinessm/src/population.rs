@@ -7,19 +7,23 @@ use rayon::prelude::*;
 use splinessm_covariance::{CurvePopulation, PointPopulation, SurfacePopulation};
 use splinessm_geometry::limits::{samples_fit, MAX_COORDINATES};
 pub use splinessm_io::{
-    CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind, SurfaceShape,
+    CurveShape, Direction, Format, FormatError, Layout, MeshOptions, Order, PointShape, Population,
+    ReadOptions, ShapeId, ShapeKind, SurfaceShape,
 };
 
 use crate::error::{Error, Result};
 
 /// Reads a population from `path`, in the format of its extension: a population file of
 /// curves, surfaces or points (`.json`), or point data as a numpy array (`.npy`,
-/// `(nS, nP, d)` or `(nS, nu, nv, d)`) or a landmark table (`.csv`, rows `shape,x,y[,z]`).
-/// Every population returned is valid (at least one shape, one kind, one dimension, finite
-/// numbers).
+/// `(nS, nP, d)` or `(nS, nu, nv, d)`) or a table of landmarks (`.csv`, or `.txt` with
+/// fields separated by white space: rows `shape,x,y[,z]`, columns by the header's names).
+/// Any other extension is refused with the list of these. Every population returned is
+/// valid (at least one shape, one kind, one dimension, finite numbers). Tables of one row
+/// or one column per shape are read by [`read_with`].
 ///
 /// # Errors
-/// [`Error::File`] naming the file, with the shape and field at fault inside.
+/// [`Error::File`] naming the file, with the shape and field at fault inside; the list of
+/// formats for an extension that names none.
 ///
 /// ```
 /// # let dir = tempfile::tempdir().unwrap();
@@ -32,20 +36,84 @@ use crate::error::{Error, Result};
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn read(path: impl AsRef<Path>) -> Result<Population> {
-    let path = path.as_ref();
-    splinessm_io::read_input(path).map_err(|e| Error::from(e).in_file(path))
+    read_with(path, &ReadOptions::default())
 }
 
-/// Writes `population` to `path` in the format of its extension (`.npy` and `.csv` for
-/// point data, the population file otherwise), atomically: a reader never sees a partial
-/// file. An existing file is replaced.
+/// Reads a population from `path` as [`read`] does, a `.csv` or `.txt` table in the layout
+/// of `options`: one row per landmark ([`Layout::Long`], the default), one row per shape
+/// ([`Layout::Wide`]) or one column per shape ([`Layout::Columns`]), the coordinates of a
+/// shape's points in blocks (`x1 .. xn, y1 .. yn`) or interleaved ([`Order`]).
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// use splinessm::{read_with, Layout, Order, ReadOptions};
+/// // The hands' raw file: one column per shape, the x rows then the y rows.
+/// let path = dir.path().join("shapes.txt");
+/// std::fs::write(&path, "1 2 3\n4 5 6\n7 8 9\n10 11 12\n")?;
+/// let layout = Layout::Columns { dim: 2, order: Order::Blocks };
+/// let pop = read_with(&path, &ReadOptions { layout })?;
+/// let splinessm::Population::Points(s) = &pop else { unreachable!() };
+/// assert_eq!(s.len(), 3);
+/// assert_eq!(s[0].points, vec![vec![1.0, 7.0], vec![4.0, 10.0]]);
+/// # Ok::<(), splinessm::Error>(())
+/// ```
 ///
 /// # Errors
-/// [`Error::File`] naming the file, with [`Error::Population`] inside: the population is not
-/// valid, cannot be written in that format, or writing fails.
+/// As [`read`]; a wide layout for a file that is not a table.
+pub fn read_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Population> {
+    let path = path.as_ref();
+    splinessm_io::read_input_with(path, options).map_err(|e| Error::from(e).in_file(path))
+}
+
+/// Writes `population` to `path` in the format of its extension, atomically: a reader
+/// never sees a partial file. An existing file is replaced.
+///
+/// | extension | what is written |
+/// |---|---|
+/// | `.json` | the population file |
+/// | `.npy` | point data: a float64 array `(nS, nP, d)` or `(nS, nu, nv, d)` |
+/// | `.csv` | point data: rows `shape,x,y[,z]` under that header |
+/// | `.vtk`, `.vtp`, `.ply` | 3-D geometry: curves as polylines and surfaces as meshes, sampled as [`MeshOptions::default`] says; point sets as points that carry their `index` and `shape` |
+///
+/// Any other extension is refused with the list ([`Format::for_output`] tells before any
+/// work).
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// let pop = splinessm::example("line-bump", None)?;
+/// splinessm::write(&pop, dir.path().join("line-bump.vtp"))?;
+/// let err = splinessm::write(&pop, dir.path().join("line-bump.xyz")).unwrap_err();
+/// assert!(err.to_string().ends_with("one of .json, .npy, .csv, .vtk, .vtp or .ply"), "{err}");
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+///
+/// # Errors
+/// [`Error::File`] naming the file, with [`Error::Population`] inside: the extension names
+/// no output format, the population is not valid or cannot be written in that format, or
+/// writing fails.
 pub fn write(population: &Population, path: impl AsRef<Path>) -> Result<()> {
     let path = path.as_ref();
     splinessm_io::save_population(population, path).map_err(|e| Error::from(e).in_file(path))
+}
+
+/// Writes `population` to `out` in `format` (see [`write`]); the 3-D formats sample
+/// curves and surfaces as `mesh` says.
+///
+/// # Errors
+/// [`Error::Population`]: the population is not valid or cannot be written in that format,
+/// or writing fails.
+pub fn write_to(
+    population: &Population,
+    out: &mut dyn std::io::Write,
+    format: Format,
+    mesh: &MeshOptions,
+) -> Result<()> {
+    if format.is_mesh() {
+        splinessm_io::write_mesh(out, population, format, mesh)?;
+    } else {
+        splinessm_io::write_population_as(out, population, format)?;
+    }
+    Ok(())
 }
 
 /// Where the `N` sample parameters lie in `[0, 1]`.

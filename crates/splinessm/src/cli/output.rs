@@ -22,11 +22,30 @@ use std::path::{Component, Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
 use anyhow::{anyhow, bail, Context, Result};
+use splinessm::{Direction, Format};
+
+/// The format that output `path` names by its extension, which must be one of
+/// `supported`; `default` for standard output (`-`, or no file).
+pub fn format_of(
+    path: Option<&Path>,
+    supported: &'static [Format],
+    default: Format,
+) -> Result<Format> {
+    match path.filter(|p| p.as_os_str() != "-") {
+        None => Ok(default),
+        // A device or FIFO has no format of its own: it takes the default.
+        Some(p) if fs::metadata(p).is_ok_and(|m| is_device(&m)) && Format::of_extension(p).is_none() => {
+            Ok(default)
+        }
+        Some(p) => Ok(Format::among(p, supported, Direction::Write)?),
+    }
+}
 
 /// The `-o/--output` and `--force` options, for every command that writes a result.
 #[derive(clap::Args, Debug)]
 pub struct OutputArgs {
-    /// Write the result to this file instead of standard output (`-` is standard output).
+    /// Write the result to this file instead of standard output (`-` is standard output);
+    /// the format is chosen by the extension.
     #[arg(short = 'o', long = "output", value_name = "OUT.json")]
     path: Option<PathBuf>,
     /// Replace the output file if it exists.

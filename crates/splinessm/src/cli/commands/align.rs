@@ -5,18 +5,19 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Result;
-use splinessm::{align_counted, AlignOptions};
-use splinessm_io::write_population_as;
+use splinessm::{align_counted, AlignOptions, Format, MeshOptions};
 
-use crate::input;
-use crate::output::OutputArgs;
+use crate::input::{self, LayoutArgs};
+use crate::output::{format_of, OutputArgs};
 
 /// Arguments of `splinessm align`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Population file (curves, surfaces or points; .json, .npy or .csv).
+    /// Population file (curves, surfaces or points; .json, .npy, .csv or .txt).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     /// Also scale the shapes (the mean is kept at size 1).
     #[arg(long)]
     scale: bool,
@@ -26,8 +27,9 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    let format = format_of(args.output.path(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
-    let pop = input::load(&args.population)?;
+    let pop = input::load_with(&args.population, &args.layout)?;
     let options = AlignOptions {
         scale: args.scale,
         ..AlignOptions::default()
@@ -39,9 +41,8 @@ pub fn run(args: Args) -> Result<()> {
         aligned.kind().as_str(),
         if args.scale { ", with scale" } else { "" }
     );
-    let format = args
-        .output
-        .path()
-        .map_or(splinessm::Format::Json, splinessm::Format::of_path);
-    output.write_with(|out: &mut dyn Write| Ok(write_population_as(out, &aligned, format)?))
+    let mesh = MeshOptions::default();
+    output.write_with(|out: &mut dyn Write| {
+        Ok(splinessm::write_to(&aligned, out, format, &mesh)?)
+    })
 }

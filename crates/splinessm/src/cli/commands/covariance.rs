@@ -1,17 +1,22 @@
 //! `splinessm covariance`: the nS x nS covariance of a population (Sec. 2-4 of the paper)
 //! with its Frobenius norm (eq. 48) and eigenvalues, as a readable summary or JSON, and
 //! optionally the matrix as a NumPy `.npy` file (`--npy`, float64, C order, nS x nS).
+//! `-o` writes by its extension: `.txt` the summary, `.json` the JSON object, `.npy` the
+//! matrix.
 
 use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use npyz::WriterBuilder;
-use splinessm::{covariance, CovarianceSummary, Population, MATRIX_UP_TO};
+use splinessm::{covariance, CovarianceSummary, Format, Population, MATRIX_UP_TO};
 
 use crate::convert::ComputeArgs;
-use crate::input;
-use crate::output::{distinct_outputs, Output, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, Output, OutputArgs, Staged};
+
+/// What `-o` writes: the summary (`.txt`), the JSON object (`.json`) or the matrix (`.npy`).
+const OUTPUTS: &[Format] = &[Format::Txt, Format::Json, Format::Npy];
 
 /// Shapes up to which the summary prints the whole matrix.
 const PRINT_MATRIX_UP_TO: usize = 12;
@@ -22,6 +27,8 @@ pub struct Args {
     /// Population file (curves, surfaces or points).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     #[command(flatten)]
     compute: ComputeArgs,
     /// Print one JSON object (formulation, method, points, n_shapes, matrix, frobenius,
@@ -56,6 +63,13 @@ fn write_npy(rows: &[Vec<f64>], staged: &mut Staged, out: &Output) -> Result<()>
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     distinct_outputs(&[("-o", args.output.path()), ("--npy", args.npy.as_deref())])?;
+    let default = if args.json { Format::Json } else { Format::Txt };
+    let format = format_of(args.output.path(), OUTPUTS, default)?;
+    if args.json && format != Format::Json {
+        bail!("--json writes JSON, but -o names a {format} file (name it .json)");
+    }
+    format_of(args.npy.as_deref(), &[Format::Npy], Format::Npy)?;
+    let json = format == Format::Json;
     let output = args.output.open()?;
     let npy = match &args.npy {
         Some(p) if p.as_os_str() == "-" => {
@@ -64,10 +78,10 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
-    let pop = input::load(&args.population)?;
-    if (args.json || npy.is_some()) && pop.len() > MATRIX_UP_TO {
+    let pop = input::load_with(&args.population, &args.layout)?;
+    if (json || npy.is_some() || format == Format::Npy) && pop.len() > MATRIX_UP_TO {
         bail!(
-            "{} shapes: --json and --npy write the nS x nS matrix, which is refused beyond {MATRIX_UP_TO} shapes ({:.1e} numbers); leave them out for the summary",
+            "{} shapes: JSON and .npy outputs hold the nS x nS matrix, which is refused beyond {MATRIX_UP_TO} shapes ({:.1e} numbers); write the summary (.txt) instead",
             pop.len(),
             (pop.len() as f64).powi(2)
         );
@@ -76,7 +90,7 @@ pub fn run(args: Args) -> Result<()> {
     let cov = covariance(&pop, &options)?;
     let n = cov.n_shapes();
     // The nS x nS matrix only when it is printed (thousands of shapes make it large).
-    let with_matrix = args.json || n <= PRINT_MATRIX_UP_TO || npy.is_some();
+    let with_matrix = json || n <= PRINT_MATRIX_UP_TO || npy.is_some() || format == Format::Npy;
     let summary = CovarianceSummary::of(&pop, &cov, with_matrix, options.par)?;
     let rows = &summary.matrix;
     // Both files are staged and moved into place together: a failure leaves neither.
@@ -84,8 +98,12 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(out) = &npy {
         write_npy(rows, &mut staged, out)?;
     }
+    if format == Format::Npy {
+        write_npy(rows, &mut staged, &output)?;
+        return staged.commit();
+    }
     staged.write(&output, |out: &mut dyn Write| {
-        if args.json {
+        if json {
             // Through a JSON value, whose keys are sorted.
             serde_json::to_writer(&mut *out, &serde_json::to_value(&summary)?)?;
             writeln!(out)?;

@@ -71,6 +71,7 @@ pub fn run(args: Args) -> Result<()> {
             3,
             &mut files,
             &file(&variations_name).open()?,
+            splinessm::Format::Json,
         )?;
         files.commit()?;
         let plot_name = format!("model-{tag}.svg");

@@ -17,13 +17,13 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use serde_json::json;
 use splinessm::{
-    evaluate, EvaluateOptions, Measure, Population, QualityOptions, Weighting, DEFAULT_SAMPLES,
+    evaluate, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting, DEFAULT_SAMPLES,
     DEFAULT_SEED,
 };
 
 use crate::convert::ThreadsArgs;
-use crate::input;
-use crate::output::{distinct_outputs, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, OutputArgs, Staged};
 
 /// Arguments of `splinessm evaluate`.
 #[derive(clap::Args, Debug)]
@@ -31,6 +31,8 @@ pub struct Args {
     /// Population file (curves, surfaces or points).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     /// N: landmarks per curve, or an N x N grid per surface, at the mid-points
     /// u_j = (j + 1/2)/N through each shape's reparameterization [default: 64]. Not for
     /// a points population, whose own landmarks are used.
@@ -86,6 +88,13 @@ impl WeightsArg {
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     distinct_outputs(&[("-o", args.output.path()), ("--plot", args.plot.as_deref())])?;
+    // -o writes the table (.txt) or the JSON object (.json), by its extension.
+    let default = if args.json { Format::Json } else { Format::Txt };
+    let format = format_of(args.output.path(), &[Format::Txt, Format::Json], default)?;
+    if args.json && format != Format::Json {
+        bail!("--json writes JSON, but -o names a {format} file (name it .json)");
+    }
+    let json = format == Format::Json;
     let output = args.output.open()?;
     let plot = match &args.plot {
         Some(p) if p.as_os_str() == "-" => {
@@ -95,7 +104,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
-    let pop = input::load(&args.population)?;
+    let pop = input::load_with(&args.population, &args.layout)?;
     if let (Some(n), false) = (args.landmarks, matches!(pop, Population::Points(_))) {
         if n == 0 {
             bail!("--landmarks must be at least 1");
@@ -115,7 +124,7 @@ pub fn run(args: Args) -> Result<()> {
     // Both files are staged and moved into place together: a failure leaves neither.
     let mut staged = Staged::new();
     staged.write(&output, |out: &mut dyn Write| {
-        if args.json {
+        if json {
             let mut value = serde_json::to_value(&q)?;
             value["population"] = json!(args.population.display().to_string());
             serde_json::to_writer(&mut *out, &value)?;

@@ -11,10 +11,9 @@
 use std::io::Write;
 
 use anyhow::Result;
-use splinessm::{example_population, ExampleName, SamplingScheme};
-use splinessm_io::write_population_to;
+use splinessm::{example_population, ExampleName, Format, MeshOptions, SamplingScheme};
 
-use crate::output::OutputArgs;
+use crate::output::{format_of, OutputArgs};
 
 /// Arguments of `splinessm example`.
 #[derive(clap::Args, Debug)]
@@ -42,7 +41,9 @@ fn parse_scheme(s: &str) -> Result<SamplingScheme, String> {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    let format = format_of(args.output.path(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
     let pop = example_population(args.name, args.count, args.scheme)?;
-    output.write_with(|out: &mut dyn Write| Ok(write_population_to(out, &pop)?))
+    let mesh = MeshOptions::default();
+    output.write_with(|out: &mut dyn Write| Ok(splinessm::write_to(&pop, out, format, &mesh)?))
 }

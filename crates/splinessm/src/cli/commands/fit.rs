@@ -15,12 +15,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
-use splinessm::{fit, FitOptions, Fitted, KnotPlacement, Parameterization, ShapeId};
-use splinessm_io::write_population_to;
+use splinessm::{
+    fit, FitOptions, Fitted, Format, KnotPlacement, MeshOptions, Parameterization, ShapeId,
+};
 
 use crate::convert::ThreadsArgs;
-use crate::input;
-use crate::output::{distinct_outputs, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, OutputArgs, Staged};
 
 /// Shapes up to which the fitting errors are printed one line per shape.
 pub const TABLE_UP_TO: usize = 20;
@@ -33,6 +34,8 @@ pub struct Args {
     /// shape,x,y[,z].
     #[arg(value_name = "POINTS")]
     points: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     /// Degree of the fitted B-splines (both directions for grids).
     #[arg(long, default_value_t = 3, value_name = "P")]
     degree: usize,
@@ -105,6 +108,8 @@ pub fn run(args: Args) -> Result<()> {
         ("-o", args.output.path()),
         ("--report", args.report.as_deref()),
     ])?;
+    let format = format_of(args.output.path(), Format::SHAPES, Format::Json)?;
+    format_of(args.report.as_deref(), &[Format::Json], Format::Json)?;
     let output = args.output.open()?;
     let report = match &args.report {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
@@ -117,7 +122,7 @@ pub fn run(args: Args) -> Result<()> {
         knots: args.knots.into(),
         interpolate_ends: args.interpolate_ends,
     };
-    let points = input::load_points(&args.points)?;
+    let points = input::load_points(&args.points, &args.layout)?;
     let fitted = fit(&points, &options).map_err(|e| e.in_file(&args.points))?;
     print_errors(&fitted);
     // Both files are staged and moved into place together: a failure leaves neither.
@@ -132,8 +137,9 @@ pub fn run(args: Args) -> Result<()> {
             })
             .context("writing the report")?;
     }
+    let mesh = MeshOptions::default();
     staged.write(&output, |out: &mut dyn Write| {
-        Ok(write_population_to(out, &fitted.population)?)
+        Ok(splinessm::write_to(&fitted.population, out, format, &mesh)?)
     })?;
     staged.commit()
 }

@@ -8,11 +8,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use splinessm::{AlignOptions, ModelOptions, Population, ShapeModel};
+use splinessm::{AlignOptions, Format, MeshOptions, ModelOptions, Population, ShapeModel};
 
 use crate::convert::ComputeArgs;
-use crate::input;
-use crate::output::{distinct_outputs, Output, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, Output, OutputArgs, Staged};
 
 /// Arguments of `splinessm model`.
 #[derive(clap::Args, Debug)]
@@ -20,6 +20,8 @@ pub struct Args {
     /// Population file (curves, surfaces or points).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     #[command(flatten)]
     compute: ComputeArgs,
     /// Align the shapes first (generalized Procrustes: translation and rotation,
@@ -33,8 +35,10 @@ pub struct Args {
     #[arg(long, value_name = "M")]
     modes: Option<usize>,
     /// Also write mean and mean +- k sqrt(lambda_m) phi_m of the first modes (see
-    /// --variation-modes) as a population file here.
-    #[arg(long, value_name = "POP.json")]
+    /// --variation-modes) here, by the extension: a population file (.json), or 3-D
+    /// geometry for a viewer (.vtk, .vtp, .ply: curves as polylines, surfaces as meshes);
+    /// .npy and .csv for models of point sets.
+    #[arg(long, value_name = "VAR.json")]
     variations: Option<PathBuf>,
     /// k of --variations, in standard deviations.
     #[arg(long, default_value_t = 2.0, value_name = "K")]
@@ -71,19 +75,21 @@ pub fn write_model(model: &ShapeModel, staged: &mut Staged, out: &Output) -> Res
     staged.write(out, |w: &mut dyn Write| Ok(model.write_to(w)?))
 }
 
-/// Stages mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes as a
-/// population file.
+/// Stages mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes in
+/// `format`.
 pub fn write_variations(
     model: &ShapeModel,
     k: f64,
     n_modes: usize,
     staged: &mut Staged,
     out: &Output,
+    format: Format,
 ) -> Result<()> {
     let variations = model.variations(k, n_modes)?;
+    let mesh = MeshOptions::default();
     staged
         .write(out, |w: &mut dyn Write| {
-            Ok(splinessm_io::write_population_to(w, &variations)?)
+            Ok(splinessm::write_to(&variations, w, format, &mesh)?)
         })
         .context("writing the variations")
 }
@@ -116,6 +122,9 @@ pub fn run(args: Args) -> Result<()> {
         ("--variations", args.variations.as_deref()),
         ("--plot", args.plot.as_deref()),
     ])?;
+    // The model file is JSON; the variations are written by their extension.
+    format_of(args.output.path(), &[Format::Json], Format::Json)?;
+    let variations_format = format_of(args.variations.as_deref(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
     let variations = match &args.variations {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
@@ -132,7 +141,20 @@ pub fn run(args: Args) -> Result<()> {
     if !args.k.is_finite() {
         bail!("--k must be a finite number");
     }
-    let pop = input::load(&args.population)?;
+    let pop = input::load_with(&args.population, &args.layout)?;
+    if variations.is_some()
+        && !matches!(pop, Population::Points(_))
+        && !Format::SHAPES.contains(&variations_format)
+    {
+        bail!(
+            "--variations {}: the variations of a model of {}s are {}s, written as {} (.npy \
+             and .csv hold point data)",
+            args.variations.as_deref().unwrap_or_default().display(),
+            pop.kind(),
+            pop.kind(),
+            splinessm::layers::io::list_formats(Format::SHAPES)
+        );
+    }
     let align = args.align.then_some(AlignOptions {
         scale: args.scale,
         ..AlignOptions::default()
@@ -142,7 +164,14 @@ pub fn run(args: Args) -> Result<()> {
     let mut staged = Staged::new();
     write_model(&model, &mut staged, &output)?;
     if let Some(out) = &variations {
-        write_variations(&model, args.k, args.variation_modes, &mut staged, out)?;
+        write_variations(
+            &model,
+            args.k,
+            args.variation_modes,
+            &mut staged,
+            out,
+            variations_format,
+        )?;
     }
     if let Some(out) = &plot {
         let title = format!(

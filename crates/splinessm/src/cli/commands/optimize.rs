@@ -11,7 +11,8 @@
 //!   eigenvalues before and after, `compactness`, `generalization`, `specificity` of the
 //!   landmark models before and after;
 //! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14),
-//!   `quality.svg` (the three measures against the number of modes, before and after).
+//!   `quality.svg` (the three measures against the number of modes, before and after);
+//! * with `--mesh vtk|vtp|ply`, `landmarks.EXT` and `optimized.EXT` for a 3-D viewer.
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -33,6 +34,27 @@ pub enum OptMethod {
     Gauss,
     /// N landmarks at the mid-points (eq. 26, 28), as in the paper's Sec. 6.4.
     Midpoint,
+}
+
+/// `--mesh`: a 3-D format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MeshArg {
+    /// Legacy VTK polydata.
+    Vtk,
+    /// VTK XML polydata.
+    Vtp,
+    /// PLY.
+    Ply,
+}
+
+impl From<MeshArg> for splinessm::Format {
+    fn from(m: MeshArg) -> Self {
+        match m {
+            MeshArg::Vtk => splinessm::Format::Vtk,
+            MeshArg::Vtp => splinessm::Format::Vtp,
+            MeshArg::Ply => splinessm::Format::Ply,
+        }
+    }
 }
 
 /// Arguments of `splinessm optimize`.
@@ -77,6 +99,11 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Also write landmarks.EXT (each landmark carrying its index and shape, for a viewer
+    /// to colour the correspondence) and optimized.EXT (the optimized shapes sampled) in
+    /// this 3-D format.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    mesh: Option<MeshArg>,
     #[command(flatten)]
     threads: ThreadsArgs,
 }
@@ -98,6 +125,7 @@ impl Args {
             dir,
             force,
             quiet: false,
+            mesh: None,
             threads: ThreadsArgs::default(),
         }
     }
@@ -169,14 +197,19 @@ pub fn run(args: Args) -> Result<()> {
     let mut result = result?;
     result.report.population = Some(args.population.display().to_string());
     result.write_files(stage.path())?;
+    let meshes = match args.mesh {
+        Some(format) => result.write_meshes(stage.path(), format.into())?.join(", ") + ", ",
+        None => String::new(),
+    };
     let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result)?;
     drop(stage.commit()?);
-    print_summary(&args, &result, landmark_plots)?;
+    print_summary(&args, &result, &meshes, landmark_plots)?;
     Ok(())
 }
 
-/// The two lines printed at the end; `plots` names the landmark plots written.
-fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
+/// The two lines printed at the end; `meshes` and `plots` name the 3-D files and the
+/// landmark plots written.
+fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Result<()> {
     let r = &o.report;
     let mut out = std::io::stdout();
     writeln!(
@@ -188,6 +221,6 @@ fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
         r.termination,
         r.wall_seconds
     )?;
-    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
+    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, {meshes}dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }

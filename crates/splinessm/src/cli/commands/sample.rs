@@ -13,12 +13,11 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::ValueEnum;
-use splinessm::{sample, Format, Population, Scheme};
-use splinessm_io::write_population_as;
+use splinessm::{sample, Format, MeshOptions, Population, Scheme};
 
 use crate::convert::ThreadsArgs;
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{format_of, OutputArgs};
 
 /// Arguments of `splinessm sample`.
 #[derive(clap::Args, Debug)]
@@ -61,6 +60,9 @@ impl From<SchemeArg> for Scheme {
 /// Runs `splinessm sample`.
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
+    // In the format the file name asks for: .json, .npy, .csv, or a 3-D one (the samples
+    // as polylines or meshes).
+    let format = format_of(args.output.path(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
     let population = input::load(&args.population)?;
     // The flags' own checks, so that a refusal names them; the library checks again.
@@ -89,7 +91,6 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let samples = sample(&population, args.scheme.into(), n)?;
-    // In the format the file name asks for (.npy, .csv, else the population file).
-    let format = args.output.path().map_or(Format::Json, Format::of_path);
-    output.write_with(|out| Ok(write_population_as(out, &samples, format)?))
+    let mesh = MeshOptions::default();
+    output.write_with(|out| Ok(splinessm::write_to(&samples, out, format, &mesh)?))
 }
