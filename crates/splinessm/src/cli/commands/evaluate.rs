@@ -34,7 +34,7 @@ pub struct Args {
     #[command(flatten)]
     layout: LayoutArgs,
     /// N: landmarks per curve, or an N x N grid per surface, at the mid-points
-    /// u_j = (j + 1/2)/N through each shape's reparameterization [default: 64]. Not for
+    /// u_j = (j + 1/2)/N through each shape's reparameterization (default 64). Not for
     /// a points population, whose own landmarks are used.
     #[arg(long, value_name = "N")]
     landmarks: Option<usize>,
@@ -49,7 +49,7 @@ pub struct Args {
     /// area, eq. 30, for surfaces), as formulation II.
     #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
     weights: WeightsArg,
-    /// Evaluate M = 1 .. min(nS - 1, this) modes [default: all nS - 1].
+    /// Evaluate M = 1 .. min(nS - 1, this) modes (default: all nS - 1).
     #[arg(long, value_name = "M")]
     modes: Option<usize>,
     /// Print one JSON object (population, kind, n_shapes, dim, landmarks, grid, weights,
