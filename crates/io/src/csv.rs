@@ -582,7 +582,8 @@ fn header_columns(header: &Record) -> Result<(usize, Vec<usize>), CsvError> {
             });
         }
     }
-    let missing = |name: String, after: Option<String>| CsvError::MissingColumn { row, name, after };
+    let missing =
+        |name: String, after: Option<String>| CsvError::MissingColumn { row, name, after };
     let Some(shape_at) = shape_at else {
         return Err(missing("shape".into(), None));
     };
@@ -650,7 +651,9 @@ fn wide(records: &[Record], dim: usize, order: Order) -> Result<Vec<PointShape>,
         let n = values.len() / dim;
         shapes.push(PointShape {
             name,
-            points: (0..n).map(|j| point_of(&values, n, dim, j, order)).collect(),
+            points: (0..n)
+                .map(|j| point_of(&values, n, dim, j, order))
+                .collect(),
             grid: None,
         });
     }
@@ -688,9 +691,8 @@ fn columns(records: &[Record], dim: usize, order: Order) -> Result<Vec<PointShap
             dim,
         });
     }
-    let column = |s: usize| -> String {
-        names.map_or_else(|| (s + 1).to_string(), |n| n[s].clone())
-    };
+    let column =
+        |s: usize| -> String { names.map_or_else(|| (s + 1).to_string(), |n| n[s].clone()) };
     // Column by column: the values of shape s are data[.][s].
     let mut values = vec![Vec::with_capacity(data.len()); expected];
     for record in data {

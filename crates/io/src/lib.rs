@@ -61,9 +61,9 @@ pub use csv::{
     Order, Separator,
 };
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
-pub use npy::{parse_npy_points, read_npy_points, NpyError};
 pub use format::{list as list_formats, Direction, Format, FormatError};
 pub use mesh::{write_mesh, MeshOptions};
+pub use npy::{parse_npy_points, read_npy_points, NpyError};
 pub use points::{read_input, read_input_with, read_points, PointsError, ReadOptions};
 pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
 pub use read::{parse_population, population_from_json, read_population};

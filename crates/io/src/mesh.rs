@@ -68,7 +68,13 @@ struct Mesh {
 impl Mesh {
     /// Adds a shape's points (`nu x nv` grid, u-major, or a list); `vertices` adds a vertex
     /// cell per point.
-    fn add(&mut self, shape: usize, points: Vec<[f64; 3]>, grid: Option<(usize, usize)>, vertices: bool) {
+    fn add(
+        &mut self,
+        shape: usize,
+        points: Vec<[f64; 3]>,
+        grid: Option<(usize, usize)>,
+        vertices: bool,
+    ) {
         let base = self.points.len();
         let n = points.len();
         self.points.extend(points);
@@ -241,11 +247,20 @@ fn title(mesh: &Mesh) -> String {
 fn legacy(mesh: &Mesh) -> String {
     let mut out = String::new();
     let n = mesh.points.len();
-    let _ = writeln!(out, "# vtk DataFile Version 3.0\n{}\nASCII\nDATASET POLYDATA", title(mesh));
+    let _ = writeln!(
+        out,
+        "# vtk DataFile Version 3.0\n{}\nASCII\nDATASET POLYDATA",
+        title(mesh)
+    );
     let _ = writeln!(out, "POINTS {n} double");
     point_lines(mesh, &mut out);
     if !mesh.verts.is_empty() {
-        let _ = writeln!(out, "VERTICES {} {}", mesh.verts.len(), 2 * mesh.verts.len());
+        let _ = writeln!(
+            out,
+            "VERTICES {} {}",
+            mesh.verts.len(),
+            2 * mesh.verts.len()
+        );
         for v in &mesh.verts {
             let _ = writeln!(out, "1 {v}");
         }
@@ -259,7 +274,12 @@ fn legacy(mesh: &Mesh) -> String {
         }
     }
     if !mesh.quads.is_empty() {
-        let _ = writeln!(out, "POLYGONS {} {}", mesh.quads.len(), 5 * mesh.quads.len());
+        let _ = writeln!(
+            out,
+            "POLYGONS {} {}",
+            mesh.quads.len(),
+            5 * mesh.quads.len()
+        );
         for [a, b, c, d] in &mesh.quads {
             let _ = writeln!(out, "4 {a} {b} {c} {d}");
         }
@@ -368,7 +388,11 @@ fn xml(mesh: &Mesh) -> String {
 fn ply(mesh: &Mesh) -> String {
     let mut out = String::new();
     let comment = |t: &str| t.replace(['\n', '\r'], " ");
-    let _ = writeln!(out, "ply\nformat ascii 1.0\ncomment {}", comment(&title(mesh)));
+    let _ = writeln!(
+        out,
+        "ply\nformat ascii 1.0\ncomment {}",
+        comment(&title(mesh))
+    );
     for (i, name) in mesh.names.iter().enumerate() {
         if let Some(name) = name {
             let _ = writeln!(out, "comment shape {i}: {}", comment(name));

@@ -58,7 +58,10 @@ fn rows_are_lines_of_the_file_whatever_comes_between() {
     assert_eq!(error(text), "row 9: column \"y\": not a number: \"bad\"");
     let text = "shape,x,y\r\n\r\na,0,0\r\n#\r\na,x,1\r\n";
     assert_eq!(error(text), "row 5: column \"x\": not a number: \"x\"");
-    assert_eq!(error("# c\n\nx,y\n"), "row 3: the header has no column \"shape\"");
+    assert_eq!(
+        error("# c\n\nx,y\n"),
+        "row 3: the header has no column \"shape\""
+    );
 }
 
 #[test]

@@ -42,8 +42,9 @@ fn the_format_follows_the_extension() {
     for bad in ["a", "a.points", "a.vtk", "dir.json/a"] {
         let err = input(bad).unwrap_err();
         assert!(
-            err.to_string()
-                .ends_with("the format is chosen by the extension, one of .json, .npy, .csv or .txt"),
+            err.to_string().ends_with(
+                "the format is chosen by the extension, one of .json, .npy, .csv or .txt"
+            ),
             "{bad}: {err}"
         );
     }
@@ -79,11 +80,18 @@ fn the_format_follows_the_extension() {
 fn an_unknown_extension_is_refused_not_read_as_json() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("pop.dat");
-    std::fs::write(&path, r#"{"shapes": [{"type": "points", "points": [[0, 0]]}]}"#).unwrap();
+    std::fs::write(
+        &path,
+        r#"{"shapes": [{"type": "points", "points": [[0, 0]]}]}"#,
+    )
+    .unwrap();
     let err = read_input(&path).unwrap_err();
     assert!(matches!(err, PointsError::Format(_)), "{err}");
     assert!(err.is_read(), "the message names the file: {err}");
-    assert!(err.to_string().contains("pop.dat: unknown extension .dat"), "{err}");
+    assert!(
+        err.to_string().contains("pop.dat: unknown extension .dat"),
+        "{err}"
+    );
     // Writing refuses the same way, before it writes anything.
     let points = Population::Points(vec![PointShape {
         name: None,

@@ -55,7 +55,10 @@ fn the_hands_raw_file_read_by_columns_is_the_population_file() {
         layout: columns(2, Order::Interleaved),
     };
     let other = shapes(read_input_with(&raw, &options).unwrap());
-    assert_eq!(other[0].points[0], vec![json[0].points[0][0], json[0].points[1][0]]);
+    assert_eq!(
+        other[0].points[0],
+        vec![json[0].points[0][0], json[0].points[1][0]]
+    );
 }
 
 /// The worms' raw file (one row per worm, 24 numbers) is refused as a wide table, and
@@ -71,7 +74,9 @@ fn the_worms_raw_file_is_refused_as_wide_and_read_with_the_wide_layout() {
     };
     let worms = shapes(read_input_with(&raw, &options).unwrap());
     assert_eq!(worms.len(), 6376);
-    assert!(worms.iter().all(|w| w.points.len() == 12 && w.name.is_none()));
+    assert!(worms
+        .iter()
+        .all(|w| w.points.len() == 12 && w.name.is_none()));
     let first_line = std::fs::read_to_string(&raw).unwrap();
     let numbers: Vec<f64> = first_line
         .lines()
@@ -88,7 +93,8 @@ fn the_worms_raw_file_is_refused_as_wide_and_read_with_the_wide_layout() {
 #[test]
 fn wide_rows_in_blocks_or_interleaved_with_or_without_names_and_header() {
     let blocks = "# one shape per row\nname,x1,x2,y1,y2\na,0,1,10,11\nb,2,3,12,13\n";
-    let s = shapes(parse_table(blocks.as_bytes(), Separator::Comma, wide(2, Order::Blocks)).unwrap());
+    let s =
+        shapes(parse_table(blocks.as_bytes(), Separator::Comma, wide(2, Order::Blocks)).unwrap());
     assert_eq!(s[0].name.as_deref(), Some("a"));
     assert_eq!(s[0].points, vec![vec![0.0, 10.0], vec![1.0, 11.0]]);
     assert_eq!(s[1].points, vec![vec![2.0, 12.0], vec![3.0, 13.0]]);
@@ -104,7 +110,12 @@ fn wide_rows_in_blocks_or_interleaved_with_or_without_names_and_header() {
     assert_eq!(t, s);
     // Without names; rows of different lengths; 3-D.
     let u = shapes(
-        parse_table(b"0,1,2\n0,1,2,3,4,5\n", Separator::Comma, wide(3, Order::Blocks)).unwrap(),
+        parse_table(
+            b"0,1,2\n0,1,2,3,4,5\n",
+            Separator::Comma,
+            wide(3, Order::Blocks),
+        )
+        .unwrap(),
     );
     assert_eq!(u[0].points, vec![vec![0.0, 1.0, 2.0]]);
     assert_eq!(u[1].points, vec![vec![0.0, 2.0, 4.0], vec![1.0, 3.0, 5.0]]);
@@ -122,22 +133,42 @@ fn wide_and_columns_refusals_name_the_row_and_the_column() {
     assert_eq!(err.to_string(), "row 2: column \"2\": not a number: \"x\"");
     let err = parse_table(b"0 1\n", Separator::Whitespace, wide(0, Order::Blocks)).unwrap_err();
     assert!(matches!(err, CsvError::NoDimension { .. }), "{err}");
-    let err = parse_table(b"0 1\n2 3\n4 5\n", Separator::Whitespace, columns(2, Order::Blocks))
-        .unwrap_err();
+    let err = parse_table(
+        b"0 1\n2 3\n4 5\n",
+        Separator::Whitespace,
+        columns(2, Order::Blocks),
+    )
+    .unwrap_err();
     assert!(err.to_string().starts_with("3 rows of numbers"), "{err}");
-    let err = parse_table(b"a b\n0 1\n2\n", Separator::Whitespace, columns(1, Order::Blocks))
-        .unwrap_err();
+    let err = parse_table(
+        b"a b\n0 1\n2\n",
+        Separator::Whitespace,
+        columns(1, Order::Blocks),
+    )
+    .unwrap_err();
     assert_eq!(err.to_string(), "row 3: 1 columns, but row 1 has 2");
-    let err = parse_table(b"a b\n0 1\n2 nan\n", Separator::Whitespace, columns(1, Order::Blocks))
-        .unwrap_err();
-    assert_eq!(err.to_string(), "row 3: column \"b\": \"nan\" is not a finite number");
+    let err = parse_table(
+        b"a b\n0 1\n2 nan\n",
+        Separator::Whitespace,
+        columns(1, Order::Blocks),
+    )
+    .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "row 3: column \"b\": \"nan\" is not a finite number"
+    );
 }
 
 #[test]
 fn columns_with_a_header_name_the_shapes() {
     let text = "left right\n0 5\n1 6\n10 15\n11 16\n";
     let s = shapes(
-        parse_table(text.as_bytes(), Separator::Whitespace, columns(2, Order::Blocks)).unwrap(),
+        parse_table(
+            text.as_bytes(),
+            Separator::Whitespace,
+            columns(2, Order::Blocks),
+        )
+        .unwrap(),
     );
     assert_eq!(s[0].name.as_deref(), Some("left"));
     assert_eq!(s[1].name.as_deref(), Some("right"));
@@ -161,7 +192,11 @@ fn a_long_txt_table_reads_as_the_csv_one() {
 fn a_wide_layout_is_for_tables_only() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("pop.json");
-    std::fs::write(&path, r#"{"shapes": [{"type": "points", "points": [[0, 0]]}]}"#).unwrap();
+    std::fs::write(
+        &path,
+        r#"{"shapes": [{"type": "points", "points": [[0, 0]]}]}"#,
+    )
+    .unwrap();
     let options = ReadOptions {
         layout: wide(2, Order::Blocks),
     };

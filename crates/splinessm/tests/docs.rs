@@ -66,7 +66,9 @@ fn help(args: &[&str]) -> BTreeMap<String, Option<String>> {
     let mut options: Vec<(String, String)> = Vec::new();
     for line in text.lines() {
         let trimmed = line.trim_start();
-        let starts_option = line.starts_with("  ") && trimmed.starts_with('-');
+        // Options are indented by 2 or 6 spaces, their descriptions by more.
+        let indent = line.len() - trimmed.len();
+        let starts_option = (2..=6).contains(&indent) && trimmed.starts_with('-');
         if starts_option {
             let long = trimmed
                 .split([' ', ','])
@@ -87,9 +89,10 @@ fn help(args: &[&str]) -> BTreeMap<String, Option<String>> {
         .into_iter()
         .filter(|(long, _)| !long.is_empty())
         .map(|(long, body)| {
-            let default = body.split("[default: ").nth(1).map(|rest| {
-                rest.split(']').next().unwrap_or_default().to_owned()
-            });
+            let default = body
+                .split("[default: ")
+                .nth(1)
+                .map(|rest| rest.split(']').next().unwrap_or_default().to_owned());
             (long, default)
         })
         .collect()
@@ -112,7 +115,10 @@ fn every_documented_default_is_the_command_lines_and_every_default_is_documented
         "study reparam",
         "study surface",
     ] {
-        assert!(docs.contains_key(command), "docs/cli.md has no section for {command}");
+        assert!(
+            docs.contains_key(command),
+            "docs/cli.md has no section for {command}"
+        );
     }
     for (command, options) in &docs {
         let args: Vec<&str> = command.split(' ').collect();
@@ -148,7 +154,8 @@ fn every_documented_default_is_the_command_lines_and_every_default_is_documented
 /// The lines of the README's quick start: the first code block after the marker.
 fn quick_start() -> Vec<String> {
     let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
-    let marker = "<!-- quick start: the commands below are run by crates/splinessm/tests/docs.rs -->";
+    let marker =
+        "<!-- quick start: the commands below are run by crates/splinessm/tests/docs.rs -->";
     let after = readme
         .split(marker)
         .nth(1)

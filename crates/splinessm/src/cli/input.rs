@@ -58,7 +58,9 @@ impl LayoutArgs {
             }
             (_, None) => bail!(
                 "--layout {} needs --dim D, the points' dimension",
-                self.layout.to_possible_value().map_or("wide".into(), |v| v.get_name().to_owned())
+                self.layout
+                    .to_possible_value()
+                    .map_or("wide".into(), |v| v.get_name().to_owned())
             ),
             (_, Some(0)) => bail!("--dim must be at least 1"),
             (LayoutArg::Wide, Some(dim)) => Layout::Wide { dim, order },

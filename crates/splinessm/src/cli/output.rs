@@ -34,7 +34,10 @@ pub fn format_of(
     match path.filter(|p| p.as_os_str() != "-") {
         None => Ok(default),
         // A device or FIFO has no format of its own: it takes the default.
-        Some(p) if fs::metadata(p).is_ok_and(|m| is_device(&m)) && Format::of_extension(p).is_none() => {
+        Some(p)
+            if fs::metadata(p).is_ok_and(|m| is_device(&m))
+                && Format::of_extension(p).is_none() =>
+        {
             Ok(default)
         }
         Some(p) => Ok(Format::among(p, supported, Direction::Write)?),

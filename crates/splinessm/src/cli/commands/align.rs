@@ -42,7 +42,5 @@ pub fn run(args: Args) -> Result<()> {
         if args.scale { ", with scale" } else { "" }
     );
     let mesh = MeshOptions::default();
-    output.write_with(|out: &mut dyn Write| {
-        Ok(splinessm::write_to(&aligned, out, format, &mesh)?)
-    })
+    output.write_with(|out: &mut dyn Write| Ok(splinessm::write_to(&aligned, out, format, &mesh)?))
 }

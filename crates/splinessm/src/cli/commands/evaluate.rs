@@ -17,8 +17,8 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use serde_json::json;
 use splinessm::{
-    evaluate, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting, DEFAULT_SAMPLES,
-    DEFAULT_SEED,
+    evaluate, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting,
+    DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 
 use crate::convert::ThreadsArgs;
