@@ -149,7 +149,10 @@ pub fn run(args: Args) -> Result<()> {
         bail!(
             "--variations {}: the variations of a model of {}s are {}s, written as {} (.npy \
              and .csv hold point data)",
-            args.variations.as_deref().unwrap_or_default().display(),
+            args.variations
+                .as_deref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
             pop.kind(),
             pop.kind(),
             splinessm::layers::io::list_formats(Format::SHAPES)
