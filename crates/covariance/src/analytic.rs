@@ -23,31 +23,29 @@ pub(crate) fn centered(rows: &[&[f64]]) -> (Vec<f64>, Vec<Vec<f64>>) {
 /// Analytic formulation I features of a curve population without reparameterization.
 ///
 /// # Errors
-/// [`CovarianceError::Geometry`] when the curves do not share a parameter domain.
+/// [`CovarianceError::Geometry`] when the curves do not share a parameter domain,
+/// [`CovarianceError::Size`] when the mass matrix of a high degree needs a dense factor
+/// beyond the library's limit.
 pub fn curve_features(pop: &CurvePopulation, par: Par) -> Result<Features, CovarianceError> {
     let common = common_basis_curves(pop.curves())?;
-    let l = mass_factor(common[0].knots());
+    let l = mass_factor(common[0].knots())?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
-    Ok(crate::coefficient::features(
-        &rows,
-        pop.dim(),
-        &crate::coefficient::Factor::Dense(l),
-        par,
-    ))
+    Ok(crate::coefficient::features(&rows, pop.dim(), &l, par))
 }
 
 /// Analytic formulation I features of a surface population without reparameterization:
 /// `F_i = Lu^T (P_i - Pbar) Lv` per coordinate, the factor of `Mu (x) Mv`.
 ///
 /// # Errors
-/// [`CovarianceError::Geometry`] when the surfaces do not share a parameter domain.
+/// [`CovarianceError::Geometry`] when the surfaces do not share a parameter domain,
+/// [`CovarianceError::Size`] when a direction's factor exceeds the library's limit.
 pub fn surface_features(pop: &SurfacePopulation, par: Par) -> Result<Features, CovarianceError> {
     let common = common_basis_surfaces(pop.surfaces())?;
     let dim = pop.dim();
     let (nu, nv) = common[0].n_control();
     let ns = common.len();
-    let lu = mass_factor(common[0].knots_u());
-    let lv = mass_factor(common[0].knots_v());
+    let lu = mass_factor(common[0].knots_u())?.to_dense("the factor of the mass matrix in u")?;
+    let lv = mass_factor(common[0].knots_v())?.to_dense("the factor of the mass matrix in v")?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let (_, xc) = centered(&rows);
     let scale = 1.0 / ((ns - 1) as f64).sqrt();

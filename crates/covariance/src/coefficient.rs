@@ -14,11 +14,12 @@
 //! 235 200. With `M_w = L L^T` the features are `F = Xc (L (x) I) / sqrt(nS - 1)`.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, MatRef, Par};
 use splinessm_geometry::KnotVector;
 use splinessm_stats::Features;
 
 use crate::banded::{LowerBand, SymmetricBand};
+use crate::error::CovarianceError;
 use crate::rule::TensorRule;
 
 /// `M_w[j][k] = sum_g w_g N_j(u_g) N_k(u_g)` for the basis of `knots`, in band storage
@@ -99,6 +100,21 @@ impl Factor {
         }
     }
 
+    /// The factor as a dense `n x n` matrix.
+    ///
+    /// # Errors
+    /// [`CovarianceError::Size`] beyond [`splinessm_geometry::limits::MAX_MATRIX_NUMBERS`]
+    /// numbers (`what` names the matrix in the message).
+    pub fn to_dense(&self, what: &str) -> Result<Mat<f64>, CovarianceError> {
+        match self {
+            Factor::Band(l) => {
+                check_dense(l.n(), what)?;
+                Ok(l.to_dense())
+            }
+            Factor::Dense(l) => Ok(l.clone()),
+        }
+    }
+
     /// For each block of [`BAND_BLOCK`] columns, the first row `r0` of the rows outside
     /// which the block is exactly zero, and the block on those rows as a dense matrix
     /// (empty for a zero block).
@@ -117,25 +133,64 @@ impl Factor {
     }
 }
 
-/// A factor of a symmetric positive semidefinite `m`: its band Cholesky factor when `m`
-/// is definite, else `Q sqrt(max(Lambda, 0))` from its eigendecomposition (a rule with
-/// fewer points than basis functions gives a singular `M_w`; the dense fallback costs
-/// `n^3`, which is what such a rule on a large net asks for).
-pub fn factor(m: &SymmetricBand) -> Factor {
-    if let Some(l) = m.cholesky() {
-        return Factor::Band(l);
+/// Refuses a dense `n x n` matrix beyond
+/// [`splinessm_geometry::limits::MAX_MATRIX_NUMBERS`] numbers, naming `what` needs it.
+///
+/// # Errors
+/// [`CovarianceError::Size`] with the figure.
+pub fn check_dense(n: usize, what: &str) -> Result<(), CovarianceError> {
+    let max = splinessm_geometry::limits::MAX_MATRIX_NUMBERS;
+    match n.checked_mul(n) {
+        Some(numbers) if numbers <= max => Ok(()),
+        _ => Err(CovarianceError::Size(format!(
+            "{what} has {n} x {n} entries ({} GB of float64), more than the limit of {max} \
+             numbers ({} GB)",
+            crate::coefficient::gigabytes(n as f64 * n as f64),
+            crate::coefficient::gigabytes(max as f64),
+        ))),
     }
-    let dense = m.to_dense();
-    Factor::Dense(match dense.self_adjoint_eigen(Side::Lower) {
-        Ok(evd) => {
-            let s = evd.S().column_vector();
-            let u = evd.U();
-            Mat::from_fn(dense.nrows(), dense.ncols(), |i, k| {
-                u[(i, k)] * s[k].max(0.0).sqrt()
-            })
-        }
-        Err(_) => Mat::zeros(dense.nrows(), dense.ncols()),
-    })
+}
+
+/// `numbers` float64 in GB, to 3 significant digits.
+pub(crate) fn gigabytes(numbers: f64) -> String {
+    let gb = numbers * 8.0 / 1e9;
+    splinessm_geometry::number::significant(gb, 3)
+}
+
+/// A factor of a symmetric positive semidefinite `m`: its band Cholesky factor when `m`
+/// is definite to working precision, else `Q sqrt(max(Lambda, 0))` from its
+/// eigendecomposition. That happens for a rule with fewer points than basis functions
+/// (a singular `M_w`) and for a basis of high degree, whose mass matrix has a condition
+/// number of about `4^p` (a pivot rounds to zero from degree 25 to 30 on); both factors
+/// reproduce `m` with a backward error of `eps |m|`. The dense fallback costs `n^3` work and
+/// `n^2` numbers.
+///
+/// # Errors
+/// [`CovarianceError::Size`] when the dense fallback exceeds
+/// [`splinessm_geometry::limits::MAX_MATRIX_NUMBERS`], [`CovarianceError::Stats`] when the
+/// eigensolver fails.
+pub fn factor(m: &SymmetricBand) -> Result<Factor, CovarianceError> {
+    if let Some(l) = m.cholesky() {
+        return Ok(Factor::Band(l));
+    }
+    check_dense(
+        m.n(),
+        "the metric has no Cholesky factor (singular or of high degree) and its \
+         eigendecomposition",
+    )?;
+    Ok(Factor::Dense(psd_factor(m.to_dense().as_ref())?))
+}
+
+/// `Q sqrt(max(Lambda, 0))` of a symmetric positive semidefinite `m` (its lower triangle is
+/// read), a factor `L L^T = m` that needs no positive pivot.
+///
+/// # Errors
+/// [`CovarianceError::Stats`] when the eigensolver fails.
+pub fn psd_factor(m: MatRef<'_, f64>) -> Result<Mat<f64>, CovarianceError> {
+    let (s, u) = splinessm_stats::symmetric_eigen(m, Par::Seq)?;
+    Ok(Mat::from_fn(m.nrows(), m.ncols(), |i, k| {
+        u[(i, k)] * s[k].max(0.0).sqrt()
+    }))
 }
 
 /// Columns per block of the banded product in [`features`].
@@ -206,6 +261,7 @@ pub fn features(controls: &[&[f64]], dim: usize, l: &Factor, par: Par) -> Featur
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faer::Side;
 
     /// `Xc (L (x) I) / sqrt(nS - 1)` by one dense product per coordinate.
     fn dense(controls: &[&[f64]], dim: usize, l: MatRef<'_, f64>) -> Mat<f64> {
@@ -241,7 +297,7 @@ mod tests {
             .collect();
         let m = weighted_mass_surface(&ku, &kv, &rule, &weights);
         assert_eq!(m.bandwidth(), 2 * 7 + 3);
-        let band = factor(&m);
+        let band = factor(&m).unwrap();
         assert!(matches!(band, Factor::Band(_)));
         let dense = Factor::Dense(m.to_dense().llt(Side::Lower).unwrap().L().to_owned());
         let mut seed = 1u64;
@@ -273,7 +329,7 @@ mod tests {
         // Two mid-points for a basis of five functions: M_w has rank at most 2 * 2.
         let k = KnotVector::uniform(2, 5).unwrap();
         let m = weighted_mass_curve(&k, &[0.25, 0.75], &[0.5, 0.5]);
-        let l = factor(&m);
+        let l = factor(&m).unwrap();
         let Factor::Dense(l) = l else {
             panic!("a singular matrix has no Cholesky factor")
         };

@@ -1,5 +1,6 @@
 //! Errors of the covariance layer.
 
+use splinessm_geometry::number::Shown;
 use thiserror::Error;
 
 /// Why a covariance or a shape model could not be computed.
@@ -64,9 +65,22 @@ pub enum CovarianceError {
     /// The requested method does not exist for this formulation or input.
     #[error("{0}")]
     Unsupported(String),
-    /// The mean shape is degenerate where formulation II needs its Jacobian.
-    #[error("formulation II needs a mean shape of positive length/area, but its Jacobian integrates to {0}")]
-    DegenerateMean(f64),
+    /// The mean shape is degenerate where formulation II needs its Jacobian: its length
+    /// (curves, polylines) or area (surfaces, grids) is rounding relative to the size of the
+    /// shapes, as for shapes that cancel (a segment and its reverse).
+    #[error("formulation II weights by the {what} of the mean shape, but the mean shape has {what} {} while the shapes have size {} (the RMS distance of their points from the centroid): the mean is degenerate, as for shapes that cancel (a segment and its reverse); use formulation I", Shown(*.measure), Shown(*.size))]
+    DegenerateMean {
+        /// `length` or `area`.
+        what: &'static str,
+        /// The mean shape's length or area (the integral of its Jacobian).
+        measure: f64,
+        /// The shapes' size.
+        size: f64,
+    },
+    /// A plan whose memory exceeds the library's limits
+    /// ([`splinessm_geometry::limits`]); the message names the figure and what to change.
+    #[error("{0}")]
+    Size(String),
     /// A quadrature rule could not be built.
     #[error(transparent)]
     Quadrature(#[from] splinessm_geometry::quadrature::QuadratureError),

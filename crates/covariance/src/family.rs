@@ -310,6 +310,25 @@ pub fn curve_breaks_of(
     union_breaks(lists, domain)
 }
 
+/// Refuses the power-basis table of `nb` reparameterization basis functions of degree `d`
+/// (the identity net, its Bezier pieces and their power forms: `nb^2 (2 d + 3)` numbers)
+/// beyond [`splinessm_geometry::limits::MAX_MATRIX_NUMBERS`], with the largest count that fits.
+fn check_basis_table(nb: usize, d: usize) -> Result<(), CovarianceError> {
+    let max = splinessm_geometry::limits::MAX_MATRIX_NUMBERS;
+    let per = 2 * d + 3;
+    let numbers = nb.checked_mul(nb).and_then(|x| x.checked_mul(per));
+    if numbers.is_some_and(|x| x <= max) {
+        return Ok(());
+    }
+    let fits = ((max / per) as f64).sqrt().floor() as usize;
+    Err(CovarianceError::Size(format!(
+        "{nb} reparameterization coefficients: their basis table holds {nb}^2 x {per} numbers \
+         ({} GB), more than the limit of {max} ({} GB); choose at most {fits} coefficients",
+        crate::coefficient::gigabytes(nb as f64 * nb as f64 * per as f64),
+        crate::coefficient::gigabytes(max as f64),
+    )))
+}
+
 /// The rule of `integration` for curves under `reparams` (`None`: the identity) on their
 /// common domain: Gauss per span of [`curve_breaks_of`], or mid-points.
 ///
@@ -373,7 +392,9 @@ impl CurveFamily {
     /// node (the optimizer's reparameterizations share one knot vector).
     ///
     /// # Errors
-    /// [`CovarianceError::ReparamDomain`] when the curves' domain is not `[0, 1]`.
+    /// [`CovarianceError::ReparamDomain`] when the curves' domain is not `[0, 1]`,
+    /// [`CovarianceError::Size`] when the table of the `nb` basis functions (about
+    /// `nb^2 (2 d + 3)` numbers) exceeds [`splinessm_geometry::limits::MAX_MATRIX_NUMBERS`].
     pub fn with_reparam_knots(mut self, knots: &KnotVector) -> Result<Self, CovarianceError> {
         if self.domain != (0.0, 1.0) {
             return Err(CovarianceError::ReparamDomain(format!(
@@ -382,6 +403,7 @@ impl CurveFamily {
             )));
         }
         let nb = knots.n_basis();
+        check_basis_table(nb, knots.degree())?;
         let mut identity = vec![0.0; nb * nb];
         (0..nb).for_each(|k| identity[k * nb + k] = 1.0);
         let curve = BSplineCurve::from_flat(knots.clone(), nb, identity)?;

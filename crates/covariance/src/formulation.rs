@@ -75,15 +75,88 @@ fn samples_matrix<R: AsRef<[f64]>>(values: &[R]) -> Mat<f64> {
     })
 }
 
+/// What the Jacobian of formulation II measures: the length of a curve (or polyline) or the
+/// area of a surface (or grid).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Extent {
+    /// Curves and polylines.
+    Length,
+    /// Surfaces and grids.
+    Area,
+}
+
+impl Extent {
+    fn name(self) -> &'static str {
+        match self {
+            Extent::Length => "length",
+            Extent::Area => "area",
+        }
+    }
+}
+
+/// The size of shapes given as flat points (`dim` numbers each, one array per shape): the
+/// RMS distance of all their points from the common centroid. Computed on points divided by
+/// their largest magnitude, so that neither 1e-200 nor 1e100 under- or overflows.
+pub(crate) fn size_of<R: AsRef<[f64]>>(shapes: &[R], dim: usize) -> f64 {
+    let top = shapes
+        .iter()
+        .flat_map(|s| s.as_ref().iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(top > 0.0 && top.is_finite()) {
+        return 0.0;
+    }
+    let count = shapes.iter().map(|s| s.as_ref().len() / dim).sum::<usize>() as f64;
+    let centroid: Vec<f64> = (0..dim)
+        .map(|c| {
+            shapes
+                .iter()
+                .flat_map(|s| s.as_ref().chunks(dim).map(move |p| p[c] / top))
+                .sum::<f64>()
+                / count
+        })
+        .collect();
+    let ms = shapes
+        .iter()
+        .flat_map(|s| s.as_ref().chunks(dim))
+        .map(|p| {
+            p.iter()
+                .zip(&centroid)
+                .map(|(x, m)| (x / top - m).powi(2))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / count;
+    ms.sqrt() * top
+}
+
+/// The smallest length (area) of the mean shape, relative to the shapes' size (squared),
+/// that formulation II takes: a mean built of shapes that cancel has a length of rounding,
+/// about `1e-16` of their size.
+const DEGENERATE_MEAN: f64 = 1e-9;
+
+/// Refuses a mean shape whose length or area `measure` is not positive, or is rounding
+/// relative to `size` ([`DEGENERATE_MEAN`]).
+pub(crate) fn check_mean(measure: f64, size: f64, extent: Extent) -> Result<(), CovarianceError> {
+    // 1e-9 s for a length, 1e-9 s^2 for an area.
+    let floor = DEGENERATE_MEAN * size * if extent == Extent::Area { size } else { 1.0 };
+    if measure.is_nan() || measure <= 0.0 || measure <= floor {
+        return Err(CovarianceError::DegenerateMean {
+            what: extent.name(),
+            measure,
+            size,
+        });
+    }
+    Ok(())
+}
+
 fn weighted<R: AsRef<[f64]>>(
     values: &[R],
     dim: usize,
     weights: Vec<f64>,
+    extent: Extent,
 ) -> Result<Features, CovarianceError> {
     let total: f64 = weights.iter().sum();
-    if total.is_nan() || total <= 0.0 {
-        return Err(CovarianceError::DegenerateMean(total));
-    }
+    check_mean(total, size_of(values, dim), extent)?;
     Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, total)?.features())
 }
 
@@ -104,12 +177,11 @@ fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
     }
 }
 
-/// Normalizes weights by their sum, refusing a degenerate mean shape.
-fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
+/// Normalizes weights by their sum, refusing a degenerate mean shape ([`check_mean`]) for
+/// shapes of `size`.
+fn normalized(mut w: Vec<f64>, size: f64, extent: Extent) -> Result<Vec<f64>, CovarianceError> {
     let total: f64 = w.iter().sum();
-    if total.is_nan() || total <= 0.0 {
-        return Err(CovarianceError::DegenerateMean(total));
-    }
+    check_mean(total, size, extent)?;
     w.iter_mut().for_each(|x| *x /= total);
     Ok(w)
 }
@@ -127,6 +199,7 @@ fn curve_coefficient_road(
     let rule = curve_rule_of(pop.curves(), &[], integration)?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
+    let size = size_of(&rows, dim);
     let weights = match weighting {
         Weighting::Plain => rule.weights.clone(),
         Weighting::Jacobian => normalized(
@@ -137,17 +210,19 @@ fn curve_coefficient_road(
                     w * crate::weights::curve_jacobian(&mean.derivatives(u, 1)[1], dim)[0]
                 })
                 .collect(),
+            size,
+            Extent::Length,
         )?,
         Weighting::Discrete => {
             let pts: Vec<f64> = rule.nodes.iter().flat_map(|&u| mean.point(u)).collect();
-            normalized(polyline_weights(&pts, dim))?
+            normalized(polyline_weights(&pts, dim), size, Extent::Length)?
         }
     };
     let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
     Ok(coefficient::features(
         &rows,
         dim,
-        &coefficient::factor(&m),
+        &coefficient::factor(&m)?,
         par,
     ))
 }
@@ -167,6 +242,7 @@ fn surface_coefficient_road(
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean =
         BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, mean_of_shapes(&rows))?;
+    let size = size_of(&rows, dim);
     let base = rule.weights();
     let weights = match weighting {
         Weighting::Plain => base,
@@ -176,6 +252,8 @@ fn surface_coefficient_road(
                 .zip(&base)
                 .map(|(j, w)| w * j)
                 .collect(),
+            size,
+            Extent::Area,
         )?,
         Weighting::Discrete => {
             let mean = &mean;
@@ -185,14 +263,18 @@ fn surface_coefficient_road(
                 .iter()
                 .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
                 .collect();
-            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
+            normalized(
+                grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()),
+                size,
+                Extent::Area,
+            )?
         }
     };
     let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
     Ok(coefficient::features(
         &rows,
         dim,
-        &coefficient::factor(&m),
+        &coefficient::factor(&m)?,
         par,
     ))
 }
@@ -205,6 +287,7 @@ fn sampled_features<F: ShapeFamily>(
     reparams: &[Option<&F::Reparam>],
     integration: Integration,
     weighting: Weighting,
+    extent: Extent,
 ) -> Result<Features, CovarianceError> {
     let dim = family.dim();
     let rule = family.rule(integration, reparams)?;
@@ -224,11 +307,11 @@ fn sampled_features<F: ShapeFamily>(
             let tangents: Vec<&[f64]> = jets.iter().map(F::tangents).collect();
             let j = family.jacobian(&mean_of_shapes(&tangents));
             let w = w.iter().zip(&j).map(|(a, b)| a * b).collect();
-            weighted(&values, dim, w)
+            weighted(&values, dim, w, extent)
         }
         Weighting::Discrete => {
             let dw = family.discrete_weights(&mean_of_shapes(&values), &rule);
-            weighted(&values, dim, dw.raw().to_vec())
+            weighted(&values, dim, dw.raw().to_vec(), extent)
         }
     }
 }
@@ -337,6 +420,14 @@ fn covariance<D: Roads>(
             Some(integration) => {
                 integration.check()?;
                 let weighting = Weighting::of(options.formulation, integration);
+                if weighting == Weighting::Discrete && integration.points() < 2 {
+                    return Err(CovarianceError::Unsupported(format!(
+                        "formulation II by the mid-point rule weights each point by the length \
+                         (area) of the mean shape around it, which needs at least 2 points per \
+                         direction, got {}",
+                        integration.points()
+                    )));
+                }
                 let features = if pop.is_reparameterized() {
                     pop.sample_road(integration, weighting)?
                 } else {
@@ -400,6 +491,7 @@ impl Roads for CurvePopulation {
             &reparam_refs(self.reparams()),
             integration,
             weighting,
+            Extent::Length,
         )
     }
 }
@@ -457,6 +549,7 @@ impl Roads for SurfacePopulation {
             &reparam_refs(self.reparams()),
             integration,
             weighting,
+            Extent::Area,
         )
     }
 }
@@ -466,7 +559,8 @@ impl Roads for SurfacePopulation {
 /// (eq. 28-29) or area (eq. 30) around it on the mean shape.
 ///
 /// # Errors
-/// [`CovarianceError::DegenerateMean`] when the mean shape has zero length (II).
+/// [`CovarianceError::DegenerateMean`] when the mean shape has a length (area) of zero or of
+/// rounding relative to the shapes' size (II).
 pub fn point_covariance(
     pop: &PointPopulation,
     formulation: Formulation,
@@ -476,12 +570,18 @@ pub fn point_covariance(
     let features = match formulation {
         Formulation::I => plain(pop.shapes(), dim, vec![1.0 / np as f64; np])?,
         Formulation::II => {
+            if np < 2 {
+                return Err(CovarianceError::Unsupported(format!(
+                    "formulation II weights each landmark by the length of the mean shape \
+                     around it, which needs at least 2 landmarks per shape, got {np}"
+                )));
+            }
             let mean = mean_of_shapes(pop.shapes());
-            let w = match pop.grid() {
-                Some((nu, nv)) => grid_area_weights(&mean, dim, nu, nv),
-                None => polyline_weights(&mean, dim),
+            let (w, extent) = match pop.grid() {
+                Some((nu, nv)) => (grid_area_weights(&mean, dim, nu, nv), Extent::Area),
+                None => (polyline_weights(&mean, dim), Extent::Length),
             };
-            weighted(pop.shapes(), dim, w)?
+            weighted(pop.shapes(), dim, w, extent)?
         }
     };
     Ok(Covariance {

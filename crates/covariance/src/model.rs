@@ -206,7 +206,7 @@ pub fn align_curves(
     let dim = common[0].dim();
     let knots = common[0].knots().clone();
     let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-    let out = align(&flat, dim, &Metric::curve(mass_matrix(&knots)), options)?;
+    let out = align(&flat, dim, &Metric::curve(mass_matrix(&knots)?), options)?;
     let aligned = out
         .shapes
         .into_iter()
@@ -229,7 +229,7 @@ pub fn align_surfaces(
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
     let (nu, nv) = common[0].n_control();
     let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-    let metric = Metric::surface(mass_matrix(&ku), mass_matrix(&kv));
+    let metric = Metric::surface(mass_matrix(&ku)?, mass_matrix(&kv)?);
     let out = align(&flat, dim, &metric, options)?;
     let aligned = out
         .shapes

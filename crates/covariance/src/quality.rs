@@ -157,15 +157,18 @@ pub enum QualityError {
     /// No random shapes were asked for.
     #[error("specificity needs at least 1 random shape, got 0")]
     NoSamples,
-    /// More random numbers than [`MAX_DRAWS`] (`samples x (nS - 1)`), or more shapes than
-    /// [`splinessm_geometry::limits::MAX_SHAPES`].
-    #[error("{samples} random shapes of {shapes} shapes are too many: the measures take at most {max_shapes} shapes and {MAX_DRAWS} random numbers (samples x (shapes - 1))", max_shapes = splinessm_geometry::limits::MAX_SHAPES)]
+    /// More random numbers than [`MAX_DRAWS`] (`samples x (nS - 1)`).
+    #[error("{samples} random shapes of {shapes} shapes are too many: the specificity draws at most {MAX_DRAWS} random numbers (samples x (shapes - 1)); choose fewer samples")]
     TooLarge {
         /// Random shapes asked for.
         samples: usize,
         /// Shapes of the population.
         shapes: usize,
     },
+    /// More shapes than [`splinessm_geometry::limits::MAX_SHAPES`]: every measure decomposes
+    /// `nS x nS` matrices.
+    #[error("{0} shapes are too many: the quality measures take at most {max} shapes (they decompose nS x nS matrices, 3.2 GB at {max})", max = splinessm_geometry::limits::MAX_SHAPES)]
+    TooManyShapes(usize),
     /// No modes were asked for.
     #[error("the measures need at least 1 mode, got 0")]
     NoModes,
@@ -206,8 +209,11 @@ pub fn quality(
     if options.samples == 0 {
         return Err(QualityError::NoSamples);
     }
+    if pop.len() > splinessm_geometry::limits::MAX_SHAPES {
+        return Err(QualityError::TooManyShapes(pop.len()));
+    }
     let draws = options.samples.checked_mul(pop.len().saturating_sub(1));
-    if pop.len() > splinessm_geometry::limits::MAX_SHAPES || draws.is_none_or(|d| d > MAX_DRAWS) {
+    if draws.is_none_or(|d| d > MAX_DRAWS) {
         return Err(QualityError::TooLarge {
             samples: options.samples,
             shapes: pop.len(),

@@ -5,7 +5,8 @@
 //! form (eq. 39) whose image lies in one Bezier piece of `S_i` (eq. 38). Their composition
 //! is a degree-`p d` Bezier (eq. 40-41); mean removal (eq. 42-43) and the Bernstein Gram
 //! matrix give each span's contribution `(t1 - t0) sum_jk Z_j . Z_k M^B_jk / (nS - 1)`
-//! (eq. 44). Features are `sqrt(h_s / (nS - 1)) Z L_B` with `M^B = L_B L_B^T`.
+//! (eq. 44). Features are `sqrt(h_s / (nS - 1)) Z L_B` with `M^B = L_B L_B^T` (the Cholesky
+//! factor, or at high degree `Q sqrt(Lambda)` of the eigendecomposition).
 
 use faer::{Mat, Side};
 use rayon::prelude::*;
@@ -38,8 +39,8 @@ fn local_map(r: Option<&ReparamPieces>, t0: f64, t1: f64) -> Vec<f64> {
 /// Analytic formulation I features under reparameterization.
 ///
 /// # Errors
-/// Never fails for a validated population; the `Result` keeps the signature of the other
-/// roads.
+/// [`CovarianceError::Stats`] when the eigensolver that factors a Bernstein Gram matrix of
+/// high degree fails.
 pub fn curve_features(pop: &CurvePopulation) -> Result<Features, CovarianceError> {
     let breaks = curve_breaks(pop);
     let dim = pop.dim();
@@ -50,11 +51,12 @@ pub fn curve_features(pop: &CurvePopulation) -> Result<Features, CovarianceError
     let mb = Mat::from_fn(top + 1, top + 1, |i, j| {
         bernstein::mass_matrix(top)[i * (top + 1) + j]
     });
-    let lb = mb
-        .llt(Side::Lower)
-        .expect("the Bernstein Gram matrix is positive definite")
-        .L()
-        .to_owned();
+    // From degree 30 on a Cholesky pivot of M^B rounds to zero or below (its condition
+    // number grows like 4^p): a factor by eigendecomposition needs no positive pivot.
+    let lb = match mb.llt(Side::Lower) {
+        Ok(llt) => llt.L().to_owned(),
+        Err(_) => crate::coefficient::psd_factor(mb.as_ref())?,
+    };
     let spans: Vec<(f64, f64)> = breaks
         .windows(2)
         .filter(|w| w[1] > w[0])
@@ -98,7 +100,7 @@ pub fn curve_features(pop: &CurvePopulation) -> Result<Features, CovarianceError
             for k in 0..=top {
                 for c in 0..dim {
                     let mut acc = 0.0;
-                    for j in k..=top {
+                    for j in 0..=top {
                         let idx = s * width + j * dim + c;
                         acc += (composed[i][idx] - mean[idx]) * lb[(j, k)];
                     }

@@ -49,7 +49,7 @@ fn model_reproduces_each_shape_and_modes_are_orthonormal() {
     let ModelGeometry::Curves { mean, modes } = &model.geometry else {
         panic!("curves")
     };
-    let m = mass_matrix(mean.knots());
+    let m = mass_matrix(mean.knots()).unwrap();
     let n = mean.n_control();
     for (a, pa) in modes.iter().enumerate() {
         for (b, pb) in modes.iter().enumerate() {

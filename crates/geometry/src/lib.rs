@@ -30,6 +30,7 @@ mod error;
 mod knot;
 pub mod limits;
 mod net;
+pub mod number;
 mod piecewise;
 pub mod quadrature;
 mod reparam;

@@ -11,6 +11,14 @@ pub const MAX_COORDINATES: usize = 100_000_000;
 /// 1e13 operations.
 pub const MAX_SHAPES: usize = 20_000;
 
+/// The most numbers of any one dense matrix or band a computation holds: 4e8 float64,
+/// 3.2 GB, the `nS x nS` matrix of [`MAX_SHAPES`] shapes.
+pub const MAX_MATRIX_NUMBERS: usize = 400_000_000;
+
+/// The most bytes a command writes into one output file (a table, a plot, a population):
+/// 1 GB.
+pub const MAX_OUTPUT_BYTES: u64 = 1 << 30;
+
 /// The most free variables of an optimization in all.
 pub const MAX_VARIABLES: usize = 10_000_000;
 

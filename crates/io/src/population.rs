@@ -201,6 +201,26 @@ fn check_points(points: &[Vec<f64>]) -> Result<(), ShapeProblem> {
     Ok(())
 }
 
+/// Refuses a control point coordinate beyond [`crate::MAX_COORDINATE`] in magnitude, as the
+/// reader does, so that nothing is written that cannot be read back; `nv` is the row length
+/// of a surface net (the position reads `control_points[i][j][c]`).
+fn check_magnitude(flat: &[f64], dim: usize, nv: Option<usize>) -> Result<(), ShapeProblem> {
+    match flat
+        .iter()
+        .position(|x| !(x.abs() <= crate::MAX_COORDINATE))
+    {
+        None => Ok(()),
+        Some(k) => {
+            let (point, c) = (k / dim, k % dim);
+            let at = match nv {
+                Some(nv) => format!("control_points[{}][{}][{c}]", point / nv, point % nv),
+                None => format!("control_points[{point}][{c}]"),
+            };
+            Err(ShapeProblem::TooLarge { at, value: flat[k] })
+        }
+    }
+}
+
 /// The same knots mapped affinely onto `[0, 1]` ([`KnotVector::to_unit_domain`]), checked
 /// again: the basis functions are composed with the same affine map, so a shape keeps its
 /// geometry and only its parameter is rescaled.
@@ -307,6 +327,8 @@ impl Population {
                         check_unit(r.knots()).map_err(|p| field(i, "reparam.knots", p))?;
                     }
                     dims.check(id(i), "control_points", s.dim())?;
+                    check_magnitude(s.curve.control_flat(), s.dim(), None)
+                        .map_err(|p| field(i, "control_points", p))?;
                 }
             }
             Population::Surfaces(shapes) => {
@@ -318,6 +340,9 @@ impl Population {
                         check_unit(r.knots_v()).map_err(|p| field(i, "reparam.knots[1]", p))?;
                     }
                     dims.check(id(i), "control_points", s.dim())?;
+                    let nv = s.surface.n_control().1;
+                    check_magnitude(s.surface.control_flat(), s.dim(), Some(nv))
+                        .map_err(|p| field(i, "control_points", p))?;
                 }
             }
             Population::Points(shapes) => {

@@ -85,13 +85,17 @@ fn checked_lambda_cut(
     match given {
         Some(l) if l.is_finite() && l > 0.0 => Ok(l),
         Some(l) => Err(OptimizeError::Options(format!(
-            "lambda_cut must be a positive number, got {l}"
+            "lambda_cut must be a positive number (a variance in the shapes' units squared), \
+             got {}; leave it out for the default (0.002 s)^2, s the RMS radius of the mean \
+             shape",
+            Shown(l)
         ))),
         None => default(),
     }
 }
 
 pub use splinessm_geometry::limits::{MAX_COORDINATES, MAX_SHAPES, MAX_VARIABLES};
+use splinessm_geometry::number::Shown;
 
 /// Refuses sizes that would exhaust memory before any is allocated: more than
 /// [`MAX_SHAPES`] shapes, more than [`MAX_VARIABLES`] variables (`per_shape` coefficients
@@ -104,6 +108,7 @@ fn check_size(
     per_shape: Option<usize>,
     integration: Integration,
     surfaces: bool,
+    formulation: Formulation,
 ) -> Result<(), OptimizeError> {
     let too_large = |what: String| Err(OptimizeError::Options(what));
     if ns > MAX_SHAPES {
@@ -124,6 +129,11 @@ fn check_size(
             "Gauss rules have 1 to {MAX_GAUSS_POINTS} points per span, got {k}"
         )),
         Integration::Midpoint(0) => too_large("the mid-point rule needs at least 1 point".into()),
+        Integration::Midpoint(1) if formulation == Formulation::II => too_large(
+            "formulation II by the mid-point rule weights each landmark by the length (area) of \
+             the mean shape around it, which needs at least 2 landmarks per direction, got 1"
+                .into(),
+        ),
         Integration::Midpoint(n) => {
             if !splinessm_geometry::limits::samples_fit(n, surfaces, ns, dim) {
                 return too_large(format!(
@@ -144,9 +154,11 @@ fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), OptimizeErro
     }
     let largest = initial.eigenvalues.first().copied().unwrap_or(f64::NAN);
     Err(OptimizeError::Options(format!(
-        "the description length at the start is {} (lambda_cut {lambda_cut:e}, largest eigenvalue {largest:e}): \
+        "the description length at the start is {} (lambda_cut {}, largest eigenvalue {}): \
          lambda_cut is too small for these shapes, or their coordinates too large",
-        initial.description_length
+        initial.description_length,
+        Shown(lambda_cut),
+        Shown(largest)
     )))
 }
 
@@ -229,6 +241,36 @@ fn rms_radius(points: &[f64], dim: usize, weights: &[f64]) -> f64 {
     ms.sqrt()
 }
 
+/// The RMS radius of the mean shape's samples ([`rms_radius`]), refused when it is rounding
+/// against the radius of all the shapes' samples about their common centroid: shapes that
+/// cancel (a segment and its reverse) have a mean of no size, and the default
+/// `lambda_cut = (0.002 s)^2` would be rounding too.
+fn checked_mean_radius(
+    mean: &[f64],
+    samples: &[Vec<f64>],
+    dim: usize,
+    weights: &[f64],
+) -> Result<f64, OptimizeError> {
+    let radius = rms_radius(mean, dim, weights);
+    let all: Vec<f64> = samples.concat();
+    let repeated: Vec<f64> = samples
+        .iter()
+        .flat_map(|_| weights.iter().copied())
+        .collect();
+    let size = rms_radius(&all, dim, &repeated);
+    if radius.is_nan() || radius <= 1e-9 * size || radius == 0.0 {
+        return Err(OptimizeError::Options(format!(
+            "the mean shape has an RMS radius of {} while the shapes have {}: the mean is \
+             degenerate (of zero length or area), as for shapes that cancel (a segment and its \
+             reverse); the default lambda_cut (0.002 s)^2 and formulation II need a mean shape \
+             of positive size",
+            Shown(radius),
+            Shown(size)
+        )));
+    }
+    Ok(radius)
+}
+
 /// Optimizes the correspondence of `curves` (all starting at the identity parameterization).
 ///
 /// # Errors
@@ -261,6 +303,7 @@ pub fn optimize_curves(
         Some(options.reparam_coefficients),
         options.integration,
         false,
+        options.formulation,
     )?;
     let knots = KnotVector::uniform(options.reparam_degree, options.reparam_coefficients)
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
@@ -278,11 +321,13 @@ pub fn optimize_curves(
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
         let (nodes, weights) = probe.rule(&vec![identity.clone(); ns]);
         let mean: Vec<f64> = nodes.iter().flat_map(|&u| mean_point(&curves, u)).collect();
-        Ok(default_lambda_cut(rms_radius(
-            &mean,
-            curves[0].dim(),
-            &weights,
-        )))
+        let samples: Vec<Vec<f64>> = curves
+            .iter()
+            .map(|c| nodes.iter().flat_map(|&u| c.point(u)).collect())
+            .collect();
+        let dim = curves[0].dim();
+        let radius = checked_mean_radius(&mean, &samples, dim, &weights)?;
+        Ok(default_lambda_cut(radius))
     })?;
     let objective = CurveObjective::new(
         curves,
@@ -388,6 +433,7 @@ pub fn optimize_surfaces(
         n.checked_mul(n).and_then(|nn| nn.checked_mul(2)),
         options.integration,
         true,
+        options.formulation,
     )?;
     let param = SurfaceParam::new((d, d), (n, n))?;
     let knots = (
@@ -406,11 +452,9 @@ pub fn optimize_surfaces(
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
         let samples = probe.samples(&vec![param.identity().clone(); ns]);
         let mean = mean_of_shapes(&samples);
-        Ok(default_lambda_cut(rms_radius(
-            &mean,
-            surfaces[0].dim(),
-            &probe.rule().weights(),
-        )))
+        let dim = surfaces[0].dim();
+        let radius = checked_mean_radius(&mean, &samples, dim, &probe.rule().weights())?;
+        Ok(default_lambda_cut(radius))
     })?;
     let objective = SurfaceObjective::new(
         surfaces,

@@ -42,7 +42,7 @@ pub use chart::{chart, functions_plot, line_chart, Chart, Entry, Legend, Mark};
 pub use error::PlotError;
 pub use model::{model_plot, ModeShapes};
 pub use quality::{quality_plot, MeasureCurve, MeasurePanel};
-pub use shapes::curves_plot;
+pub use shapes::{curves_plot, MAX_DRAWN_MARKERS, MAX_DRAWN_POINTS};
 
 /// A named sequence of `(x, y)` points.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -52,9 +52,32 @@ pub(crate) fn plane_axes<'a, 'b>(
     Ok(ctx)
 }
 
+/// The most points of one polyline that a figure draws: 800 pixels wide, more points only
+/// make the file heavier. Longer polylines are thinned to every `k`-th point (ends kept).
+pub const MAX_DRAWN_POINTS: usize = 4000;
+
+/// The most landmarks of one shape that a figure draws as dots (thinned like polylines).
+pub const MAX_DRAWN_MARKERS: usize = 1000;
+
+/// Every `k`-th point of `points`, the last one kept, `k` the least stride that leaves at
+/// most `max` points (all of them when they are few enough).
+pub(crate) fn thinned<T: Copy>(points: &[T], max: usize) -> Vec<T> {
+    if points.len() <= max || max < 2 {
+        return points.to_vec();
+    }
+    let stride = (points.len() - 1).div_ceil(max - 1);
+    let mut out: Vec<T> = points.iter().step_by(stride).copied().collect();
+    if (points.len() - 1) % stride != 0 {
+        out.push(points[points.len() - 1]);
+    }
+    out
+}
+
 /// 2-D curves (each a polyline of points) and, optionally, landmarks on them (`markers[i]`
 /// drawn as dots in the colour of curve `i`), with equal scales on both axes, into the SVG
 /// file `path`. Curves are named `shape 1, shape 2, ...` in the legend (up to 12 curves).
+/// At most [`MAX_DRAWN_POINTS`] points of a curve and [`MAX_DRAWN_MARKERS`] landmarks of a
+/// shape are drawn, evenly spaced, so the file stays small whatever the counts.
 ///
 /// ```
 /// let dir = tempfile::tempdir().unwrap();
@@ -103,7 +126,10 @@ pub fn curves_plot(
         let named = curves.len() <= 12;
         for (i, curve) in curves.iter().enumerate() {
             let style = color(i).stroke_width(2);
-            let pts: Vec<(f64, f64)> = curve.iter().map(|p| (p[0], p[1])).collect();
+            let pts: Vec<(f64, f64)> = thinned(curve, MAX_DRAWN_POINTS)
+                .iter()
+                .map(|p| (p[0], p[1]))
+                .collect();
             let runs = runs(&pts, false, false);
             let runs = if runs.is_empty() { vec![vec![]] } else { runs };
             for (k, run) in runs.into_iter().enumerate() {
@@ -116,10 +142,10 @@ pub fn curves_plot(
         }
         for (i, set) in markers.iter().enumerate() {
             let style = color(i).filled();
-            let dots = set
-                .iter()
+            let dots = thinned(set, MAX_DRAWN_MARKERS)
+                .into_iter()
                 .filter(|p| p[0].is_finite() && p[1].is_finite())
-                .map(|p| Circle::new((p[0], p[1]), 3, style));
+                .map(move |p| Circle::new((p[0], p[1]), 3, style));
             ctx.draw_series(dots).map_err(e)?;
         }
         if named && !curves.is_empty() {
@@ -133,4 +159,33 @@ pub fn curves_plot(
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thinning_keeps_the_ends_and_at_most_the_cap() {
+        for (n, max) in [
+            (10, 20),
+            (10, 10),
+            (11, 10),
+            (1000, 7),
+            (4001, 4000),
+            (10_000_000, 4000),
+        ] {
+            let pts: Vec<usize> = (0..n).collect();
+            let t = thinned(&pts, max);
+            assert!(t.len() <= max, "{n} {max}: {}", t.len());
+            assert_eq!(t[0], 0);
+            assert_eq!(*t.last().unwrap(), n - 1);
+            assert!(t.windows(2).all(|w| w[0] < w[1]));
+            if n <= max {
+                assert_eq!(t.len(), n);
+            } else {
+                assert!(t.len() * 2 > max, "{n} {max}: thinned to {}", t.len());
+            }
+        }
+    }
 }

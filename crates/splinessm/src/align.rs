@@ -30,10 +30,80 @@ pub fn align(population: &Population, options: &AlignOptions) -> Result<Populati
 }
 
 /// [`align`] with the number of Procrustes iterations.
+///
+/// Coordinates far from 1 in magnitude (below `1e-50` or above `1e50`) are aligned on the
+/// population scaled by a power of two, which is exact, and scaled back: the squared
+/// distances of shapes of size 1e-200 underflow float64, and their alignment came back as
+/// zeros.
 pub fn align_counted(
     population: &Population,
     options: &AlignOptions,
 ) -> Result<(Population, usize)> {
+    crate::population::check(population)?;
+    let top = crate::population::largest_coordinate(population);
+    if top > 0.0 && !(1e-50..=1e50).contains(&top) {
+        let e = top.log2().round() as i32;
+        let down = scaled(population, 2f64.powi(-e))?;
+        let (aligned, iterations) = align_unscaled(&down, options)?;
+        return Ok((scaled(&aligned, 2f64.powi(e))?, iterations));
+    }
+    align_unscaled(population, options)
+}
+
+/// `population` with every coordinate multiplied by `factor` (a power of two: exact).
+fn scaled(population: &Population, factor: f64) -> Result<Population> {
+    let times = |src: &[f64], dst: &mut [f64]| {
+        dst.iter_mut().zip(src).for_each(|(d, s)| *d = s * factor);
+    };
+    Ok(match population {
+        Population::Curves(c) => Population::Curves(
+            c.iter()
+                .map(|s| {
+                    let curve = s.curve.map_control(s.curve.dim(), times)?;
+                    Ok(CurveShape::new(s.name.clone(), curve, s.reparam.clone())?)
+                })
+                .collect::<Result<_>>()?,
+        ),
+        Population::Surfaces(c) => Population::Surfaces(
+            c.iter()
+                .map(|s| {
+                    let f = &s.surface;
+                    let (nu, nv) = f.n_control();
+                    let control = f.control_flat().iter().map(|x| x * factor).collect();
+                    let surface = splinessm_geometry::BSplineSurface::from_flat(
+                        f.knots_u().clone(),
+                        f.knots_v().clone(),
+                        f.dim(),
+                        nu,
+                        nv,
+                        control,
+                    )?;
+                    Ok(SurfaceShape::new(
+                        s.name.clone(),
+                        surface,
+                        s.reparam.clone(),
+                    )?)
+                })
+                .collect::<Result<_>>()?,
+        ),
+        Population::Points(p) => Population::Points(
+            p.iter()
+                .map(|s| PointShape {
+                    name: s.name.clone(),
+                    points: s
+                        .points
+                        .iter()
+                        .map(|q| q.iter().map(|x| x * factor).collect())
+                        .collect(),
+                    grid: s.grid,
+                })
+                .collect(),
+        ),
+    })
+}
+
+/// [`align_counted`] without the scaling.
+fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Population, usize)> {
     let names = crate::population::names(population);
     let shapes = shapes(population)?;
     Ok(match shapes {

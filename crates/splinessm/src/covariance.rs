@@ -36,6 +36,7 @@ pub const MATRIX_UP_TO: usize = splinessm_geometry::limits::MAX_SHAPES;
 /// ```
 pub fn covariance(population: &Population, options: &CovarianceOptions) -> Result<Covariance> {
     let shapes = shapes(population)?;
+    crate::population::check_range(population)?;
     check_options(&shapes, options)?;
     if let Shapes::Surfaces(p) = &shapes {
         if p.is_reparameterized()

@@ -134,6 +134,8 @@ pub fn weighting_name(w: Weighting) -> &'static str {
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Evaluation> {
+    crate::population::check(population)?;
+    crate::population::check_range(population)?;
     let points = landmarks(population, options.landmarks)?;
     let q = quality_of(&points, options.weighting, &options.quality)?;
     Ok(Evaluation {

@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 pub use splinessm_covariance::model::ModelOptions;
 use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry};
+use splinessm_geometry::number::Shown;
 use splinessm_geometry::{BSplineCurve, BSplineSurface};
 
 use crate::covariance::{check_options, formulation_name, method_name};
@@ -82,6 +83,7 @@ impl ShapeModel {
     /// [`Error::Covariance`] as [`crate::covariance`], and for reparameterized shapes.
     pub fn fit(population: &Population, options: &ModelOptions) -> Result<Self> {
         let shapes = shapes(population)?;
+        crate::population::check_range(population)?;
         check_options(&shapes, &options.covariance)?;
         let inner = match &shapes {
             Shapes::Curves(p) => curve_model(p, options)?,
@@ -203,10 +205,15 @@ impl ShapeModel {
     /// `mean`, `mean+2sd-mode-1`, `mean-2sd-mode-1`, ...
     ///
     /// # Errors
-    /// [`Error::Invalid`] for a `k` that is not finite.
+    /// [`Error::Invalid`] for a `k` that is not finite, or so large that a shape leaves the
+    /// coordinates a population file holds (at most [`splinessm_io::MAX_COORDINATE`] in
+    /// magnitude): what cannot be read back is not made.
     pub fn variations(&self, k: f64, n_modes: usize) -> Result<Population> {
         if !k.is_finite() {
-            return Err(Error::Invalid(format!("k = {k} is not a finite number")));
+            return Err(Error::Invalid(format!(
+                "k = {} is not a finite number",
+                Shown(k)
+            )));
         }
         let mut parts = vec![self.mean()?];
         for m in 0..n_modes.min(self.n_modes()) {
@@ -216,10 +223,21 @@ impl ShapeModel {
                 let label = format!(
                     "mean{}{}sd-mode-{}",
                     if sign > 0.0 { "+" } else { "-" },
-                    k,
+                    Shown(k),
                     m + 1
                 );
-                parts.push(self.shape_of(&label, self.synthesize_flat(&b))?);
+                let flat = self.synthesize_flat(&b);
+                let max = splinessm_io::MAX_COORDINATE;
+                if let Some(x) = flat.iter().find(|x| !(x.abs() <= max)) {
+                    return Err(Error::Invalid(format!(
+                        "k = {}: the variation {label} has a coordinate of {}, beyond the {} a \
+                         population file holds; choose a smaller k",
+                        Shown(k),
+                        Shown(*x),
+                        Shown(max)
+                    )));
+                }
+                parts.push(self.shape_of(&label, flat)?);
             }
         }
         Ok(merge(parts))

@@ -345,6 +345,7 @@ pub fn optimize(
         ));
     }
     crate::population::check(population)?;
+    crate::population::check_range(population)?;
     let n = options.landmarks;
     let (optimized, before, after, grid, outcome, curve_options, sizes) = match population {
         Population::Points(_) => {
@@ -354,6 +355,15 @@ pub fn optimize(
         }
         Population::Curves(shapes) => {
             crate::population::check_samples(n, population)?;
+            let per_landmark = population.len() * population.dim();
+            crate::population::check_output(
+                n.saturating_mul(per_landmark),
+                &format!("{n} landmarks per shape: landmarks.json"),
+                &format!(
+                    "choose at most {} landmarks",
+                    crate::population::output_numbers_fit() / per_landmark.max(1)
+                ),
+            )?;
             let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
             let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
             let curve_options = options.curve_options(p, false);

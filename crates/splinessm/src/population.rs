@@ -117,6 +117,80 @@ pub(crate) fn check_samples(n: usize, population: &Population) -> Result<()> {
     }
 }
 
+/// The largest magnitude of a coordinate (control point or landmark) of `population`.
+pub(crate) fn largest_coordinate(population: &Population) -> f64 {
+    let top = |xs: &mut dyn Iterator<Item = f64>| xs.fold(0.0f64, |m, x| m.max(x.abs()));
+    match population {
+        Population::Curves(c) => top(&mut c
+            .iter()
+            .flat_map(|s| s.curve.control_flat().iter().copied())),
+        Population::Surfaces(c) => top(&mut c
+            .iter()
+            .flat_map(|s| s.surface.control_flat().iter().copied())),
+        Population::Points(p) => {
+            top(&mut p.iter().flat_map(|s| s.points.iter().flatten().copied()))
+        }
+    }
+}
+
+/// The smallest largest coordinate that the covariance, the models, the quality measures and
+/// the optimizer take: their numbers are in the units squared, and below `1e-140` those
+/// (`1e-280` and less) near the bottom of float64's normal range (`2.2e-308`), where
+/// precision is lost and the eigensolver fails.
+pub const MIN_COORDINATE_SCALE: f64 = 1e-140;
+
+/// Refuses a population whose coordinates are all below [`MIN_COORDINATE_SCALE`] in
+/// magnitude (but not all zero), naming the figure and the factor that brings them into range.
+///
+/// # Errors
+/// [`Error::Invalid`] with the reason.
+pub(crate) fn check_range(population: &Population) -> Result<()> {
+    let top = largest_coordinate(population);
+    if top == 0.0 || top >= MIN_COORDINATE_SCALE {
+        return Ok(());
+    }
+    let shown = splinessm_geometry::number::Shown;
+    let factor = 10f64.powi(-(top.log10().floor() as i32));
+    Err(Error::Invalid(format!(
+        "the largest coordinate is {} in magnitude: covariances are in the units squared \
+         (about {} here), below what float64 holds to full precision (from 2.2e-308 on; \
+         coordinates down to {} are taken); multiply the coordinates by {}",
+        shown(top),
+        shown(top * top),
+        shown(MIN_COORDINATE_SCALE),
+        shown(factor)
+    )))
+}
+
+/// The most bytes one number takes in a JSON or CSV output, with its separator
+/// (`-1.2345678901234567e-100, `).
+const BYTES_PER_NUMBER: u64 = 26;
+
+/// The most numbers an output of [`splinessm_geometry::limits::MAX_OUTPUT_BYTES`] holds at
+/// [`BYTES_PER_NUMBER`] each.
+pub(crate) fn output_numbers_fit() -> usize {
+    (splinessm_geometry::limits::MAX_OUTPUT_BYTES / BYTES_PER_NUMBER) as usize
+}
+
+/// Refuses an output of `numbers` numbers that could weigh more than
+/// [`splinessm_geometry::limits::MAX_OUTPUT_BYTES`], before the work that would make it:
+/// `what` names the output, `fix` says what to change.
+///
+/// # Errors
+/// [`Error::Invalid`] with the figures.
+pub(crate) fn check_output(numbers: usize, what: &str, fix: &str) -> Result<()> {
+    if numbers <= output_numbers_fit() {
+        return Ok(());
+    }
+    let gb = |bytes: f64| splinessm_geometry::number::significant(bytes / 1e9, 3);
+    Err(Error::Invalid(format!(
+        "{what} would hold {numbers} numbers, up to {} GB, more than the {} GB an output may \
+         weigh: {fix}",
+        gb(numbers as f64 * BYTES_PER_NUMBER as f64),
+        gb(splinessm_geometry::limits::MAX_OUTPUT_BYTES as f64)
+    )))
+}
+
 /// The points population of `population` sampled at the `count` parameters of `scheme`:
 /// `count` points per curve, a `count x count` grid per surface, through each shape's
 /// reparameterization (`S_i(R_i(u))`), with the names kept.
@@ -184,15 +258,44 @@ pub(crate) enum Shapes {
     Points(PointPopulation),
 }
 
-/// Checks a population built in memory as [`read`] checks a file's ([`Population::validate`]),
-/// and that the point sets of a points population share one grid layout (or none).
+/// Checks a population as every computation on it does: as [`read`] checks a file's
+/// ([`Population::validate`]), and that the point sets of a points population correspond
+/// one to one: as many points in every set, and one grid layout (or none) for all, checked
+/// for every shape.
 ///
 /// # Errors
-/// [`Error::Population`] naming the shape and field at fault; [`Error::Invalid`] for point
-/// sets of different layouts.
+/// [`Error::Population`] naming the shape and field at fault; [`Error::Invalid`] naming the
+/// two shapes for point sets of different sizes or layouts.
+///
+/// ```
+/// use splinessm::{check_population, PointShape, Population};
+/// let set = |name: &str, n: usize| PointShape {
+///     name: Some(name.into()),
+///     points: (0..n).map(|i| vec![i as f64, 0.0]).collect(),
+///     grid: None,
+/// };
+/// let pop = Population::Points(vec![set("a", 3), set("b", 3), set("c", 4)]);
+/// let err = check_population(&pop).unwrap_err().to_string();
+/// assert!(err.contains("shape 2 (\"c\") has 4 points, but shape 0 (\"a\") has 3"), "{err}");
+/// ```
+pub fn check_population(pop: &Population) -> Result<()> {
+    check(pop)
+}
+
+/// [`check_population`].
 pub(crate) fn check(pop: &Population) -> Result<()> {
     pop.validate()?;
     if let Population::Points(p) = pop {
+        let n = p[0].points.len();
+        if let Some(i) = p.iter().position(|s| s.points.len() != n) {
+            return Err(Error::Invalid(format!(
+                "{} has {} points, but {} has {n}: the point sets of a population correspond \
+                 one to one (landmark j of every shape is one point of the shape)",
+                ShapeId::new(i, p[i].name.as_deref()),
+                p[i].points.len(),
+                ShapeId::new(0, p[0].name.as_deref()),
+            )));
+        }
         let grid = p[0].grid;
         if let Some(i) = p.iter().position(|s| s.grid != grid) {
             let layout = |g: Option<(usize, usize)>| match g {

@@ -182,13 +182,31 @@ impl Features {
 /// assert_eq!(splinessm_stats::frobenius_norm(c.as_ref()), 5.0);
 /// ```
 pub fn frobenius_norm(c: MatRef<'_, f64>) -> f64 {
-    let mut s = 0.0;
-    for j in 0..c.ncols() {
-        for i in 0..c.nrows() {
-            s += c[(i, j)] * c[(i, j)];
+    scaled_norm((0..c.ncols()).flat_map(|j| (0..c.nrows()).map(move |i| c[(i, j)])))
+}
+
+/// `sqrt(sum x^2)` of `values`, summed on `x / max |x|` and scaled back, so that it neither
+/// overflows (entries of 1e200, whose squares are beyond float64) nor underflows (1e-200);
+/// NaN when a value is NaN.
+///
+/// ```
+/// let big = splinessm_stats::scaled_norm([3e200, 4e200]);
+/// assert!((big / 5e200 - 1.0).abs() < 1e-15);
+/// let tiny = splinessm_stats::scaled_norm([3e-200, 4e-200]);
+/// assert!((tiny / 5e-200 - 1.0).abs() < 1e-15);
+/// ```
+pub fn scaled_norm(values: impl Iterator<Item = f64> + Clone) -> f64 {
+    let top = values.clone().fold(0.0f64, |m, x| {
+        if x.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(x.abs())
         }
+    });
+    if top == 0.0 || !top.is_finite() {
+        return top;
     }
-    s.sqrt()
+    values.map(|x| (x / top) * (x / top)).sum::<f64>().sqrt() * top
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! the kernel `Z = P G Xc` are each one matrix product.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, MatRef, Par};
 
 /// The mean over shapes of per-shape flat arrays (samples, control points, tangents):
 /// `mean[k] = (sum_i rows[i][k]) / nS`, summed in shape order. Every mean shape of the
@@ -56,10 +56,8 @@ pub fn eigen_descending(xt: MatRef<'_, f64>, yt: MatRef<'_, f64>) -> (Vec<f64>, 
         scale,
         Par::Seq,
     );
-    match c.self_adjoint_eigen(Side::Lower) {
-        Ok(evd) => {
-            let s = evd.S().column_vector();
-            let u = evd.U();
+    match crate::spectrum::symmetric_eigen(c.as_ref(), Par::Seq) {
+        Ok((s, u)) => {
             let lambda = (0..ns).rev().map(|k| s[k].max(0.0)).collect();
             let v = Mat::from_fn(ns, ns, |i, m| u[(i, ns - 1 - m)]);
             (lambda, v)

@@ -43,9 +43,9 @@ pub mod kernel;
 mod spectrum;
 
 pub use error::StatsError;
-pub use gram::{frobenius_norm, Features, WeightedSamples};
+pub use gram::{frobenius_norm, scaled_norm, Features, WeightedSamples};
 pub use kernel::{centered, mean_of_shapes, SampleGradient, WeightedGram};
-pub use spectrum::Spectrum;
+pub use spectrum::{symmetric_eigen, Spectrum};
 
 /// faer's parallelism setting, re-exported so that callers choose threads without
 /// depending on faer directly.

@@ -5,7 +5,7 @@
 //! with few coefficients the cost grows linearly in nS.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, MatRef, Par};
 
 use crate::error::StatsError;
 use crate::gram::Features;
@@ -25,14 +25,54 @@ pub struct Spectrum {
     pub feature_vectors: Mat<f64>,
 }
 
-/// Eigenpairs of a symmetric matrix, descending.
-fn symmetric_eigen(m: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), StatsError> {
-    let evd = m
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| StatsError::Eigen)?;
+/// The eigendecomposition `m = U diag(s) U^T` of a symmetric matrix (its lower triangle is
+/// read), eigenvalues ascending, on exactly the threads of `par`.
+///
+/// faer's `Mat::self_adjoint_eigen` runs on its global parallelism, every thread of the
+/// process by default, and its blocked reductions then round differently with the number of
+/// threads; this one takes the parallelism from the caller, so a `Par::Seq` result is the
+/// same to the last bit whatever `--threads` is.
+///
+/// ```
+/// use faer::Mat;
+/// use splinessm_stats::{symmetric_eigen, Par};
+/// let m = Mat::from_fn(2, 2, |i, j| if i == j { 2.0 } else { 1.0 });
+/// let (s, u) = symmetric_eigen(m.as_ref(), Par::Seq).unwrap();
+/// assert!((s[0] - 1.0).abs() < 1e-15 && (s[1] - 3.0).abs() < 1e-15);
+/// assert!((u[(0, 1)] - u[(1, 1)]).abs() < 1e-15);
+/// ```
+///
+/// # Errors
+/// [`StatsError::Eigen`] if the eigensolver does not converge.
+pub fn symmetric_eigen(m: MatRef<'_, f64>, par: Par) -> Result<(Vec<f64>, Mat<f64>), StatsError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd;
     let n = m.nrows();
-    let s = evd.S().column_vector();
-    let u = evd.U();
+    let mut u = Mat::<f64>::zeros(n, n);
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let scratch = evd::self_adjoint_evd_scratch::<f64>(
+        n,
+        evd::ComputeEigenvectors::Yes,
+        par,
+        Default::default(),
+    );
+    evd::self_adjoint_evd(
+        m,
+        s.as_mut(),
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        Default::default(),
+    )
+    .map_err(|_| StatsError::Eigen)?;
+    let values = (0..n).map(|k| s.column_vector()[k]).collect();
+    Ok((values, u))
+}
+
+/// Eigenpairs of a symmetric matrix, descending.
+fn descending(m: MatRef<'_, f64>, par: Par) -> Result<(Vec<f64>, Mat<f64>), StatsError> {
+    let (s, u) = symmetric_eigen(m, par)?;
+    let n = m.nrows();
     let values: Vec<f64> = (0..n).rev().map(|k| s[k]).collect();
     let vectors = Mat::from_fn(n, n, |i, k| u[(i, n - 1 - k)]);
     Ok((values, vectors))
@@ -83,10 +123,37 @@ impl Spectrum {
     /// # Errors
     /// [`StatsError::Eigen`] if the eigensolver fails.
     pub fn of_features(features: &Features, par: Par) -> Result<Self, StatsError> {
+        // Features far from 1 in magnitude are scaled by a power of two (exact) so that the
+        // Gram product neither under- nor overflows (features of 1e-160 have a Gram of
+        // 1e-320, below the normal range, where the eigensolver fails); the eigenvalues are
+        // scaled back, the unit eigenvectors do not change.
+        let top = features
+            .matrix
+            .col_iter()
+            .flat_map(|c| c.iter().copied())
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        if top.is_finite() && top > 0.0 && !(1e-50..=1e50).contains(&top) {
+            let e = top.log2().round() as i32;
+            let down = 2f64.powi(-e);
+            let scaled = Features::new(Mat::from_fn(
+                features.matrix.nrows(),
+                features.matrix.ncols(),
+                |i, k| features.matrix[(i, k)] * down,
+            ));
+            let mut out = Self::of_unscaled(&scaled, par)?;
+            let up = 2f64.powi(e);
+            out.eigenvalues.iter_mut().for_each(|l| *l = *l * up * up);
+            return Ok(out);
+        }
+        Self::of_unscaled(features, par)
+    }
+
+    /// [`Spectrum::of_features`] without the scaling.
+    fn of_unscaled(features: &Features, par: Par) -> Result<Self, StatsError> {
         let f = features.matrix.as_ref();
         let (n, m) = (f.nrows(), f.ncols());
         if n <= m {
-            let (mut values, v) = symmetric_eigen(features.covariance(par).as_ref())?;
+            let (mut values, v) = descending(features.covariance(par).as_ref(), par)?;
             let cut = cutoff(&values, n.max(m));
             let w = convert(f.transpose(), v.as_ref(), &mut values, cut, par);
             Ok(Self {
@@ -95,7 +162,7 @@ impl Spectrum {
                 feature_vectors: w,
             })
         } else {
-            let (mut values, w) = symmetric_eigen(features.feature_covariance(par).as_ref())?;
+            let (mut values, w) = descending(features.feature_covariance(par).as_ref(), par)?;
             let cut = cutoff(&values, n.max(m));
             let v = convert(f, w.as_ref(), &mut values, cut, par);
             Ok(Self {
@@ -123,7 +190,7 @@ impl Spectrum {
     /// # Errors
     /// [`StatsError::Eigen`] if the eigensolver fails.
     pub fn of_matrix(c: MatRef<'_, f64>) -> Result<Self, StatsError> {
-        let (mut values, v) = symmetric_eigen(c)?;
+        let (mut values, v) = descending(c, Par::Seq)?;
         let cut = cutoff(&values, c.nrows());
         for x in values.iter_mut() {
             if *x <= cut {
@@ -150,7 +217,7 @@ impl Spectrum {
     /// The Frobenius norm of the covariance (eq. 48), `sqrt(sum lambda^2)`: equal to the
     /// entrywise norm of the symmetric matrix, without forming it.
     pub fn frobenius(&self) -> f64 {
-        self.eigenvalues.iter().map(|l| l * l).sum::<f64>().sqrt()
+        crate::gram::scaled_norm(self.eigenvalues.iter().copied())
     }
 
     /// The number of nonzero eigenvalues.
@@ -235,6 +302,34 @@ mod tests {
             // Eq. 48 from the eigenvalues equals the entrywise norm of C.
             let direct = crate::frobenius_norm(c.as_ref());
             assert!((picked.frobenius() - direct).abs() <= 1e-13 * direct);
+        }
+    }
+}
+
+#[cfg(test)]
+mod range_tests {
+    use super::*;
+
+    #[test]
+    fn features_of_1e_150_and_1e150_have_the_scaled_spectrum() {
+        let base = Mat::from_fn(4, 3, |i, k| ((i * 3 + k) as f64 * 0.7).sin());
+        let reference = Spectrum::of_features(&Features::new(base.clone()), Par::Seq).unwrap();
+        for scale in [1e-150, 1e-100, 1e100, 1e150] {
+            let f = Features::new(Mat::from_fn(4, 3, |i, k| base[(i, k)] * scale));
+            let s = Spectrum::of_features(&f, Par::Seq).unwrap();
+            for (a, b) in s.eigenvalues.iter().zip(&reference.eigenvalues) {
+                let want = b * scale * scale;
+                assert!(
+                    (a - want).abs() <= 1e-13 * reference.eigenvalues[0] * scale * scale,
+                    "{scale:e}: {a:e} vs {want:e}"
+                );
+            }
+            let f = s.frobenius();
+            let want = reference.frobenius() * scale * scale;
+            assert!(
+                (f / want - 1.0).abs() < 1e-13,
+                "{scale:e}: |C| {f:e} vs {want:e}"
+            );
         }
     }
 }

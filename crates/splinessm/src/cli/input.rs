@@ -11,6 +11,17 @@ pub fn load(path: &Path) -> Result<Population> {
     Ok(splinessm::read(path)?)
 }
 
+/// Reads the population at `path` for a computation on the whole population (covariance,
+/// model, alignment, quality, optimization): checked as well for point sets that do not
+/// correspond ([`splinessm::check_population`]), with the file named in the message.
+pub fn load_population(path: &Path) -> Result<Population> {
+    let population = load(path)?;
+    if let Err(e) = splinessm::check_population(&population) {
+        bail!("{}: {e}", path.display());
+    }
+    Ok(population)
+}
+
 /// Reads point data, refusing curves and surfaces.
 pub fn load_points(path: &Path) -> Result<Population> {
     let population = load(path)?;

@@ -27,7 +27,7 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     let output = args.output.open()?;
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population)?;
     let options = AlignOptions {
         scale: args.scale,
         ..AlignOptions::default()

@@ -64,7 +64,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population)?;
     if (args.json || npy.is_some()) && pop.len() > MATRIX_UP_TO {
         bail!(
             "{} shapes: --json and --npy write the nS x nS matrix, which is refused beyond {MATRIX_UP_TO} shapes ({:.1e} numbers); leave them out for the summary",

@@ -37,7 +37,12 @@ pub struct Args {
     #[arg(long, value_name = "POP.json")]
     variations: Option<PathBuf>,
     /// k of --variations, in standard deviations.
-    #[arg(long, default_value_t = 2.0, value_name = "K")]
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        value_name = "K",
+        allow_negative_numbers = true
+    )]
     k: f64,
     /// How many modes --variations writes (and --plot draws).
     #[arg(long, default_value_t = 3, value_name = "M")]
@@ -132,7 +137,7 @@ pub fn run(args: Args) -> Result<()> {
     if !args.k.is_finite() {
         bail!("--k must be a finite number");
     }
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population)?;
     let align = args.align.then_some(AlignOptions {
         scale: args.scale,
         ..AlignOptions::default()

@@ -63,7 +63,7 @@ pub struct Args {
     reparam_degree: usize,
     /// lambda_cut of eq. 47a, a variance in the shapes' units squared. Default
     /// (0.002 s)^2, s the RMS radius of the mean shape (a noise of 0.2 % of its size).
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     lambda_cut: Option<f64>,
     /// Most iterations.
     #[arg(long, default_value_t = 3000, value_name = "K")]
@@ -142,7 +142,7 @@ fn progress_bar(args: &Args) -> ProgressBar {
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     check_dir(&args.dir, args.force, "-o")?;
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population)?;
     if args.landmarks < 2 {
         bail!("--landmarks must be at least 2");
     }
