@@ -68,7 +68,7 @@ pub enum CovarianceError {
     /// The mean shape is degenerate where formulation II needs its Jacobian: its length
     /// (curves, polylines) or area (surfaces, grids) is rounding relative to the size of the
     /// shapes, as for shapes that cancel (a segment and its reverse).
-    #[error("formulation II weights by the {what} of the mean shape, but the mean shape has {what} {} while the shapes have size {} (the RMS distance of their points from the centroid): the mean is degenerate, as for shapes that cancel (a segment and its reverse); use formulation I", Shown(*.measure), Shown(*.size))]
+    #[error("formulation II weights by the {what} of the mean shape, but the mean shape has {what} {} while the shapes have size {} (the RMS distance of their points from the centroid): the mean is degenerate, as for shapes that cancel (a segment and its reverse); use formulation I", Shown(*measure), Shown(*size))]
     DegenerateMean {
         /// `length` or `area`.
         what: &'static str,

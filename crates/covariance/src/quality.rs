@@ -134,7 +134,7 @@ pub enum QualityError {
         points: usize,
     },
     /// A weight is negative or not finite.
-    #[error("weight {index} is {value}: weights must be finite and non-negative")]
+    #[error("weight {index} is {shown_value}: weights must be finite and non-negative", shown_value = splinessm_geometry::number::Shown(*value))]
     Weight {
         /// Its landmark.
         index: usize,
@@ -145,7 +145,7 @@ pub enum QualityError {
     #[error("the weights sum to {0}: they need a positive total (is the mean shape a point?)")]
     WeightTotal(f64),
     /// A coordinate is not finite.
-    #[error("shape {shape}, coordinate {coordinate} is {value}: coordinates must be finite")]
+    #[error("shape {shape}, coordinate {coordinate} is {shown_value}: coordinates must be finite", shown_value = splinessm_geometry::number::Shown(*value))]
     Coordinate {
         /// The shape.
         shape: usize,

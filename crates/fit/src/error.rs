@@ -21,7 +21,7 @@ pub enum FitError {
         expected: usize,
     },
     /// A coordinate that is NaN or infinite.
-    #[error("point {index} coordinate {coordinate} is not a finite number ({value})")]
+    #[error("point {index} coordinate {coordinate} is not a finite number ({shown_value})", shown_value = splinessm_geometry::number::Shown(*value))]
     NotFinite {
         /// The point.
         index: usize,
@@ -73,7 +73,7 @@ pub enum FitError {
     },
     /// Data parameters given by the caller that are not valid (not finite, decreasing, or
     /// not of the right count).
-    #[error("data parameter {index} is {value}: {why}")]
+    #[error("data parameter {index} is {shown_value}: {why}", shown_value = splinessm_geometry::number::Shown(*value))]
     Parameter {
         /// The parameter.
         index: usize,
@@ -90,9 +90,9 @@ pub enum FitError {
     /// point `index` is not determined by the data.
     #[error(
         "control point {index} is not determined by the data: no data parameter is left in \
-         the support ({start}, {end}) of its basis function (the Schoenberg-Whitney condition \
+         the support ({shown_start}, {shown_end}) of its basis function (the Schoenberg-Whitney condition \
          fails; use fewer control points or averaged knots)"
-    )]
+    , shown_end = splinessm_geometry::number::Shown(*end), shown_start = splinessm_geometry::number::Shown(*start))]
     Underdetermined {
         /// The control point (basis function).
         index: usize,
@@ -105,8 +105,8 @@ pub enum FitError {
     /// has data (nearly coincident parameters).
     #[error(
         "the least-squares system is numerically singular at control point {index} \
-         (|R_ii| = {pivot:e} against {largest:e}): the data parameters are too clustered"
-    )]
+         (|R_ii| = {shown_pivot} against {shown_largest}): the data parameters are too clustered"
+    , shown_largest = splinessm_geometry::number::Shown(*largest), shown_pivot = splinessm_geometry::number::Shown(*pivot))]
     Singular {
         /// The column (control point) of the smallest pivot.
         index: usize,

@@ -21,7 +21,7 @@ pub enum KnotError {
         min: usize,
     },
     /// A knot is NaN or infinite.
-    #[error("knot {index} is not a finite number ({value})")]
+    #[error("knot {index} is not a finite number ({shown_value})", shown_value = crate::number::Shown(*value))]
     NotFinite {
         /// Position in the knot vector.
         index: usize,
@@ -29,7 +29,7 @@ pub enum KnotError {
         value: f64,
     },
     /// `u_index < u_{index-1}`.
-    #[error("knots decrease at index {index}: {previous} is followed by {value}")]
+    #[error("knots decrease at index {index}: {shown_previous} is followed by {shown_value}", shown_previous = crate::number::Shown(*previous), shown_value = crate::number::Shown(*value))]
     Decreasing {
         /// Position of the smaller knot.
         index: usize,
@@ -40,7 +40,7 @@ pub enum KnotError {
     },
     /// A knot value repeated more than `p + 1` times at an end, or more than `p` times inside
     /// (which would let the shape jump there).
-    #[error("knot {value} is repeated {multiplicity} times, more than {max} allowed for {} knot", if *interior { "an interior (degree)" } else { "an end (degree + 1)" })]
+    #[error("knot {shown_value} is repeated {multiplicity} times, more than {max} allowed for {} knot", if *interior { "an interior (degree)" } else { "an end (degree + 1)" }, shown_value = crate::number::Shown(*value))]
     Multiplicity {
         /// The repeated value.
         value: f64,
@@ -62,7 +62,7 @@ pub enum KnotError {
         end: Vec<f64>,
     },
     /// First knot equals last knot.
-    #[error("the knot domain is empty: first knot {start}, last knot {end}")]
+    #[error("the knot domain is empty: first knot {shown_start}, last knot {shown_end}", shown_end = crate::number::Shown(*end), shown_start = crate::number::Shown(*start))]
     EmptyDomain {
         /// First knot.
         start: f64,
@@ -109,7 +109,7 @@ pub enum GeometryError {
         expected: usize,
     },
     /// A coordinate is NaN or infinite.
-    #[error("control point {index} coordinate {coordinate} is not a finite number ({value})")]
+    #[error("control point {index} coordinate {coordinate} is not a finite number ({shown_value})", shown_value = crate::number::Shown(*value))]
     NotFinite {
         /// Flat index of the control point.
         index: usize,
@@ -119,7 +119,7 @@ pub enum GeometryError {
         value: f64,
     },
     /// A knot to insert lies outside the domain.
-    #[error("knot {value} lies outside the parameter domain [{start}, {end}]")]
+    #[error("knot {shown_value} lies outside the parameter domain [{shown_start}, {shown_end}]", shown_end = crate::number::Shown(*end), shown_start = crate::number::Shown(*start), shown_value = crate::number::Shown(*value))]
     OutsideDomain {
         /// The knot.
         value: f64,
@@ -129,7 +129,7 @@ pub enum GeometryError {
         end: f64,
     },
     /// Inserting the knot would exceed multiplicity `p` (interior) and break continuity.
-    #[error("inserting knot {value} {times} more time(s) would exceed multiplicity {max}")]
+    #[error("inserting knot {shown_value} {times} more time(s) would exceed multiplicity {max}", shown_value = crate::number::Shown(*value))]
     TooManyInsertions {
         /// The knot.
         value: f64,

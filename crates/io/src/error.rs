@@ -287,7 +287,7 @@ pub enum ShapeProblem {
     Knots(#[from] KnotError),
     /// Knots that are valid on their range but no longer after mapping onto `[0, 1]` (two
     /// knots merged by rounding).
-    #[error("mapping the knots from [{start}, {end}] onto [0, 1] breaks them: {source}")]
+    #[error("mapping the knots from [{shown_start}, {shown_end}] onto [0, 1] breaks them: {source}", shown_end = splinessm_geometry::number::Shown(*end), shown_start = splinessm_geometry::number::Shown(*start))]
     UnitDomain {
         /// First knot as given.
         start: f64,
@@ -299,7 +299,7 @@ pub enum ShapeProblem {
     },
     /// Knots on a range other than `[0, 1]` in a shape built in memory (files are mapped onto
     /// `[0, 1]` when read; see [`crate::unit_knots`]).
-    #[error("knots span [{start}, {end}], not [0, 1] (map them with splinessm_io::unit_knots)")]
+    #[error("knots span [{shown_start}, {shown_end}], not [0, 1] (map them with splinessm_io::unit_knots)", shown_end = splinessm_geometry::number::Shown(*end), shown_start = splinessm_geometry::number::Shown(*start))]
     NotUnitDomain {
         /// First knot.
         start: f64,
@@ -358,7 +358,7 @@ pub enum ShapeProblem {
     },
     /// A coordinate that is NaN or infinite (possible only in shapes built in memory: the
     /// reader refuses such numbers as [`PopulationError::NotFiniteNumber`]).
-    #[error("{at} is not a finite number ({value})")]
+    #[error("{at} is not a finite number ({shown_value})", shown_value = splinessm_geometry::number::Shown(*value))]
     NotFinite {
         /// Where, e.g. `points[3][1]`.
         at: String,
@@ -367,8 +367,9 @@ pub enum ShapeProblem {
     },
     /// A coordinate larger in magnitude than [`crate::MAX_COORDINATE`].
     #[error(
-        "{at} is {value:e}: coordinates must be at most {:e} in magnitude (larger ones overflow the products of the covariance)",
-        crate::MAX_COORDINATE
+        "{at} is {shown_value}: coordinates must be at most {:e} in magnitude (larger ones overflow the products of the covariance)",
+        crate::MAX_COORDINATE,
+        shown_value = splinessm_geometry::number::Shown(*value)
     )]
     TooLarge {
         /// Where, e.g. `control_points[3][1]`.

@@ -79,8 +79,8 @@ pub enum NpyError {
     Data(String),
     /// A coordinate that is NaN or infinite.
     #[error(
-        "shape {shape}: point {point} coordinate {coordinate} is not a finite number ({value})"
-    )]
+        "shape {shape}: point {point} coordinate {coordinate} is not a finite number ({shown_value})"
+    , shown_value = splinessm_geometry::number::Shown(*value))]
     NotFinite {
         /// The shape, from 0.
         shape: usize,
@@ -93,9 +93,9 @@ pub enum NpyError {
     },
     /// A coordinate larger in magnitude than [`crate::MAX_COORDINATE`].
     #[error(
-        "shape {shape}: point {point} coordinate {coordinate} is {value:e}: coordinates must be at most {:e} in magnitude",
+        "shape {shape}: point {point} coordinate {coordinate} is {shown_value}: coordinates must be at most {:e} in magnitude",
         crate::MAX_COORDINATE
-    )]
+    , shown_value = splinessm_geometry::number::Shown(*value))]
     TooLarge {
         /// The shape, from 0.
         shape: usize,

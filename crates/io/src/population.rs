@@ -207,7 +207,7 @@ fn check_points(points: &[Vec<f64>]) -> Result<(), ShapeProblem> {
 fn check_magnitude(flat: &[f64], dim: usize, nv: Option<usize>) -> Result<(), ShapeProblem> {
     match flat
         .iter()
-        .position(|x| !(x.abs() <= crate::MAX_COORDINATE))
+        .position(|x| x.is_nan() || x.abs() > crate::MAX_COORDINATE)
     {
         None => Ok(()),
         Some(k) => {

@@ -228,7 +228,7 @@ impl ShapeModel {
                 );
                 let flat = self.synthesize_flat(&b);
                 let max = splinessm_io::MAX_COORDINATE;
-                if let Some(x) = flat.iter().find(|x| !(x.abs() <= max)) {
+                if let Some(x) = flat.iter().find(|x| x.is_nan() || x.abs() > max) {
                     return Err(Error::Invalid(format!(
                         "k = {}: the variation {label} has a coordinate of {}, beyond the {} a \
                          population file holds; choose a smaller k",

@@ -190,9 +190,9 @@ pub fn frobenius_norm(c: MatRef<'_, f64>) -> f64 {
 /// NaN when a value is NaN.
 ///
 /// ```
-/// let big = splinessm_stats::scaled_norm([3e200, 4e200]);
+/// let big = splinessm_stats::scaled_norm([3e200, 4e200].into_iter());
 /// assert!((big / 5e200 - 1.0).abs() < 1e-15);
-/// let tiny = splinessm_stats::scaled_norm([3e-200, 4e-200]);
+/// let tiny = splinessm_stats::scaled_norm([3e-200, 4e-200].into_iter());
 /// assert!((tiny / 5e-200 - 1.0).abs() < 1e-15);
 /// ```
 pub fn scaled_norm(values: impl Iterator<Item = f64> + Clone) -> f64 {
