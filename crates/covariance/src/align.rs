@@ -8,17 +8,36 @@
 //! so the alignment is an orthogonal Procrustes problem of the control points weighted by
 //! `M` (`int S = w^T P` with `w_j = int N_j` gives the centroid). Landmarks use the
 //! identity metric. The loop is the classical GPA: align all to the current mean,
-//! recompute the mean, until the mean moves less than [`AlignOptions::tolerance`].
+//! recompute the mean, until the mean moves less than [`AlignOptions::tolerance`]
+//! ([`Reference::Mean`]), or one ordinary Procrustes fit of every shape onto the first
+//! ([`Reference::First`]). Every shape's motion is returned as a [`Similarity`], so that
+//! the same motion can be applied to another representation of the shape (a
+//! reparameterized shape `S_i(R_i)` moves with its `S_i`: `T(S_i(R_i(u))) = (T S_i)(R_i(u))`).
 
 use faer::{Mat, MatRef};
 
 use crate::error::CovarianceError;
 
+/// What the shapes are aligned to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Reference {
+    /// Generalized Procrustes: to the mean of the aligned shapes, iterated (the default).
+    /// The mean takes the first shape's orientation; with scale it has size 1.
+    #[default]
+    Mean,
+    /// Ordinary Procrustes of every shape onto the first shape, which is only translated
+    /// (its centroid to the origin) and keeps its size; one pass, no iteration.
+    First,
+}
+
 /// What the alignment may change.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AlignOptions {
-    /// Also scale the shapes (to the size of the mean, which is fixed to size 1).
+    /// Also scale the shapes (to the size of the mean, which is fixed to size 1; to the
+    /// first shape's size with [`Reference::First`]).
     pub scale: bool,
+    /// What the shapes are aligned to (default [`Reference::Mean`]).
+    pub reference: Reference,
     /// Stop when the mean's control points move less than this, relative to its size.
     pub tolerance: f64,
     /// Stop after this many iterations at most.
@@ -29,6 +48,7 @@ impl Default for AlignOptions {
     fn default() -> Self {
         Self {
             scale: false,
+            reference: Reference::Mean,
             tolerance: 1e-12,
             max_iterations: 100,
         }
@@ -161,11 +181,81 @@ impl Metric {
     }
 }
 
+/// A similarity `x -> A x + b` (`A = s R`, a rotation `R` times a scale `s`) of points of
+/// dimension `dim`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Similarity {
+    /// `A`, row-major `dim x dim`.
+    pub linear: Vec<f64>,
+    /// `b`.
+    pub translation: Vec<f64>,
+}
+
+impl Similarity {
+    /// The identity of dimension `dim`.
+    pub fn identity(dim: usize) -> Self {
+        let mut linear = vec![0.0; dim * dim];
+        (0..dim).for_each(|i| linear[i * dim + i] = 1.0);
+        Self {
+            linear,
+            translation: vec![0.0; dim],
+        }
+    }
+
+    /// Dimension of the points it moves.
+    pub fn dim(&self) -> usize {
+        self.translation.len()
+    }
+
+    /// The scale `s` (`A^T A = s^2 I`).
+    pub fn scale(&self) -> f64 {
+        let d = self.dim();
+        (0..d)
+            .map(|i| self.linear[i * d] * self.linear[i * d])
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// `A x + b` for every point of a flat array (`dim` numbers a point). Applied to the
+    /// control points of a B-spline it moves the whole shape (partition of unity).
+    pub fn apply(&self, flat: &[f64]) -> Vec<f64> {
+        let d = self.dim();
+        let mut out = vec![0.0; flat.len()];
+        for (src, dst) in flat.chunks(d).zip(out.chunks_mut(d)) {
+            for i in 0..d {
+                dst[i] = self.translation[i]
+                    + (0..d).map(|k| self.linear[i * d + k] * src[k]).sum::<f64>();
+            }
+        }
+        out
+    }
+
+    /// `x -> s R x` after `self`.
+    fn then(&self, r: MatRef<'_, f64>, s: f64) -> Self {
+        let d = self.dim();
+        let linear = (0..d * d)
+            .map(|k| {
+                let (i, j) = (k / d, k % d);
+                s * (0..d).map(|m| r[(i, m)] * self.linear[m * d + j]).sum::<f64>()
+            })
+            .collect();
+        let translation = (0..d)
+            .map(|i| s * (0..d).map(|m| r[(i, m)] * self.translation[m]).sum::<f64>())
+            .collect();
+        Self {
+            linear,
+            translation,
+        }
+    }
+}
+
 /// The outcome of an alignment.
 #[derive(Debug, Clone)]
 pub struct Aligned {
     /// The aligned shapes (flat control arrays).
     pub shapes: Vec<Vec<f64>>,
+    /// The motion of every shape: `shapes[i] = transforms[i].apply(input[i])`.
+    pub transforms: Vec<Similarity>,
     /// Iterations done.
     pub iterations: usize,
     /// Whether the tolerance was reached.
@@ -267,6 +357,28 @@ pub fn align(
             p
         })
         .collect();
+    let mut moves: Vec<Similarity> = shapes
+        .iter()
+        .map(|s| {
+            let mut m = Similarity::identity(dim);
+            m.translation = metric.centroid(s, dim).iter().map(|c| -c).collect();
+            m
+        })
+        .collect();
+    if options.reference == Reference::First {
+        let first = cur[0].clone();
+        for (p, m) in cur.iter_mut().zip(moves.iter_mut()).skip(1) {
+            let (r, s) = procrustes(metric, p, &first, dim, options.scale)?;
+            *p = transform(p, r.as_ref(), s, dim);
+            *m = m.then(r.as_ref(), s);
+        }
+        return Ok(Aligned {
+            shapes: cur,
+            transforms: moves,
+            iterations: 1,
+            converged: true,
+        });
+    }
     let normalize = |p: &mut Vec<f64>| {
         let size = inner(metric, p, p, dim).sqrt();
         if size > 0.0 {
@@ -277,15 +389,23 @@ pub fn align(
     if options.scale {
         normalize(&mut reference);
     }
+    let step = |cur: &mut Vec<Vec<f64>>,
+                    moves: &mut Vec<Similarity>,
+                    reference: &[f64]|
+     -> Result<(), CovarianceError> {
+        for (p, m) in cur.iter_mut().zip(moves.iter_mut()) {
+            let (r, s) = procrustes(metric, p, reference, dim, options.scale)?;
+            *p = transform(p, r.as_ref(), s, dim);
+            *m = m.then(r.as_ref(), s);
+        }
+        Ok(())
+    };
     let first = reference.clone();
     let mut converged = false;
     let mut iterations = 0;
     for it in 0..options.max_iterations {
         iterations = it + 1;
-        for p in cur.iter_mut() {
-            let (r, s) = procrustes(metric, p, &reference, dim, options.scale)?;
-            *p = transform(p, r.as_ref(), s, dim);
-        }
+        step(&mut cur, &mut moves, &reference)?;
         let mut next = mean(&cur);
         if options.scale {
             normalize(&mut next);
@@ -311,12 +431,10 @@ pub fn align(
     let (r, _) = procrustes(metric, &reference, &first, dim, false)?;
     reference = transform(&reference, r.as_ref(), 1.0, dim);
     // A last pass onto the final reference.
-    for p in cur.iter_mut() {
-        let (r, s) = procrustes(metric, p, &reference, dim, options.scale)?;
-        *p = transform(p, r.as_ref(), s, dim);
-    }
+    step(&mut cur, &mut moves, &reference)?;
     Ok(Aligned {
         shapes: cur,
+        transforms: moves,
         iterations,
         converged,
     })
@@ -344,11 +462,31 @@ mod tests {
                     .collect()
             })
             .collect();
-        let out = align(&shapes, 2, &Metric::landmarks(4), &AlignOptions::default()).unwrap();
-        assert!(out.converged);
-        for s in &out.shapes[1..] {
-            for (a, b) in s.iter().zip(&out.shapes[0]) {
-                assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        for reference in [Reference::Mean, Reference::First] {
+            for scale in [false, true] {
+                let options = AlignOptions {
+                    reference,
+                    scale,
+                    ..AlignOptions::default()
+                };
+                let out = align(&shapes, 2, &Metric::landmarks(4), &options).unwrap();
+                assert!(out.converged);
+                for s in &out.shapes[1..] {
+                    for (a, b) in s.iter().zip(&out.shapes[0]) {
+                        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+                    }
+                }
+                // The motions reproduce the aligned shapes from the input.
+                for ((m, input), want) in out.transforms.iter().zip(&shapes).zip(&out.shapes) {
+                    for (a, b) in m.apply(input).iter().zip(want) {
+                        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+                    }
+                }
+                // Against the first shape, the first is only translated.
+                if reference == Reference::First {
+                    assert!((out.transforms[0].scale() - 1.0).abs() < 1e-15);
+                    assert_eq!(out.iterations, 1);
+                }
             }
         }
     }

@@ -73,6 +73,15 @@ pub enum CovarianceError {
     /// Bringing shapes to one basis failed.
     #[error(transparent)]
     Geometry(#[from] splinessm_geometry::GeometryError),
+    /// A shape could not be composed with its reparameterization into one B-spline.
+    #[error("shape {shape}: {source}")]
+    Compose {
+        /// Index of the shape.
+        shape: usize,
+        /// Why.
+        #[source]
+        source: splinessm_geometry::ComposeError,
+    },
     /// The statistics layer failed.
     #[error(transparent)]
     Stats(#[from] splinessm_stats::StatsError),

@@ -8,11 +8,13 @@
 //! whose metric is positive definite on the coefficients (analytic, Gauss), the modes are
 //! orthonormal in that metric and the model reproduces every shape of the population.
 
+use splinessm_geometry::limits::MAX_COORDINATES;
 use splinessm_geometry::{
-    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface,
+    common_basis_curves, common_basis_surfaces, compose_curve, compose_surface, BSplineCurve,
+    BSplineSurface,
 };
 
-use crate::align::{align, AlignOptions, Metric};
+use crate::align::{align, AlignOptions, Metric, Similarity};
 use crate::error::CovarianceError;
 use crate::formulation::{curve_covariance, point_covariance, surface_covariance, Covariance};
 use crate::mass::mass_matrix;
@@ -183,11 +185,92 @@ fn explained(eigenvalues: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn refuse_reparam(reparameterized: bool) -> Result<(), CovarianceError> {
-    if reparameterized {
-        return Err(CovarianceError::Unsupported(
-            "a shape model of reparameterized shapes needs their landmarks: sample them and build the model of the points".into(),
-        ));
+/// The shapes `S_i(R_i(u))` of a curve population as B-splines: each reparameterized
+/// shape composed exactly ([`compose_curve`], eq. 38-41, degree `p d`), the others as they
+/// are.
+///
+/// # Errors
+/// [`CovarianceError::Compose`] naming the shape, and for a common basis beyond
+/// [`MAX_COORDINATES`] numbers.
+pub fn composed_curves(pop: &CurvePopulation) -> Result<Vec<BSplineCurve>, CovarianceError> {
+    let curves = pop
+        .curves()
+        .iter()
+        .zip(pop.reparams())
+        .enumerate()
+        .map(|(shape, (c, r))| match r {
+            None => Ok(c.clone()),
+            Some(r) => compose_curve(c, r).map_err(|source| CovarianceError::Compose { shape, source }),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if pop.is_reparameterized() {
+        // The common basis holds every shape's breakpoints with the largest degree.
+        let breaks = crate::rule::union_breaks(
+            curves.iter().map(|c| c.knots().breakpoints()),
+            (0.0, 1.0),
+        );
+        let degree = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
+        check_common(&[breaks.len() - 1], &[degree], pop.dim(), curves.len())?;
+    }
+    Ok(curves)
+}
+
+/// The shapes `S_i(R_i(u, v))` of a surface population as B-splines ([`compose_surface`]):
+/// exact where every patch of `R_i` maps into one patch of `S_i`, refused otherwise.
+///
+/// # Errors
+/// As [`composed_curves`].
+pub fn composed_surfaces(
+    pop: &SurfacePopulation,
+) -> Result<Vec<BSplineSurface>, CovarianceError> {
+    let surfaces = pop
+        .surfaces()
+        .iter()
+        .zip(pop.reparams())
+        .enumerate()
+        .map(|(shape, (s, r))| match r {
+            None => Ok(s.clone()),
+            Some(r) => {
+                compose_surface(s, r).map_err(|source| CovarianceError::Compose { shape, source })
+            }
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if pop.is_reparameterized() {
+        let breaks = |f: fn(&BSplineSurface) -> Vec<f64>| {
+            crate::rule::union_breaks(surfaces.iter().map(f), (0.0, 1.0)).len() - 1
+        };
+        let su = breaks(|s| s.knots_u().breakpoints());
+        let sv = breaks(|s| s.knots_v().breakpoints());
+        let pu = surfaces.iter().map(|s| s.degree().0).max().unwrap_or(1);
+        let pv = surfaces.iter().map(|s| s.degree().1).max().unwrap_or(1);
+        check_common(&[su, sv], &[pu, pv], pop.dim(), surfaces.len())?;
+    }
+    Ok(surfaces)
+}
+
+/// Refuses a common basis of `spans` pieces of `degree` (per direction) for `shapes` shapes
+/// that would hold more than [`MAX_COORDINATES`] numbers, before it is built.
+fn check_common(
+    spans: &[usize],
+    degree: &[usize],
+    dim: usize,
+    shapes: usize,
+) -> Result<(), CovarianceError> {
+    let total = spans
+        .iter()
+        .zip(degree)
+        .try_fold(dim.saturating_mul(shapes), |acc, (&s, &p)| {
+            s.checked_mul(p)?.checked_add(1)?.checked_mul(acc)
+        });
+    if total.is_none_or(|t| t > MAX_COORDINATES) {
+        return Err(CovarianceError::Unsupported(format!(
+            "the composed shapes on their common basis ({} spans of degree {}) would hold {} \
+             coordinates, more than {MAX_COORDINATES}: choose reparameterizations with fewer \
+             coefficients, or model landmarks of the shapes",
+            spans.iter().map(usize::to_string).collect::<Vec<_>>().join(" x "),
+            degree.iter().map(usize::to_string).collect::<Vec<_>>().join(" x "),
+            total.map_or("more than 2^64".into(), |t| t.to_string())
+        )));
     }
     Ok(())
 }
@@ -213,6 +296,46 @@ pub fn align_curves(
         .map(|c| BSplineCurve::from_flat(knots.clone(), dim, c))
         .collect::<Result<_, _>>()?;
     Ok((aligned, out.iterations))
+}
+
+/// The Procrustes motions of the shapes `S_i(R_i(u))` of a curve population: the shapes
+/// are composed exactly ([`composed_curves`]) and aligned on their common basis
+/// ([`align_curves`]); motion `i` applied to the control points of `S_i` moves
+/// `S_i(R_i(u))` onto its aligned place, `R_i` unchanged. Returns the motions and the
+/// iterations done.
+///
+/// # Errors
+/// As [`composed_curves`] and [`align_curves`].
+pub fn curve_motions(
+    pop: &CurvePopulation,
+    options: &AlignOptions,
+) -> Result<(Vec<Similarity>, usize), CovarianceError> {
+    let common = common_basis_curves(&composed_curves(pop)?)?;
+    let dim = common[0].dim();
+    let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
+    let metric = Metric::curve(mass_matrix(common[0].knots()));
+    let out = align(&flat, dim, &metric, options)?;
+    Ok((out.transforms, out.iterations))
+}
+
+/// The Procrustes motions of the shapes `S_i(R_i(u, v))` of a surface population, as
+/// [`curve_motions`] (the composition must exist, [`composed_surfaces`]).
+///
+/// # Errors
+/// As [`composed_surfaces`] and [`align_surfaces`].
+pub fn surface_motions(
+    pop: &SurfacePopulation,
+    options: &AlignOptions,
+) -> Result<(Vec<Similarity>, usize), CovarianceError> {
+    let common = common_basis_surfaces(&composed_surfaces(pop)?)?;
+    let dim = common[0].dim();
+    let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
+    let metric = Metric::surface(
+        mass_matrix(common[0].knots_u()),
+        mass_matrix(common[0].knots_v()),
+    );
+    let out = align(&flat, dim, &metric, options)?;
+    Ok((out.transforms, out.iterations))
 }
 
 /// Generalized Procrustes alignment of surfaces on their common basis, in the metric
@@ -260,17 +383,19 @@ pub fn align_points(
     ))
 }
 
-/// The shape model of a curve population (on the common basis of its shapes).
+/// The shape model of a curve population (on the common basis of its shapes). A
+/// reparameterized shape is modelled as the B-spline `S_i(R_i(u))`, composed exactly
+/// ([`composed_curves`]), so the model is the continuous model of the reparameterized
+/// population in every formulation and method.
 ///
 /// # Errors
-/// [`CovarianceError`] from the covariance, or for reparameterized shapes.
+/// [`CovarianceError`] from the composition or the covariance.
 pub fn curve_model(
     pop: &CurvePopulation,
     opts: &ModelOptions,
 ) -> Result<ShapeModel, CovarianceError> {
-    refuse_reparam(pop.is_reparameterized())?;
     let dim = pop.dim();
-    let mut common = common_basis_curves(pop.curves())?;
+    let mut common = common_basis_curves(&composed_curves(pop)?)?;
     let knots = common[0].knots().clone();
     let mut align_iterations = None;
     if let Some(a) = &opts.align {
@@ -297,7 +422,8 @@ pub fn curve_model(
     })
 }
 
-/// The shape model of a surface population.
+/// The shape model of a surface population; reparameterized shapes are composed exactly
+/// where that is possible ([`composed_surfaces`]).
 ///
 /// # Errors
 /// As [`curve_model`].
@@ -305,9 +431,8 @@ pub fn surface_model(
     pop: &SurfacePopulation,
     opts: &ModelOptions,
 ) -> Result<ShapeModel, CovarianceError> {
-    refuse_reparam(pop.is_reparameterized())?;
     let dim = pop.dim();
-    let mut common = common_basis_surfaces(pop.surfaces())?;
+    let mut common = common_basis_surfaces(&composed_surfaces(pop)?)?;
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
     let (nu, nv) = common[0].n_control();
     let mut align_iterations = None;

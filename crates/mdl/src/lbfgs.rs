@@ -28,6 +28,10 @@ pub struct Stopping {
     pub value_tolerance: f64,
     /// The window of [`Stopping::value_tolerance`], in iterations.
     pub patience: usize,
+    /// Stop between iterations once this many seconds have passed since the start (none
+    /// by default): the result is the last iterate, the best so far (every accepted step
+    /// decreases the value).
+    pub max_seconds: Option<f64>,
 }
 
 impl Default for Stopping {
@@ -37,6 +41,7 @@ impl Default for Stopping {
             gradient_tolerance: 1e-6,
             value_tolerance: 1e-5,
             patience: 25,
+            max_seconds: None,
         }
     }
 }
@@ -67,6 +72,8 @@ pub enum Termination {
     LineSearch,
     /// The starting point is not valid.
     InvalidStart,
+    /// The time limit ([`Stopping::max_seconds`]) was reached between two iterations.
+    TimeLimit,
 }
 
 impl Termination {
@@ -78,6 +85,7 @@ impl Termination {
             Termination::MaxIterations => "maximum number of iterations reached",
             Termination::LineSearch => "line search found no decrease (at a minimum to rounding)",
             Termination::InvalidStart => "the starting point is not valid",
+            Termination::TimeLimit => "time limit reached: the result is the best so far",
         }
     }
 }
@@ -130,6 +138,13 @@ pub fn minimize(
     let mut y_mem: Vec<Vec<f64>> = Vec::new();
     let mut termination = Termination::MaxIterations;
     for iteration in 1..=stopping.max_iterations {
+        if stopping
+            .max_seconds
+            .is_some_and(|t| start.elapsed().as_secs_f64() >= t)
+        {
+            termination = Termination::TimeLimit;
+            break;
+        }
         if g.iter().fold(0.0f64, |a, v| a.max(v.abs())) < stopping.gradient_tolerance {
             termination = Termination::Gradient;
             break;
@@ -250,6 +265,20 @@ mod tests {
             r.termination
         );
         assert!(r.history.windows(2).all(|w| w[1].value <= w[0].value));
+    }
+
+    #[test]
+    fn a_time_limit_stops_between_iterations_at_the_best_point() {
+        let stop = Stopping {
+            max_iterations: 500,
+            gradient_tolerance: 1e-10,
+            max_seconds: Some(0.0),
+            ..Stopping::default()
+        };
+        let r = minimize(&Rosenbrock, vec![-1.2, 1.0], &stop, 7, &mut |_| {});
+        assert_eq!(r.termination, Termination::TimeLimit);
+        assert_eq!((r.history.len(), r.x.clone()), (1, vec![-1.2, 1.0]));
+        assert_eq!(r.value, r.history[0].value);
     }
 
     #[test]

@@ -44,7 +44,8 @@ pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
 };
 pub use optimize::{
-    optimize_curves, optimize_surfaces, CurveOptimization, CurveOptions, Optimization,
+    optimize_curves, optimize_curves_from, optimize_surfaces, optimize_surfaces_from,
+    CurveOptimization, CurveOptions, Optimization,
     OptimizeError, SurfaceOptimization,
 };
 pub use param::{CurveParam, SurfaceParam};

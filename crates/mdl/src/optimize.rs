@@ -11,6 +11,10 @@ use splinessm_geometry::{
     BSplineCurve, BSplineSurface, CurveReparam, KnotVector, ReparamError, SurfaceReparam,
 };
 
+/// How far a warm start's boundary coefficient may lie from the identity's (the tolerance
+/// of a reparameterization's end values).
+const END_TOLERANCE: f64 = 1e-12;
+
 use crate::curve_objective::{CurveObjective, Evaluation, Integration};
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
@@ -238,6 +242,59 @@ pub fn optimize_curves(
     options: &CurveOptions,
     progress: &mut dyn FnMut(&Record),
 ) -> Result<CurveOptimization, OptimizeError> {
+    optimize_curves_from(curves, &[], options, progress)
+}
+
+/// The reparameterizations a warm start continues from: `start[i]`, or the identity where
+/// it is `None` (or `start` is empty). Each given one must lie on the optimizer's knots
+/// (uniform, `options.reparam_degree`, `options.reparam_coefficients`), so that the
+/// optimizer's variables represent it: `z_k = log(b_{k+1} - b_k)` gives back `b` to
+/// rounding (the first shape's is kept as it is).
+fn curve_start(
+    start: &[Option<CurveReparam>],
+    ns: usize,
+    knots: &KnotVector,
+    identity: &CurveReparam,
+) -> Result<Vec<CurveReparam>, OptimizeError> {
+    if !start.is_empty() && start.len() != ns {
+        return Err(OptimizeError::Options(format!(
+            "{} starting reparameterizations for {ns} shapes",
+            start.len()
+        )));
+    }
+    (0..ns)
+        .map(|i| match start.get(i).cloned().flatten() {
+            None => Ok(identity.clone()),
+            Some(r) if r.knots() == knots || i == 0 => Ok(r),
+            Some(r) => Err(OptimizeError::Options(format!(
+                "shape {i}: a warm start needs reparameterizations on the optimizer's knots \
+                 (degree {}, {} coefficients, uniform), but this one has degree {} and {} \
+                 coefficients{}",
+                knots.degree(),
+                knots.n_basis(),
+                r.degree(),
+                r.coefficients().len(),
+                if r.degree() == knots.degree() && r.coefficients().len() == knots.n_basis() {
+                    " on other knots"
+                } else {
+                    ""
+                }
+            ))),
+        })
+        .collect()
+}
+
+/// [`optimize_curves`] from the reparameterizations `start` (a warm start: see
+/// [`curve_start`]; empty for the identity).
+///
+/// # Errors
+/// As [`optimize_curves`], and for a starting reparameterization off the optimizer's knots.
+pub fn optimize_curves_from(
+    curves: Vec<BSplineCurve>,
+    start_reparams: &[Option<CurveReparam>],
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<CurveOptimization, OptimizeError> {
     let start = Instant::now();
     if curves.len() < 2 {
         return Err(OptimizeError::Options(format!(
@@ -293,14 +350,15 @@ pub fn optimize_curves(
     )
     .map_err(|e| OptimizeError::Options(e.to_string()))?;
     let n = param.n_free();
+    let from = curve_start(start_reparams, ns, param.knots(), &identity)?;
     let problem = Problem {
         objective: &objective,
         param: &param,
-        first: identity.clone(),
+        first: from[0].clone(),
         n,
     };
-    let x0: Vec<f64> = (1..ns).flat_map(|_| param.free_of(&identity)).collect();
-    let initial = objective.evaluate(&vec![identity.clone(); ns], false);
+    let x0: Vec<f64> = from[1..].iter().flat_map(|r| param.free_of(r)).collect();
+    let initial = objective.evaluate(&from, false);
     check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem
@@ -321,12 +379,13 @@ pub fn optimize_curves(
 struct SurfaceProblem<'a> {
     objective: &'a SurfaceObjective,
     param: &'a SurfaceParam,
+    first: SurfaceReparam,
     n: usize,
 }
 
 impl SurfaceProblem<'_> {
     fn reparams(&self, x: &[f64]) -> Option<Vec<SurfaceReparam>> {
-        let mut out = vec![self.param.identity().clone()];
+        let mut out = vec![self.first.clone()];
         for xi in x.chunks(self.n) {
             out.push(self.param.reparam(xi).ok()?);
         }
@@ -368,6 +427,70 @@ impl Objective for SurfaceProblem<'_> {
 /// [`OptimizeError`] for fewer than two surfaces, invalid options, or formulation II by Gauss.
 pub fn optimize_surfaces(
     surfaces: Vec<BSplineSurface>,
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<SurfaceOptimization, OptimizeError> {
+    optimize_surfaces_from(surfaces, &[], options, progress)
+}
+
+/// The surface reparameterizations a warm start continues from, as [`curve_start`]: each
+/// given one on the optimizer's knots with the identity's boundary coefficients (to
+/// [`END_TOLERANCE`]), which the optimizer keeps fixed.
+fn surface_start(
+    start: &[Option<SurfaceReparam>],
+    ns: usize,
+    param: &SurfaceParam,
+) -> Result<Vec<SurfaceReparam>, OptimizeError> {
+    if !start.is_empty() && start.len() != ns {
+        return Err(OptimizeError::Options(format!(
+            "{} starting reparameterizations for {ns} surfaces",
+            start.len()
+        )));
+    }
+    let id = param.identity();
+    let (nu, nv) = id.n_coefficients();
+    (0..ns)
+        .map(|i| match start.get(i).cloned().flatten() {
+            None => Ok(id.clone()),
+            Some(r) if i == 0 => Ok(r),
+            Some(r) => {
+                if r.knots_u() != id.knots_u() || r.knots_v() != id.knots_v() {
+                    return Err(OptimizeError::Options(format!(
+                        "surface {i}: a warm start needs reparameterizations on the optimizer's \
+                         knots (degree {}, {nu} x {nv} coefficients, uniform)",
+                        id.knots_u().degree()
+                    )));
+                }
+                let boundary = (0..nu).flat_map(|a| (0..nv).map(move |b| (a, b)));
+                let off = boundary
+                    .filter(|&(a, b)| a == 0 || b == 0 || a == nu - 1 || b == nv - 1)
+                    .find(|&(a, b)| {
+                        let (x, y) = (r.coefficient(a, b), id.coefficient(a, b));
+                        (x[0] - y[0]).abs().max((x[1] - y[1]).abs()) > END_TOLERANCE
+                    });
+                match off {
+                    Some((a, b)) => Err(OptimizeError::Options(format!(
+                        "surface {i}: a warm start keeps the boundary of the identity, but \
+                         coefficient b[{a}][{b}] = {:?} is not the identity's {:?}",
+                        r.coefficient(a, b),
+                        id.coefficient(a, b)
+                    ))),
+                    None => Ok(r),
+                }
+            }
+        })
+        .collect()
+}
+
+/// [`optimize_surfaces`] from the reparameterizations `start` (a warm start, see
+/// [`surface_start`]; empty for the identity).
+///
+/// # Errors
+/// As [`optimize_surfaces`], and for a starting reparameterization the optimizer's
+/// variables cannot represent.
+pub fn optimize_surfaces_from(
+    surfaces: Vec<BSplineSurface>,
+    start_reparams: &[Option<SurfaceReparam>],
     options: &CurveOptions,
     progress: &mut dyn FnMut(&Record),
 ) -> Result<SurfaceOptimization, OptimizeError> {
@@ -421,13 +544,15 @@ pub fn optimize_surfaces(
     )
     .map_err(|e| OptimizeError::Options(e.to_string()))?;
     let nfree = param.n_free();
+    let from = surface_start(start_reparams, ns, &param)?;
     let problem = SurfaceProblem {
         objective: &objective,
         param: &param,
+        first: from[0].clone(),
         n: nfree,
     };
-    let x0: Vec<f64> = (1..ns).flat_map(|_| param.identity_free()).collect();
-    let initial = objective.evaluate(&vec![param.identity().clone(); ns], false);
+    let x0: Vec<f64> = from[1..].iter().flat_map(|r| param.free_of(r)).collect();
+    let initial = objective.evaluate(&from, false);
     check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem

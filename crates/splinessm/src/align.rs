@@ -1,21 +1,33 @@
 //! Generalized Procrustes alignment of a population, written out as a population.
 
-pub use splinessm_covariance::align::AlignOptions;
-use splinessm_covariance::model::{align_curves, align_points, align_surfaces};
+pub use splinessm_covariance::align::{AlignOptions, Reference, Similarity};
+use splinessm_covariance::model::{
+    align_curves, align_points, align_surfaces, curve_motions, surface_motions,
+};
+use splinessm_geometry::{BSplineCurve, BSplineSurface};
 
 use crate::error::{Error, Result};
 use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};
 
-/// The population after generalized Procrustes alignment (rotation and translation, and
-/// scale with `options.scale`), minimizing the integrated squared distance between the
-/// continuous shapes (the mass-matrix metric of their common basis; the plain landmark
-/// distance for points). Curves and surfaces come back on their common basis, with their
+/// The population after Procrustes alignment (rotation and translation, and scale with
+/// `options.scale`), minimizing the integrated squared distance between the continuous
+/// shapes (the mass-matrix metric of their common basis; the plain landmark distance for
+/// points). `options.reference` chooses generalized Procrustes to the iterated mean
+/// ([`Reference::Mean`], the default) or one fit of every shape onto the first
+/// ([`Reference::First`]). Curves and surfaces come back on their common basis, with their
 /// names; the first shape fixes the orientation (it is only translated, and scaled with
-/// `options.scale`), so aligning an aligned population leaves it as it is.
+/// `options.scale` and the mean as reference), so aligning an aligned population leaves
+/// it as it is.
+///
+/// Reparameterized shapes are aligned through their composition: the shapes
+/// `S_i(R_i(u))` are composed exactly into B-splines (eq. 38-41) and aligned as such, and
+/// each motion is applied to the control points of `S_i`, which moves `S_i(R_i(u))` by it
+/// (`R_i` acts on the parameter, the motion on the points). Such shapes come back on their
+/// own knots with their reparameterizations kept.
 ///
 /// # Errors
-/// [`Error::Invalid`] for reparameterized shapes (align their samples instead);
-/// [`Error::Covariance`] from the alignment.
+/// [`Error::Covariance`] from the composition (a surface whose `S_i(R_i)` is no
+/// tensor-product B-spline) or the alignment.
 ///
 /// ```
 /// use splinessm::{align, AlignOptions};
@@ -37,10 +49,44 @@ pub fn align_counted(
     let names = crate::population::names(population);
     let shapes = shapes(population)?;
     Ok(match shapes {
+        Shapes::Curves(p) if p.is_reparameterized() => {
+            let (motions, iterations) = curve_motions(&p, options)?;
+            let shapes = p
+                .curves()
+                .iter()
+                .zip(p.reparams())
+                .zip(motions.iter().zip(names))
+                .map(|((c, r), (m, name))| {
+                    let moved =
+                        BSplineCurve::from_flat(c.knots().clone(), c.dim(), m.apply(c.control_flat()))?;
+                    Ok(CurveShape::new(name, moved, r.clone())?)
+                })
+                .collect::<Result<_>>()?;
+            (Population::Curves(shapes), iterations)
+        }
+        Shapes::Surfaces(p) if p.is_reparameterized() => {
+            let (motions, iterations) = surface_motions(&p, options)?;
+            let shapes = p
+                .surfaces()
+                .iter()
+                .zip(p.reparams())
+                .zip(motions.iter().zip(names))
+                .map(|((s, r), (m, name))| {
+                    let (nu, nv) = s.n_control();
+                    let moved = BSplineSurface::from_flat(
+                        s.knots_u().clone(),
+                        s.knots_v().clone(),
+                        s.dim(),
+                        nu,
+                        nv,
+                        m.apply(s.control_flat()),
+                    )?;
+                    Ok(SurfaceShape::new(name, moved, r.clone())?)
+                })
+                .collect::<Result<_>>()?;
+            (Population::Surfaces(shapes), iterations)
+        }
         Shapes::Curves(p) => {
-            if p.is_reparameterized() {
-                return Err(reparameterized());
-            }
             let (curves, iterations) = align_curves(p.curves().to_vec(), options)?;
             let shapes = curves
                 .into_iter()
@@ -50,9 +96,6 @@ pub fn align_counted(
             (Population::Curves(shapes), iterations)
         }
         Shapes::Surfaces(p) => {
-            if p.is_reparameterized() {
-                return Err(reparameterized());
-            }
             let (surfaces, iterations) = align_surfaces(p.surfaces().to_vec(), options)?;
             let shapes = surfaces
                 .into_iter()
@@ -77,10 +120,4 @@ pub fn align_counted(
             (Population::Points(shapes), iterations)
         }
     })
-}
-
-fn reparameterized() -> Error {
-    Error::Invalid(
-        "alignment of reparameterized shapes is not supported: align their samples".into(),
-    )
 }

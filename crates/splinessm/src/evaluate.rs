@@ -8,6 +8,7 @@ pub use splinessm_covariance::quality::{
 };
 use splinessm_covariance::PointPopulation;
 
+use crate::align::AlignOptions;
 use crate::error::{Error, Result};
 use crate::population::{sample, shapes, Population, Scheme, Shapes};
 
@@ -26,6 +27,10 @@ pub struct EvaluateOptions {
     pub weighting: Weighting,
     /// Random shapes, seed and modes of the measures.
     pub quality: QualityOptions,
+    /// Procrustes alignment of the continuous shapes before the landmarks are taken
+    /// ([`crate::align`]: reparameterized shapes through their composition), or none (the
+    /// default).
+    pub align: Option<AlignOptions>,
 }
 
 impl Default for EvaluateOptions {
@@ -34,6 +39,7 @@ impl Default for EvaluateOptions {
             landmarks: None,
             weighting: Weighting::Uniform,
             quality: QualityOptions::default(),
+            align: None,
         }
     }
 }
@@ -91,6 +97,9 @@ pub struct Evaluation {
     pub samples: usize,
     /// Their seed.
     pub seed: u64,
+    /// Whether the shapes were aligned first.
+    #[serde(default)]
+    pub aligned: bool,
     /// Compactness `C(M)`.
     pub compactness: Vec<Measure>,
     /// Generalization `G(M)` (leave one out).
@@ -123,7 +132,7 @@ pub fn weighting_name(w: Weighting) -> &'static str {
 ///
 /// # Errors
 /// [`Error::Invalid`] for landmark counts that do not apply, [`Error::Quality`] from the
-/// measures.
+/// measures, [`Error::Covariance`] from the alignment.
 ///
 /// ```
 /// use splinessm::{evaluate, EvaluateOptions};
@@ -134,6 +143,14 @@ pub fn weighting_name(w: Weighting) -> &'static str {
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Evaluation> {
+    let aligned;
+    let population = match &options.align {
+        Some(a) => {
+            aligned = crate::align::align(population, a)?;
+            &aligned
+        }
+        None => population,
+    };
     let points = landmarks(population, options.landmarks)?;
     let q = quality_of(&points, options.weighting, &options.quality)?;
     Ok(Evaluation {
@@ -150,6 +167,7 @@ pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Ev
         .into(),
         samples: options.quality.samples,
         seed: options.quality.seed,
+        aligned: options.align.is_some(),
         compactness: q.compactness,
         generalization: q.generalization,
         specificity: q.specificity,

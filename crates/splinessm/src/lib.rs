@@ -62,7 +62,7 @@ mod optimize;
 mod population;
 pub mod studies;
 
-pub use align::{align, align_counted, AlignOptions};
+pub use align::{align, align_counted, AlignOptions, Reference, Similarity};
 pub use covariance::{
     covariance, formulation_name, method_name, Covariance, CovarianceOptions, CovarianceSummary,
     Formulation, Method, Par, MATRIX_UP_TO,
@@ -80,9 +80,9 @@ pub use fitting::{
 };
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use optimize::{
-    optimize, BeforeAfter, CurveOptimization, Integration, OptimizationReport, OptimizeMethod,
-    OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,
-    MAX_SURFACE_LANDMARKS,
+    optimize, AlignmentReport, BeforeAfter, CurveOptimization, Integration, OptimizationReport,
+    OptimizeMethod, OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization,
+    Termination, ALIGN_ROUND_ITERATIONS, ALIGN_STILL, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
     example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,

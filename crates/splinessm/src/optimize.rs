@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use splinessm_covariance::Formulation;
 use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
-use splinessm_mdl::{optimize_curves, optimize_surfaces, CurveOptions, Stopping};
+use splinessm_mdl::{optimize_curves_from, optimize_surfaces_from, CurveOptions, Stopping};
 pub use splinessm_mdl::{CurveOptimization, Integration, Record, SurfaceOptimization, Termination};
 
+use crate::align::{AlignOptions, Reference, Similarity};
 use crate::error::{Error, Result};
 use crate::evaluate::{quality_of, weighting_name, Quality, QualityOptions, Weighting};
 use crate::population::{CurveShape, PointShape, Population, SurfaceShape};
@@ -51,7 +52,31 @@ pub struct OptimizeOptions {
     pub lambda_cut: Option<f64>,
     /// Most iterations. Default 3000.
     pub max_iterations: usize,
+    /// Continue from the reparameterizations the population already has (a warm start)
+    /// instead of the identity. Each must lie on the optimizer's knots (uniform,
+    /// `reparam_degree`, `reparam_coefficients`; for surfaces with the identity's
+    /// boundary), as the optimizer writes them: the optimization then starts exactly (to
+    /// rounding) where they are. Shapes without one start at the identity. Default false.
+    pub warm_start: bool,
+    /// Stop cleanly between two iterations once this many seconds have passed; the result
+    /// is the best so far and the report's termination says so. Default none.
+    pub max_seconds: Option<f64>,
+    /// Procrustes alignment interleaved with the correspondence (as Davies and Thodberg
+    /// do): the shapes `S_i(R_i)` are aligned through their exact composition, the motion
+    /// is applied to `S_i`, the optimizer runs [`ALIGN_ROUND_ITERATIONS`] iterations, and
+    /// the shapes are aligned again under the new `R_i`, until the optimizer converges and
+    /// the alignment under the final `R_i` moves the shapes by at most [`ALIGN_STILL`] of
+    /// their size (or the iterations or the time run out). One `lambda_cut` serves all
+    /// rounds. Default none.
+    pub align: Option<AlignOptions>,
 }
+
+/// Iterations of the optimizer between two alignments of [`OptimizeOptions::align`].
+pub const ALIGN_ROUND_ITERATIONS: usize = 25;
+
+/// An alignment that moves no control point by more than this fraction of the largest
+/// coordinate leaves the shapes where they are ([`OptimizeOptions::align`]).
+pub const ALIGN_STILL: f64 = 1e-9;
 
 impl Default for OptimizeOptions {
     fn default() -> Self {
@@ -64,6 +89,9 @@ impl Default for OptimizeOptions {
             reparam_degree: 2,
             lambda_cut: None,
             max_iterations: 3000,
+            warm_start: false,
+            max_seconds: None,
+            align: None,
         }
     }
 }
@@ -94,6 +122,7 @@ impl OptimizeOptions {
             lambda_cut: self.lambda_cut,
             stopping: Stopping {
                 max_iterations: self.max_iterations,
+                max_seconds: self.max_seconds,
                 ..Stopping::default()
             },
             memory: 10,
@@ -163,6 +192,35 @@ pub struct OptimizationReport {
     pub generalization: BeforeAfter<Vec<crate::evaluate::Measure>>,
     /// Specificity before and after.
     pub specificity: BeforeAfter<Vec<crate::evaluate::Measure>>,
+    /// Whether the optimization continued from the population's reparameterizations.
+    #[serde(default)]
+    pub warm_start: bool,
+    /// The time limit, in seconds, if one was set.
+    #[serde(default)]
+    pub max_seconds: Option<f64>,
+    /// The interleaved alignment, if one was asked for.
+    #[serde(default)]
+    pub alignment: Option<AlignmentReport>,
+}
+
+/// How the alignment interleaved with the optimization ran ([`OptimizeOptions::align`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AlignmentReport {
+    /// Whether the shapes were scaled too.
+    pub scale: bool,
+    /// `mean` or `first`.
+    pub reference: String,
+    /// Optimizer iterations between two alignments.
+    pub iterations_per_round: usize,
+    /// Alignments done: one before each round of the optimizer and, when the last round
+    /// converged, one that found the shapes aligned under the final `R_i` (moving them by
+    /// at most [`ALIGN_STILL`], which is then not applied).
+    pub rounds: usize,
+    /// Procrustes iterations of each alignment.
+    pub procrustes_iterations: Vec<usize>,
+    /// The largest control point motion of each alignment, relative to the largest
+    /// coordinate.
+    pub motions: Vec<f64>,
 }
 
 /// The result of [`optimize`].
@@ -267,10 +325,11 @@ impl<'a> Run<'a> {
     }
 }
 
-/// `N` landmarks `S_i(R_i(u_j))`, `u_j = (j + 1/2) / N`, of each curve.
+/// `N` landmarks `S_i(R_i(u_j))`, `u_j = (j + 1/2) / N`, of each curve (`R_i` the identity
+/// where `None`).
 fn curve_landmarks(
     curves: &[BSplineCurve],
-    reparams: &[CurveReparam],
+    reparams: &[Option<CurveReparam>],
     n: usize,
 ) -> Vec<Vec<Vec<f64>>> {
     curves
@@ -278,16 +337,19 @@ fn curve_landmarks(
         .zip(reparams)
         .map(|(c, r)| {
             (0..n)
-                .map(|j| c.point(r.eval((j as f64 + 0.5) / n as f64)))
+                .map(|j| {
+                    let u = (j as f64 + 0.5) / n as f64;
+                    c.point(r.as_ref().map_or(u, |r| r.eval(u)))
+                })
                 .collect()
         })
         .collect()
 }
 
-/// `N x N` landmarks of each surface, u-major.
+/// `N x N` landmarks of each surface, u-major (`R_i` the identity where `None`).
 fn surface_landmarks(
     surfaces: &[BSplineSurface],
-    reparams: &[&SurfaceReparam],
+    reparams: &[Option<SurfaceReparam>],
     n: usize,
 ) -> Vec<Vec<Vec<f64>>> {
     let t = |j: usize| (j as f64 + 0.5) / n as f64;
@@ -298,7 +360,7 @@ fn surface_landmarks(
             (0..n)
                 .flat_map(|a| (0..n).map(move |b| (t(a), t(b))))
                 .map(|(u, v)| {
-                    let [x, y] = r.eval(u, v);
+                    let [x, y] = r.as_ref().map_or([u, v], |r| r.eval(u, v));
                     s.point(x, y)
                 })
                 .collect()
@@ -317,9 +379,171 @@ fn landmark_quality(
     quality_of(&pop, weighting, &QualityOptions::default())
 }
 
+/// The shapes and reparameterizations an optimization started and ended with, and the
+/// optimizer's outcome over all rounds.
+struct Rounds<S, R> {
+    /// The shapes at the start (after the first alignment, when aligned).
+    shapes_start: Vec<S>,
+    /// The shapes at the end (as last aligned).
+    shapes_end: Vec<S>,
+    /// The reparameterizations at the start (`None`: the identity).
+    start: Vec<Option<R>>,
+    /// The optimizer's outcome, its rounds merged.
+    result: splinessm_mdl::Optimization<R>,
+    /// The interleaved alignment.
+    alignment: Option<AlignmentReport>,
+}
+
+/// What [`run_rounds`] needs of a kind of shape.
+struct Kind<'a, S, R> {
+    /// The Procrustes motions of the shapes `S_i(R_i)` and the iterations done.
+    motions: &'a dyn Fn(&[S], &[Option<R>], &AlignOptions) -> Result<(Vec<Similarity>, usize)>,
+    /// A shape moved by a similarity (its control points).
+    apply: &'a dyn Fn(&S, &Similarity) -> Result<S>,
+    /// The control points of a shape.
+    flat: &'a dyn Fn(&S) -> &[f64],
+    /// The optimizer from the given reparameterizations.
+    run: &'a dyn Fn(
+        Vec<S>,
+        &[Option<R>],
+        &CurveOptions,
+        &mut dyn FnMut(&Record),
+    ) -> Result<splinessm_mdl::Optimization<R>>,
+}
+
+/// The optimization of `shapes` from `start`, in one run, or in rounds of
+/// [`ALIGN_ROUND_ITERATIONS`] iterations each after an alignment (`options.align`).
+fn run_rounds<S: Clone, R: Clone>(
+    mut shapes: Vec<S>,
+    mut start: Vec<Option<R>>,
+    options: &OptimizeOptions,
+    curve_options: &CurveOptions,
+    kind: &Kind<'_, S, R>,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<Rounds<S, R>> {
+    let Some(align) = options.align else {
+        let result = (kind.run)(shapes.clone(), &start, curve_options, progress)?;
+        return Ok(Rounds {
+            shapes_start: shapes.clone(),
+            shapes_end: shapes,
+            start,
+            result,
+            alignment: None,
+        });
+    };
+    let clock = std::time::Instant::now();
+    let mut report = AlignmentReport {
+        scale: align.scale,
+        reference: match align.reference {
+            Reference::Mean => "mean",
+            Reference::First => "first",
+        }
+        .into(),
+        iterations_per_round: ALIGN_ROUND_ITERATIONS,
+        rounds: 0,
+        procrustes_iterations: Vec::new(),
+        motions: Vec::new(),
+    };
+    let mut copt = curve_options.clone();
+    let mut merged: Option<splinessm_mdl::Optimization<R>> = None;
+    let mut shapes_start = None;
+    let mut start_reparams = None;
+    let mut done = 0usize;
+    let mut converged = false;
+    loop {
+        let (motions, iterations) = (kind.motions)(&shapes, &start, &align)?;
+        let moved: Vec<S> = shapes
+            .iter()
+            .zip(&motions)
+            .map(|(s, m)| (kind.apply)(s, m))
+            .collect::<Result<_>>()?;
+        let scale = shapes
+            .iter()
+            .flat_map(|s| (kind.flat)(s).iter())
+            .fold(0.0f64, |a, x| a.max(x.abs()))
+            .max(f64::MIN_POSITIVE);
+        let motion = shapes
+            .iter()
+            .zip(&moved)
+            .flat_map(|(a, b)| (kind.flat)(a).iter().zip((kind.flat)(b)))
+            .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
+            / scale;
+        report.rounds += 1;
+        report.procrustes_iterations.push(iterations);
+        report.motions.push(motion);
+        // Converged, and aligned under the final R_i: the shapes stay as the optimizer saw
+        // them, so that the final description length is theirs.
+        if converged && motion <= ALIGN_STILL {
+            break;
+        }
+        shapes = moved;
+        if shapes_start.is_none() {
+            shapes_start = Some(shapes.clone());
+            start_reparams = Some(start.clone());
+        }
+        copt.stopping.max_iterations = ALIGN_ROUND_ITERATIONS.min(options.max_iterations - done);
+        copt.stopping.max_seconds = options
+            .max_seconds
+            .map(|t| (t - clock.elapsed().as_secs_f64()).max(0.0));
+        let offset = (done, clock.elapsed().as_secs_f64());
+        let first_round = merged.is_none();
+        let round = (kind.run)(shapes.clone(), &start, &copt, &mut |r: &Record| {
+            if first_round || r.iteration > 0 {
+                progress(&Record {
+                    iteration: r.iteration + offset.0,
+                    seconds: r.seconds + offset.1,
+                    ..*r
+                });
+            }
+        })?;
+        // Later rounds share the first round's lambda_cut: one objective throughout.
+        copt.lambda_cut = Some(round.lambda_cut);
+        done += round.history.len().saturating_sub(1);
+        start = round.reparams.iter().cloned().map(Some).collect();
+        let termination = round.termination;
+        merged = Some(match merged.take() {
+            None => round,
+            Some(mut m) => {
+                m.history.extend(round.history.iter().skip(1).map(|r| Record {
+                    iteration: r.iteration + offset.0,
+                    seconds: r.seconds + offset.1,
+                    ..*r
+                }));
+                m.reparams = round.reparams;
+                m.last = round.last;
+                m.termination = round.termination;
+                m
+            }
+        });
+        converged = !matches!(
+            termination,
+            Termination::MaxIterations | Termination::TimeLimit
+        );
+        // The cap on the rounds only guards against alignments that never come to rest.
+        if done >= options.max_iterations
+            || termination == Termination::TimeLimit
+            || report.rounds > options.max_iterations
+        {
+            break;
+        }
+    }
+    let mut result = merged.expect("at least one round ran");
+    result.seconds = clock.elapsed().as_secs_f64();
+    Ok(Rounds {
+        shapes_start: shapes_start.expect("at least one round ran"),
+        shapes_end: shapes,
+        start: start_reparams.expect("at least one round ran"),
+        result,
+        alignment: Some(report),
+    })
+}
+
 /// Optimizes the correspondence of a curve or surface population by minimum description
 /// length, calling `progress` after every iteration. Reparameterizations already in the
-/// population are replaced: the optimization starts from the identity.
+/// population are replaced, and the optimization starts from the identity, unless
+/// `options.warm_start` continues from them. With `options.align`, alignment is interleaved
+/// with the optimization and the population comes back aligned (the motions applied to
+/// `S_i`).
 ///
 /// # Errors
 /// [`Error::Invalid`] for points or sizes beyond the library's limits;
@@ -344,9 +568,16 @@ pub fn optimize(
             "the number of landmarks must be at least 2".into(),
         ));
     }
+    if let Some(t) = options.max_seconds {
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(Error::Invalid(format!(
+                "the time limit must be a number of seconds of at least 0, got {t}"
+            )));
+        }
+    }
     crate::population::check(population)?;
     let n = options.landmarks;
-    let (optimized, before, after, grid, outcome, curve_options, sizes) = match population {
+    let (optimized, before, after, grid, outcome, curve_options, sizes, alignment) = match population {
         Population::Points(_) => {
             return Err(Error::Invalid(
                 "the optimization needs curves or surfaces: fit the points first".into(),
@@ -357,17 +588,42 @@ pub fn optimize(
             let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
             let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
             let curve_options = options.curve_options(p, false);
-            let result = optimize_curves(curves.clone(), &curve_options, progress)?;
+            let start: Vec<Option<CurveReparam>> = if options.warm_start {
+                shapes.iter().map(|s| s.reparam.clone()).collect()
+            } else {
+                vec![None; shapes.len()]
+            };
+            let kind = Kind {
+                motions: &|c: &[BSplineCurve], r: &[Option<CurveReparam>], a: &AlignOptions| {
+                    let pop = splinessm_covariance::CurvePopulation::try_new(c.to_vec(), r.to_vec())?;
+                    Ok(splinessm_covariance::model::curve_motions(&pop, a)?)
+                },
+                apply: &|c: &BSplineCurve, m: &Similarity| {
+                    Ok(BSplineCurve::from_flat(
+                        c.knots().clone(),
+                        c.dim(),
+                        m.apply(c.control_flat()),
+                    )?)
+                },
+                flat: &|c: &BSplineCurve| c.control_flat(),
+                run: &|c, r, o, progress| Ok(optimize_curves_from(c, r, o, progress)?),
+            };
+            let rounds = run_rounds(curves, start, options, &curve_options, &kind, progress)?;
+            let result = rounds.result;
             let optimized = Population::Curves(
                 shapes
                     .iter()
+                    .zip(&rounds.shapes_end)
                     .zip(&result.reparams)
-                    .map(|(s, r)| CurveShape::new(s.name.clone(), s.curve.clone(), Some(r.clone())))
+                    .map(|((s, c), r)| CurveShape::new(s.name.clone(), c.clone(), Some(r.clone())))
                     .collect::<Result<_, _>>()?,
             );
-            let identity = vec![CurveReparam::identity(1, 2)?; curves.len()];
-            let before = curve_landmarks(&curves, &identity, n);
-            let after = curve_landmarks(&curves, &result.reparams, n);
+            let before = curve_landmarks(&rounds.shapes_start, &rounds.start, n);
+            let after = curve_landmarks(
+                &rounds.shapes_end,
+                &result.reparams.iter().cloned().map(Some).collect::<Vec<_>>(),
+                n,
+            );
             let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
             let sizes = (json!(d), json!(nb), json!(n));
             (
@@ -378,6 +634,7 @@ pub fn optimize(
                 Outcome::Curves(result),
                 curve_options,
                 sizes,
+                rounds.alignment,
             )
         }
         Population::Surfaces(shapes) => {
@@ -394,20 +651,47 @@ pub fn optimize(
                 .max()
                 .unwrap_or(1);
             let curve_options = options.curve_options(p, true);
-            let result = optimize_surfaces(surfaces.clone(), &curve_options, progress)?;
+            let start: Vec<Option<SurfaceReparam>> = if options.warm_start {
+                shapes.iter().map(|s| s.reparam.clone()).collect()
+            } else {
+                vec![None; shapes.len()]
+            };
+            let kind = Kind {
+                motions: &|c: &[BSplineSurface], r: &[Option<SurfaceReparam>], a: &AlignOptions| {
+                    let pop =
+                        splinessm_covariance::SurfacePopulation::try_new(c.to_vec(), r.to_vec())?;
+                    Ok(splinessm_covariance::model::surface_motions(&pop, a)?)
+                },
+                apply: &|s: &BSplineSurface, m: &Similarity| {
+                    let (nu, nv) = s.n_control();
+                    Ok(BSplineSurface::from_flat(
+                        s.knots_u().clone(),
+                        s.knots_v().clone(),
+                        s.dim(),
+                        nu,
+                        nv,
+                        m.apply(s.control_flat()),
+                    )?)
+                },
+                flat: &|s: &BSplineSurface| s.control_flat(),
+                run: &|c, r, o, progress| Ok(optimize_surfaces_from(c, r, o, progress)?),
+            };
+            let rounds = run_rounds(surfaces, start, options, &curve_options, &kind, progress)?;
+            let result = rounds.result;
             let optimized = Population::Surfaces(
                 shapes
                     .iter()
+                    .zip(&rounds.shapes_end)
                     .zip(&result.reparams)
-                    .map(|(s, r)| {
-                        SurfaceShape::new(s.name.clone(), s.surface.clone(), Some(r.clone()))
-                    })
+                    .map(|((s, f), r)| SurfaceShape::new(s.name.clone(), f.clone(), Some(r.clone())))
                     .collect::<Result<_, _>>()?,
             );
-            let identity = vec![&result.reparams[0]; surfaces.len()];
-            let before = surface_landmarks(&surfaces, &identity, n);
-            let after =
-                surface_landmarks(&surfaces, &result.reparams.iter().collect::<Vec<_>>(), n);
+            let before = surface_landmarks(&rounds.shapes_start, &rounds.start, n);
+            let after = surface_landmarks(
+                &rounds.shapes_end,
+                &result.reparams.iter().cloned().map(Some).collect::<Vec<_>>(),
+                n,
+            );
             let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
             let sizes = (json!([d, d]), json!([nb, nb]), json!([n, n]));
             (
@@ -418,6 +702,7 @@ pub fn optimize(
                 Outcome::Surfaces(result),
                 curve_options,
                 sizes,
+                rounds.alignment,
             )
         }
     };
@@ -479,6 +764,9 @@ pub fn optimize(
             before: quality.before.specificity.clone(),
             after: quality.after.specificity.clone(),
         },
+        warm_start: options.warm_start,
+        max_seconds: options.max_seconds,
+        alignment,
     };
     Ok(Optimized {
         population: optimized,

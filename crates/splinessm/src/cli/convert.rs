@@ -19,6 +19,27 @@ pub enum FormulationArg {
     II,
 }
 
+/// `--reference` of an alignment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum ReferenceArg {
+    /// Generalized Procrustes: align to the mean of the aligned shapes, iterated until the
+    /// mean stops moving (the mean takes the first shape's orientation).
+    #[default]
+    Mean,
+    /// Align every shape onto the first shape, once (the first is only translated).
+    First,
+}
+
+impl ReferenceArg {
+    /// The library's reference.
+    pub fn reference(self) -> splinessm::Reference {
+        match self {
+            ReferenceArg::Mean => splinessm::Reference::Mean,
+            ReferenceArg::First => splinessm::Reference::First,
+        }
+    }
+}
+
 /// `--method`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {

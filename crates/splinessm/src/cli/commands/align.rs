@@ -1,5 +1,8 @@
-//! `splinessm align`: generalized Procrustes alignment of the continuous shapes (rotation
-//! and translation, and scale with `--scale`), written as a population with the names kept.
+//! `splinessm align`: Procrustes alignment of the continuous shapes (rotation and
+//! translation, and scale with `--scale`) to their mean (generalized Procrustes, the
+//! default) or to the first shape (`--reference first`), written as a population with the
+//! names kept. Reparameterized shapes are aligned through their exact composition
+//! `S_i(R_i(u))` and keep their reparameterizations.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -8,6 +11,7 @@ use anyhow::Result;
 use splinessm::{align_counted, AlignOptions};
 use splinessm_io::write_population_as;
 
+use crate::convert::ReferenceArg;
 use crate::input;
 use crate::output::OutputArgs;
 
@@ -17,9 +21,14 @@ pub struct Args {
     /// Population file (curves, surfaces or points; .json, .npy or .csv).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
-    /// Also scale the shapes (the mean is kept at size 1).
+    /// Also scale the shapes (the mean is kept at size 1; with --reference first, every
+    /// shape takes the first shape's size).
     #[arg(long)]
     scale: bool,
+    /// What the shapes are aligned to: `mean` (generalized Procrustes, iterated) or `first`
+    /// (every shape onto the first shape, once).
+    #[arg(long, value_enum, default_value = "mean")]
+    reference: ReferenceArg,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -30,11 +39,16 @@ pub fn run(args: Args) -> Result<()> {
     let pop = input::load(&args.population)?;
     let options = AlignOptions {
         scale: args.scale,
+        reference: args.reference.reference(),
         ..AlignOptions::default()
     };
     let (aligned, iterations) = align_counted(&pop, &options)?;
+    let how = match args.reference {
+        ReferenceArg::Mean => format!("to their mean in {iterations} Procrustes iterations"),
+        ReferenceArg::First => "to the first shape".into(),
+    };
     eprintln!(
-        "aligned {} {}s in {iterations} Procrustes iterations{}",
+        "aligned {} {}s {how}{}",
         aligned.len(),
         aligned.kind().as_str(),
         if args.scale { ", with scale" } else { "" }

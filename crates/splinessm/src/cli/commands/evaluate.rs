@@ -54,6 +54,13 @@ pub struct Args {
     /// samples, seed, compactness, generalization, specificity) instead of a table.
     #[arg(long)]
     json: bool,
+    /// Align the continuous shapes first (Procrustes to their mean: translation and
+    /// rotation; reparameterized shapes through their composition S_i(R_i)).
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Also draw the three measures against the number of modes as an SVG here.
     #[arg(long, value_name = "QUALITY.svg")]
     plot: Option<PathBuf>,
@@ -110,6 +117,10 @@ pub fn run(args: Args) -> Result<()> {
             seed: args.seed,
             max_modes: args.modes,
         },
+        align: args.align.then_some(splinessm::AlignOptions {
+            scale: args.scale,
+            ..splinessm::AlignOptions::default()
+        }),
     };
     let q = evaluate(&pop, &options)?;
     // Both files are staged and moved into place together: a failure leaves neither.

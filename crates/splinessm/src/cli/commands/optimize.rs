@@ -68,6 +68,23 @@ pub struct Args {
     /// Most iterations.
     #[arg(long, default_value_t = 3000, value_name = "K")]
     max_iterations: usize,
+    /// Continue from the reparameterizations the shapes already have (an earlier run's
+    /// optimized.json, on the same --reparam-degree and --reparam-coefficients) instead of
+    /// the identity.
+    #[arg(long)]
+    warm_start: bool,
+    /// Stop cleanly between two iterations after this many seconds, with the best result
+    /// so far (the summary and report.json say so).
+    #[arg(long, value_name = "S")]
+    max_seconds: Option<f64>,
+    /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
+    /// before the optimization and again every 25 iterations as the R_i change; the shapes
+    /// in optimized.json are the aligned ones.
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Output folder (created; refused if not empty, unless --force).
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     dir: PathBuf,
@@ -95,6 +112,10 @@ impl Args {
             reparam_degree: 2,
             lambda_cut: None,
             max_iterations: 3000,
+            warm_start: false,
+            max_seconds: None,
+            align: false,
+            scale: false,
             dir,
             force,
             quiet: false,
@@ -121,6 +142,12 @@ impl Args {
             reparam_degree: self.reparam_degree,
             lambda_cut: self.lambda_cut,
             max_iterations: self.max_iterations,
+            warm_start: self.warm_start,
+            max_seconds: self.max_seconds,
+            align: self.align.then_some(splinessm::AlignOptions {
+                scale: self.scale,
+                ..splinessm::AlignOptions::default()
+            }),
         }
     }
 }
@@ -154,8 +181,13 @@ pub fn run(args: Args) -> Result<()> {
         Population::Surfaces(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Points(_) => false,
     };
-    if reparameterized {
-        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
+    if reparameterized && !args.warm_start {
+        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity (--warm-start continues from them)");
+    }
+    if let Some(t) = args.max_seconds {
+        if !(t >= 0.0 && t.is_finite()) {
+            bail!("--max-seconds must be a number of seconds of at least 0, got {t}");
+        }
     }
     // Locked from here: a second run into the folder is refused before it does any work.
     let stage = StagedDir::new(&args.dir, args.force)?;
@@ -188,6 +220,19 @@ fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
         r.termination,
         r.wall_seconds
     )?;
+    if let Some(a) = &r.alignment {
+        writeln!(
+            out,
+            "aligned {} times (every {} iterations{}), the last alignment moved the shapes by {:.1e} of their size",
+            a.rounds,
+            a.iterations_per_round,
+            if a.scale { ", with scale" } else { "" },
+            a.motions.last().copied().unwrap_or(0.0)
+        )?;
+    }
+    if r.warm_start {
+        writeln!(out, "continued from the population's reparameterizations (warm start)")?;
+    }
     writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }
