@@ -249,7 +249,7 @@ pub fn optimize_curves(
 /// it is `None` (or `start` is empty). Each given one must lie on the optimizer's knots
 /// (uniform, `options.reparam_degree`, `options.reparam_coefficients`), so that the
 /// optimizer's variables represent it: `z_k = log(b_{k+1} - b_k)` gives back `b` to
-/// rounding (the first shape's is kept as it is).
+/// rounding. The first shape's is kept fixed, as the identity is otherwise.
 fn curve_start(
     start: &[Option<CurveReparam>],
     ns: usize,
@@ -265,7 +265,7 @@ fn curve_start(
     (0..ns)
         .map(|i| match start.get(i).cloned().flatten() {
             None => Ok(identity.clone()),
-            Some(r) if r.knots() == knots || i == 0 => Ok(r),
+            Some(r) if r.knots() == knots => Ok(r),
             Some(r) => Err(OptimizeError::Options(format!(
                 "shape {i}: a warm start needs reparameterizations on the optimizer's knots \
                  (degree {}, {} coefficients, uniform), but this one has degree {} and {} \
@@ -452,7 +452,6 @@ fn surface_start(
     (0..ns)
         .map(|i| match start.get(i).cloned().flatten() {
             None => Ok(id.clone()),
-            Some(r) if i == 0 => Ok(r),
             Some(r) => {
                 if r.knots_u() != id.knots_u() || r.knots_v() != id.knots_v() {
                     return Err(OptimizeError::Options(format!(

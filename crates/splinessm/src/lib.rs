@@ -82,7 +82,7 @@ pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use optimize::{
     optimize, AlignmentReport, BeforeAfter, CurveOptimization, Integration, OptimizationReport,
     OptimizeMethod, OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization,
-    Termination, ALIGN_ROUND_ITERATIONS, ALIGN_STILL, MAX_SURFACE_LANDMARKS,
+    Termination, ALIGN_ROUND_ITERATIONS, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
     example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,

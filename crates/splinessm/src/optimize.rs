@@ -64,19 +64,15 @@ pub struct OptimizeOptions {
     /// Procrustes alignment interleaved with the correspondence (as Davies and Thodberg
     /// do): the shapes `S_i(R_i)` are aligned through their exact composition, the motion
     /// is applied to `S_i`, the optimizer runs [`ALIGN_ROUND_ITERATIONS`] iterations, and
-    /// the shapes are aligned again under the new `R_i`, until the optimizer converges and
-    /// the alignment under the final `R_i` moves the shapes by at most [`ALIGN_STILL`] of
-    /// their size (or the iterations or the time run out). One `lambda_cut` serves all
-    /// rounds. Default none.
+    /// the shapes are aligned again under the new `R_i`, until the optimizer converges
+    /// (its value rule is applied over the rounds) or the iterations or the time run out;
+    /// a last alignment under the final `R_i` follows, and the final description length is
+    /// that of the shapes as returned. One `lambda_cut` serves all rounds. Default none.
     pub align: Option<AlignOptions>,
 }
 
 /// Iterations of the optimizer between two alignments of [`OptimizeOptions::align`].
 pub const ALIGN_ROUND_ITERATIONS: usize = 25;
-
-/// An alignment that moves no control point by more than this fraction of the largest
-/// coordinate leaves the shapes where they are ([`OptimizeOptions::align`]).
-pub const ALIGN_STILL: f64 = 1e-9;
 
 impl Default for OptimizeOptions {
     fn default() -> Self {
@@ -212,9 +208,8 @@ pub struct AlignmentReport {
     pub reference: String,
     /// Optimizer iterations between two alignments.
     pub iterations_per_round: usize,
-    /// Alignments done: one before each round of the optimizer and, when the last round
-    /// converged, one that found the shapes aligned under the final `R_i` (moving them by
-    /// at most [`ALIGN_STILL`], which is then not applied).
+    /// Alignments done: one before each round of the optimizer, and a last one under the
+    /// final `R_i`.
     pub rounds: usize,
     /// Procrustes iterations of each alignment.
     pub procrustes_iterations: Vec<usize>,
@@ -449,9 +444,10 @@ fn run_rounds<S: Clone, R: Clone>(
     let mut shapes_start = None;
     let mut start_reparams = None;
     let mut done = 0usize;
-    let mut converged = false;
-    loop {
-        let (motions, iterations) = (kind.motions)(&shapes, &start, &align)?;
+    // Aligns the shapes under the current R_i, returning the motion relative to the
+    // largest coordinate.
+    let align_now = |shapes: &mut Vec<S>, start: &[Option<R>], report: &mut AlignmentReport| -> Result<()> {
+        let (motions, iterations) = (kind.motions)(shapes, start, &align)?;
         let moved: Vec<S> = shapes
             .iter()
             .zip(&motions)
@@ -468,15 +464,15 @@ fn run_rounds<S: Clone, R: Clone>(
             .flat_map(|(a, b)| (kind.flat)(a).iter().zip((kind.flat)(b)))
             .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
             / scale;
+        *shapes = moved;
         report.rounds += 1;
         report.procrustes_iterations.push(iterations);
         report.motions.push(motion);
-        // Converged, and aligned under the final R_i: the shapes stay as the optimizer saw
-        // them, so that the final description length is theirs.
-        if converged && motion <= ALIGN_STILL {
-            break;
-        }
-        shapes = moved;
+        Ok(())
+    };
+    let stop = curve_options.stopping;
+    let plateau = loop {
+        align_now(&mut shapes, &start, &mut report)?;
         if shapes_start.is_none() {
             shapes_start = Some(shapes.clone());
             start_reparams = Some(start.clone());
@@ -501,7 +497,7 @@ fn run_rounds<S: Clone, R: Clone>(
         done += round.history.len().saturating_sub(1);
         start = round.reparams.iter().cloned().map(Some).collect();
         let termination = round.termination;
-        merged = Some(match merged.take() {
+        let m = match merged.take() {
             None => round,
             Some(mut m) => {
                 m.history.extend(round.history.iter().skip(1).map(|r| Record {
@@ -514,20 +510,38 @@ fn run_rounds<S: Clone, R: Clone>(
                 m.termination = round.termination;
                 m
             }
-        });
-        converged = !matches!(
+        };
+        // The optimizer's own value rule, over the rounds: a round is shorter than its
+        // window.
+        let h = &m.history;
+        let plateau = h.len() > stop.patience && {
+            let (before, now) = (h[h.len() - 1 - stop.patience].value, h[h.len() - 1].value);
+            before - now <= stop.value_tolerance * (1.0 + now.abs())
+        };
+        merged = Some(m);
+        let converged = !matches!(
             termination,
             Termination::MaxIterations | Termination::TimeLimit
         );
-        // The cap on the rounds only guards against alignments that never come to rest.
-        if done >= options.max_iterations
+        if converged
+            || plateau
+            || done >= options.max_iterations
             || termination == Termination::TimeLimit
-            || report.rounds > options.max_iterations
         {
-            break;
+            break plateau;
         }
-    }
+    };
+    // A last alignment under the final R_i, and the description length of the shapes as
+    // they are returned.
+    align_now(&mut shapes, &start, &mut report)?;
+    copt.stopping.max_iterations = 0;
+    copt.stopping.max_seconds = None;
+    let end = (kind.run)(shapes.clone(), &start, &copt, &mut |_| {})?;
     let mut result = merged.expect("at least one round ran");
+    result.last = end.last;
+    if plateau && result.termination == Termination::MaxIterations {
+        result.termination = Termination::Value;
+    }
     result.seconds = clock.elapsed().as_secs_f64();
     Ok(Rounds {
         shapes_start: shapes_start.expect("at least one round ran"),

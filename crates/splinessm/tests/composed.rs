@@ -350,11 +350,14 @@ fn optimize_with_alignment_records_it_and_returns_aligned_shapes() {
         plain.report.initial_description_length,
     );
     assert!((x - y).abs() <= 1e-8 * x.abs().max(1.0), "{x} vs {y}");
-    // Aligned already: aligning the output again hardly moves it.
-    if !matches!(
-        done.outcome,
-        splinessm::Outcome::Curves(ref o) if o.termination == Termination::MaxIterations
-    ) {
-        assert!(*a.motions.last().unwrap() <= splinessm::ALIGN_STILL);
+    // Aligned under its final R_i: aligning the output again leaves it in place.
+    let again = align(&done.population, &AlignOptions::default()).unwrap();
+    let (Population::Curves(x), Population::Curves(y)) = (&done.population, &again) else {
+        unreachable!()
+    };
+    for (s, t) in x.iter().zip(y) {
+        for (a, b) in s.curve.control_flat().iter().zip(t.curve.control_flat()) {
+            assert!((a - b).abs() <= 1e-9 * 100.0, "{a} vs {b}");
+        }
     }
 }

@@ -12,6 +12,10 @@
 //!   landmark models before and after;
 //! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14),
 //!   `quality.svg` (the three measures against the number of modes, before and after).
+//!
+//! `--warm-start` continues from the reparameterizations in the file, `--max-seconds`
+//! stops cleanly with the best result so far, and `--align` interleaves Procrustes
+//! alignment of the shapes `S_i(R_i)` with the optimization (docs/optimization.md).
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
