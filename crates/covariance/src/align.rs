@@ -236,7 +236,9 @@ impl Similarity {
         let linear = (0..d * d)
             .map(|k| {
                 let (i, j) = (k / d, k % d);
-                s * (0..d).map(|m| r[(i, m)] * self.linear[m * d + j]).sum::<f64>()
+                s * (0..d)
+                    .map(|m| r[(i, m)] * self.linear[m * d + j])
+                    .sum::<f64>()
             })
             .collect();
         let translation = (0..d)
@@ -390,8 +392,8 @@ pub fn align(
         normalize(&mut reference);
     }
     let step = |cur: &mut Vec<Vec<f64>>,
-                    moves: &mut Vec<Similarity>,
-                    reference: &[f64]|
+                moves: &mut Vec<Similarity>,
+                reference: &[f64]|
      -> Result<(), CovarianceError> {
         for (p, m) in cur.iter_mut().zip(moves.iter_mut()) {
             let (r, s) = procrustes(metric, p, reference, dim, options.scale)?;

@@ -200,15 +200,15 @@ pub fn composed_curves(pop: &CurvePopulation) -> Result<Vec<BSplineCurve>, Covar
         .enumerate()
         .map(|(shape, (c, r))| match r {
             None => Ok(c.clone()),
-            Some(r) => compose_curve(c, r).map_err(|source| CovarianceError::Compose { shape, source }),
+            Some(r) => {
+                compose_curve(c, r).map_err(|source| CovarianceError::Compose { shape, source })
+            }
         })
         .collect::<Result<Vec<_>, _>>()?;
     if pop.is_reparameterized() {
         // The common basis holds every shape's breakpoints with the largest degree.
-        let breaks = crate::rule::union_breaks(
-            curves.iter().map(|c| c.knots().breakpoints()),
-            (0.0, 1.0),
-        );
+        let breaks =
+            crate::rule::union_breaks(curves.iter().map(|c| c.knots().breakpoints()), (0.0, 1.0));
         let degree = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
         check_common(&[breaks.len() - 1], &[degree], pop.dim(), curves.len())?;
     }
@@ -220,21 +220,18 @@ pub fn composed_curves(pop: &CurvePopulation) -> Result<Vec<BSplineCurve>, Covar
 ///
 /// # Errors
 /// As [`composed_curves`].
-pub fn composed_surfaces(
-    pop: &SurfacePopulation,
-) -> Result<Vec<BSplineSurface>, CovarianceError> {
-    let surfaces = pop
-        .surfaces()
-        .iter()
-        .zip(pop.reparams())
-        .enumerate()
-        .map(|(shape, (s, r))| match r {
-            None => Ok(s.clone()),
-            Some(r) => {
-                compose_surface(s, r).map_err(|source| CovarianceError::Compose { shape, source })
-            }
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+pub fn composed_surfaces(pop: &SurfacePopulation) -> Result<Vec<BSplineSurface>, CovarianceError> {
+    let surfaces =
+        pop.surfaces()
+            .iter()
+            .zip(pop.reparams())
+            .enumerate()
+            .map(|(shape, (s, r))| match r {
+                None => Ok(s.clone()),
+                Some(r) => compose_surface(s, r)
+                    .map_err(|source| CovarianceError::Compose { shape, source }),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
     if pop.is_reparameterized() {
         let breaks = |f: fn(&BSplineSurface) -> Vec<f64>| {
             crate::rule::union_breaks(surfaces.iter().map(f), (0.0, 1.0)).len() - 1
@@ -267,8 +264,16 @@ fn check_common(
             "the composed shapes on their common basis ({} spans of degree {}) would hold {} \
              coordinates, more than {MAX_COORDINATES}: choose reparameterizations with fewer \
              coefficients, or model landmarks of the shapes",
-            spans.iter().map(usize::to_string).collect::<Vec<_>>().join(" x "),
-            degree.iter().map(usize::to_string).collect::<Vec<_>>().join(" x "),
+            spans
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(" x "),
+            degree
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(" x "),
             total.map_or("more than 2^64".into(), |t| t.to_string())
         )));
     }

@@ -102,18 +102,19 @@ fn bezier_knots(degree: usize, breaks: &[f64]) -> Result<KnotVector, GeometryErr
 /// Numbers a B-spline of `spans` pieces of degree `degree` (per direction) holds, or `None`
 /// on overflow.
 fn coordinates(spans: &[usize], degree: &[usize], dim: usize) -> Option<usize> {
-    spans
-        .iter()
-        .zip(degree)
-        .try_fold(dim, |acc, (&s, &p)| {
-            s.checked_mul(p)?.checked_add(1)?.checked_mul(acc)
-        })
+    spans.iter().zip(degree).try_fold(dim, |acc, (&s, &p)| {
+        s.checked_mul(p)?.checked_add(1)?.checked_mul(acc)
+    })
 }
 
 /// The breakpoints of `S(R(u))`: those of `R` and those of `S` mapped back through `R^{-1}`
 /// (eq. 45), on `R`'s domain.
 pub fn composed_breaks(curve: &BSplineCurve, r: &CurveReparam) -> Vec<f64> {
-    let mapped = curve.knots().breakpoints().into_iter().map(|x| r.inverse(x));
+    let mapped = curve
+        .knots()
+        .breakpoints()
+        .into_iter()
+        .map(|x| r.inverse(x));
     union_breaks(
         r.knots().breakpoints().into_iter().chain(mapped),
         r.knots().domain(),
@@ -182,7 +183,11 @@ pub fn compose_curve(curve: &BSplineCurve, r: &CurveReparam) -> Result<BSplineCu
         let from = if s == 0 { 0 } else { dim };
         control.extend_from_slice(&y[from..]);
     }
-    Ok(BSplineCurve::from_flat(bezier_knots(q, &breaks)?, dim, control)?)
+    Ok(BSplineCurve::from_flat(
+        bezier_knots(q, &breaks)?,
+        dim,
+        control,
+    )?)
 }
 
 /// Powers `x^k` for `k = 0..=n` of a scalar tensor-product Bernstein form of bidegree

@@ -45,7 +45,6 @@ pub use objective::{
 };
 pub use optimize::{
     optimize_curves, optimize_curves_from, optimize_surfaces, optimize_surfaces_from,
-    CurveOptimization, CurveOptions, Optimization,
-    OptimizeError, SurfaceOptimization,
+    CurveOptimization, CurveOptions, Optimization, OptimizeError, SurfaceOptimization,
 };
 pub use param::{CurveParam, SurfaceParam};

@@ -57,8 +57,11 @@ pub fn align_counted(
                 .zip(p.reparams())
                 .zip(motions.iter().zip(names))
                 .map(|((c, r), (m, name))| {
-                    let moved =
-                        BSplineCurve::from_flat(c.knots().clone(), c.dim(), m.apply(c.control_flat()))?;
+                    let moved = BSplineCurve::from_flat(
+                        c.knots().clone(),
+                        c.dim(),
+                        m.apply(c.control_flat()),
+                    )?;
                     Ok(CurveShape::new(name, moved, r.clone())?)
                 })
                 .collect::<Result<_>>()?;

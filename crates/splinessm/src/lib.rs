@@ -81,8 +81,8 @@ pub use fitting::{
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use optimize::{
     optimize, AlignmentReport, BeforeAfter, CurveOptimization, Integration, OptimizationReport,
-    OptimizeMethod, OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization,
-    Termination, ALIGN_ROUND_ITERATIONS, MAX_SURFACE_LANDMARKS,
+    OptimizeMethod, OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,
+    ALIGN_ROUND_ITERATIONS, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
     example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,

@@ -446,30 +446,31 @@ fn run_rounds<S: Clone, R: Clone>(
     let mut done = 0usize;
     // Aligns the shapes under the current R_i, returning the motion relative to the
     // largest coordinate.
-    let align_now = |shapes: &mut Vec<S>, start: &[Option<R>], report: &mut AlignmentReport| -> Result<()> {
-        let (motions, iterations) = (kind.motions)(shapes, start, &align)?;
-        let moved: Vec<S> = shapes
-            .iter()
-            .zip(&motions)
-            .map(|(s, m)| (kind.apply)(s, m))
-            .collect::<Result<_>>()?;
-        let scale = shapes
-            .iter()
-            .flat_map(|s| (kind.flat)(s).iter())
-            .fold(0.0f64, |a, x| a.max(x.abs()))
-            .max(f64::MIN_POSITIVE);
-        let motion = shapes
-            .iter()
-            .zip(&moved)
-            .flat_map(|(a, b)| (kind.flat)(a).iter().zip((kind.flat)(b)))
-            .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
-            / scale;
-        *shapes = moved;
-        report.rounds += 1;
-        report.procrustes_iterations.push(iterations);
-        report.motions.push(motion);
-        Ok(())
-    };
+    let align_now =
+        |shapes: &mut Vec<S>, start: &[Option<R>], report: &mut AlignmentReport| -> Result<()> {
+            let (motions, iterations) = (kind.motions)(shapes, start, &align)?;
+            let moved: Vec<S> = shapes
+                .iter()
+                .zip(&motions)
+                .map(|(s, m)| (kind.apply)(s, m))
+                .collect::<Result<_>>()?;
+            let scale = shapes
+                .iter()
+                .flat_map(|s| (kind.flat)(s).iter())
+                .fold(0.0f64, |a, x| a.max(x.abs()))
+                .max(f64::MIN_POSITIVE);
+            let motion = shapes
+                .iter()
+                .zip(&moved)
+                .flat_map(|(a, b)| (kind.flat)(a).iter().zip((kind.flat)(b)))
+                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
+                / scale;
+            *shapes = moved;
+            report.rounds += 1;
+            report.procrustes_iterations.push(iterations);
+            report.motions.push(motion);
+            Ok(())
+        };
     let stop = curve_options.stopping;
     let plateau = loop {
         align_now(&mut shapes, &start, &mut report)?;
@@ -500,11 +501,12 @@ fn run_rounds<S: Clone, R: Clone>(
         let m = match merged.take() {
             None => round,
             Some(mut m) => {
-                m.history.extend(round.history.iter().skip(1).map(|r| Record {
-                    iteration: r.iteration + offset.0,
-                    seconds: r.seconds + offset.1,
-                    ..*r
-                }));
+                m.history
+                    .extend(round.history.iter().skip(1).map(|r| Record {
+                        iteration: r.iteration + offset.0,
+                        seconds: r.seconds + offset.1,
+                        ..*r
+                    }));
                 m.reparams = round.reparams;
                 m.last = round.last;
                 m.termination = round.termination;
@@ -591,135 +593,156 @@ pub fn optimize(
     }
     crate::population::check(population)?;
     let n = options.landmarks;
-    let (optimized, before, after, grid, outcome, curve_options, sizes, alignment) = match population {
-        Population::Points(_) => {
-            return Err(Error::Invalid(
-                "the optimization needs curves or surfaces: fit the points first".into(),
-            ))
-        }
-        Population::Curves(shapes) => {
-            crate::population::check_samples(n, population)?;
-            let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
-            let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
-            let curve_options = options.curve_options(p, false);
-            let start: Vec<Option<CurveReparam>> = if options.warm_start {
-                shapes.iter().map(|s| s.reparam.clone()).collect()
-            } else {
-                vec![None; shapes.len()]
-            };
-            let kind = Kind {
-                motions: &|c: &[BSplineCurve], r: &[Option<CurveReparam>], a: &AlignOptions| {
-                    let pop = splinessm_covariance::CurvePopulation::try_new(c.to_vec(), r.to_vec())?;
-                    Ok(splinessm_covariance::model::curve_motions(&pop, a)?)
-                },
-                apply: &|c: &BSplineCurve, m: &Similarity| {
-                    Ok(BSplineCurve::from_flat(
-                        c.knots().clone(),
-                        c.dim(),
-                        m.apply(c.control_flat()),
-                    )?)
-                },
-                flat: &|c: &BSplineCurve| c.control_flat(),
-                run: &|c, r, o, progress| Ok(optimize_curves_from(c, r, o, progress)?),
-            };
-            let rounds = run_rounds(curves, start, options, &curve_options, &kind, progress)?;
-            let result = rounds.result;
-            let optimized = Population::Curves(
-                shapes
-                    .iter()
-                    .zip(&rounds.shapes_end)
-                    .zip(&result.reparams)
-                    .map(|((s, c), r)| CurveShape::new(s.name.clone(), c.clone(), Some(r.clone())))
-                    .collect::<Result<_, _>>()?,
-            );
-            let before = curve_landmarks(&rounds.shapes_start, &rounds.start, n);
-            let after = curve_landmarks(
-                &rounds.shapes_end,
-                &result.reparams.iter().cloned().map(Some).collect::<Vec<_>>(),
-                n,
-            );
-            let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
-            let sizes = (json!(d), json!(nb), json!(n));
-            (
-                optimized,
-                before,
-                after,
-                None,
-                Outcome::Curves(result),
-                curve_options,
-                sizes,
-                rounds.alignment,
-            )
-        }
-        Population::Surfaces(shapes) => {
-            if n > MAX_SURFACE_LANDMARKS {
-                return Err(Error::Invalid(format!(
-                    "{n} landmarks: surfaces take at most {MAX_SURFACE_LANDMARKS} (an N x N \
-                     grid of landmarks per surface)"
-                )));
+    let (optimized, before, after, grid, outcome, curve_options, sizes, alignment) =
+        match population {
+            Population::Points(_) => {
+                return Err(Error::Invalid(
+                    "the optimization needs curves or surfaces: fit the points first".into(),
+                ))
             }
-            let surfaces: Vec<BSplineSurface> = shapes.iter().map(|s| s.surface.clone()).collect();
-            let p = surfaces
-                .iter()
-                .map(|s| s.degree().0.max(s.degree().1))
-                .max()
-                .unwrap_or(1);
-            let curve_options = options.curve_options(p, true);
-            let start: Vec<Option<SurfaceReparam>> = if options.warm_start {
-                shapes.iter().map(|s| s.reparam.clone()).collect()
-            } else {
-                vec![None; shapes.len()]
-            };
-            let kind = Kind {
-                motions: &|c: &[BSplineSurface], r: &[Option<SurfaceReparam>], a: &AlignOptions| {
-                    let pop =
-                        splinessm_covariance::SurfacePopulation::try_new(c.to_vec(), r.to_vec())?;
-                    Ok(splinessm_covariance::model::surface_motions(&pop, a)?)
-                },
-                apply: &|s: &BSplineSurface, m: &Similarity| {
-                    let (nu, nv) = s.n_control();
-                    Ok(BSplineSurface::from_flat(
-                        s.knots_u().clone(),
-                        s.knots_v().clone(),
-                        s.dim(),
-                        nu,
-                        nv,
-                        m.apply(s.control_flat()),
-                    )?)
-                },
-                flat: &|s: &BSplineSurface| s.control_flat(),
-                run: &|c, r, o, progress| Ok(optimize_surfaces_from(c, r, o, progress)?),
-            };
-            let rounds = run_rounds(surfaces, start, options, &curve_options, &kind, progress)?;
-            let result = rounds.result;
-            let optimized = Population::Surfaces(
-                shapes
+            Population::Curves(shapes) => {
+                crate::population::check_samples(n, population)?;
+                let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
+                let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
+                let curve_options = options.curve_options(p, false);
+                let start: Vec<Option<CurveReparam>> = if options.warm_start {
+                    shapes.iter().map(|s| s.reparam.clone()).collect()
+                } else {
+                    vec![None; shapes.len()]
+                };
+                let kind = Kind {
+                    motions: &|c: &[BSplineCurve], r: &[Option<CurveReparam>], a: &AlignOptions| {
+                        let pop =
+                            splinessm_covariance::CurvePopulation::try_new(c.to_vec(), r.to_vec())?;
+                        Ok(splinessm_covariance::model::curve_motions(&pop, a)?)
+                    },
+                    apply: &|c: &BSplineCurve, m: &Similarity| {
+                        Ok(BSplineCurve::from_flat(
+                            c.knots().clone(),
+                            c.dim(),
+                            m.apply(c.control_flat()),
+                        )?)
+                    },
+                    flat: &|c: &BSplineCurve| c.control_flat(),
+                    run: &|c, r, o, progress| Ok(optimize_curves_from(c, r, o, progress)?),
+                };
+                let rounds = run_rounds(curves, start, options, &curve_options, &kind, progress)?;
+                let result = rounds.result;
+                let optimized = Population::Curves(
+                    shapes
+                        .iter()
+                        .zip(&rounds.shapes_end)
+                        .zip(&result.reparams)
+                        .map(|((s, c), r)| {
+                            CurveShape::new(s.name.clone(), c.clone(), Some(r.clone()))
+                        })
+                        .collect::<Result<_, _>>()?,
+                );
+                let before = curve_landmarks(&rounds.shapes_start, &rounds.start, n);
+                let after = curve_landmarks(
+                    &rounds.shapes_end,
+                    &result
+                        .reparams
+                        .iter()
+                        .cloned()
+                        .map(Some)
+                        .collect::<Vec<_>>(),
+                    n,
+                );
+                let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
+                let sizes = (json!(d), json!(nb), json!(n));
+                (
+                    optimized,
+                    before,
+                    after,
+                    None,
+                    Outcome::Curves(result),
+                    curve_options,
+                    sizes,
+                    rounds.alignment,
+                )
+            }
+            Population::Surfaces(shapes) => {
+                if n > MAX_SURFACE_LANDMARKS {
+                    return Err(Error::Invalid(format!(
+                        "{n} landmarks: surfaces take at most {MAX_SURFACE_LANDMARKS} (an N x N \
+                     grid of landmarks per surface)"
+                    )));
+                }
+                let surfaces: Vec<BSplineSurface> =
+                    shapes.iter().map(|s| s.surface.clone()).collect();
+                let p = surfaces
                     .iter()
-                    .zip(&rounds.shapes_end)
-                    .zip(&result.reparams)
-                    .map(|((s, f), r)| SurfaceShape::new(s.name.clone(), f.clone(), Some(r.clone())))
-                    .collect::<Result<_, _>>()?,
-            );
-            let before = surface_landmarks(&rounds.shapes_start, &rounds.start, n);
-            let after = surface_landmarks(
-                &rounds.shapes_end,
-                &result.reparams.iter().cloned().map(Some).collect::<Vec<_>>(),
-                n,
-            );
-            let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
-            let sizes = (json!([d, d]), json!([nb, nb]), json!([n, n]));
-            (
-                optimized,
-                before,
-                after,
-                Some((n, n)),
-                Outcome::Surfaces(result),
-                curve_options,
-                sizes,
-                rounds.alignment,
-            )
-        }
-    };
+                    .map(|s| s.degree().0.max(s.degree().1))
+                    .max()
+                    .unwrap_or(1);
+                let curve_options = options.curve_options(p, true);
+                let start: Vec<Option<SurfaceReparam>> = if options.warm_start {
+                    shapes.iter().map(|s| s.reparam.clone()).collect()
+                } else {
+                    vec![None; shapes.len()]
+                };
+                let kind = Kind {
+                    motions: &|c: &[BSplineSurface],
+                               r: &[Option<SurfaceReparam>],
+                               a: &AlignOptions| {
+                        let pop = splinessm_covariance::SurfacePopulation::try_new(
+                            c.to_vec(),
+                            r.to_vec(),
+                        )?;
+                        Ok(splinessm_covariance::model::surface_motions(&pop, a)?)
+                    },
+                    apply: &|s: &BSplineSurface, m: &Similarity| {
+                        let (nu, nv) = s.n_control();
+                        Ok(BSplineSurface::from_flat(
+                            s.knots_u().clone(),
+                            s.knots_v().clone(),
+                            s.dim(),
+                            nu,
+                            nv,
+                            m.apply(s.control_flat()),
+                        )?)
+                    },
+                    flat: &|s: &BSplineSurface| s.control_flat(),
+                    run: &|c, r, o, progress| Ok(optimize_surfaces_from(c, r, o, progress)?),
+                };
+                let rounds = run_rounds(surfaces, start, options, &curve_options, &kind, progress)?;
+                let result = rounds.result;
+                let optimized = Population::Surfaces(
+                    shapes
+                        .iter()
+                        .zip(&rounds.shapes_end)
+                        .zip(&result.reparams)
+                        .map(|((s, f), r)| {
+                            SurfaceShape::new(s.name.clone(), f.clone(), Some(r.clone()))
+                        })
+                        .collect::<Result<_, _>>()?,
+                );
+                let before = surface_landmarks(&rounds.shapes_start, &rounds.start, n);
+                let after = surface_landmarks(
+                    &rounds.shapes_end,
+                    &result
+                        .reparams
+                        .iter()
+                        .cloned()
+                        .map(Some)
+                        .collect::<Vec<_>>(),
+                    n,
+                );
+                let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
+                let sizes = (json!([d, d]), json!([nb, nb]), json!([n, n]));
+                (
+                    optimized,
+                    before,
+                    after,
+                    Some((n, n)),
+                    Outcome::Surfaces(result),
+                    curve_options,
+                    sizes,
+                    rounds.alignment,
+                )
+            }
+        };
     let (weighting, weighting_label) = match (options.formulation, grid) {
         (Formulation::I, _) => (Weighting::Uniform, "uniform"),
         (Formulation::II, None) => (Weighting::ArcLength, weighting_name(Weighting::ArcLength)),

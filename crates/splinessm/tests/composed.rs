@@ -43,7 +43,12 @@ fn reparameterized_line_bump() -> Population {
     )
 }
 
-fn eigenvalues(pop: &Population, formulation: Formulation, method: Method, points: Option<usize>) -> Vec<f64> {
+fn eigenvalues(
+    pop: &Population,
+    formulation: Formulation,
+    method: Method,
+    points: Option<usize>,
+) -> Vec<f64> {
     let options = CovarianceOptions {
         formulation,
         method: Some(method),
@@ -106,7 +111,12 @@ fn the_model_of_reparameterized_curves_has_the_eigenvalues_of_their_landmarks() 
         .zip(&fine)
         .map(|(c, f)| f + (f - c) / 3.0)
         .collect();
-    assert_relative(&m.eigenvalues, &extrapolated, 1e-8, "analytic vs dense landmarks");
+    assert_relative(
+        &m.eigenvalues,
+        &extrapolated,
+        1e-8,
+        "analytic vs dense landmarks",
+    );
     // A negative control: the shapes without their reparameterizations differ.
     let plain = model(
         &splinessm::example("line-bump", None).unwrap(),
@@ -118,7 +128,12 @@ fn the_model_of_reparameterized_curves_has_the_eigenvalues_of_their_landmarks() 
     // rule (the same breakpoints, the same default count), so the numbers agree to rounding.
     let ii = model(&pop, Formulation::II, Method::Gauss);
     let ii_reparam = eigenvalues(&pop, Formulation::II, Method::Gauss, None);
-    assert_relative(&ii.eigenvalues, &ii_reparam, 1e-10, "II of composed vs reparameterized");
+    assert_relative(
+        &ii.eigenvalues,
+        &ii_reparam,
+        1e-10,
+        "II of composed vs reparameterized",
+    );
 }
 
 /// The model's mean is the mean of `S_i(R_i(u))`, and the scores of shape `i` give back
@@ -142,7 +157,10 @@ fn the_model_of_reparameterized_curves_reproduces_the_shapes_pointwise() {
             .collect();
         let got = mean[0].curve.point(u);
         for c in 0..2 {
-            assert!((got[c] - want[c]).abs() <= 1e-12 * scale, "mean at {u}: {got:?} vs {want:?}");
+            assert!(
+                (got[c] - want[c]).abs() <= 1e-12 * scale,
+                "mean at {u}: {got:?} vs {want:?}"
+            );
         }
         for (i, s) in shapes.iter().enumerate() {
             let Population::Curves(again) = m.synthesize(&m.scores[i], "again").unwrap() else {
@@ -150,7 +168,10 @@ fn the_model_of_reparameterized_curves_reproduces_the_shapes_pointwise() {
             };
             let (got, want) = (again[0].curve.point(u), at(s, u));
             for c in 0..2 {
-                assert!((got[c] - want[c]).abs() <= 1e-10 * scale, "shape {i} at {u}: {got:?} vs {want:?}");
+                assert!(
+                    (got[c] - want[c]).abs() <= 1e-10 * scale,
+                    "shape {i} at {u}: {got:?} vs {want:?}"
+                );
             }
         }
     }
@@ -212,11 +233,18 @@ fn reparameterized_curves_align_through_their_composition() {
                     .curve
                     .control_points()
                     .iter()
-                    .map(|p| vec![c * p[0] - sn * p[1] + 5.0 * i as f64, sn * p[0] + c * p[1] - 2.0])
+                    .map(|p| {
+                        vec![
+                            c * p[0] - sn * p[1] + 5.0 * i as f64,
+                            sn * p[0] + c * p[1] - 2.0,
+                        ]
+                    })
                     .collect();
-                let curve =
-                    splinessm::layers::geometry::BSplineCurve::try_new(s.curve.knots().clone(), &pts)
-                        .unwrap();
+                let curve = splinessm::layers::geometry::BSplineCurve::try_new(
+                    s.curve.knots().clone(),
+                    &pts,
+                )
+                .unwrap();
                 CurveShape::new(s.name.clone(), curve, s.reparam.clone()).unwrap()
             })
             .collect(),
@@ -226,7 +254,10 @@ fn reparameterized_curves_align_through_their_composition() {
             reference,
             ..AlignOptions::default()
         };
-        let (a, b) = (align(&pop, &options).unwrap(), align(&moved, &options).unwrap());
+        let (a, b) = (
+            align(&pop, &options).unwrap(),
+            align(&moved, &options).unwrap(),
+        );
         let (Population::Curves(a), Population::Curves(b)) = (&a, &b) else {
             unreachable!()
         };
@@ -235,7 +266,10 @@ fn reparameterized_curves_align_through_their_composition() {
             for k in 0..=20 {
                 let u = k as f64 / 20.0;
                 let (p, q) = (x.curve.point(u), y.curve.point(u));
-                assert!((p[0] - q[0]).abs() + (p[1] - q[1]).abs() < 1e-9, "{reference:?}: {p:?} vs {q:?}");
+                assert!(
+                    (p[0] - q[0]).abs() + (p[1] - q[1]).abs() < 1e-9,
+                    "{reference:?}: {p:?} vs {q:?}"
+                );
             }
         }
     }
@@ -294,8 +328,13 @@ fn a_warm_start_continues_exactly_and_a_time_limit_stops_cleanly() {
         reparam_coefficients: 9,
         ..warm
     };
-    let err = optimize(&first.population, &other, &mut |_| {}).unwrap_err().to_string();
-    assert!(err.contains("shape 1") && err.contains("8 coefficients"), "{err}");
+    let err = optimize(&first.population, &other, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("shape 1") && err.contains("8 coefficients"),
+        "{err}"
+    );
 }
 
 /// Alignment interleaved with the optimization: rotated copies come back aligned, the
@@ -317,9 +356,11 @@ fn optimize_with_alignment_records_it_and_returns_aligned_shapes() {
                     .iter()
                     .map(|p| vec![c * p[0] - sn * p[1] + 3.0 * i as f64, sn * p[0] + c * p[1]])
                     .collect();
-                let curve =
-                    splinessm::layers::geometry::BSplineCurve::try_new(s.curve.knots().clone(), &pts)
-                        .unwrap();
+                let curve = splinessm::layers::geometry::BSplineCurve::try_new(
+                    s.curve.knots().clone(),
+                    &pts,
+                )
+                .unwrap();
                 CurveShape::new(s.name.clone(), curve, None).unwrap()
             })
             .collect(),
@@ -336,15 +377,13 @@ fn optimize_with_alignment_records_it_and_returns_aligned_shapes() {
     assert!(a.rounds >= 2 && a.motions[0] > 1e-3, "{a:?}");
     assert_eq!(a.motions.len(), a.rounds);
     assert_eq!(done.history.len(), done.report.iterations + 1);
-    assert!(done.history.windows(2).all(|w| w[1].iteration == w[0].iteration + 1));
+    assert!(done
+        .history
+        .windows(2)
+        .all(|w| w[1].iteration == w[0].iteration + 1));
     // The unrotated population optimized with alignment reaches the same description
     // length as the rotated one (alignment removes the rotation before the model).
-    let plain = optimize(
-        &Population::Curves(shapes),
-        &options,
-        &mut |_| {},
-    )
-    .unwrap();
+    let plain = optimize(&Population::Curves(shapes), &options, &mut |_| {}).unwrap();
     let (x, y) = (
         done.report.initial_description_length,
         plain.report.initial_description_length,

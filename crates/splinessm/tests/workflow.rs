@@ -51,7 +51,14 @@ fn the_optimized_population_is_modelled_aligned_and_evaluated() {
     // The mean is a B-spline of degree p d = 2 * 2.
     assert_eq!(model["mean"]["degree"], 4, "{}", model["mean"]);
     splinessm(dir.path())
-        .args(["model", "opt/optimized.json", "--formulation", "II", "-o", "model2.json"])
+        .args([
+            "model",
+            "opt/optimized.json",
+            "--formulation",
+            "II",
+            "-o",
+            "model2.json",
+        ])
         .assert()
         .success();
     assert_eq!(json(&dir.path().join("model2.json"))["formulation"], "II");
@@ -59,7 +66,14 @@ fn the_optimized_population_is_modelled_aligned_and_evaluated() {
     for reference in ["mean", "first"] {
         let out = format!("aligned-{reference}.json");
         splinessm(dir.path())
-            .args(["align", "opt/optimized.json", "--reference", reference, "-o", &out])
+            .args([
+                "align",
+                "opt/optimized.json",
+                "--reference",
+                reference,
+                "-o",
+                &out,
+            ])
             .assert()
             .success()
             .stderr(predicate::str::contains(if reference == "mean" {
@@ -119,7 +133,10 @@ fn optimize_continues_with_a_warm_start_and_stops_at_a_time_limit() {
         ])
         .assert()
         .success()
-        .stdout(predicate::str::contains("time limit reached").and(predicate::str::contains("warm start")));
+        .stdout(
+            predicate::str::contains("time limit reached")
+                .and(predicate::str::contains("warm start")),
+        );
     let again = json(&dir.path().join("again/report.json"));
     let (a, b) = (
         first["final_description_length"].as_f64().unwrap(),

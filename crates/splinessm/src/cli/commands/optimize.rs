@@ -235,7 +235,10 @@ fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
         )?;
     }
     if r.warm_start {
-        writeln!(out, "continued from the population's reparameterizations (warm start)")?;
+        writeln!(
+            out,
+            "continued from the population's reparameterizations (warm start)"
+        )?;
     }
     writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
