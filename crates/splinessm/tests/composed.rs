@@ -332,7 +332,7 @@ fn a_warm_start_continues_exactly_and_a_time_limit_stops_cleanly() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("shape 1") && err.contains("8 coefficients"),
+        err.contains("shape 0") && err.contains("8 coefficients"),
         "{err}"
     );
 }

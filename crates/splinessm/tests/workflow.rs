@@ -158,7 +158,7 @@ fn optimize_continues_with_a_warm_start_and_stops_at_a_time_limit() {
         ])
         .assert()
         .failure()
-        .stderr(predicate::str::contains("shape 1"));
+        .stderr(predicate::str::contains("shape 0"));
     assert!(!dir.path().join("other/report.json").exists());
     // A negative time limit is refused.
     splinessm(dir.path())
