@@ -11,7 +11,10 @@
 //! | [`functions_plot`] | functions on `[0, 1]` with values in `[0, 1]`, square | reparameterizations `R_i(u)` (Fig. 10(b)) |
 //! | [`curves_plot`] | 2-D curves, optionally with landmark points, equal aspect | shapes and their landmarks (Fig. 9, 13) |
 //! | [`quality_plot`] | measures against the number of modes, one panel each, a line per model with standard-error bars | compactness, generalization, specificity (`evaluate --plot`, `optimize`) |
-//! | [`model_plot`] | explained variance per mode and cumulative; 2-D modes as mean -/+ k sd on shared equal axes | `splinessm model --plot` |
+//! | [`correspondence_plot`] | 2-D shapes overlaid, landmarks coloured by their index with a colour bar | optimize's `landmarks.svg`: corresponding landmarks share a colour |
+//! | [`landmarks_space_plot`] | shapes in space as wireframes ([`Mesh`]), landmarks coloured by index, in 3-D | the same for surfaces |
+//! | [`offsets_plot`] | functions `R_i(u) - u` on `[0, 1]`: a legend up to 10, a colour scale by shape beyond | optimize's `reparams.svg` |
+//! | [`model_plot`] | explained variance per mode and cumulative; modes as mean -/+ k sd, 2-D on shared equal axes ([`Modes::Plane`], optionally `y` down) or in 3-D ([`Modes::Space`]) | `splinessm model --plot` |
 //!
 //! Every file is rendered in memory and then written atomically (a temporary file beside
 //! the destination, renamed onto it), so a failure leaves no partial plot. Points that are
@@ -31,18 +34,23 @@
 #![warn(missing_docs)]
 
 mod chart;
+mod colormap;
 mod data;
 mod error;
 mod model;
 mod quality;
+mod offsets;
 mod shapes;
+mod space;
 mod svg;
 
 pub use chart::{chart, functions_plot, line_chart, Chart, Entry, Legend, Mark};
 pub use error::PlotError;
-pub use model::{model_plot, ModeShapes};
+pub use model::{model_plot, ModeShapes, Modes};
+pub use offsets::offsets_plot;
 pub use quality::{quality_plot, MeasureCurve, MeasurePanel};
-pub use shapes::curves_plot;
+pub use shapes::{correspondence_plot, curves_plot};
+pub use space::{landmarks_space_plot, Mesh, ModeMeshes};
 
 /// A named sequence of `(x, y)` points.
 #[derive(Debug, Clone, PartialEq, Default)]

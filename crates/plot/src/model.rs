@@ -1,6 +1,7 @@
-//! A shape model at a glance: the spectrum (explained variance per mode and cumulative) and,
-//! for 2-D shapes, the first modes of variation drawn as the mean and the mean -/+ k
-//! standard deviations, on equal axes shared by every mode so that the modes compare.
+//! A shape model at a glance: the spectrum (explained variance per mode and cumulative) and
+//! the first modes of variation drawn as the mean and the mean -/+ k standard deviations:
+//! 2-D shapes on equal axes shared by every mode, shapes in space in 3-D panels sharing
+//! one cube, so that the modes compare.
 
 use std::path::Path;
 
@@ -8,7 +9,8 @@ use plotters::prelude::*;
 
 use crate::data::{range, runs, tick};
 use crate::error::PlotError;
-use crate::shapes::{plane_axes, X_LABELS, Y_LABELS};
+use crate::shapes::{flip, plane_axes, X_LABELS, Y_LABELS};
+use crate::space::{cube, space_panel, ModeMeshes};
 use crate::svg::{panel_figure, Area};
 
 /// Size of one panel in pixels.
@@ -31,18 +33,45 @@ pub struct ModeShapes {
     pub plus: Vec<[f64; 2]>,
 }
 
+/// The modes a model figure draws beside its spectrum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Modes<'a> {
+    /// None: the spectrum only.
+    None,
+    /// Shapes in the plane; `flip_y` draws `y` growing downwards (image coordinates).
+    Plane {
+        /// The modes.
+        modes: &'a [ModeShapes],
+        /// Whether `y` grows downwards.
+        flip_y: bool,
+    },
+    /// Shapes in space, in 3-D panels.
+    Space(&'a [ModeMeshes]),
+}
+
+impl Modes<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Modes::None => 0,
+            Modes::Plane { modes, .. } => modes.len(),
+            Modes::Space(m) => m.len(),
+        }
+    }
+}
+
 /// Draws the model figure into the SVG file `path`: a spectrum panel (`explained[m]`, the
 /// fraction of the variance of mode `m + 1`, and its running sum, in percent, for the first
-/// 20 modes) and one panel per entry of `modes` (mean in black, `-k sd` in blue, `+k sd` in
+/// 20 modes) and one panel per mode of `modes` (mean in black, `-k sd` in blue, `+k sd` in
 /// red), two panels a row.
 ///
 /// ```
-/// use splinessm_plot::{model_plot, ModeShapes};
+/// use splinessm_plot::{model_plot, ModeShapes, Modes};
 /// let dir = tempfile::tempdir().unwrap();
 /// let path = dir.path().join("model.svg");
 /// let line = |y: f64| vec![[0.0, y], [1.0, y], [2.0, y]];
 /// let mode = ModeShapes { mode: 1, explained: 0.9, minus: line(-1.0), mean: line(0.0), plus: line(1.0) };
-/// model_plot(&path, "line model", &[0.9, 0.1], &[mode], 2.0).unwrap();
+/// let modes = Modes::Plane { modes: &[mode], flip_y: false };
+/// model_plot(&path, "line model", &[0.9, 0.1], modes, 2.0).unwrap();
 /// let svg = std::fs::read_to_string(&path).unwrap();
 /// assert!(svg.starts_with("<svg") && svg.contains("line model"));
 /// ```
@@ -53,30 +82,66 @@ pub fn model_plot(
     path: &Path,
     title: &str,
     explained: &[f64],
-    modes: &[ModeShapes],
+    modes: Modes<'_>,
     k_sd: f64,
 ) -> Result<(), PlotError> {
     let panels = 1 + modes.len();
-    // One range for every mode panel, so that their shapes are drawn at one scale.
-    let all = || {
-        modes
-            .iter()
-            .flat_map(|m| m.minus.iter().chain(&m.mean).chain(&m.plus))
-    };
-    let xr = range(all().map(|p| p[0]), false, 0.05);
-    let yr = range(all().map(|p| p[1]), false, 0.08);
-    panel_figure(
-        path,
-        title,
-        (panels.div_ceil(2), panels.min(2)),
-        CELL,
-        |k, area| match k {
+    let layout = (panels.div_ceil(2), panels.min(2));
+    match modes {
+        Modes::None => panel_figure(path, title, layout, CELL, |k, area| match k {
             0 => spectrum_panel(area, explained),
-            k => modes
-                .get(k - 1)
-                .map_or(Ok(()), |mode| mode_panel(area, mode, k_sd, xr, yr)),
-        },
-    )
+            _ => Ok(()),
+        }),
+        Modes::Plane { modes, flip_y } => {
+            let flipped: Vec<ModeShapes> = modes
+                .iter()
+                .map(|m| ModeShapes {
+                    minus: flip(&m.minus, flip_y),
+                    mean: flip(&m.mean, flip_y),
+                    plus: flip(&m.plus, flip_y),
+                    ..m.clone()
+                })
+                .collect();
+            // One range for every mode panel, so that their shapes are drawn at one scale.
+            let all = || {
+                flipped
+                    .iter()
+                    .flat_map(|m| m.minus.iter().chain(&m.mean).chain(&m.plus))
+            };
+            let xr = range(all().map(|p| p[0]), false, 0.05);
+            let yr = range(all().map(|p| p[1]), false, 0.08);
+            panel_figure(path, title, layout, CELL, |k, area| match k {
+                0 => spectrum_panel(area, explained),
+                k => flipped
+                    .get(k - 1)
+                    .map_or(Ok(()), |mode| mode_panel(area, mode, k_sd, xr, yr, flip_y)),
+            })
+        }
+        Modes::Space(modes) => {
+            let ranges = cube(
+                modes
+                    .iter()
+                    .flat_map(|m| m.minus.points.iter().chain(&m.mean.points).chain(&m.plus.points)),
+            );
+            panel_figure(path, title, layout, CELL, |k, area| match k {
+                0 => spectrum_panel(area, explained),
+                k => modes.get(k - 1).map_or(Ok(()), |mode| {
+                    let k_label = tick(k_sd);
+                    let meshes = [
+                        (&mode.minus, RGBColor(40, 90, 200).stroke_width(1), format!("mean - {k_label} sd")),
+                        (&mode.plus, RGBColor(200, 50, 40).stroke_width(1), format!("mean + {k_label} sd")),
+                        (&mode.mean, BLACK.stroke_width(1), "mean".to_string()),
+                    ];
+                    let title = format!(
+                        "mode {} ({:.1} % of the variance)",
+                        mode.mode,
+                        100.0 * mode.explained
+                    );
+                    space_panel(area, &title, ranges, &meshes, &[])
+                }),
+            })
+        }
+    }
 }
 
 /// The explained variance per mode and cumulative, in percent.
@@ -154,6 +219,7 @@ fn mode_panel(
     k: f64,
     xr: (f64, f64),
     yr: (f64, f64),
+    flip_y: bool,
 ) -> Result<(), String> {
     let e = |err: DrawingAreaErrorKind<_>| err.to_string();
     let margin = 14.0;
@@ -171,7 +237,7 @@ fn mode_panel(
         mode.mode,
         100.0 * mode.explained
     );
-    let mut ctx = plane_axes(area, &title, 18, margin as u32, (x0, x1), (y0, y1))?;
+    let mut ctx = plane_axes(area, &title, 18, margin as u32, (x0, x1), (y0, y1), flip_y)?;
     let k_label = tick(k);
     for (shape, name, color, width) in [
         (
@@ -234,7 +300,11 @@ mod tests {
                 plus: circle(1.0, 1.0 + 0.1 * m as f64),
             })
             .collect();
-        model_plot(&path, "hands", &[0.5, 0.25, 0.15, 0.1], &modes, 2.0).unwrap();
+        let plane = Modes::Plane {
+            modes: &modes,
+            flip_y: false,
+        };
+        model_plot(&path, "hands", &[0.5, 0.25, 0.15, 0.1], plane, 2.0).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.starts_with("<svg"));
         for text in [
@@ -254,7 +324,7 @@ mod tests {
     fn a_model_without_drawable_modes_still_gets_its_spectrum() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("spectrum.svg");
-        model_plot(&path, "surfaces", &[1.0, f64::NAN], &[], 3.0).unwrap();
+        model_plot(&path, "surfaces", &[1.0, f64::NAN], Modes::None, 3.0).unwrap();
         let nan = ModeShapes {
             mode: 1,
             explained: f64::NAN,
@@ -262,7 +332,12 @@ mod tests {
             mean: vec![],
             plus: vec![[1.0, 1.0], [1.0, 1.0]],
         };
-        model_plot(&path, "degenerate", &[], &[nan], 3.0).unwrap();
+        let nan = [nan];
+        let plane = Modes::Plane {
+            modes: &nan,
+            flip_y: true,
+        };
+        model_plot(&path, "degenerate", &[], plane, 3.0).unwrap();
         assert!(std::fs::read_to_string(&path)
             .unwrap()
             .contains("degenerate"));

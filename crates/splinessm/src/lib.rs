@@ -73,7 +73,7 @@ pub use evaluate::{
     QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 pub use examples::{example_population, ExampleName, SamplingScheme};
-pub use figures::{model_figure, optimization_figures, quality_figure};
+pub use figures::{model_figure, optimization_figures, quality_figure, FigureStyle};
 pub use fitting::{
     fit, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit, SWING_OVER_MAX,
     SWING_SHARE,

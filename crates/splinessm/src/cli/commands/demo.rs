@@ -76,11 +76,10 @@ pub fn run(args: Args) -> Result<()> {
         let plot_name = format!("model-{tag}.svg");
         super::model::write_plot(
             &model,
-            2.0,
-            3,
+            (2.0, 3),
             &format!("shape model of line-bump (4 shapes, formulation {tag})"),
-            &staged.join(&plot_name),
-            &args.dir.join(&plot_name),
+            (&staged.join(&plot_name), &args.dir.join(&plot_name)),
+            &splinessm::FigureStyle::default(),
         )?;
         report.push_str(&format!(
             "formulation {label}: |C| = {:.6}, lambda_1 = {:.6} ({:.1} % of the variance)\n  model       {}\n  variations  {} (mean, mean +- 2 sd of modes 1-3)\n  plot        {} (spectrum and modes 1-3)\n",

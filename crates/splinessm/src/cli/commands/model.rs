@@ -2,13 +2,13 @@
 //! explained variance, the mean shape and every mode as B-splines, after an optional
 //! continuous Procrustes alignment. `--variations FILE` also writes the mean and
 //! `mean +- k sqrt(lambda_m) phi_m` of the first modes as a population file, and `--plot
-//! FILE.svg` draws the spectrum and, for 2-D shapes, those modes.
+//! FILE.svg` draws the spectrum and those modes.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use splinessm::{AlignOptions, ModelOptions, Population, ShapeModel};
+use splinessm::{AlignOptions, FigureStyle, ModelOptions, Population, ShapeModel};
 
 use crate::convert::ComputeArgs;
 use crate::input;
@@ -43,9 +43,14 @@ pub struct Args {
     #[arg(long, default_value_t = 3, value_name = "M")]
     variation_modes: usize,
     /// Also draw the model as an SVG here: the explained variance per mode and cumulative,
-    /// and, for 2-D curves and point sets, the first modes as mean and mean +- k sd.
+    /// and the first modes as mean and mean +- k sd (2-D shapes in the plane, 3-D curves,
+    /// surfaces and point sets in 3-D).
     #[arg(long, value_name = "MODEL.svg")]
     plot: Option<PathBuf>,
+    /// In --plot, draw y growing downwards (image coordinates, as outlines traced on
+    /// pictures are given).
+    #[arg(long)]
+    flip_y: bool,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -92,17 +97,16 @@ pub fn write_variations(
 /// naming the plot `shown` (where `path` is a staged file for it).
 pub fn write_plot(
     model: &ShapeModel,
-    k: f64,
-    n_modes: usize,
+    (k, n_modes): (f64, usize),
     title: &str,
-    path: &Path,
-    shown: &Path,
+    (path, shown): (&Path, &Path),
+    style: &FigureStyle,
 ) -> Result<()> {
-    let drawn = splinessm::model_figure(model, k, n_modes, title, path)
+    let drawn = splinessm::model_figure(model, k, n_modes, title, path, style)
         .context("writing the model plot")?;
     if !drawn {
         eprintln!(
-            "note: {} shows the spectrum only: modes are drawn for 2-D curves and 2-D point sets",
+            "note: {} shows the spectrum only: modes are drawn for shapes in 2-D and 3-D",
             shown.display()
         );
     }
@@ -156,7 +160,16 @@ pub fn run(args: Args) -> Result<()> {
         );
         let at = staged.file(out)?;
         let shown = out.path().unwrap_or(&at).to_path_buf();
-        write_plot(&model, args.k, args.variation_modes, &title, &at, &shown)?;
+        let style = FigureStyle {
+            flip_y: args.flip_y,
+        };
+        write_plot(
+            &model,
+            (args.k, args.variation_modes),
+            &title,
+            (&at, &shown),
+            &style,
+        )?;
     }
     staged.commit()?;
     // The summary when standard output is free (the model went to a file).

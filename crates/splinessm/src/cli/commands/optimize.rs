@@ -19,7 +19,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use splinessm::{
-    optimize, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population, Record,
+    optimize, FigureStyle, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population, Record,
 };
 
 use crate::convert::{FormulationArg, ThreadsArgs};
@@ -77,6 +77,9 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// In the 2-D figures, draw y growing downwards (image coordinates).
+    #[arg(long)]
+    flip_y: bool,
     #[command(flatten)]
     threads: ThreadsArgs,
 }
@@ -98,6 +101,7 @@ impl Args {
             dir,
             force,
             quiet: false,
+            flip_y: false,
             threads: ThreadsArgs::default(),
         }
     }
@@ -169,7 +173,10 @@ pub fn run(args: Args) -> Result<()> {
     let mut result = result?;
     result.report.population = Some(args.population.display().to_string());
     result.write_files(stage.path())?;
-    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result)?;
+    let style = FigureStyle {
+        flip_y: args.flip_y,
+    };
+    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result, &style)?;
     drop(stage.commit()?);
     print_summary(&args, &result, landmark_plots)?;
     Ok(())
