@@ -22,7 +22,11 @@ const ANCHORS: [(u8, u8, u8); 9] = [
 
 /// The colour at `t` in `[0, 1]` (clamped; a value that is not finite gives the start).
 pub(crate) fn sequential(t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let x = t * (ANCHORS.len() - 1) as f64;
     let k = (x.floor() as usize).min(ANCHORS.len() - 2);
     let f = x - k as f64;
@@ -33,7 +37,11 @@ pub(crate) fn sequential(t: f64) -> RGBColor {
 
 /// The colour of item `i` of `n` on the scale (`n = 1` gives the start).
 pub(crate) fn of_index(i: usize, n: usize) -> RGBColor {
-    sequential(if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 })
+    sequential(if n > 1 {
+        i as f64 / (n - 1) as f64
+    } else {
+        0.0
+    })
 }
 
 /// A horizontal colour bar `width` pixels wide with its top left corner at `at` on `area`:
@@ -66,10 +74,14 @@ pub(crate) fn color_bar(
     ))
     .map_err(e)?;
     let below = y0 + HEIGHT + 3;
-    area.draw(&Text::new(first.to_string(), (x0, below), ("sans-serif", 12)))
-        .map_err(e)?;
-    let right = TextStyle::from(("sans-serif", 12).into_font())
-        .pos(Pos::new(HPos::Right, VPos::Top));
+    area.draw(&Text::new(
+        first.to_string(),
+        (x0, below),
+        ("sans-serif", 12),
+    ))
+    .map_err(e)?;
+    let right =
+        TextStyle::from(("sans-serif", 12).into_font()).pos(Pos::new(HPos::Right, VPos::Top));
     area.draw(&Text::new(last.to_string(), (x0 + width, below), right))
         .map_err(e)?;
     Ok(())

@@ -118,18 +118,28 @@ pub fn model_plot(
             })
         }
         Modes::Space(modes) => {
-            let ranges = cube(
-                modes
+            let ranges = cube(modes.iter().flat_map(|m| {
+                m.minus
+                    .points
                     .iter()
-                    .flat_map(|m| m.minus.points.iter().chain(&m.mean.points).chain(&m.plus.points)),
-            );
+                    .chain(&m.mean.points)
+                    .chain(&m.plus.points)
+            }));
             panel_figure(path, title, layout, CELL, |k, area| match k {
                 0 => spectrum_panel(area, explained),
                 k => modes.get(k - 1).map_or(Ok(()), |mode| {
                     let k_label = tick(k_sd);
                     let meshes = [
-                        (&mode.minus, RGBColor(40, 90, 200).stroke_width(1), format!("mean - {k_label} sd")),
-                        (&mode.plus, RGBColor(200, 50, 40).stroke_width(1), format!("mean + {k_label} sd")),
+                        (
+                            &mode.minus,
+                            RGBColor(40, 90, 200).stroke_width(1),
+                            format!("mean - {k_label} sd"),
+                        ),
+                        (
+                            &mode.plus,
+                            RGBColor(200, 50, 40).stroke_width(1),
+                            format!("mean + {k_label} sd"),
+                        ),
                         (&mode.mean, BLACK.stroke_width(1), "mean".to_string()),
                     ];
                     let title = format!(

@@ -96,7 +96,14 @@ pub fn offsets_plot(path: &Path, title: &str, functions: &[Series]) -> Result<()
         if scale {
             let first = functions.first().map_or("", |f| f.name.as_str());
             let last = functions.last().map_or("", |f| f.name.as_str());
-            color_bar(&strip, (86, 4), 360, "shape (in the population's order)", first, last)?;
+            color_bar(
+                &strip,
+                (86, 4),
+                360,
+                "shape (in the population's order)",
+                first,
+                last,
+            )?;
         } else if !functions.is_empty() {
             ctx.configure_series_labels()
                 .position(SeriesLabelPosition::UpperRight)

@@ -209,7 +209,11 @@ pub fn correspondence_plot(
                     .map_err(e)?;
             }
         }
-        let radius = if shapes.len() * n_landmarks > 4000 { 2 } else { 3 };
+        let radius = if shapes.len() * n_landmarks > 4000 {
+            2
+        } else {
+            3
+        };
         for set in &landmarks {
             let dots = set
                 .iter()

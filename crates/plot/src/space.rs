@@ -41,7 +41,10 @@ impl Mesh {
         }
         // A line through a point that is not finite is dropped whole: plotters would
         // project it to nonsense.
-        out.retain(|l| l.iter().all(|p| p.0.is_finite() && p.1.is_finite() && p.2.is_finite()));
+        out.retain(|l| {
+            l.iter()
+                .all(|p| p.0.is_finite() && p.1.is_finite() && p.2.is_finite())
+        });
         out
     }
 }

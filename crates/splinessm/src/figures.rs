@@ -77,7 +77,9 @@ fn drawn(shape: &Population) -> Option<Drawn> {
     let dim = shape.dim();
     match (shape, dim) {
         (Population::Curves(c), 2) => Some(Drawn::Plane(plane(&curve_points(&c[0])))),
-        (Population::Points(p), 2) if p[0].grid.is_none() => Some(Drawn::Plane(plane(&p[0].points))),
+        (Population::Points(p), 2) if p[0].grid.is_none() => {
+            Some(Drawn::Plane(plane(&p[0].points)))
+        }
         (Population::Curves(c), 3) => Some(Drawn::Space(Mesh {
             nu: PLOT_SAMPLES + 1,
             nv: 1,
@@ -118,7 +120,10 @@ fn plane(points: &[Vec<f64>]) -> Vec<[f64; 2]> {
 /// The first three coordinates of each point (0 for a missing one).
 fn space(points: &[Vec<f64>]) -> Vec<[f64; 3]> {
     let at = |p: &[f64], k: usize| p.get(k).copied().unwrap_or(0.0);
-    points.iter().map(|p| [at(p, 0), at(p, 1), at(p, 2)]).collect()
+    points
+        .iter()
+        .map(|p| [at(p, 0), at(p, 1), at(p, 2)])
+        .collect()
 }
 
 /// Draws the model into the SVG file `path`: the explained variance per mode and
@@ -139,7 +144,7 @@ pub fn model_figure(
 ) -> Result<bool> {
     let mean = drawn(&model.mean()?);
     let shown = n_modes.min(model.n_modes());
-    let mut side = |m: usize, sign: f64| -> Result<Option<Drawn>> {
+    let side = |m: usize, sign: f64| -> Result<Option<Drawn>> {
         let mut b = vec![0.0; m + 1];
         b[m] = sign * k;
         Ok(drawn(&model.synthesize(&b, "side")?))
@@ -330,7 +335,10 @@ fn correspondence(
             grid,
         })
         .collect();
-    let dim = sets.first().and_then(|s| s.points.first()).map_or(2, Vec::len);
+    let dim = sets
+        .first()
+        .and_then(|s| s.points.first())
+        .map_or(2, Vec::len);
     let aligned = match sets.len() {
         0 => Vec::new(),
         _ => match crate::align(&Population::Points(sets.clone()), &AlignOptions::default())? {

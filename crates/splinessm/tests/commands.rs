@@ -446,15 +446,28 @@ fn model_plot_draws_the_spectrum_and_the_modes_and_is_not_overwritten() {
         .assert()
         .code(1)
         .stderr(predicate::str::contains("--plot needs a file name"));
-    // Surfaces: the spectrum only, and a note that says so.
+    // Surfaces: the modes in 3-D panels, mean and mean -/+ k sd as wireframes.
     example(dir.path(), "pb.json", "plane-bump", &["--count", "3"]);
     splinessm(dir.path())
         .args(["model", "pb.json", "-o", "pm.json", "--plot", "pm.svg"])
         .assert()
         .success()
-        .stderr(predicate::str::contains("spectrum only"));
+        .stderr("");
     let svg = std::fs::read_to_string(dir.path().join("pm.svg")).unwrap();
-    assert!(svg.contains("explained variance") && !svg.contains("mode 1 ("));
+    assert!(svg.contains("explained variance") && svg.contains("mode 1 ("));
+    assert!(svg.contains("mean + 2 sd") && svg.contains("mean - 2 sd"));
+    // 21 x 21 wireframes: 42 iso-lines per shape, three shapes per mode panel.
+    assert!(svg.matches("<polyline").count() >= 2 * 3 * 42);
+    // --flip-y draws image coordinates: the same figure with y labels negated.
+    splinessm(dir.path())
+        .args([
+            "model", "lb.json", "-o", "m3.json", "--plot", "flip.svg", "--flip-y",
+        ])
+        .assert()
+        .success();
+    assert!(std::fs::read_to_string(dir.path().join("flip.svg"))
+        .unwrap()
+        .contains("mode 1 ("));
 }
 
 #[test]

@@ -76,6 +76,21 @@ fn optimize_writes_every_result_and_lowers_the_description_length() {
             "{key}"
         );
     }
+    // The landmark figures show the correspondence: every shape overlaid, each landmark
+    // in the colour of its index (19 of them per shape), with the colour bar; R_i(u) - u
+    // of shapes 2-4 with a legend.
+    for name in ["landmarks.svg", "landmarks-initial.svg"] {
+        let svg = std::fs::read_to_string(out.join(name)).unwrap();
+        assert!(
+            svg.contains("19 landmarks") && svg.contains("all 4 shapes"),
+            "{name}"
+        );
+        assert!(svg.contains("landmark index"), "{name}: colour bar");
+        assert_eq!(svg.matches("<circle").count(), 4 * 19, "{name}");
+    }
+    let reparams = std::fs::read_to_string(out.join("reparams.svg")).unwrap();
+    assert!(reparams.contains("R_2(u) - u") && reparams.contains("R_4(u) - u"));
+    assert!(reparams.contains("shapes 2-4") && !reparams.contains("R_1(u)"));
     let ev = report["eigenvalues_after"].as_array().unwrap();
     assert!(ev.windows(2).all(|w| w[0].as_f64() >= w[1].as_f64()));
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
@@ -164,6 +179,13 @@ fn optimize_surfaces_keeps_every_reparameterization_bijective() {
     };
     assert!(shapes.iter().all(|s| s.reparam.is_some()));
     assert!(dir.path().join("out/quality.svg").is_file());
+    // The landmarks in 3-D: 15 x 15 per shape, coloured by index, titles that count.
+    let svg = std::fs::read_to_string(dir.path().join("out/landmarks.svg")).unwrap();
+    assert!(svg.contains("15 x 15 landmarks") && svg.contains("landmark index"));
+    assert_eq!(svg.matches("<circle").count(), shapes.len() * 225);
+    let reparams = std::fs::read_to_string(dir.path().join("out/reparams.svg")).unwrap();
+    let last = shapes.len().min(5);
+    assert!(reparams.contains(&format!("shapes 2-{last}")));
     // More landmarks than a surface grid takes is refused, not silently capped.
     splinessm(dir.path())
         .args(["optimize", "pb.json", "--landmarks", "65", "-o", "out2"])

@@ -19,7 +19,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use splinessm::{
-    optimize, FigureStyle, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population, Record,
+    optimize, FigureStyle, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population,
+    Record,
 };
 
 use crate::convert::{FormulationArg, ThreadsArgs};
