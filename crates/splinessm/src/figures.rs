@@ -413,7 +413,7 @@ fn similarity(from: &[Vec<f64>], to: &[Vec<f64>]) -> ([[f64; 2]; 2], [f64; 2]) {
     }
     let det = sxx[0][0] * sxx[1][1] - sxx[0][1] * sxx[1][0];
     let scale = sxx[0][0] * sxx[1][1] + sxx[0][1] * sxx[1][0];
-    if !(det.abs() > 1e-12 * scale.abs()) || !det.is_finite() {
+    if det.abs() <= 1e-12 * scale.abs() || !det.is_finite() || !scale.is_finite() {
         return ([[1.0, 0.0], [0.0, 1.0]], [cy[0] - cx[0], cy[1] - cx[1]]);
     }
     let inv = [
