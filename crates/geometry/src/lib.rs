@@ -2,7 +2,8 @@
 //!
 //! The B-spline geometry kernel of splinessm (Li & Qian, *Covariance Matrix of A Shape
 //! Population: A Tale on Spline Setting*): validated clamped knot vectors and their basis
-//! functions, B-spline curves in any dimension and tensor-product surfaces, knot insertion
+//! functions, B-spline curves in any dimension (open and closed, on periodic knots) and
+//! tensor-product surfaces, knot insertion
 //! and refinement, degree elevation, Bezier extraction, the Bernstein algebra of the paper
 //! (eq. 18-19 and 40-41), and Gauss-Legendre and mid-point quadrature rules.
 //!
@@ -30,6 +31,7 @@ mod error;
 mod knot;
 pub mod limits;
 mod net;
+mod periodic;
 mod piecewise;
 pub mod quadrature;
 mod reparam;
@@ -40,6 +42,7 @@ pub use common::{common_basis_curves, common_basis_surfaces};
 pub use curve::BSplineCurve;
 pub use error::{GeometryError, KnotError};
 pub use knot::KnotVector;
+pub use periodic::{ClosedCurve, ClosedReparam, PeriodicError, PeriodicKnots};
 pub use piecewise::Piecewise;
 pub use reparam::{CurveReparam, ReparamError, SurfaceReparam};
 pub use surface::{BSplineSurface, Direction};
