@@ -118,7 +118,7 @@ pub struct JacobianTerm<'a> {
     pub jacobian: &'a [f64],
 }
 
-/// One kind of shape (open curves, surfaces; closed periodic curves next) as the engine of
+/// One kind of shape (open curves, closed curves in [`crate::closed`], surfaces) as the engine of
 /// the sampled covariance and of its gradient in the reparameterizations.
 ///
 /// A family holds its shapes (all of one dimension, on one common parameter domain) and

@@ -200,7 +200,7 @@ fn surface_coefficient_road(
 /// The features of the weighted Gram of the samples `S_i(R_i(u_g))` at the points of a
 /// family's rule (eq. 35-37): the forward covariance on the engine of [`crate::family`],
 /// the same rule, samples and weights as the optimizer's objectives.
-fn sampled_features<F: ShapeFamily>(
+pub(crate) fn sampled_features<F: ShapeFamily>(
     family: &F,
     reparams: &[Option<&F::Reparam>],
     integration: Integration,

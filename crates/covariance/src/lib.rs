@@ -54,6 +54,7 @@
 pub mod align;
 pub mod analytic;
 pub mod banded;
+pub mod closed;
 pub mod coefficient;
 mod error;
 pub mod family;
@@ -67,6 +68,10 @@ mod reparam_analytic;
 pub mod rule;
 pub mod weights;
 
+pub use closed::{
+    align_closed, closed_covariance, closed_model, common_closed_basis, ClosedFamily,
+    ClosedPopulation,
+};
 pub use error::CovarianceError;
 pub use family::{
     CurveFamily, Integration, JacobianTerm, Needs, ShapeFamily, SurfaceFamily, Weighting,

@@ -9,7 +9,7 @@
 //! orthonormal in that metric and the model reproduces every shape of the population.
 
 use splinessm_geometry::{
-    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface,
+    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, ClosedCurve,
 };
 
 use crate::align::{align, AlignOptions, Metric};
@@ -46,6 +46,14 @@ pub enum ModelGeometry {
         mean: BSplineSurface,
         /// The modes.
         modes: Vec<BSplineSurface>,
+    },
+    /// Closed curves: mean and modes as closed B-splines on one periodic basis (the modes'
+    /// control points are displacements).
+    Closed {
+        /// The mean shape.
+        mean: ClosedCurve,
+        /// The modes.
+        modes: Vec<ClosedCurve>,
     },
     /// Landmarks: mean and modes as flat point arrays.
     Points {
@@ -98,6 +106,10 @@ impl ModelGeometry {
                 mean.control_flat(),
                 modes.iter().map(|m| m.control_flat()).collect(),
             ),
+            ModelGeometry::Closed { mean, modes } => (
+                mean.control_flat(),
+                modes.iter().map(|m| m.control_flat()).collect(),
+            ),
             ModelGeometry::Surfaces { mean, modes } => (
                 mean.control_flat(),
                 modes.iter().map(|m| m.control_flat()).collect(),
@@ -124,10 +136,10 @@ impl ModelGeometry {
 }
 
 /// Mean, modes and scores.
-type ModesAndScores = (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>);
+pub(crate) type ModesAndScores = (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>);
 
 /// Modes `phi_m = Xc^T v_m / sqrt((nS - 1) lambda_m)` and scores from the covariance.
-fn modes_and_scores(
+pub(crate) fn modes_and_scores(
     cov: &Covariance,
     controls: &[&[f64]],
     opts: &ModelOptions,
@@ -175,7 +187,7 @@ fn modes_and_scores(
     Ok((mean, modes, scores))
 }
 
-fn explained(eigenvalues: &[f64]) -> Vec<f64> {
+pub(crate) fn explained(eigenvalues: &[f64]) -> Vec<f64> {
     let total: f64 = eigenvalues.iter().sum();
     eigenvalues
         .iter()

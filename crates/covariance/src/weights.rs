@@ -207,14 +207,50 @@ impl ArcLengthWeights {
         }
     }
 
+    /// The weights of the *closed* mean polyline `mean` (eq. 29 with the segment from the
+    /// last landmark back to the first, as for a closed curve): every landmark has two
+    /// neighbours, and the weights sum to the closed polygon's perimeter.
+    pub fn closed(mean: &[f64], dim: usize) -> Self {
+        let mut ring = mean.to_vec();
+        ring.extend_from_slice(&mean[..dim.min(mean.len())]);
+        let open = Self::new(&ring, dim);
+        let n = mean.len() / dim.max(1);
+        // The ring's segments, the closing one last.
+        let lengths: Vec<f64> = (0..n)
+            .map(|s| {
+                let a = &ring[s * dim..(s + 1) * dim];
+                let b = &ring[(s + 1) * dim..(s + 2) * dim];
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| (y - x) * (y - x))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let length: f64 = lengths.iter().sum();
+        let raw: Vec<f64> = (0..n)
+            .map(|j| 0.5 * (lengths[(j + n - 1) % n] + lengths[j]))
+            .collect();
+        let omega = raw.iter().map(|w| w / length).collect();
+        Self {
+            raw,
+            omega,
+            dirs: open.dirs,
+            length,
+        }
+    }
+
     /// Adds `scale * d(sum_j q_j omega_j)/d(mean landmark j)` to `out` (flat, per landmark):
-    /// segment `s` contributes `a_s = ((q_s + q_{s+1}) / 2 - qbar) / L` along its direction.
+    /// segment `s` contributes `a_s = ((q_s + q_{s+1}) / 2 - qbar) / L` along its direction
+    /// (for a closed polyline, the last segment joins the last landmark to the first).
     pub fn add_landmark_gradient(&self, q: &[f64], qbar: f64, scale: f64, out: &mut [f64]) {
         let dim = self.dirs.first().map_or(0, Vec::len);
+        let n = self.raw.len();
         for (s, e) in self.dirs.iter().enumerate() {
-            let a = ((q[s] + q[s + 1]) / 2.0 - qbar) / self.length * scale;
+            let t = (s + 1) % n;
+            let a = ((q[s] + q[t]) / 2.0 - qbar) / self.length * scale;
             for c in 0..dim {
-                out[(s + 1) * dim + c] += a * e[c];
+                out[t * dim + c] += a * e[c];
                 out[s * dim + c] -= a * e[c];
             }
         }

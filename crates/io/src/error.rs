@@ -10,7 +10,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use splinessm_geometry::{GeometryError, KnotError, ReparamError};
+use splinessm_geometry::{GeometryError, KnotError, PeriodicError, ReparamError};
 use thiserror::Error;
 
 /// The kind of the shapes of a population: the `"type"` field of the file.
@@ -208,6 +208,21 @@ pub enum PopulationError {
         /// The first shape's type.
         expected: ShapeKind,
     },
+    /// A closed curve in a population of open ones, or an open one among closed ones.
+    #[error(
+        "{shape}: field \"closed\": the curve is {}, but {first} is {}: a population holds \
+         open curves or closed curves, not both",
+        if *closed { "closed" } else { "open" },
+        if *closed { "open" } else { "closed" }
+    )]
+    MixedClosed {
+        /// The first curve that differs.
+        shape: ShapeId,
+        /// Whether it is closed.
+        closed: bool,
+        /// The first shape of the population.
+        first: ShapeId,
+    },
     /// A shape lies in another dimension than the first shape.
     #[error(
         "{shape}: field {field:?}: points of dimension {found}, but {first} has dimension \
@@ -312,6 +327,10 @@ pub enum ShapeProblem {
     /// The reparameterization is invalid (eq. 32 for curves, 34 for surfaces).
     #[error(transparent)]
     Reparam(#[from] ReparamError),
+    /// The periodic knots, control points or reparameterization of a closed curve are
+    /// invalid.
+    #[error(transparent)]
+    Periodic(#[from] PeriodicError),
     /// An array that needs at least one entry is empty.
     #[error("{0}")]
     Empty(&'static str),

@@ -2,7 +2,8 @@
 //!
 //! The population file of splinessm: a JSON document `{"shapes": [SHAPE, ...]}` whose
 //! shapes are all B-spline curves, all tensor-product B-spline surfaces, or all point sets,
-//! of one spatial dimension. Curves and surfaces may carry a reparameterization `R` of their
+//! of one spatial dimension; curves are all open (clamped) or all closed (periodic, with
+//! `"closed": true`). Curves and surfaces may carry a reparameterization `R` of their
 //! parameter domain (eq. 31-34 of Li & Qian); such a shape stands for `S(R(u))`.
 //! The format, its rules and its error messages are documented in
 //! `docs/population-format.md`.
@@ -32,6 +33,7 @@
 
 #![warn(missing_docs)]
 
+mod closed;
 mod csv;
 mod duplicates;
 mod error;
@@ -50,6 +52,7 @@ mod write;
 /// coefficients are mapped onto `[0, 1]` and are not bound by it.
 pub const MAX_COORDINATE: f64 = 1e100;
 
+pub use closed::ClosedShape;
 pub use csv::{parse_csv_points, read_csv_points, CsvError};
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 pub use npy::{parse_npy_points, read_npy_points, NpyError};

@@ -9,6 +9,7 @@ use splinessm_geometry::{
     BSplineCurve, BSplineSurface, CurveReparam, KnotError, KnotVector, SurfaceReparam,
 };
 
+use crate::closed::ClosedShape;
 use crate::error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 
 /// One curve of a population, with its optional reparameterization `R` (eq. 31).
@@ -234,6 +235,8 @@ pub fn unit_knots(knots: &KnotVector) -> Result<KnotVector, ShapeProblem> {
 pub enum Population {
     /// B-spline curves.
     Curves(Vec<CurveShape>),
+    /// Closed (periodic) B-spline curves: `"type": "curve"` with `"closed": true`.
+    Closed(Vec<ClosedShape>),
     /// B-spline surfaces.
     Surfaces(Vec<SurfaceShape>),
     /// Point sets.
@@ -244,7 +247,7 @@ impl Population {
     /// The type of its shapes.
     pub fn kind(&self) -> ShapeKind {
         match self {
-            Population::Curves(_) => ShapeKind::Curve,
+            Population::Curves(_) | Population::Closed(_) => ShapeKind::Curve,
             Population::Surfaces(_) => ShapeKind::Surface,
             Population::Points(_) => ShapeKind::Points,
         }
@@ -254,6 +257,7 @@ impl Population {
     pub fn len(&self) -> usize {
         match self {
             Population::Curves(s) => s.len(),
+            Population::Closed(s) => s.len(),
             Population::Surfaces(s) => s.len(),
             Population::Points(s) => s.len(),
         }
@@ -264,10 +268,16 @@ impl Population {
         self.len() == 0
     }
 
+    /// Whether the shapes are closed curves.
+    pub fn is_closed(&self) -> bool {
+        matches!(self, Population::Closed(_))
+    }
+
     /// The spatial dimension of the shapes (that of the first; 0 when there is none).
     pub fn dim(&self) -> usize {
         match self {
             Population::Curves(s) => s.first().map_or(0, CurveShape::dim),
+            Population::Closed(s) => s.first().map_or(0, ClosedShape::dim),
             Population::Surfaces(s) => s.first().map_or(0, SurfaceShape::dim),
             Population::Points(s) => s.first().map_or(0, PointShape::dim),
         }
@@ -277,6 +287,7 @@ impl Population {
     pub fn name(&self, index: usize) -> Option<&str> {
         match self {
             Population::Curves(s) => s.get(index)?.name.as_deref(),
+            Population::Closed(s) => s.get(index)?.name.as_deref(),
             Population::Surfaces(s) => s.get(index)?.name.as_deref(),
             Population::Points(s) => s.get(index)?.name.as_deref(),
         }
@@ -306,6 +317,12 @@ impl Population {
                     if let Some(r) = &s.reparam {
                         check_unit(r.knots()).map_err(|p| field(i, "reparam.knots", p))?;
                     }
+                    dims.check(id(i), "control_points", s.dim())?;
+                }
+            }
+            Population::Closed(shapes) => {
+                // Periodic knots are on [0, 1] by construction.
+                for (i, s) in shapes.iter().enumerate() {
                     dims.check(id(i), "control_points", s.dim())?;
                 }
             }

@@ -8,10 +8,11 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 use splinessm_geometry::{
-    BSplineCurve, BSplineSurface, CurveReparam, GeometryError, KnotError, KnotVector, ReparamError,
-    SurfaceReparam,
+    BSplineCurve, BSplineSurface, ClosedCurve, ClosedReparam, CurveReparam, GeometryError,
+    KnotError, KnotVector, PeriodicError, PeriodicKnots, ReparamError, SurfaceReparam,
 };
 
+use crate::closed::{self, ClosedShape};
 use crate::duplicates::{self, Step};
 use crate::error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 use crate::json;
@@ -22,7 +23,11 @@ use crate::population::{
 
 const CURVE_NEEDS: &str = r#"a curve needs "degree", "knots" and "control_points""#;
 const CURVE_HAS: &str =
-    r#"a curve has "type", "name", "degree", "knots", "control_points" and "reparam""#;
+    r#"a curve has "type", "name", "closed", "degree", "knots", "control_points" and "reparam""#;
+const CLOSED_REPARAM_NEEDS: &str =
+    r#"a closed curve's reparam needs "degree", "knots", "coefficients" and "shift""#;
+const CLOSED_REPARAM_HAS: &str =
+    r#"a closed curve's reparam has "degree", "knots", "coefficients" and "shift""#;
 const SURFACE_NEEDS: &str = r#"a surface needs "degree", "knots" and "control_points""#;
 const SURFACE_HAS: &str =
     r#"a surface has "type", "name", "degree", "knots", "control_points" and "reparam""#;
@@ -161,7 +166,13 @@ pub fn population_from_json(document: &Value) -> Result<Population, PopulationEr
     for (index, entry) in shapes.iter().enumerate() {
         let fields = Fields::open(index, entry)?;
         let kind = fields.kind()?;
+        let is_closed = match kind {
+            ShapeKind::Curve => closed::is_closed(fields.optional("closed"))
+                .map_err(|p| fields.error("closed", p))?,
+            _ => false,
+        };
         let population = population.get_or_insert_with(|| match kind {
+            ShapeKind::Curve if is_closed => Population::Closed(Vec::with_capacity(shapes.len())),
             ShapeKind::Curve => Population::Curves(Vec::with_capacity(shapes.len())),
             ShapeKind::Surface => Population::Surfaces(Vec::with_capacity(shapes.len())),
             ShapeKind::Points => Population::Points(Vec::with_capacity(shapes.len())),
@@ -174,9 +185,20 @@ pub fn population_from_json(document: &Value) -> Result<Population, PopulationEr
                 expected: population.kind(),
             });
         }
+        if is_closed != population.is_closed() {
+            return Err(PopulationError::MixedClosed {
+                shape: fields.id,
+                closed: is_closed,
+                first: ShapeId::new(0, population.name(0)),
+            });
+        }
         let (field, dim) = match population {
             Population::Curves(v) => {
                 v.push(curve(&fields)?);
+                ("control_points", v[index].dim())
+            }
+            Population::Closed(v) => {
+                v.push(closed_curve(&fields)?);
                 ("control_points", v[index].dim())
             }
             Population::Surfaces(v) => {
@@ -360,6 +382,7 @@ fn curve(f: &Fields<'_>) -> Result<CurveShape, PopulationError> {
         &[
             "type",
             "name",
+            "closed",
             "degree",
             "knots",
             "control_points",
@@ -382,6 +405,66 @@ fn curve(f: &Fields<'_>) -> Result<CurveShape, PopulationError> {
         curve,
         reparam,
     })
+}
+
+/// A `"curve"` shape with `"closed": true`: periodic knots of one period, as many control
+/// points as knot intervals.
+fn closed_curve(f: &Fields<'_>) -> Result<ClosedShape, PopulationError> {
+    f.only(
+        &[
+            "type",
+            "name",
+            "closed",
+            "degree",
+            "knots",
+            "control_points",
+            "reparam",
+        ],
+        CURVE_HAS,
+    )?;
+    let blame = |e: PeriodicError| {
+        let (field, problem) = closed::problem(e);
+        f.error(field, problem)
+    };
+    let degree = f.read("degree", CURVE_NEEDS, json::degree)?;
+    let knots = f.read("knots", CURVE_NEEDS, json::numbers)?;
+    let knots = PeriodicKnots::try_new(degree, knots).map_err(blame)?;
+    let control = f.read("control_points", CURVE_NEEDS, json::points)?;
+    let curve = ClosedCurve::try_new(knots, &control).map_err(blame)?;
+    let reparam = match f.optional("reparam") {
+        Some(value) => Some(closed_reparam(&f.nested("reparam", value)?)?),
+        None => None,
+    };
+    Ok(ClosedShape {
+        name: f.id.name.clone(),
+        curve,
+        reparam,
+    })
+}
+
+/// The `"reparam"` of a closed curve: `R(u) = u + shift + sum_j c_j M_j(u)`.
+fn closed_reparam(f: &Fields<'_>) -> Result<ClosedReparam, PopulationError> {
+    f.only(
+        &["degree", "knots", "coefficients", "shift"],
+        CLOSED_REPARAM_HAS,
+    )?;
+    let blame = |e: PeriodicError| {
+        let (field, problem) = closed::problem(e);
+        let field = if field == "control_points" {
+            "coefficients"
+        } else {
+            field
+        };
+        f.error(field, problem)
+    };
+    let degree = f.read("degree", CLOSED_REPARAM_NEEDS, json::degree)?;
+    let knots = f.read("knots", CLOSED_REPARAM_NEEDS, json::numbers)?;
+    let knots = PeriodicKnots::try_new(degree, knots).map_err(blame)?;
+    let coefficients = f.read("coefficients", CLOSED_REPARAM_NEEDS, json::numbers)?;
+    let shift = f.read("shift", CLOSED_REPARAM_NEEDS, |v, at| {
+        v.as_f64().ok_or_else(|| json::wrong(at, "a number", v))
+    })?;
+    ClosedReparam::try_new(knots, coefficients, shift).map_err(blame)
 }
 
 /// The `"reparam"` of a curve (eq. 31-32).

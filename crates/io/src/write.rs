@@ -6,6 +6,7 @@ use std::io::Write;
 
 use serde::Serialize;
 
+use crate::closed::ClosedShape;
 use crate::error::PopulationError;
 use crate::population::{CurveShape, PointShape, Population, SurfaceShape};
 
@@ -16,6 +17,8 @@ enum ShapeOut<'a> {
     Curve {
         #[serde(skip_serializing_if = "Option::is_none")]
         name: Option<&'a str>,
+        #[serde(skip_serializing_if = "std::ops::Not::not")]
+        closed: bool,
         degree: usize,
         knots: &'a [f64],
         control_points: Vec<&'a [f64]>,
@@ -45,6 +48,8 @@ struct CurveReparamOut<'a> {
     degree: usize,
     knots: &'a [f64],
     coefficients: &'a [f64],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shift: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -59,6 +64,7 @@ impl<'a> ShapeOut<'a> {
         let c = &s.curve;
         ShapeOut::Curve {
             name: s.name.as_deref(),
+            closed: false,
             degree: c.degree(),
             knots: c.knots().knots(),
             control_points: (0..c.n_control()).map(|i| c.control_point(i)).collect(),
@@ -66,6 +72,24 @@ impl<'a> ShapeOut<'a> {
                 degree: r.degree(),
                 knots: r.knots().knots(),
                 coefficients: r.coefficients(),
+                shift: None,
+            }),
+        }
+    }
+
+    fn closed(s: &'a ClosedShape) -> Self {
+        let c = &s.curve;
+        ShapeOut::Curve {
+            name: s.name.as_deref(),
+            closed: true,
+            degree: c.degree(),
+            knots: c.knots().knots(),
+            control_points: c.control_flat().chunks(c.dim()).collect(),
+            reparam: s.reparam.as_ref().map(|r| CurveReparamOut {
+                degree: r.degree(),
+                knots: r.knots().knots(),
+                coefficients: r.coefficients(),
+                shift: Some(r.shift()),
             }),
         }
     }
@@ -134,6 +158,7 @@ pub fn write_population_to<W: Write>(
     population.validate()?;
     let shapes: Vec<ShapeOut<'_>> = match population {
         Population::Curves(s) => s.iter().map(ShapeOut::curve).collect(),
+        Population::Closed(s) => s.iter().map(ShapeOut::closed).collect(),
         Population::Surfaces(s) => s.iter().map(ShapeOut::surface).collect(),
         Population::Points(s) => s.iter().map(ShapeOut::points).collect(),
     };

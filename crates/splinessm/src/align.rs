@@ -49,6 +49,23 @@ pub fn align_counted(
                 .collect::<Result<_, _>>()?;
             (Population::Curves(shapes), iterations)
         }
+        Shapes::Closed(p) => {
+            if p.is_reparameterized() {
+                return Err(reparameterized());
+            }
+            let (curves, iterations) =
+                splinessm_covariance::align_closed(p.curves().to_vec(), options)?;
+            let shapes = curves
+                .into_iter()
+                .zip(names)
+                .map(|(curve, name)| crate::population::ClosedShape {
+                    name,
+                    curve,
+                    reparam: None,
+                })
+                .collect();
+            (Population::Closed(shapes), iterations)
+        }
         Shapes::Surfaces(p) => {
             if p.is_reparameterized() {
                 return Err(reparameterized());

@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 use splinessm_covariance::{
-    curve_covariance, point_covariance, surface_covariance, DEFAULT_MIDPOINT_POINTS,
+    closed_covariance, curve_covariance, point_covariance, surface_covariance,
+    DEFAULT_MIDPOINT_POINTS,
 };
 pub use splinessm_covariance::{Covariance, CovarianceOptions, Formulation, Method, Par};
 
@@ -50,8 +51,22 @@ pub fn covariance(population: &Population, options: &CovarianceOptions) -> Resul
             ));
         }
     }
+    if let Shapes::Closed(p) = &shapes {
+        if p.is_reparameterized()
+            && options.formulation == Formulation::I
+            && options.resolved_method() == Method::Analytic
+        {
+            return Err(Error::Invalid(
+                "formulation I of reparameterized closed curves is computed by quadrature: \
+                 choose the Gauss method (exact with the counts of Table 2) or the mid-point \
+                 method"
+                    .into(),
+            ));
+        }
+    }
     Ok(match &shapes {
         Shapes::Curves(p) => curve_covariance(p, options)?,
+        Shapes::Closed(p) => closed_covariance(p, options)?,
         Shapes::Surfaces(p) => surface_covariance(p, options)?,
         Shapes::Points(p) => point_covariance(p, options.formulation)?,
     })
@@ -108,6 +123,7 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
         let (grid, len, dim) = match shapes {
             Shapes::Curves(p) => (false, p.len(), p.dim()),
+            Shapes::Closed(p) => (false, p.len(), p.dim()),
             Shapes::Surfaces(p) => (true, p.len(), p.dim()),
             Shapes::Points(_) => return Ok(()),
         };

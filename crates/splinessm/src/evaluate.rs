@@ -54,7 +54,7 @@ pub fn landmarks(population: &Population, count: Option<usize>) -> Result<PointP
             }
             shapes(population)?
         }
-        Population::Curves(_) | Population::Surfaces(_) => {
+        Population::Curves(_) | Population::Closed(_) | Population::Surfaces(_) => {
             let n = count.unwrap_or(DEFAULT_LANDMARKS);
             if n == 0 {
                 return Err(Error::Invalid(

@@ -54,6 +54,15 @@ fn drawable(shape: &Population) -> Option<Vec<[f64; 2]>> {
                 })
                 .collect(),
         ),
+        // One period and back to the start: the drawing closes.
+        Population::Closed(c) if c[0].dim() == 2 => Some(
+            (0..=PLOT_SAMPLES)
+                .map(|j| {
+                    let p = c[0].point(j as f64 / PLOT_SAMPLES as f64);
+                    [p[0], p[1]]
+                })
+                .collect(),
+        ),
         Population::Points(p) if p[0].grid.is_none() && p[0].points[0].len() == 2 => {
             Some(p[0].points.iter().map(|q| [q[0], q[1]]).collect())
         }

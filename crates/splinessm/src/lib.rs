@@ -85,8 +85,8 @@ pub use optimize::{
     MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
-    example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,
-    ShapeId, ShapeKind, SurfaceShape,
+    example, names, read, sample, write, ClosedShape, CurveShape, Format, PointShape, Population,
+    Scheme, ShapeId, ShapeKind, SurfaceShape,
 };
 
 /// The layers below the facade.

@@ -15,13 +15,16 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use splinessm_covariance::closed_model;
 pub use splinessm_covariance::model::ModelOptions;
 use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry};
-use splinessm_geometry::{BSplineCurve, BSplineSurface};
+use splinessm_geometry::{BSplineCurve, BSplineSurface, ClosedCurve};
 
 use crate::covariance::{check_options, formulation_name, method_name};
 use crate::error::{Error, Result};
-use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};
+use crate::population::{
+    shapes, ClosedShape, CurveShape, PointShape, Population, Shapes, SurfaceShape,
+};
 
 /// What the synthesis rule of a model file says, in words.
 const SYNTHESIS: &str = "shape = mean + sum_m b_m sqrt(eigenvalues[m]) modes[m] (control points); b_m in standard deviations";
@@ -85,6 +88,7 @@ impl ShapeModel {
         check_options(&shapes, &options.covariance)?;
         let inner = match &shapes {
             Shapes::Curves(p) => curve_model(p, options)?,
+            Shapes::Closed(p) => closed_model(p, options)?,
             Shapes::Surfaces(p) => surface_model(p, options)?,
             Shapes::Points(p) => point_model(p, options)?,
         };
@@ -192,6 +196,7 @@ impl ShapeModel {
         if parts.is_empty() {
             return Ok(match &self.geometry {
                 ModelGeometry::Curves { .. } => Population::Curves(Vec::new()),
+                ModelGeometry::Closed { .. } => Population::Closed(Vec::new()),
                 ModelGeometry::Surfaces { .. } => Population::Surfaces(Vec::new()),
                 ModelGeometry::Points { .. } => Population::Points(Vec::new()),
             });
@@ -234,6 +239,12 @@ impl ShapeModel {
                 BSplineCurve::from_flat(mean.knots().clone(), mean.dim(), flat)?,
                 None,
             )?]),
+            ModelGeometry::Closed { mean, .. } => Population::Closed(vec![ClosedShape {
+                name,
+                curve: ClosedCurve::from_flat(mean.knots().clone(), mean.dim(), flat)
+                    .map_err(|e| Error::Invalid(format!("closed curve: {e}")))?,
+                reparam: None,
+            }]),
             ModelGeometry::Surfaces { mean, .. } => {
                 let (nu, nv) = mean.n_control();
                 let s = BSplineSurface::from_flat(
@@ -303,7 +314,10 @@ impl ShapeModel {
         } else {
             None
         };
-        if modes.as_ref().is_some_and(|m| m.kind() != mean.kind()) {
+        if modes
+            .as_ref()
+            .is_some_and(|m| m.kind() != mean.kind() || m.is_closed() != mean.is_closed())
+        {
             return Err(Error::ModelFile(
                 "the modes are not of the mean's kind".into(),
             ));
@@ -383,6 +397,22 @@ impl ShapeModel {
                     ));
                 }
                 ModelGeometry::Curves { mean, modes }
+            }
+            (Population::Closed(mut m), modes) => {
+                let mean = m.remove(0).curve;
+                let modes: Vec<ClosedCurve> = match modes {
+                    Some(Population::Closed(v)) => v.into_iter().map(|s| s.curve).collect(),
+                    _ => Vec::new(),
+                };
+                if modes
+                    .iter()
+                    .any(|c| c.knots() != mean.knots() || c.dim() != mean.dim())
+                {
+                    return Err(Error::ModelFile(
+                        "every mode must be on the mean's knots, in its dimension".into(),
+                    ));
+                }
+                ModelGeometry::Closed { mean, modes }
             }
             (Population::Surfaces(mut m), modes) => {
                 let mean = m.remove(0).surface;
@@ -515,6 +545,7 @@ fn merge(parts: Vec<Population>) -> Population {
     for p in it {
         match (&mut first, p) {
             (Population::Curves(a), Population::Curves(b)) => a.extend(b),
+            (Population::Closed(a), Population::Closed(b)) => a.extend(b),
             (Population::Surfaces(a), Population::Surfaces(b)) => a.extend(b),
             (Population::Points(a), Population::Points(b)) => a.extend(b),
             _ => unreachable!("one model has one kind"),

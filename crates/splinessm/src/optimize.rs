@@ -352,6 +352,14 @@ pub fn optimize(
                 "the optimization needs curves or surfaces: fit the points first".into(),
             ))
         }
+        Population::Closed(_) => {
+            return Err(Error::Invalid(
+                "the optimization of closed curves (a free start point per shape) is not \
+                 available: sample them with a common start point and build the model of the \
+                 points"
+                    .into(),
+            ))
+        }
         Population::Curves(shapes) => {
             crate::population::check_samples(n, population)?;
             let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();

@@ -4,10 +4,11 @@
 use std::path::Path;
 
 use rayon::prelude::*;
-use splinessm_covariance::{CurvePopulation, PointPopulation, SurfacePopulation};
+use splinessm_covariance::{ClosedPopulation, CurvePopulation, PointPopulation, SurfacePopulation};
 use splinessm_geometry::limits::{samples_fit, MAX_COORDINATES};
 pub use splinessm_io::{
-    CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind, SurfaceShape,
+    ClosedShape, CurveShape, PointShape, PointsFormat as Format, Population, ShapeId, ShapeKind,
+    SurfaceShape,
 };
 
 use crate::error::{Error, Result};
@@ -150,6 +151,28 @@ pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<P
                 })
                 .collect()
         }
+        Population::Closed(curves) => {
+            check_samples(n, population)?;
+            // One period: the uniform scheme's u = 1 is u = 0 again, so it takes j / N.
+            let parameters = match scheme {
+                Scheme::Uniform => {
+                    scheme.parameters(n)?;
+                    (0..n).map(|j| j as f64 / n as f64).collect()
+                }
+                Scheme::Midpoint => scheme.parameters(n)?,
+            };
+            curves
+                .par_iter()
+                .map(|c| PointShape {
+                    name: c.name.clone(),
+                    points: parameters
+                        .iter()
+                        .map(|&u| c.point(u))
+                        .collect::<Vec<Vec<f64>>>(),
+                    grid: None,
+                })
+                .collect()
+        }
         Population::Surfaces(surfaces) => {
             check_samples(n, population)?;
             let parameters = scheme.parameters(n)?;
@@ -178,6 +201,8 @@ pub fn sample(population: &Population, scheme: Scheme, count: usize) -> Result<P
 pub(crate) enum Shapes {
     /// Curves.
     Curves(CurvePopulation),
+    /// Closed curves.
+    Closed(ClosedPopulation),
     /// Surfaces.
     Surfaces(SurfacePopulation),
     /// Landmarks.
@@ -217,6 +242,10 @@ pub(crate) fn shapes(pop: &Population) -> Result<Shapes> {
     check(pop)?;
     Ok(match pop {
         Population::Curves(c) => Shapes::Curves(CurvePopulation::try_new(
+            c.iter().map(|s| s.curve.clone()).collect(),
+            c.iter().map(|s| s.reparam.clone()).collect(),
+        )?),
+        Population::Closed(c) => Shapes::Closed(ClosedPopulation::try_new(
             c.iter().map(|s| s.curve.clone()).collect(),
             c.iter().map(|s| s.reparam.clone()).collect(),
         )?),

@@ -171,6 +171,7 @@ fn max_difference(a: &Population, b: &Population) -> f64 {
 fn one_shape(pop: &Population, index: usize) -> Population {
     match pop {
         Population::Curves(c) => Population::Curves(vec![c[index].clone()]),
+        Population::Closed(c) => Population::Closed(vec![c[index].clone()]),
         Population::Surfaces(s) => Population::Surfaces(vec![s[index].clone()]),
         Population::Points(p) => Population::Points(vec![p[index].clone()]),
     }

@@ -124,6 +124,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let kind = match pop {
             Population::Curves(_) => "curves",
+            Population::Closed(_) => "closed curves",
             Population::Surfaces(_) => "surfaces",
             Population::Points(_) => "point sets",
         };

@@ -151,6 +151,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let reparameterized = match &pop {
         Population::Curves(s) => s.iter().any(|s| s.reparam.is_some()),
+        Population::Closed(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Surfaces(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Points(_) => false,
     };
