@@ -451,8 +451,8 @@ impl ShapeFamily for ClosedFamily {
                 let t = &term.mean_tangents[g * dim..(g + 1) * dim];
                 let a: f64 = (0..dim).map(|c| t[c] * jet.s2[g * dim + c]).sum::<f64>() * jet.rp[g];
                 let b: f64 = (0..dim).map(|c| t[c] * jet.s1[g * dim + c]).sum();
-                for k in 0..m {
-                    grad[k] += coef * (a * n[k] + b * dn[k]);
+                for ((gk, nk), dk) in grad.iter_mut().zip(n).zip(dn) {
+                    *gk += coef * (a * nk + b * dk);
                 }
                 grad[m] += coef * a;
             }
@@ -462,8 +462,8 @@ impl ShapeFamily for ClosedFamily {
             let dot: f64 = (0..dim)
                 .map(|c| dx[g * dim + c] * jet.s1[g * dim + c])
                 .sum();
-            for k in 0..m {
-                grad[k] += dot * n[k];
+            for (gk, nk) in grad.iter_mut().zip(n) {
+                *gk += dot * nk;
             }
             grad[m] += dot;
         }

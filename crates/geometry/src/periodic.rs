@@ -374,7 +374,7 @@ impl ClosedCurve {
             )
             .into());
         }
-        if control.len() % dim != 0 {
+        if control.len() / dim * dim != control.len() {
             return Err(GeometryError::Ragged {
                 index: control.len() / dim,
                 len: control.len() % dim,
@@ -490,7 +490,7 @@ impl ClosedCurve {
     pub fn refine(&self, values: &[f64]) -> Result<Self, PeriodicError> {
         let p = self.degree();
         for &v in values {
-            if !(v > 0.0 && v < 1.0) {
+            if v.is_nan() || v <= 0.0 || v >= 1.0 {
                 return Err(PeriodicError::OutsidePeriod(v));
             }
             let times = values.iter().filter(|&&w| w == v).count();
@@ -803,7 +803,7 @@ impl ClosedReparam {
                 .windows(2)
                 .map(|w| 1.0 + d * (w[1] - w[0]) / h)
                 .fold(f64::INFINITY, f64::min);
-            if !(min > 0.0) {
+            if min.is_nan() || min <= 0.0 {
                 return Err(PeriodicError::NotMonotone {
                     start: piece.start,
                     end: piece.end,
