@@ -80,6 +80,12 @@ fn drawn(shape: &Population) -> Option<Drawn> {
         (Population::Points(p), 2) if p[0].grid.is_none() => {
             Some(Drawn::Plane(plane(&p[0].points)))
         }
+        // One period and back to the start: the drawing closes.
+        (Population::Closed(c), 2) => Some(Drawn::Plane(plane(
+            &(0..=PLOT_SAMPLES)
+                .map(|j| c[0].point(j as f64 / PLOT_SAMPLES as f64))
+                .collect::<Vec<_>>(),
+        ))),
         (Population::Curves(c), 3) => Some(Drawn::Space(Mesh {
             nu: PLOT_SAMPLES + 1,
             nv: 1,
