@@ -507,7 +507,7 @@ pub fn common_closed_basis(curves: &[ClosedCurve]) -> Result<Vec<ClosedCurve>, C
             let mut add = Vec::new();
             for &(v, m) in &union {
                 let have = c.knots().multiplicity(v);
-                add.extend(std::iter::repeat(v).take(m.saturating_sub(have)));
+                add.extend(std::iter::repeat_n(v, m.saturating_sub(have)));
             }
             c.refine(&add)
                 .map_err(|e| CovarianceError::Unsupported(format!("closed curves: {e}")))

@@ -266,7 +266,7 @@ impl PeriodicKnots {
         let n = self.n_basis();
         let mut k = vec![0.0; p + 1];
         k.extend_from_slice(&self.knots[1..n]);
-        k.extend(std::iter::repeat(1.0).take(p + 1));
+        k.extend(std::iter::repeat_n(1.0, p + 1));
         KnotVector::try_new(p, k).expect("periodic knots give valid clamped knots")
     }
 
