@@ -24,11 +24,14 @@
 //! Reparameterizations map `[0, 1]` onto itself (eq. 32, 34), so a reparameterized shape
 //! must have the unit domain ([`CovarianceError::ReparamDomain`]).
 
-use splinessm_geometry::quadrature::{QuadratureError, Rule, MAX_GAUSS_POINTS};
+use splinessm_geometry::quadrature::{QuadratureError, Rule, MAX_GAUSS_COUNT};
 use splinessm_geometry::{
     BSplineCurve, BSplineSurface, CurveReparam, KnotVector, Piecewise, SurfaceReparam,
 };
 
+use rayon::prelude::*;
+
+use crate::adaptive::{adaptive_rule, QuadratureEstimate};
 use crate::error::CovarianceError;
 use crate::options::Formulation;
 use crate::rule::{gauss_on_breaks, midpoint_on_domain, union_breaks, TensorRule};
@@ -38,34 +41,47 @@ use crate::weights::{
 
 /// Where the sample points of a sampled covariance go (Sec. 3.3): the one choice shared by
 /// the covariance options ([`crate::Method`] with a count) and the optimizer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Integration {
     /// Gauss-Legendre with this many points per span of the union of the shapes' and the
     /// reparameterizations' breakpoints, the shapes' mapped back through `R_i^{-1}` (eq. 45);
-    /// 1 to [`MAX_GAUSS_POINTS`] points.
+    /// 1 to [`MAX_GAUSS_COUNT`] points, counts above 64 as composite
+    /// pieces of 64 points ([`crate::rule::gauss_pieces`]).
     Gauss(usize),
     /// `n` landmarks at the mid-points of `n` equal intervals of the domain (eq. 26, 28), as
     /// in the paper's Sec. 6.4; at least 1.
     Midpoint(usize),
+    /// The error-controlled Gauss rule of [`crate::adaptive`] on the same spans as
+    /// [`Integration::Gauss`]: pieces bisected until the estimated relative error of the
+    /// covariance, in formulation I and in formulation II, is below `tolerance`
+    /// (in `(0, 1)`; [`crate::adaptive::DEFAULT_TOLERANCE`] by default). Curves only.
+    Adaptive {
+        /// The relative tolerance on the covariance (Frobenius norm).
+        tolerance: f64,
+    },
 }
 
 impl Integration {
-    /// Refuses a Gauss count outside `1..=MAX_GAUSS_POINTS` and an empty mid-point rule.
+    /// Refuses a Gauss count outside `1..=MAX_GAUSS_COUNT`, an empty mid-point rule and a
+    /// tolerance outside `(0, 1)`.
     ///
     /// # Errors
-    /// [`QuadratureError`] for such a count.
+    /// [`QuadratureError`] for such a count or tolerance.
     pub fn check(self) -> Result<(), QuadratureError> {
         match self {
-            Self::Gauss(n) if n == 0 || n > MAX_GAUSS_POINTS => Err(QuadratureError::GaussOrder(n)),
+            Self::Gauss(n) if n == 0 || n > MAX_GAUSS_COUNT => Err(QuadratureError::GaussCount(n)),
             Self::Midpoint(0) => Err(QuadratureError::NoPoints),
+            Self::Adaptive { tolerance } => crate::adaptive::check_tolerance(tolerance),
             _ => Ok(()),
         }
     }
 
-    /// The count: Gauss points per span or mid-points per direction.
-    pub fn points(self) -> usize {
+    /// The count: Gauss points per span or mid-points per direction (`None` for the
+    /// error-controlled rule, whose pieces are found on the population).
+    pub fn points(self) -> Option<usize> {
         match self {
-            Self::Gauss(n) | Self::Midpoint(n) => n,
+            Self::Gauss(n) | Self::Midpoint(n) => Some(n),
+            Self::Adaptive { .. } => None,
         }
     }
 }
@@ -87,7 +103,9 @@ impl Weighting {
     pub fn of(formulation: Formulation, integration: Integration) -> Self {
         match (formulation, integration) {
             (Formulation::I, _) => Self::Plain,
-            (Formulation::II, Integration::Gauss(_)) => Self::Jacobian,
+            (Formulation::II, Integration::Gauss(_) | Integration::Adaptive { .. }) => {
+                Self::Jacobian
+            }
             (Formulation::II, Integration::Midpoint(_)) => Self::Discrete,
         }
     }
@@ -192,6 +210,12 @@ pub trait ShapeFamily: Sync {
 
     /// The rule's own weights, one per point in the samples' order.
     fn rule_weights(&self, rule: &Self::Rule) -> Vec<f64>;
+
+    /// What an error-controlled rule ([`Integration::Adaptive`]) achieved; `None` for the
+    /// other rules.
+    fn estimate(_rule: &Self::Rule) -> Option<QuadratureEstimate> {
+        None
+    }
 
     /// Shape `i` at the rule's points under `reparam` (`None`: the identity).
     fn sample(
@@ -311,7 +335,8 @@ pub fn curve_breaks_of(
 }
 
 /// The rule of `integration` for curves under `reparams` (`None`: the identity) on their
-/// common domain: Gauss per span of [`curve_breaks_of`], or mid-points.
+/// common domain: Gauss per span of [`curve_breaks_of`], mid-points, or the
+/// error-controlled rule ([`CurveFamily`]'s, without its estimate).
 ///
 /// # Errors
 /// [`CovarianceError`] for differing domains or a count [`Integration::check`] refuses.
@@ -325,6 +350,11 @@ pub fn curve_rule_of(
     Ok(match integration {
         Integration::Midpoint(n) => midpoint_on_domain(n, domain)?,
         Integration::Gauss(n) => gauss_on_breaks(&curve_breaks_of(curves, reparams, domain), n)?,
+        Integration::Adaptive { .. } => {
+            CurveFamily::new(curves.to_vec())?
+                .rule(integration, reparams)?
+                .quadrature
+        }
     })
 }
 
@@ -404,6 +434,38 @@ impl CurveFamily {
         curve_breaks_of(&self.curves, reparams, self.domain)
     }
 
+    /// The error-controlled rule ([`crate::adaptive`]) for these reparameterizations: on
+    /// the spans of [`CurveFamily::breaks`], where every `S_i(R_i(u))` is a polynomial of
+    /// degree `p d`.
+    fn adaptive(
+        &self,
+        tolerance: f64,
+        reparams: &[Option<&CurveReparam>],
+    ) -> Result<(Rule, QuadratureEstimate), CovarianceError> {
+        let p = self.curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
+        let d = reparams
+            .iter()
+            .flatten()
+            .map(|r| r.degree())
+            .max()
+            .unwrap_or(1);
+        let reparam = |i: usize| reparams.get(i).copied().flatten();
+        adaptive_rule(&self.breaks(reparams), p * d, self.dim, tolerance, |nodes| {
+            let at = CurveRule {
+                quadrature: Rule {
+                    nodes: nodes.to_vec(),
+                    weights: vec![0.0; nodes.len()],
+                },
+                estimate: None,
+                basis: None,
+            };
+            Ok((0..self.curves.len())
+                .into_par_iter()
+                .map(|i| self.sample(i, reparam(i), &at, Needs::default()).x)
+                .collect())
+        })
+    }
+
     fn node_basis(&self, knots: &KnotVector, nodes: &[f64]) -> NodeBasis {
         let d = knots.degree();
         let w = d + 1;
@@ -471,6 +533,9 @@ impl NodeBasis {
 pub struct CurveRule {
     /// Nodes and weights.
     pub quadrature: Rule,
+    /// What the error-controlled rule achieved ([`Integration::Adaptive`]; `None` for the
+    /// other rules).
+    pub estimate: Option<QuadratureEstimate>,
     basis: Option<(KnotVector, NodeBasis)>,
 }
 
@@ -504,9 +569,15 @@ impl ShapeFamily for CurveFamily {
         reparams: &[Option<&CurveReparam>],
     ) -> Result<CurveRule, CovarianceError> {
         integration.check()?;
+        let mut estimate = None;
         let quadrature = match integration {
             Integration::Midpoint(n) => midpoint_on_domain(n, self.domain)?,
             Integration::Gauss(n) => gauss_on_breaks(&self.breaks(reparams), n)?,
+            Integration::Adaptive { tolerance } => {
+                let (rule, e) = self.adaptive(tolerance, reparams)?;
+                estimate = Some(e);
+                rule
+            }
         };
         let knots = self
             .basis
@@ -514,7 +585,11 @@ impl ShapeFamily for CurveFamily {
             .map(|(k, _)| k)
             .filter(|k| reparams.iter().flatten().all(|r| r.knots() == *k));
         let basis = knots.map(|k| (k.clone(), self.node_basis(k, &quadrature.nodes)));
-        Ok(CurveRule { quadrature, basis })
+        Ok(CurveRule {
+            quadrature,
+            estimate,
+            basis,
+        })
     }
 
     fn n_points(&self, rule: &CurveRule) -> usize {
@@ -523,6 +598,10 @@ impl ShapeFamily for CurveFamily {
 
     fn rule_weights(&self, rule: &CurveRule) -> Vec<f64> {
         rule.quadrature.weights.clone()
+    }
+
+    fn estimate(rule: &CurveRule) -> Option<QuadratureEstimate> {
+        rule.estimate
     }
 
     fn sample(
@@ -778,6 +857,13 @@ pub fn surface_rule_of<'a>(
     integration.check()?;
     let ((u0, u1), (v0, v1)) = surface_domain(surfaces)?;
     Ok(match integration {
+        Integration::Adaptive { .. } => {
+            return Err(CovarianceError::Unsupported(
+                "the error-controlled rule is for curves; surfaces take Gauss with a count of \
+                 points per span or the mid-point rule"
+                    .into(),
+            ))
+        }
         Integration::Midpoint(n) => TensorRule {
             u: midpoint_on_domain(n, (u0, u1))?,
             v: midpoint_on_domain(n, (v0, v1))?,

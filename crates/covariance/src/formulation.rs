@@ -7,6 +7,7 @@ use faer::{Mat, Par};
 use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
+use crate::adaptive::QuadratureEstimate;
 use crate::error::CovarianceError;
 use crate::family::{
     curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration, Needs,
@@ -16,6 +17,7 @@ use crate::options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
     DEFAULT_MIDPOINT_POINTS,
 };
+use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
 use crate::{analytic, coefficient};
@@ -33,8 +35,12 @@ pub struct Covariance {
     pub formulation: Formulation,
     /// The method used (`None` for the discrete forms of point populations).
     pub method: Option<Method>,
-    /// Gauss points per span or mid-point points per direction actually used.
+    /// Gauss points per span or mid-point points per direction actually used (`None` for
+    /// the closed form and the error-controlled rule, whose pieces are in `quadrature`).
     pub points: Option<usize>,
+    /// What the error-controlled rule achieved ([`crate::adaptive`]; `None` for the other
+    /// methods).
+    pub quadrature: Option<QuadratureEstimate>,
 }
 
 impl Covariance {
@@ -120,11 +126,17 @@ fn curve_coefficient_road(
     integration: Integration,
     weighting: Weighting,
     par: Par,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let common = common_basis_curves(pop.curves())?;
     let dim = pop.dim();
     let knots = common[0].knots().clone();
-    let rule = curve_rule_of(pop.curves(), &[], integration)?;
+    let (rule, estimate) = match integration {
+        Integration::Adaptive { .. } => {
+            let rule = CurveFamily::new(pop.curves().to_vec())?.rule(integration, &[])?;
+            (rule.quadrature, rule.estimate)
+        }
+        _ => (curve_rule_of(pop.curves(), &[], integration)?, None),
+    };
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
     let weights = match weighting {
@@ -144,12 +156,8 @@ fn curve_coefficient_road(
         }
     };
     let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
-    Ok(coefficient::features(
-        &rows,
-        dim,
-        &coefficient::factor(&m),
-        par,
-    ))
+    let features = coefficient::features(&rows, dim, &coefficient::factor(&m), par);
+    Ok((features, estimate))
 }
 
 /// Features of surfaces on one basis by a tensor rule, in coefficient space.
@@ -158,7 +166,7 @@ fn surface_coefficient_road(
     integration: Integration,
     weighting: Weighting,
     par: Par,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let common = common_basis_surfaces(pop.surfaces())?;
     let dim = pop.dim();
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
@@ -189,12 +197,8 @@ fn surface_coefficient_road(
         }
     };
     let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
-    Ok(coefficient::features(
-        &rows,
-        dim,
-        &coefficient::factor(&m),
-        par,
-    ))
+    let features = coefficient::features(&rows, dim, &coefficient::factor(&m), par);
+    Ok((features, None))
 }
 
 /// The features of the weighted Gram of the samples `S_i(R_i(u_g))` at the points of a
@@ -205,9 +209,10 @@ fn sampled_features<F: ShapeFamily>(
     reparams: &[Option<&F::Reparam>],
     integration: Integration,
     weighting: Weighting,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let dim = family.dim();
     let rule = family.rule(integration, reparams)?;
+    let estimate = F::estimate(&rule);
     let needs = Needs {
         tangents: weighting == Weighting::Jacobian,
         gradient: false,
@@ -218,7 +223,7 @@ fn sampled_features<F: ShapeFamily>(
         .collect();
     let values: Vec<&[f64]> = jets.iter().map(F::values).collect();
     let w = family.rule_weights(&rule);
-    match weighting {
+    let features = match weighting {
         Weighting::Plain => plain(&values, dim, w),
         Weighting::Jacobian => {
             let tangents: Vec<&[f64]> = jets.iter().map(F::tangents).collect();
@@ -230,7 +235,8 @@ fn sampled_features<F: ShapeFamily>(
             let dw = family.discrete_weights(&mean_of_shapes(&values), &rule);
             weighted(&values, dim, dw.raw().to_vec())
         }
-    }
+    }?;
+    Ok((features, estimate))
 }
 
 /// The breakpoints that make every span one polynomial piece of every `S_i(R_i(u))`: the
@@ -285,37 +291,52 @@ trait Roads {
     fn degrees(&self) -> (usize, usize);
     /// Analytic formulation I (eq. 20, 22; eq. 44 under reparameterization).
     fn analytic(&self, par: Par) -> Result<Features, CovarianceError>;
+    /// Whether the family has the error-controlled rule ([`Integration::Adaptive`]).
+    const ADAPTIVE: bool;
     /// The rule folded into a weighted mass matrix (shapes without reparameterization).
     fn coefficient_road(
         &self,
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError>;
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError>;
     /// The weighted Gram of the samples at the rule's points, by the family.
     fn sample_road(
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError>;
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError>;
 }
 
 /// The [`Integration`] of a method with an optional count: Gauss by default with the
-/// exact count of Table 2 (formulation I) or [`default_gauss_points_ii`] (II), mid-point
-/// with [`DEFAULT_MIDPOINT_POINTS`]. `None` for the analytic method.
+/// exact count of Table 2 for formulation I while it is at most
+/// [`MAX_GAUSS_POINTS`], and otherwise (formulation II, or formulation I above 64 points)
+/// the error-controlled rule with `tolerance` where the family has it (`adaptive`: curves)
+/// or [`default_gauss_points_ii`] points; mid-point with [`DEFAULT_MIDPOINT_POINTS`]. A
+/// count fixes the rule. `None` for the analytic method.
 pub fn integration_of(
     formulation: Formulation,
     method: Method,
     points: Option<usize>,
     degrees: (usize, usize),
+    tolerance: f64,
+    adaptive: bool,
 ) -> Option<Integration> {
     let (p, d) = degrees;
     match method {
         Method::Analytic => None,
-        Method::Gauss => Some(Integration::Gauss(points.unwrap_or(match formulation {
-            Formulation::II => default_gauss_points_ii(p, d),
-            Formulation::I => exact_gauss_points_i(p, d),
-        }))),
+        Method::Gauss => Some(match points {
+            Some(n) => Integration::Gauss(n),
+            None => {
+                let exact = exact_gauss_points_i(p, d);
+                match formulation {
+                    Formulation::I if exact <= MAX_GAUSS_POINTS => Integration::Gauss(exact),
+                    _ if adaptive => Integration::Adaptive { tolerance },
+                    Formulation::I => Integration::Gauss(exact),
+                    Formulation::II => Integration::Gauss(default_gauss_points_ii(p, d)),
+                }
+            }
+        }),
         Method::Midpoint => Some(Integration::Midpoint(
             points.unwrap_or(DEFAULT_MIDPOINT_POINTS),
         )),
@@ -328,33 +349,42 @@ fn covariance<D: Roads>(
     options: &CovarianceOptions,
 ) -> Result<Covariance, CovarianceError> {
     let method = options.resolved_method();
-    let (features, points) =
-        match integration_of(options.formulation, method, options.points, pop.degrees()) {
-            None => {
-                analytic_refused(options.formulation)?;
-                (pop.analytic(options.par)?, None)
-            }
-            Some(integration) => {
-                integration.check()?;
-                let weighting = Weighting::of(options.formulation, integration);
-                let features = if pop.is_reparameterized() {
-                    pop.sample_road(integration, weighting)?
-                } else {
-                    pop.coefficient_road(integration, weighting, options.par)?
-                };
-                (features, Some(integration.points()))
-            }
-        };
+    let integration = integration_of(
+        options.formulation,
+        method,
+        options.points,
+        pop.degrees(),
+        options.tolerance,
+        D::ADAPTIVE,
+    );
+    let (features, points, quadrature) = match integration {
+        None => {
+            analytic_refused(options.formulation)?;
+            (pop.analytic(options.par)?, None, None)
+        }
+        Some(integration) => {
+            integration.check()?;
+            let weighting = Weighting::of(options.formulation, integration);
+            let (features, estimate) = if pop.is_reparameterized() {
+                pop.sample_road(integration, weighting)?
+            } else {
+                pop.coefficient_road(integration, weighting, options.par)?
+            };
+            (features, integration.points(), estimate)
+        }
+    };
     Ok(Covariance {
         features,
         formulation: options.formulation,
         method: Some(method),
         points,
+        quadrature,
     })
 }
 
 impl Roads for CurvePopulation {
     type Family = CurveFamily;
+    const ADAPTIVE: bool = true;
 
     fn is_reparameterized(&self) -> bool {
         CurvePopulation::is_reparameterized(self)
@@ -385,7 +415,7 @@ impl Roads for CurvePopulation {
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         curve_coefficient_road(self, integration, weighting, par)
     }
 
@@ -393,7 +423,7 @@ impl Roads for CurvePopulation {
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         let family = CurveFamily::new(self.curves().to_vec())?;
         sampled_features(
             &family,
@@ -406,6 +436,7 @@ impl Roads for CurvePopulation {
 
 impl Roads for SurfacePopulation {
     type Family = SurfaceFamily;
+    const ADAPTIVE: bool = false;
 
     fn is_reparameterized(&self) -> bool {
         SurfacePopulation::is_reparameterized(self)
@@ -442,7 +473,7 @@ impl Roads for SurfacePopulation {
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         surface_coefficient_road(self, integration, weighting, par)
     }
 
@@ -450,7 +481,7 @@ impl Roads for SurfacePopulation {
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         let family = SurfaceFamily::new(self.surfaces().to_vec())?;
         sampled_features(
             &family,
@@ -489,5 +520,6 @@ pub fn point_covariance(
         formulation,
         method: None,
         points: Some(np),
+        quadrature: None,
     })
 }

@@ -6,9 +6,9 @@
 //! | formulation | method | equations |
 //! |---|---|---|
 //! | I | analytic | 20, 22 (summed over Bezier pieces), 44 under reparameterization |
-//! | I | Gauss | 10, exact with Table 2's counts |
+//! | I | Gauss | 10, exact with Table 2's counts (error-controlled where they are not exact, [`adaptive`]) |
 //! | I | mid-point | 26-27 |
-//! | II | Gauss | 12-14 |
+//! | II | Gauss | 12-14, error-controlled by default for curves ([`adaptive`]) |
 //! | II | mid-point | 28-30 |
 //! | discrete (points) | plain / weighted | 7a, 26-27 / 28-30 |
 //!
@@ -51,6 +51,7 @@
 
 #![warn(missing_docs)]
 
+pub mod adaptive;
 pub mod align;
 pub mod analytic;
 pub mod banded;
@@ -67,6 +68,7 @@ mod reparam_analytic;
 pub mod rule;
 pub mod weights;
 
+pub use adaptive::{QuadratureEstimate, DEFAULT_TOLERANCE};
 pub use error::CovarianceError;
 pub use family::{
     CurveFamily, Integration, JacobianTerm, Needs, ShapeFamily, SurfaceFamily, Weighting,

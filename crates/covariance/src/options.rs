@@ -21,8 +21,9 @@ pub enum Method {
     /// Gauss-Legendre quadrature with the given number of points per knot span (per
     /// direction for surfaces) on the union of all breakpoints; `None` takes the default:
     /// for formulation I the exact count of the paper's Table 2 (`p + 1`, or `p d + 1`
-    /// under a reparameterization of degree `d`), for formulation II
-    /// [`default_gauss_points_ii`].
+    /// under a reparameterization of degree `d`) while it is at most 64, for formulation II
+    /// (and formulation I above 64) the error-controlled rule of [`crate::adaptive`] for
+    /// curves and [`default_gauss_points_ii`] for surfaces.
     #[default]
     Gauss,
     /// The mid-point rule with `n` points on `[0, 1]` (per direction for surfaces), eq. 26
@@ -61,8 +62,13 @@ pub struct CovarianceOptions {
     /// ([`Method::default_for`]): analytic for formulation I, Gauss for formulation II.
     pub method: Option<Method>,
     /// Gauss points per span (Gauss) or points per direction (mid-point); `None` for the
-    /// default.
+    /// default. A Gauss count fixes the rule; without one, curves use the error-controlled
+    /// rule ([`crate::adaptive`]) for formulation II and wherever Table 2's count is not
+    /// exact.
     pub points: Option<usize>,
+    /// The relative tolerance on the covariance of the error-controlled rule
+    /// ([`crate::adaptive`]; [`crate::DEFAULT_TOLERANCE`] by default).
+    pub tolerance: f64,
     /// Threads for the matrix products.
     pub par: splinessm_stats::Par,
 }
@@ -73,6 +79,7 @@ impl Default for CovarianceOptions {
             formulation: Formulation::I,
             method: None,
             points: None,
+            tolerance: crate::adaptive::DEFAULT_TOLERANCE,
             par: splinessm_stats::Par::Seq,
         }
     }

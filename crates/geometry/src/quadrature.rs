@@ -11,6 +11,10 @@ use thiserror::Error;
 /// Largest Gauss-Legendre order offered.
 pub const MAX_GAUSS_POINTS: usize = 64;
 
+/// Largest Gauss count per span that a composite rule serves (64 pieces of
+/// [`MAX_GAUSS_POINTS`] points): a guard against a count that would only exhaust memory.
+pub const MAX_GAUSS_COUNT: usize = 64 * MAX_GAUSS_POINTS;
+
 /// Why a rule could not be built.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum QuadratureError {
@@ -20,6 +24,13 @@ pub enum QuadratureError {
     /// A rule with no points.
     #[error("a quadrature rule needs at least one point")]
     NoPoints,
+    /// A Gauss count per span outside `1..=MAX_GAUSS_COUNT` (counts above
+    /// [`MAX_GAUSS_POINTS`] are served by composite pieces of 64 points).
+    #[error("Gauss counts run from 1 to {MAX_GAUSS_COUNT} points per span (above {MAX_GAUSS_POINTS} as pieces of {MAX_GAUSS_POINTS} points), got {0}")]
+    GaussCount(usize),
+    /// A relative tolerance that is not a number in `(0, 1)` (the text of the number).
+    #[error("the quadrature tolerance must be a number between 0 and 1 (exclusive), got {0}")]
+    Tolerance(String),
 }
 
 /// Nodes and weights of a rule on an interval.

@@ -75,7 +75,7 @@ impl CurveObjective {
         let family = CurveFamily::new(curves)?.with_reparam_knots(&knots)?;
         let fixed_rule = match integration {
             Integration::Midpoint(_) => Some(family.rule(integration, &[])?),
-            Integration::Gauss(_) => None,
+            Integration::Gauss(_) | Integration::Adaptive { .. } => None,
         };
         Ok(Self {
             family,

@@ -132,7 +132,7 @@ fn check_size(
             }
             Ok(())
         }
-        Integration::Gauss(_) => Ok(()),
+        Integration::Gauss(_) | Integration::Adaptive { .. } => Ok(()),
     }
 }
 

@@ -5,7 +5,10 @@ use serde::{Deserialize, Serialize};
 use splinessm_covariance::{
     curve_covariance, point_covariance, surface_covariance, DEFAULT_MIDPOINT_POINTS,
 };
-pub use splinessm_covariance::{Covariance, CovarianceOptions, Formulation, Method, Par};
+pub use splinessm_covariance::{
+    Covariance, CovarianceOptions, Formulation, Method, Par, QuadratureEstimate,
+    DEFAULT_TOLERANCE,
+};
 
 use crate::error::{Error, Result};
 use crate::population::{shapes, Population, Shapes};
@@ -97,12 +100,20 @@ pub(crate) fn check_options(shapes: &Shapes, options: &CovarianceOptions) -> Res
         )));
     }
     if let (Method::Gauss, Some(n)) = (method, options.points) {
-        let max = splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
+        let max = splinessm_geometry::quadrature::MAX_GAUSS_COUNT;
         if n > max {
             return Err(Error::Invalid(format!(
-                "{n} Gauss points per span: Gauss rules have 1 to {max} points per span"
+                "{n} Gauss points per span: Gauss counts run from 1 to {max} points per span \
+                 (above 64 as pieces of 64 points)"
             )));
         }
+    }
+    if splinessm_covariance::adaptive::check_tolerance(options.tolerance).is_err() {
+        return Err(Error::Invalid(format!(
+            "quadrature tolerance {:.6e}: the tolerance is relative, a number between 0 and 1 \
+             (exclusive); the default is {DEFAULT_TOLERANCE:e}",
+            options.tolerance
+        )));
     }
     if method == Method::Midpoint {
         let n = options.points.unwrap_or(DEFAULT_MIDPOINT_POINTS);
@@ -150,8 +161,26 @@ pub struct CovarianceSummary {
     pub formulation: String,
     /// `analytic`, `gauss`, `midpoint` or `discrete`.
     pub method: String,
-    /// Gauss points per span, mid-points per direction, or landmarks (discrete).
+    /// Gauss points per span, mid-points per direction, or landmarks (discrete); `null`
+    /// for the closed form and the error-controlled rule.
     pub points: Option<usize>,
+    /// The error-controlled rule's estimate of the relative error of the covariance in
+    /// the Frobenius norm (a conservative bound); `null` for the other methods (the closed
+    /// form and Table 2's Gauss counts are exact, a fixed count carries no estimate).
+    #[serde(default)]
+    pub quadrature_error_estimate: Option<f64>,
+    /// The tolerance the error-controlled rule was asked for (`null` without it).
+    #[serde(default)]
+    pub quadrature_tolerance: Option<f64>,
+    /// Pieces of the error-controlled rule (`null` without it).
+    #[serde(default)]
+    pub quadrature_pieces: Option<usize>,
+    /// Gauss points on each piece of the error-controlled rule (`null` without it).
+    #[serde(default)]
+    pub quadrature_points_per_piece: Option<usize>,
+    /// What the reader should know about the numbers (a tolerance that was not met).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Number of shapes.
     pub n_shapes: usize,
     /// `curve`, `surface` or `points`.
@@ -201,6 +230,11 @@ impl CovarianceSummary {
             formulation: formulation_name(cov.formulation).into(),
             method: method_name(cov.method).into(),
             points: cov.points,
+            quadrature_error_estimate: cov.quadrature.map(|q| q.relative_error),
+            quadrature_tolerance: cov.quadrature.map(|q| q.tolerance),
+            quadrature_pieces: cov.quadrature.map(|q| q.pieces),
+            quadrature_points_per_piece: cov.quadrature.map(|q| q.points_per_piece),
+            warnings: cov.quadrature.and_then(|q| q.warning()).into_iter().collect(),
             n_shapes: n,
             kind: population.kind().as_str().into(),
             dim: population.dim(),

@@ -65,7 +65,7 @@ pub mod studies;
 pub use align::{align, align_counted, AlignOptions};
 pub use covariance::{
     covariance, formulation_name, method_name, Covariance, CovarianceOptions, CovarianceSummary,
-    Formulation, Method, Par, MATRIX_UP_TO,
+    Formulation, Method, Par, QuadratureEstimate, DEFAULT_TOLERANCE, MATRIX_UP_TO,
 };
 pub use error::{Error, Result};
 pub use evaluate::{

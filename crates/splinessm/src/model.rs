@@ -33,8 +33,19 @@ pub struct Provenance {
     pub formulation: String,
     /// `analytic`, `gauss`, `midpoint`, or `discrete` for point populations.
     pub method: String,
-    /// Gauss points per span, mid-points per direction, or landmarks.
+    /// Gauss points per span, mid-points per direction, or landmarks (`null` for the
+    /// closed form and the error-controlled rule).
     pub points: Option<usize>,
+    /// The error-controlled rule's estimate of the relative error of the covariance
+    /// (Frobenius norm, a conservative bound); `null` for the other methods.
+    #[serde(default)]
+    pub quadrature_error_estimate: Option<f64>,
+    /// The tolerance the error-controlled rule was asked for (`null` without it).
+    #[serde(default)]
+    pub quadrature_tolerance: Option<f64>,
+    /// What the reader should know about the numbers (a tolerance that was not met).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Shapes the model was built from.
     pub n_shapes: usize,
     /// Whether the shapes were aligned first (generalized Procrustes).
@@ -93,6 +104,14 @@ impl ShapeModel {
                 formulation: formulation_name(inner.covariance.formulation).into(),
                 method: method_name(inner.covariance.method).into(),
                 points: inner.covariance.points,
+                quadrature_error_estimate: inner.covariance.quadrature.map(|q| q.relative_error),
+                quadrature_tolerance: inner.covariance.quadrature.map(|q| q.tolerance),
+                warnings: inner
+                    .covariance
+                    .quadrature
+                    .and_then(|q| q.warning())
+                    .into_iter()
+                    .collect(),
                 n_shapes: inner.covariance.n_shapes(),
                 aligned: inner.align_iterations.is_some(),
                 align_iterations: inner.align_iterations,
@@ -109,7 +128,14 @@ impl ShapeModel {
     /// variance of the first modes (at most 8), per mode and cumulative.
     pub fn summary(&self) -> String {
         let p = &self.provenance;
-        let points = p.points.map_or(String::new(), |n| format!(", {n} points"));
+        let points = match (p.points, p.quadrature_error_estimate) {
+            (Some(n), _) => format!(", {n} points"),
+            (None, Some(e)) => format!(
+                ", error-controlled to {:.1e}: estimated relative error {e:.2e}",
+                p.quadrature_tolerance.unwrap_or(f64::NAN)
+            ),
+            (None, None) => String::new(),
+        };
         let aligned = match p.align_iterations {
             Some(k) => format!(", aligned in {k} Procrustes iterations"),
             None => String::new(),
@@ -121,6 +147,9 @@ impl ShapeModel {
             p.method,
             self.n_modes()
         );
+        for w in &p.warnings {
+            out.push_str(&format!("warning: {w}\n"));
+        }
         let mut cumulative = 0.0;
         for (m, e) in self
             .explained_variance

@@ -450,11 +450,11 @@ pub fn optimize(
         method: match curve_options.integration {
             Integration::Gauss(_) => "gauss",
             Integration::Midpoint(_) => "midpoint",
+            Integration::Adaptive { .. } => "gauss-adaptive",
         }
         .into(),
-        points: match curve_options.integration {
-            Integration::Gauss(k) | Integration::Midpoint(k) => k,
-        },
+        // The error-controlled rule has pieces, not a count per span: 0.
+        points: curve_options.integration.points().unwrap_or(0),
         reparam_degree: sizes.0,
         reparam_coefficients: sizes.1,
         lambda_cut,

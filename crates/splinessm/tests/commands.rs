@@ -95,7 +95,9 @@ fn covariance_json_holds_a_symmetric_matrix_its_norm_and_descending_eigenvalues(
     for (args, method, points) in [
         (vec![], "analytic", Value::Null),
         (vec!["--method", "gauss"], "gauss", json!(3)),
-        (vec!["--formulation", "II"], "gauss", json!(10)),
+        // The error-controlled rule: pieces, not a count per span.
+        (vec!["--formulation", "II"], "gauss", Value::Null),
+        (vec!["--formulation", "II", "--points", "10"], "gauss", json!(10)),
         (
             vec![
                 "--formulation",

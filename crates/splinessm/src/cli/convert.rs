@@ -40,10 +40,16 @@ pub struct ComputeArgs {
     /// for points populations, which use the discrete forms.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
-    /// Gauss points per knot span (gauss) or points per direction (midpoint). Default:
-    /// the exact count of Table 2 for I, 2(pd+1)+4 for II; 100 for midpoint.
+    /// Gauss points per knot span (gauss) or points per direction (midpoint); counts
+    /// above 64 are served as pieces of 64 points. Default: the exact count of Table 2 for
+    /// I (up to 64), and otherwise the error-controlled rule for curves (--tolerance),
+    /// 2(pd+1)+4 for surfaces; 100 for midpoint.
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
+    /// Relative tolerance on the covariance of the error-controlled Gauss rule (curves,
+    /// formulation II or formulation I beyond Table 2's 64 points, without --points).
+    #[arg(long, value_name = "TOL", default_value_t = splinessm::DEFAULT_TOLERANCE)]
+    pub tolerance: f64,
     /// Threads for the matrix products and sampling (default: all cores; at most 1024).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -75,12 +81,21 @@ impl ComputeArgs {
             bail!("--points must be at least 1");
         }
         if let Some(n) = self.points {
-            if method == Method::Gauss && n > splinessm_geometry::quadrature::MAX_GAUSS_POINTS {
+            let max = splinessm_geometry::quadrature::MAX_GAUSS_COUNT;
+            if method == Method::Gauss && n > max {
                 bail!(
-                    "--points {n}: Gauss rules have 1 to {} points per span",
-                    splinessm_geometry::quadrature::MAX_GAUSS_POINTS
+                    "--points {n}: Gauss counts run from 1 to {max} points per span (above 64 \
+                     as pieces of 64 points)"
                 );
             }
+        }
+        if splinessm_covariance::adaptive::check_tolerance(self.tolerance).is_err() {
+            bail!(
+                "--tolerance {:.6e}: the tolerance is relative, a number between 0 and 1 \
+                 (exclusive); the default is {:e}",
+                self.tolerance,
+                splinessm::DEFAULT_TOLERANCE
+            );
         }
         let threads = set_threads(self.threads)?;
         let par = if threads > 1 {
@@ -92,6 +107,7 @@ impl ComputeArgs {
             formulation,
             method: given,
             points: self.points,
+            tolerance: self.tolerance,
             par,
         })
     }

@@ -24,8 +24,9 @@ pub struct Args {
     population: PathBuf,
     #[command(flatten)]
     compute: ComputeArgs,
-    /// Print one JSON object (formulation, method, points, n_shapes, matrix, frobenius,
-    /// eigenvalues, explained_variance) instead of a summary.
+    /// Print one JSON object (formulation, method, points, quadrature_error_estimate,
+    /// quadrature_tolerance, quadrature_pieces, quadrature_points_per_piece, warnings,
+    /// n_shapes, matrix, frobenius, eigenvalues, explained_variance) instead of a summary.
     #[arg(long)]
     json: bool,
     /// Also write the nS x nS matrix to this NumPy file (float64, C order; refused if it
@@ -110,6 +111,21 @@ pub fn run(args: Args) -> Result<()> {
                 "covariance   formulation {}, {}{points}",
                 summary.formulation, summary.method
             )?;
+            if let (Some(e), Some(t), Some(pieces), Some(m)) = (
+                summary.quadrature_error_estimate,
+                summary.quadrature_tolerance,
+                summary.quadrature_pieces,
+                summary.quadrature_points_per_piece,
+            ) {
+                writeln!(
+                    out,
+                    "quadrature   error-controlled: {pieces} pieces of {m} points, estimated \
+                     relative error {e:.2e} (tolerance {t:.1e})"
+                )?;
+            }
+            for w in &summary.warnings {
+                writeln!(out, "warning      {w}")?;
+            }
             writeln!(
                 out,
                 "|C|          {:.10e}  (Frobenius norm, eq. 48)",
@@ -140,5 +156,12 @@ pub fn run(args: Args) -> Result<()> {
         }
         Ok(())
     })?;
-    staged.commit()
+    staged.commit()?;
+    // The JSON carries its warnings; they are repeated where a reader sees them.
+    if args.json || args.output.path().is_some() {
+        for w in &summary.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    Ok(())
 }

@@ -168,6 +168,11 @@ pub fn run(args: Args) -> Result<()> {
             path.display(),
             model.summary()
         )?;
+    } else {
+        // The summary (which holds them) is not printed: the warnings go to the terminal.
+        for w in &model.provenance.warnings {
+            eprintln!("warning: {w}");
+        }
     }
     Ok(())
 }
