@@ -111,6 +111,7 @@ fn options(formulation: Formulation, method: Method) -> CovarianceOptions {
         formulation,
         method: Some(method),
         points: None,
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: all_cores(),
     }
 }

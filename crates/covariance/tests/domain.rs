@@ -14,6 +14,7 @@ fn opts(formulation: Formulation, method: Method, points: Option<usize>) -> Cova
         formulation,
         method: Some(method),
         points,
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     }
 }
@@ -132,7 +133,8 @@ fn shapes_on_differing_domains_are_refused() {
 #[test]
 fn gauss_counts_above_the_limit_are_errors() {
     let pop = CurvePopulation::try_new(curves(&[0., 0., 0., 1., 2., 2., 2.]), vec![]).unwrap();
-    let max = splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
+    // Above 64 points per span a count is composite (pieces of 64); above 4096 it is refused.
+    let max = splinessm_geometry::quadrature::MAX_GAUSS_COUNT;
     for formulation in [Formulation::I, Formulation::II] {
         let err = curve_covariance(&pop, &opts(formulation, Method::Gauss, Some(max + 1)));
         assert!(

@@ -15,6 +15,7 @@ fn opts(formulation: Formulation, method: Method, points: Option<usize>) -> Cova
         formulation,
         method: Some(method),
         points,
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     }
 }

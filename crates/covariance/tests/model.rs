@@ -15,6 +15,7 @@ fn analytic() -> ModelOptions {
             formulation: Formulation::I,
             method: Some(Method::Analytic),
             points: None,
+            tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
             par: Par::Seq,
         },
         align: None,

@@ -36,6 +36,7 @@ fn gauss(formulation: Formulation, points: usize) -> CovarianceOptions {
         formulation,
         method: Some(Method::Gauss),
         points: Some(points),
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     }
 }

@@ -121,6 +121,7 @@ fn main() {
         formulation,
         method: Some(method),
         points,
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     };
     let r = splinessm_paper::line_bump_reparams();

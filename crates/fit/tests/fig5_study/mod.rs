@@ -70,6 +70,7 @@ pub fn norms(
         formulation,
         method,
         points: None,
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     };
     let fi = curve_covariance(&pop, &options(Formulation::I, Some(Method::Analytic)))

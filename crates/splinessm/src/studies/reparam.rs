@@ -68,6 +68,7 @@ fn options(formulation: Formulation, method: Method, points: Option<usize>) -> C
         formulation,
         method: Some(method),
         points,
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     }
 }

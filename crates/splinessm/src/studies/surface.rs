@@ -52,6 +52,7 @@ fn gauss(pop: &SurfacePopulation, formulation: Formulation, n: usize) -> Result<
         formulation,
         method: Some(Method::Gauss),
         points: Some(n),
+        tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
         par: Par::Seq,
     };
     Ok(surface_covariance(pop, &options)?)
