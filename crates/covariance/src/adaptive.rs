@@ -301,12 +301,26 @@ fn norms(y: &Mat<f64>, moments: &[&Moments], ctx: &Context<'_>) -> (f64, f64) {
     let norm = |zm: Mat<f64>| -> f64 {
         if by_shapes <= by_coefficients {
             let mut c = Mat::<f64>::zeros(ns, ns);
-            matmul(c.as_mut(), Accum::Replace, zm.as_ref(), y.transpose(), 1.0, Par::rayon(0));
+            matmul(
+                c.as_mut(),
+                Accum::Replace,
+                zm.as_ref(),
+                y.transpose(),
+                1.0,
+                Par::rayon(0),
+            );
             c.norm_l2()
         } else {
             // |Y B Y^T|_F^2 = tr(B K B K), K = Y^T Y; with P = Z^T Y = B K: tr(P P).
             let mut p = Mat::<f64>::zeros(cols, cols);
-            matmul(p.as_mut(), Accum::Replace, zm.transpose(), y.as_ref(), 1.0, Par::rayon(0));
+            matmul(
+                p.as_mut(),
+                Accum::Replace,
+                zm.transpose(),
+                y.as_ref(),
+                1.0,
+                Par::rayon(0),
+            );
             let mut tr = 0.0;
             for i in 0..cols {
                 for j in 0..cols {
@@ -389,7 +403,14 @@ pub fn adaptive_rule(
         .map(|(s, &(a, b))| {
             let block = y.as_ref().subcols(s * k, k);
             let mut g = Mat::<f64>::zeros(k, k);
-            matmul(g.as_mut(), Accum::Replace, block.transpose(), block, 1.0, Par::Seq);
+            matmul(
+                g.as_mut(),
+                Accum::Replace,
+                block.transpose(),
+                block,
+                1.0,
+                Par::Seq,
+            );
             Span {
                 a,
                 b,
@@ -486,8 +507,20 @@ mod tests {
         let (mut v, mut d) = (vec![0.0; 5], vec![0.0; 5]);
         let t = 0.3f64;
         chebyshev(t, &mut v, &mut d);
-        let exact = [1.0, t, 2.0 * t * t - 1.0, 4.0 * t.powi(3) - 3.0 * t, 8.0 * t.powi(4) - 8.0 * t * t + 1.0];
-        let slope = [0.0, 1.0, 4.0 * t, 12.0 * t * t - 3.0, 32.0 * t.powi(3) - 16.0 * t];
+        let exact = [
+            1.0,
+            t,
+            2.0 * t * t - 1.0,
+            4.0 * t.powi(3) - 3.0 * t,
+            8.0 * t.powi(4) - 8.0 * t * t + 1.0,
+        ];
+        let slope = [
+            0.0,
+            1.0,
+            4.0 * t,
+            12.0 * t * t - 3.0,
+            32.0 * t.powi(3) - 16.0 * t,
+        ];
         for a in 0..5 {
             assert!((v[a] - exact[a]).abs() < 1e-15, "T_{a}");
             assert!((d[a] - slope[a]).abs() < 1e-14, "T_{a}'");

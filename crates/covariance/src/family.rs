@@ -442,7 +442,12 @@ impl CurveFamily {
         tolerance: f64,
         reparams: &[Option<&CurveReparam>],
     ) -> Result<(Rule, QuadratureEstimate), CovarianceError> {
-        let p = self.curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
+        let p = self
+            .curves
+            .iter()
+            .map(BSplineCurve::degree)
+            .max()
+            .unwrap_or(1);
         let d = reparams
             .iter()
             .flatten()
@@ -450,20 +455,26 @@ impl CurveFamily {
             .max()
             .unwrap_or(1);
         let reparam = |i: usize| reparams.get(i).copied().flatten();
-        adaptive_rule(&self.breaks(reparams), p * d, self.dim, tolerance, |nodes| {
-            let at = CurveRule {
-                quadrature: Rule {
-                    nodes: nodes.to_vec(),
-                    weights: vec![0.0; nodes.len()],
-                },
-                estimate: None,
-                basis: None,
-            };
-            Ok((0..self.curves.len())
-                .into_par_iter()
-                .map(|i| self.sample(i, reparam(i), &at, Needs::default()).x)
-                .collect())
-        })
+        adaptive_rule(
+            &self.breaks(reparams),
+            p * d,
+            self.dim,
+            tolerance,
+            |nodes| {
+                let at = CurveRule {
+                    quadrature: Rule {
+                        nodes: nodes.to_vec(),
+                        weights: vec![0.0; nodes.len()],
+                    },
+                    estimate: None,
+                    basis: None,
+                };
+                Ok((0..self.curves.len())
+                    .into_par_iter()
+                    .map(|i| self.sample(i, reparam(i), &at, Needs::default()).x)
+                    .collect())
+            },
+        )
     }
 
     fn node_basis(&self, knots: &KnotVector, nodes: &[f64]) -> NodeBasis {

@@ -17,10 +17,10 @@ use crate::options::{
     default_gauss_points_ii, exact_gauss_points_i, CovarianceOptions, Formulation, Method,
     DEFAULT_MIDPOINT_POINTS,
 };
-use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
 use crate::{analytic, coefficient};
+use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::{
     common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,
     SurfaceReparam,

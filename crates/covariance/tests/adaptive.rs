@@ -49,7 +49,9 @@ fn near_stop(eps: f64, shapes: usize, seed: u64, refine: &[f64]) -> Vec<BSplineC
     offsets
         .iter()
         .map(|o| {
-            let pts: Vec<Vec<f64>> = (0..4).map(|k| vec![x[k] + o[k][0], y[k] + o[k][1]]).collect();
+            let pts: Vec<Vec<f64>> = (0..4)
+                .map(|k| vec![x[k] + o[k][0], y[k] + o[k][1]])
+                .collect();
             let c = BSplineCurve::try_new(knots.clone(), &pts).unwrap();
             if refine.is_empty() {
                 c
@@ -104,7 +106,9 @@ fn reference(
                     .collect();
                 for i in 0..ns {
                     for j in 0..ns {
-                        let dot: f64 = (0..dim).map(|q| (x[i][q] - mean[q]) * (x[j][q] - mean[q])).sum();
+                        let dot: f64 = (0..dim)
+                            .map(|q| (x[i][q] - mean[q]) * (x[j][q] - mean[q]))
+                            .sum();
                         c[i][j] += omega * dot;
                     }
                 }
@@ -153,7 +157,13 @@ fn a_mean_that_nearly_stops_is_integrated_to_the_tolerance() {
             .map(|k| {
                 let u = k as f64 / 2000.0;
                 let t: Vec<f64> = (0..2)
-                    .map(|q| curves.iter().map(|c| c.derivatives(u, 1)[1][q]).sum::<f64>() / 6.0)
+                    .map(|q| {
+                        curves
+                            .iter()
+                            .map(|c| c.derivatives(u, 1)[1][q])
+                            .sum::<f64>()
+                            / 6.0
+                    })
                     .collect();
                 t.iter().map(|x| x * x).sum::<f64>().sqrt()
             })
@@ -166,18 +176,31 @@ fn a_mean_that_nearly_stops_is_integrated_to_the_tolerance() {
         let fine = reference(&curves, &[], &breaks, Formulation::II, 4096, 24);
         let finer = reference(&curves, &[], &breaks, Formulation::II, 8192, 24);
         let m = faer::Mat::from_fn(6, 6, |i, j| finer[i][j]);
-        assert!(relative(&m, &fine) < 1e-13, "reference {}", relative(&m, &fine));
+        assert!(
+            relative(&m, &fine) < 1e-13,
+            "reference {}",
+            relative(&m, &fine)
+        );
 
-        let cov = curve_covariance(&pop, &options(Formulation::II, None, DEFAULT_TOLERANCE)).unwrap();
-        let estimate = cov.quadrature.expect("the error-controlled rule is the default");
+        let cov =
+            curve_covariance(&pop, &options(Formulation::II, None, DEFAULT_TOLERANCE)).unwrap();
+        let estimate = cov
+            .quadrature
+            .expect("the error-controlled rule is the default");
         let error = relative(&cov.matrix(Par::Seq), &fine);
         assert!(estimate.met(), "{estimate:?}");
         assert!(error <= DEFAULT_TOLERANCE, "error {error:e}, {estimate:?}");
-        assert!(error <= estimate.relative_error.max(1e-14), "error {error:e}, {estimate:?}");
+        assert!(
+            error <= estimate.relative_error.max(1e-14),
+            "error {error:e}, {estimate:?}"
+        );
         // The fixed count the rule replaces misses by far more than the tolerance.
         let fixed = curve_covariance(&pop, &options(Formulation::II, Some(12), 1e-10)).unwrap();
         let fixed_error = relative(&fixed.matrix(Par::Seq), &fine);
-        assert!(fixed_error > 1e3 * DEFAULT_TOLERANCE, "fixed {fixed_error:e}");
+        assert!(
+            fixed_error > 1e3 * DEFAULT_TOLERANCE,
+            "fixed {fixed_error:e}"
+        );
         // Formulation I is exact with the counts of Table 2 and stays so.
         let i = curve_covariance(&pop, &options(Formulation::I, None, 1e-10)).unwrap();
         assert!(i.quadrature.is_none());
@@ -197,14 +220,20 @@ fn tighter_tolerances_give_smaller_errors_and_a_missed_one_is_reported() {
         let e = cov.quadrature.unwrap();
         let error = relative(&cov.matrix(Par::Seq), &fine);
         assert!(e.met() && e.relative_error <= tol, "{tol:e}: {e:?}");
-        assert!(error <= e.relative_error.max(1e-14), "{tol:e}: error {error:e} {e:?}");
+        assert!(
+            error <= e.relative_error.max(1e-14),
+            "{tol:e}: error {error:e} {e:?}"
+        );
         assert!(e.relative_error <= last);
         last = e.relative_error;
     }
     // Rounding: 1e-17 cannot be met; the rule says so instead of looping.
     let cov = curve_covariance(&pop, &options(Formulation::II, None, 1e-17)).unwrap();
     let e = cov.quadrature.unwrap();
-    assert!(!e.met() && e.warning().unwrap().contains("not met"), "{e:?}");
+    assert!(
+        !e.met() && e.warning().unwrap().contains("not met"),
+        "{e:?}"
+    );
     assert!(relative(&cov.matrix(Par::Seq), &fine) < 1e-12);
 }
 
@@ -212,15 +241,19 @@ fn tighter_tolerances_give_smaller_errors_and_a_missed_one_is_reported() {
 fn reparameterized_curves_take_the_rule_on_inverse_mapped_spans() {
     let mut rng = Rng(5);
     let curves: Vec<BSplineCurve> = (0..4).map(|_| random_curve(&mut rng, 3, 7, 2)).collect();
-    let reparams: Vec<Option<CurveReparam>> =
-        (0..4).map(|i| (i > 0).then(|| random_reparam(&mut rng, 2, 5))).collect();
+    let reparams: Vec<Option<CurveReparam>> = (0..4)
+        .map(|i| (i > 0).then(|| random_reparam(&mut rng, 2, 5)))
+        .collect();
     let pop = CurvePopulation::try_new(curves.clone(), reparams.clone()).unwrap();
     let breaks = splinessm_covariance::curve_breaks(&pop);
     let fine = reference(&curves, &reparams, &breaks, Formulation::II, 256, 24);
     let cov = curve_covariance(&pop, &options(Formulation::II, None, 1e-10)).unwrap();
     let e = cov.quadrature.unwrap();
     let error = relative(&cov.matrix(Par::Seq), &fine);
-    assert!(e.met() && error <= 1e-10 && error <= e.relative_error.max(1e-14), "{error:e} {e:?}");
+    assert!(
+        e.met() && error <= 1e-10 && error <= e.relative_error.max(1e-14),
+        "{error:e} {e:?}"
+    );
 }
 
 #[test]
@@ -228,11 +261,14 @@ fn formulation_i_beyond_64_points_is_error_controlled() {
     // p d = 64 (degree 8 under reparameterizations of degree 8): Table 2 asks 65 points.
     let mut rng = Rng(9);
     let curves: Vec<BSplineCurve> = (0..3).map(|_| random_curve(&mut rng, 8, 10, 2)).collect();
-    let reparams: Vec<Option<CurveReparam>> =
-        (0..3).map(|_| Some(random_reparam(&mut rng, 8, 10))).collect();
+    let reparams: Vec<Option<CurveReparam>> = (0..3)
+        .map(|_| Some(random_reparam(&mut rng, 8, 10)))
+        .collect();
     let pop = CurvePopulation::try_new(curves.clone(), reparams.clone()).unwrap();
     let cov = curve_covariance(&pop, &options(Formulation::I, None, 1e-10)).unwrap();
-    let e = cov.quadrature.expect("beyond Table 2's 64 points the rule is error-controlled");
+    let e = cov
+        .quadrature
+        .expect("beyond Table 2's 64 points the rule is error-controlled");
     let breaks = splinessm_covariance::curve_breaks(&pop);
     let fine = reference(&curves, &reparams, &breaks, Formulation::I, 8, 64);
     let error = relative(&cov.matrix(Par::Seq), &fine);

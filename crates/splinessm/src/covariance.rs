@@ -6,8 +6,7 @@ use splinessm_covariance::{
     curve_covariance, point_covariance, surface_covariance, DEFAULT_MIDPOINT_POINTS,
 };
 pub use splinessm_covariance::{
-    Covariance, CovarianceOptions, Formulation, Method, Par, QuadratureEstimate,
-    DEFAULT_TOLERANCE,
+    Covariance, CovarianceOptions, Formulation, Method, Par, QuadratureEstimate, DEFAULT_TOLERANCE,
 };
 
 use crate::error::{Error, Result};
@@ -234,7 +233,11 @@ impl CovarianceSummary {
             quadrature_tolerance: cov.quadrature.map(|q| q.tolerance),
             quadrature_pieces: cov.quadrature.map(|q| q.pieces),
             quadrature_points_per_piece: cov.quadrature.map(|q| q.points_per_piece),
-            warnings: cov.quadrature.and_then(|q| q.warning()).into_iter().collect(),
+            warnings: cov
+                .quadrature
+                .and_then(|q| q.warning())
+                .into_iter()
+                .collect(),
             n_shapes: n,
             kind: population.kind().as_str().into(),
             dim: population.dim(),

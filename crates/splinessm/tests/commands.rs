@@ -97,7 +97,11 @@ fn covariance_json_holds_a_symmetric_matrix_its_norm_and_descending_eigenvalues(
         (vec!["--method", "gauss"], "gauss", json!(3)),
         // The error-controlled rule: pieces, not a count per span.
         (vec!["--formulation", "II"], "gauss", Value::Null),
-        (vec!["--formulation", "II", "--points", "10"], "gauss", json!(10)),
+        (
+            vec!["--formulation", "II", "--points", "10"],
+            "gauss",
+            json!(10),
+        ),
         (
             vec![
                 "--formulation",

@@ -29,7 +29,9 @@ fn the_worms_formulation_ii_converges_to_1e_9_of_lambda_1_by_default() {
         ..Default::default()
     };
     let cov = covariance(&pop, &ii).unwrap();
-    let estimate = cov.quadrature.expect("formulation II of curves is error-controlled");
+    let estimate = cov
+        .quadrature
+        .expect("formulation II of curves is error-controlled");
     assert!(estimate.met(), "{estimate:?}");
     let got = cov.spectrum(Par::Seq).unwrap().eigenvalues;
     // The reference: 4096 points on every span (64 pieces of 64 points).
@@ -38,7 +40,11 @@ fn the_worms_formulation_ii_converges_to_1e_9_of_lambda_1_by_default() {
         points: Some(4096),
         ..ii
     };
-    let reference = covariance(&pop, &fine).unwrap().spectrum(Par::Seq).unwrap().eigenvalues;
+    let reference = covariance(&pop, &fine)
+        .unwrap()
+        .spectrum(Par::Seq)
+        .unwrap()
+        .eigenvalues;
     let worst = (0..10)
         .map(|m| (got[m] - reference[m]).abs() / reference[0])
         .fold(0.0, f64::max);
@@ -49,13 +55,21 @@ fn the_worms_formulation_ii_converges_to_1e_9_of_lambda_1_by_default() {
         points: Some(10),
         ..ii
     };
-    let fixed = covariance(&pop, &fixed).unwrap().spectrum(Par::Seq).unwrap().eigenvalues;
+    let fixed = covariance(&pop, &fixed)
+        .unwrap()
+        .spectrum(Par::Seq)
+        .unwrap()
+        .eigenvalues;
     assert!((fixed[0] - reference[0]).abs() / reference[0] > 1e-6);
 }
 
 fn json(dir: &Path, args: &[&str]) -> (Value, String) {
     let out = splinessm(dir).args(args).output().unwrap();
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     (
         serde_json::from_slice(&out.stdout).unwrap(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -66,7 +80,10 @@ fn json(dir: &Path, args: &[&str]) -> (Value, String) {
 fn covariance_and_model_carry_the_estimate_and_the_tolerance() {
     let dir = tempfile::tempdir().unwrap();
     example(dir.path());
-    let (v, stderr) = json(dir.path(), &["covariance", "lb.json", "--formulation", "II", "--json"]);
+    let (v, stderr) = json(
+        dir.path(),
+        &["covariance", "lb.json", "--formulation", "II", "--json"],
+    );
     let e = v["quadrature_error_estimate"].as_f64().unwrap();
     assert!(e > 0.0 && e <= 1e-10, "{v}");
     assert_eq!(v["quadrature_tolerance"].as_f64(), Some(1e-10));
@@ -76,12 +93,23 @@ fn covariance_and_model_carry_the_estimate_and_the_tolerance() {
     // A looser tolerance is met with fewer pieces and a larger estimate.
     let (loose, _) = json(
         dir.path(),
-        &["covariance", "lb.json", "--formulation", "II", "--json", "--tolerance", "1e-4"],
+        &[
+            "covariance",
+            "lb.json",
+            "--formulation",
+            "II",
+            "--json",
+            "--tolerance",
+            "1e-4",
+        ],
     );
     assert!(loose["quadrature_error_estimate"].as_f64().unwrap() <= 1e-4);
     assert!(loose["quadrature_pieces"].as_u64() <= v["quadrature_pieces"].as_u64());
     // Formulation I keeps Table 2's exact count, a fixed count has no estimate.
-    let (i, _) = json(dir.path(), &["covariance", "lb.json", "--method", "gauss", "--json"]);
+    let (i, _) = json(
+        dir.path(),
+        &["covariance", "lb.json", "--method", "gauss", "--json"],
+    );
     assert_eq!(i["quadrature_error_estimate"], Value::Null);
     assert_eq!(i["points"], 3);
     let text = splinessm(dir.path())
@@ -89,7 +117,10 @@ fn covariance_and_model_carry_the_estimate_and_the_tolerance() {
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&text.stdout).into_owned();
-    assert!(text.contains("error-controlled") && text.contains("estimated relative error"), "{text}");
+    assert!(
+        text.contains("error-controlled") && text.contains("estimated relative error"),
+        "{text}"
+    );
     // The model file and its summary.
     let out = splinessm(dir.path())
         .args(["model", "lb.json", "--formulation", "II", "-o", "m.json"])
@@ -98,7 +129,8 @@ fn covariance_and_model_carry_the_estimate_and_the_tolerance() {
     assert!(out.status.success());
     let summary = String::from_utf8_lossy(&out.stdout);
     assert!(summary.contains("estimated relative error"), "{summary}");
-    let m: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
     assert!(m["quadrature_error_estimate"].as_f64().unwrap() <= 1e-10);
     assert_eq!(m["quadrature_tolerance"].as_f64(), Some(1e-10));
     // It reads back.
@@ -112,22 +144,49 @@ fn a_tolerance_that_cannot_be_met_is_a_warning_and_a_bad_one_is_refused() {
     example(dir.path());
     let (v, stderr) = json(
         dir.path(),
-        &["covariance", "lb.json", "--formulation", "II", "--json", "--tolerance", "1e-17"],
+        &[
+            "covariance",
+            "lb.json",
+            "--formulation",
+            "II",
+            "--json",
+            "--tolerance",
+            "1e-17",
+        ],
     );
     let warnings = v["warnings"].as_array().unwrap();
     assert_eq!(warnings.len(), 1, "{v}");
     assert!(warnings[0].as_str().unwrap().contains("not met"));
-    assert!(stderr.starts_with("warning: ") && stderr.contains("not met"), "{stderr}");
+    assert!(
+        stderr.starts_with("warning: ") && stderr.contains("not met"),
+        "{stderr}"
+    );
     for bad in ["0", "1", "-1e-3", "nan"] {
         refused(
             dir.path(),
-            &["covariance", "lb.json", "--formulation", "II", "--tolerance", bad],
+            &[
+                "covariance",
+                "lb.json",
+                "--formulation",
+                "II",
+                "--tolerance",
+                bad,
+            ],
             "--tolerance",
         );
     }
     refused(
         dir.path(),
-        &["model", "lb.json", "--formulation", "II", "--tolerance", "2", "-o", "m.json"],
+        &[
+            "model",
+            "lb.json",
+            "--formulation",
+            "II",
+            "--tolerance",
+            "2",
+            "-o",
+            "m.json",
+        ],
         "--tolerance",
     );
     assert!(!dir.path().join("m.json").exists());
@@ -137,14 +196,35 @@ fn a_tolerance_that_cannot_be_met_is_a_warning_and_a_bad_one_is_refused() {
 fn counts_above_64_points_are_composite_not_refused() {
     let dir = tempfile::tempdir().unwrap();
     example(dir.path());
-    let (a, _) = json(dir.path(), &["covariance", "lb.json", "--method", "gauss", "--points", "66", "--json"]);
+    let (a, _) = json(
+        dir.path(),
+        &[
+            "covariance",
+            "lb.json",
+            "--method",
+            "gauss",
+            "--points",
+            "66",
+            "--json",
+        ],
+    );
     let (b, _) = json(dir.path(), &["covariance", "lb.json", "--json"]);
-    let (fa, fb) = (a["frobenius"].as_f64().unwrap(), b["frobenius"].as_f64().unwrap());
+    let (fa, fb) = (
+        a["frobenius"].as_f64().unwrap(),
+        b["frobenius"].as_f64().unwrap(),
+    );
     assert!((fa - fb).abs() <= 1e-12 * fb, "{fa} {fb}");
     assert_eq!(a["points"], 66);
     refused(
         dir.path(),
-        &["covariance", "lb.json", "--method", "gauss", "--points", "5000"],
+        &[
+            "covariance",
+            "lb.json",
+            "--method",
+            "gauss",
+            "--points",
+            "5000",
+        ],
         "1 to 4096 points per span",
     );
 }
