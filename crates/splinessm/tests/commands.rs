@@ -85,7 +85,10 @@ fn covariance_summary_names_the_population_the_method_and_the_norm() {
         .args(["covariance", "lb.json", "--formulation", "II"])
         .assert()
         .success()
-        .stdout(predicate::str::contains("formulation II, gauss, 10 points"));
+        .stdout(
+            predicate::str::contains("formulation II, gauss\n")
+                .and(predicate::str::contains("quadrature   error-controlled")),
+        );
 }
 
 #[test]
