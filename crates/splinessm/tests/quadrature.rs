@@ -161,17 +161,15 @@ fn a_tolerance_that_cannot_be_met_is_a_warning_and_a_bad_one_is_refused() {
         stderr.starts_with("warning: ") && stderr.contains("not met"),
         "{stderr}"
     );
-    for bad in ["0", "1", "-1e-3", "nan"] {
+    for bad in [
+        "--tolerance=0",
+        "--tolerance=1",
+        "--tolerance=-1e-3",
+        "--tolerance=nan",
+    ] {
         refused(
             dir.path(),
-            &[
-                "covariance",
-                "lb.json",
-                "--formulation",
-                "II",
-                "--tolerance",
-                bad,
-            ],
+            &["covariance", "lb.json", "--formulation", "II", bad],
             "--tolerance",
         );
     }
