@@ -153,9 +153,14 @@ pub fn closed_covariance(
     if !reparameterized && !discrete {
         return crate::curve_covariance(&pop.open_forms()?, options);
     }
-    let Some(integration) =
-        integration_of(options.formulation, method, options.points, pop.degrees())
-    else {
+    let Some(integration) = integration_of(
+        options.formulation,
+        method,
+        options.points,
+        pop.degrees(),
+        options.tolerance,
+        false,
+    ) else {
         return Err(CovarianceError::Unsupported(
             "formulation I of reparameterized closed curves is computed by quadrature: use Method::Gauss (exact with the counts of Table 2) or Method::Midpoint".into(),
         ));
@@ -164,12 +169,13 @@ pub fn closed_covariance(
     let family = ClosedFamily::new(pop.curves.clone())?;
     let refs: Vec<Option<&ClosedReparam>> = pop.reparams.iter().map(Option::as_ref).collect();
     let weighting = Weighting::of(options.formulation, integration);
-    let features = sampled_features(&family, &refs, integration, weighting)?;
+    let (features, quadrature) = sampled_features(&family, &refs, integration, weighting)?;
     Ok(Covariance {
         features,
         formulation: options.formulation,
         method: Some(method),
-        points: Some(integration.points()),
+        points: integration.points(),
+        quadrature,
     })
 }
 
@@ -328,6 +334,13 @@ impl ShapeFamily for ClosedFamily {
         let quadrature = match integration {
             Integration::Midpoint(n) => midpoint_on_domain(n, (0.0, 1.0))?,
             Integration::Gauss(n) => gauss_on_breaks(&self.breaks(reparams), n)?,
+            Integration::Adaptive { .. } => {
+                return Err(CovarianceError::Unsupported(
+                    "closed curves have no error-controlled rule yet: give a Gauss count \
+                     (Table 2's is exact for formulation I) or use the mid-point rule"
+                        .into(),
+                ))
+            }
         };
         Ok(ClosedRule {
             quadrature,

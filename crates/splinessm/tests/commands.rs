@@ -85,7 +85,10 @@ fn covariance_summary_names_the_population_the_method_and_the_norm() {
         .args(["covariance", "lb.json", "--formulation", "II"])
         .assert()
         .success()
-        .stdout(predicate::str::contains("formulation II, gauss, 10 points"));
+        .stdout(
+            predicate::str::contains("formulation II, gauss\n")
+                .and(predicate::str::contains("quadrature   error-controlled")),
+        );
 }
 
 #[test]
@@ -95,7 +98,13 @@ fn covariance_json_holds_a_symmetric_matrix_its_norm_and_descending_eigenvalues(
     for (args, method, points) in [
         (vec![], "analytic", Value::Null),
         (vec!["--method", "gauss"], "gauss", json!(3)),
-        (vec!["--formulation", "II"], "gauss", json!(10)),
+        // The error-controlled rule: pieces, not a count per span.
+        (vec!["--formulation", "II"], "gauss", Value::Null),
+        (
+            vec!["--formulation", "II", "--points", "10"],
+            "gauss",
+            json!(10),
+        ),
         (
             vec![
                 "--formulation",

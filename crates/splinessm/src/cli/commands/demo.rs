@@ -50,6 +50,7 @@ pub fn run(args: Args) -> Result<()> {
             formulation,
             method: None,
             points: None,
+            tolerance: splinessm_covariance::DEFAULT_TOLERANCE,
             threads: None,
         };
         let options = compute.options(false)?;
