@@ -600,6 +600,14 @@ pub fn optimize(
                     "the optimization needs curves or surfaces: fit the points first".into(),
                 ))
             }
+            Population::Closed(_) => {
+                return Err(Error::Invalid(
+                    "the optimization of closed curves (a free start point per shape) is not \
+                     available: sample them with a common start point and build the model of the \
+                     points"
+                        .into(),
+                ))
+            }
             Population::Curves(shapes) => {
                 crate::population::check_samples(n, population)?;
                 let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
@@ -772,11 +780,11 @@ pub fn optimize(
         method: match curve_options.integration {
             Integration::Gauss(_) => "gauss",
             Integration::Midpoint(_) => "midpoint",
+            Integration::Adaptive { .. } => "gauss-adaptive",
         }
         .into(),
-        points: match curve_options.integration {
-            Integration::Gauss(k) | Integration::Midpoint(k) => k,
-        },
+        // The error-controlled rule has pieces, not a count per span: 0.
+        points: curve_options.integration.points().unwrap_or(0),
         reparam_degree: sizes.0,
         reparam_coefficients: sizes.1,
         lambda_cut,

@@ -135,6 +135,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let kind = match pop {
             Population::Curves(_) => "curves",
+            Population::Closed(_) => "closed curves",
             Population::Surfaces(_) => "surfaces",
             Population::Points(_) => "point sets",
         };
