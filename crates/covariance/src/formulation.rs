@@ -7,6 +7,7 @@ use faer::{Mat, Par};
 use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
+use crate::adaptive::QuadratureEstimate;
 use crate::error::CovarianceError;
 use crate::family::{
     curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration, Needs,
@@ -19,6 +20,7 @@ use crate::options::{
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
 use crate::{analytic, coefficient};
+use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::{
     common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,
     SurfaceReparam,
@@ -33,8 +35,12 @@ pub struct Covariance {
     pub formulation: Formulation,
     /// The method used (`None` for the discrete forms of point populations).
     pub method: Option<Method>,
-    /// Gauss points per span or mid-point points per direction actually used.
+    /// Gauss points per span or mid-point points per direction actually used (`None` for
+    /// the closed form and the error-controlled rule, whose pieces are in `quadrature`).
     pub points: Option<usize>,
+    /// What the error-controlled rule achieved ([`crate::adaptive`]; `None` for the other
+    /// methods).
+    pub quadrature: Option<QuadratureEstimate>,
 }
 
 impl Covariance {
@@ -192,11 +198,17 @@ fn curve_coefficient_road(
     integration: Integration,
     weighting: Weighting,
     par: Par,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let common = common_basis_curves(pop.curves())?;
     let dim = pop.dim();
     let knots = common[0].knots().clone();
-    let rule = curve_rule_of(pop.curves(), &[], integration)?;
+    let (rule, estimate) = match integration {
+        Integration::Adaptive { .. } => {
+            let rule = CurveFamily::new(pop.curves().to_vec())?.rule(integration, &[])?;
+            (rule.quadrature, rule.estimate)
+        }
+        _ => (curve_rule_of(pop.curves(), &[], integration)?, None),
+    };
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
     let size = size_of(&rows, dim);
@@ -219,12 +231,8 @@ fn curve_coefficient_road(
         }
     };
     let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
-    Ok(coefficient::features(
-        &rows,
-        dim,
-        &coefficient::factor(&m)?,
-        par,
-    ))
+    let features = coefficient::features(&rows, dim, &coefficient::factor(&m)?, par);
+    Ok((features, estimate))
 }
 
 /// Features of surfaces on one basis by a tensor rule, in coefficient space.
@@ -233,7 +241,7 @@ fn surface_coefficient_road(
     integration: Integration,
     weighting: Weighting,
     par: Par,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let common = common_basis_surfaces(pop.surfaces())?;
     let dim = pop.dim();
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
@@ -271,26 +279,23 @@ fn surface_coefficient_road(
         }
     };
     let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
-    Ok(coefficient::features(
-        &rows,
-        dim,
-        &coefficient::factor(&m)?,
-        par,
-    ))
+    let features = coefficient::features(&rows, dim, &coefficient::factor(&m)?, par);
+    Ok((features, None))
 }
 
 /// The features of the weighted Gram of the samples `S_i(R_i(u_g))` at the points of a
 /// family's rule (eq. 35-37): the forward covariance on the engine of [`crate::family`],
 /// the same rule, samples and weights as the optimizer's objectives.
-fn sampled_features<F: ShapeFamily>(
+pub(crate) fn sampled_features<F: ShapeFamily>(
     family: &F,
     reparams: &[Option<&F::Reparam>],
     integration: Integration,
     weighting: Weighting,
     extent: Extent,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let dim = family.dim();
     let rule = family.rule(integration, reparams)?;
+    let estimate = F::estimate(&rule);
     let needs = Needs {
         tangents: weighting == Weighting::Jacobian,
         gradient: false,
@@ -301,7 +306,7 @@ fn sampled_features<F: ShapeFamily>(
         .collect();
     let values: Vec<&[f64]> = jets.iter().map(F::values).collect();
     let w = family.rule_weights(&rule);
-    match weighting {
+    let features = match weighting {
         Weighting::Plain => plain(&values, dim, w),
         Weighting::Jacobian => {
             let tangents: Vec<&[f64]> = jets.iter().map(F::tangents).collect();
@@ -313,7 +318,8 @@ fn sampled_features<F: ShapeFamily>(
             let dw = family.discrete_weights(&mean_of_shapes(&values), &rule);
             weighted(&values, dim, dw.raw().to_vec(), extent)
         }
-    }
+    }?;
+    Ok((features, estimate))
 }
 
 /// The breakpoints that make every span one polynomial piece of every `S_i(R_i(u))`: the
@@ -368,37 +374,52 @@ trait Roads {
     fn degrees(&self) -> (usize, usize);
     /// Analytic formulation I (eq. 20, 22; eq. 44 under reparameterization).
     fn analytic(&self, par: Par) -> Result<Features, CovarianceError>;
+    /// Whether the family has the error-controlled rule ([`Integration::Adaptive`]).
+    const ADAPTIVE: bool;
     /// The rule folded into a weighted mass matrix (shapes without reparameterization).
     fn coefficient_road(
         &self,
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError>;
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError>;
     /// The weighted Gram of the samples at the rule's points, by the family.
     fn sample_road(
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError>;
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError>;
 }
 
 /// The [`Integration`] of a method with an optional count: Gauss by default with the
-/// exact count of Table 2 (formulation I) or [`default_gauss_points_ii`] (II), mid-point
-/// with [`DEFAULT_MIDPOINT_POINTS`]. `None` for the analytic method.
+/// exact count of Table 2 for formulation I while it is at most
+/// [`MAX_GAUSS_POINTS`], and otherwise (formulation II, or formulation I above 64 points)
+/// the error-controlled rule with `tolerance` where the family has it (`adaptive`: curves)
+/// or [`default_gauss_points_ii`] points; mid-point with [`DEFAULT_MIDPOINT_POINTS`]. A
+/// count fixes the rule. `None` for the analytic method.
 pub fn integration_of(
     formulation: Formulation,
     method: Method,
     points: Option<usize>,
     degrees: (usize, usize),
+    tolerance: f64,
+    adaptive: bool,
 ) -> Option<Integration> {
     let (p, d) = degrees;
     match method {
         Method::Analytic => None,
-        Method::Gauss => Some(Integration::Gauss(points.unwrap_or(match formulation {
-            Formulation::II => default_gauss_points_ii(p, d),
-            Formulation::I => exact_gauss_points_i(p, d),
-        }))),
+        Method::Gauss => Some(match points {
+            Some(n) => Integration::Gauss(n),
+            None => {
+                let exact = exact_gauss_points_i(p, d);
+                match formulation {
+                    Formulation::I if exact <= MAX_GAUSS_POINTS => Integration::Gauss(exact),
+                    _ if adaptive => Integration::Adaptive { tolerance },
+                    Formulation::I => Integration::Gauss(exact),
+                    Formulation::II => Integration::Gauss(default_gauss_points_ii(p, d)),
+                }
+            }
+        }),
         Method::Midpoint => Some(Integration::Midpoint(
             points.unwrap_or(DEFAULT_MIDPOINT_POINTS),
         )),
@@ -411,41 +432,50 @@ fn covariance<D: Roads>(
     options: &CovarianceOptions,
 ) -> Result<Covariance, CovarianceError> {
     let method = options.resolved_method();
-    let (features, points) =
-        match integration_of(options.formulation, method, options.points, pop.degrees()) {
-            None => {
-                analytic_refused(options.formulation)?;
-                (pop.analytic(options.par)?, None)
+    let integration = integration_of(
+        options.formulation,
+        method,
+        options.points,
+        pop.degrees(),
+        options.tolerance,
+        D::ADAPTIVE,
+    );
+    let (features, points, quadrature) = match integration {
+        None => {
+            analytic_refused(options.formulation)?;
+            (pop.analytic(options.par)?, None, None)
+        }
+        Some(integration) => {
+            integration.check()?;
+            let weighting = Weighting::of(options.formulation, integration);
+            if weighting == Weighting::Discrete && integration.points().is_some_and(|n| n < 2) {
+                return Err(CovarianceError::Unsupported(format!(
+                    "formulation II by the mid-point rule weights each point by the length \
+                     (area) of the mean shape around it, which needs at least 2 points per \
+                     direction, got {}",
+                    integration.points().unwrap_or(0)
+                )));
             }
-            Some(integration) => {
-                integration.check()?;
-                let weighting = Weighting::of(options.formulation, integration);
-                if weighting == Weighting::Discrete && integration.points() < 2 {
-                    return Err(CovarianceError::Unsupported(format!(
-                        "formulation II by the mid-point rule weights each point by the length \
-                         (area) of the mean shape around it, which needs at least 2 points per \
-                         direction, got {}",
-                        integration.points()
-                    )));
-                }
-                let features = if pop.is_reparameterized() {
-                    pop.sample_road(integration, weighting)?
-                } else {
-                    pop.coefficient_road(integration, weighting, options.par)?
-                };
-                (features, Some(integration.points()))
-            }
-        };
+            let (features, estimate) = if pop.is_reparameterized() {
+                pop.sample_road(integration, weighting)?
+            } else {
+                pop.coefficient_road(integration, weighting, options.par)?
+            };
+            (features, integration.points(), estimate)
+        }
+    };
     Ok(Covariance {
         features,
         formulation: options.formulation,
         method: Some(method),
         points,
+        quadrature,
     })
 }
 
 impl Roads for CurvePopulation {
     type Family = CurveFamily;
+    const ADAPTIVE: bool = true;
 
     fn is_reparameterized(&self) -> bool {
         CurvePopulation::is_reparameterized(self)
@@ -476,7 +506,7 @@ impl Roads for CurvePopulation {
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         curve_coefficient_road(self, integration, weighting, par)
     }
 
@@ -484,7 +514,7 @@ impl Roads for CurvePopulation {
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         let family = CurveFamily::new(self.curves().to_vec())?;
         sampled_features(
             &family,
@@ -498,6 +528,7 @@ impl Roads for CurvePopulation {
 
 impl Roads for SurfacePopulation {
     type Family = SurfaceFamily;
+    const ADAPTIVE: bool = false;
 
     fn is_reparameterized(&self) -> bool {
         SurfacePopulation::is_reparameterized(self)
@@ -534,7 +565,7 @@ impl Roads for SurfacePopulation {
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         surface_coefficient_road(self, integration, weighting, par)
     }
 
@@ -542,7 +573,7 @@ impl Roads for SurfacePopulation {
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         let family = SurfaceFamily::new(self.surfaces().to_vec())?;
         sampled_features(
             &family,
@@ -589,5 +620,6 @@ pub fn point_covariance(
         formulation,
         method: None,
         points: Some(np),
+        quadrature: None,
     })
 }
