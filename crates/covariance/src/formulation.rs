@@ -7,6 +7,7 @@ use faer::{Mat, Par};
 use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
+use crate::adaptive::QuadratureEstimate;
 use crate::error::CovarianceError;
 use crate::family::{
     curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration, Needs,
@@ -19,6 +20,7 @@ use crate::options::{
 use crate::population::{CurvePopulation, PointPopulation, SurfacePopulation};
 use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_grid};
 use crate::{analytic, coefficient};
+use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::{
     common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,
     SurfaceReparam,
@@ -33,8 +35,12 @@ pub struct Covariance {
     pub formulation: Formulation,
     /// The method used (`None` for the discrete forms of point populations).
     pub method: Option<Method>,
-    /// Gauss points per span or mid-point points per direction actually used.
+    /// Gauss points per span or mid-point points per direction actually used (`None` for
+    /// the closed form and the error-controlled rule, whose pieces are in `quadrature`).
     pub points: Option<usize>,
+    /// What the error-controlled rule achieved ([`crate::adaptive`]; `None` for the other
+    /// methods).
+    pub quadrature: Option<QuadratureEstimate>,
 }
 
 impl Covariance {
@@ -75,15 +81,88 @@ fn samples_matrix<R: AsRef<[f64]>>(values: &[R]) -> Mat<f64> {
     })
 }
 
+/// What the Jacobian of formulation II measures: the length of a curve (or polyline) or the
+/// area of a surface (or grid).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Extent {
+    /// Curves and polylines.
+    Length,
+    /// Surfaces and grids.
+    Area,
+}
+
+impl Extent {
+    fn name(self) -> &'static str {
+        match self {
+            Extent::Length => "length",
+            Extent::Area => "area",
+        }
+    }
+}
+
+/// The size of shapes given as flat points (`dim` numbers each, one array per shape): the
+/// RMS distance of all their points from the common centroid. Computed on points divided by
+/// their largest magnitude, so that neither 1e-200 nor 1e100 under- or overflows.
+pub(crate) fn size_of<R: AsRef<[f64]>>(shapes: &[R], dim: usize) -> f64 {
+    let top = shapes
+        .iter()
+        .flat_map(|s| s.as_ref().iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(top > 0.0 && top.is_finite()) {
+        return 0.0;
+    }
+    let count = shapes.iter().map(|s| s.as_ref().len() / dim).sum::<usize>() as f64;
+    let centroid: Vec<f64> = (0..dim)
+        .map(|c| {
+            shapes
+                .iter()
+                .flat_map(|s| s.as_ref().chunks(dim).map(move |p| p[c] / top))
+                .sum::<f64>()
+                / count
+        })
+        .collect();
+    let ms = shapes
+        .iter()
+        .flat_map(|s| s.as_ref().chunks(dim))
+        .map(|p| {
+            p.iter()
+                .zip(&centroid)
+                .map(|(x, m)| (x / top - m).powi(2))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / count;
+    ms.sqrt() * top
+}
+
+/// The smallest length (area) of the mean shape, relative to the shapes' size (squared),
+/// that formulation II takes: a mean built of shapes that cancel has a length of rounding,
+/// about `1e-16` of their size.
+const DEGENERATE_MEAN: f64 = 1e-9;
+
+/// Refuses a mean shape whose length or area `measure` is not positive, or is rounding
+/// relative to `size` ([`DEGENERATE_MEAN`]).
+pub(crate) fn check_mean(measure: f64, size: f64, extent: Extent) -> Result<(), CovarianceError> {
+    // 1e-9 s for a length, 1e-9 s^2 for an area.
+    let floor = DEGENERATE_MEAN * size * if extent == Extent::Area { size } else { 1.0 };
+    if measure.is_nan() || measure <= 0.0 || measure <= floor {
+        return Err(CovarianceError::DegenerateMean {
+            what: extent.name(),
+            measure,
+            size,
+        });
+    }
+    Ok(())
+}
+
 fn weighted<R: AsRef<[f64]>>(
     values: &[R],
     dim: usize,
     weights: Vec<f64>,
+    extent: Extent,
 ) -> Result<Features, CovarianceError> {
     let total: f64 = weights.iter().sum();
-    if total.is_nan() || total <= 0.0 {
-        return Err(CovarianceError::DegenerateMean(total));
-    }
+    check_mean(total, size_of(values, dim), extent)?;
     Ok(WeightedSamples::try_new(samples_matrix(values), dim, weights, total)?.features())
 }
 
@@ -104,12 +183,11 @@ fn analytic_refused(formulation: Formulation) -> Result<(), CovarianceError> {
     }
 }
 
-/// Normalizes weights by their sum, refusing a degenerate mean shape.
-fn normalized(mut w: Vec<f64>) -> Result<Vec<f64>, CovarianceError> {
+/// Normalizes weights by their sum, refusing a degenerate mean shape ([`check_mean`]) for
+/// shapes of `size`.
+fn normalized(mut w: Vec<f64>, size: f64, extent: Extent) -> Result<Vec<f64>, CovarianceError> {
     let total: f64 = w.iter().sum();
-    if total.is_nan() || total <= 0.0 {
-        return Err(CovarianceError::DegenerateMean(total));
-    }
+    check_mean(total, size, extent)?;
     w.iter_mut().for_each(|x| *x /= total);
     Ok(w)
 }
@@ -120,13 +198,20 @@ fn curve_coefficient_road(
     integration: Integration,
     weighting: Weighting,
     par: Par,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let common = common_basis_curves(pop.curves())?;
     let dim = pop.dim();
     let knots = common[0].knots().clone();
-    let rule = curve_rule_of(pop.curves(), &[], integration)?;
+    let (rule, estimate) = match integration {
+        Integration::Adaptive { .. } => {
+            let rule = CurveFamily::new(pop.curves().to_vec())?.rule(integration, &[])?;
+            (rule.quadrature, rule.estimate)
+        }
+        _ => (curve_rule_of(pop.curves(), &[], integration)?, None),
+    };
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
+    let size = size_of(&rows, dim);
     let weights = match weighting {
         Weighting::Plain => rule.weights.clone(),
         Weighting::Jacobian => normalized(
@@ -137,19 +222,17 @@ fn curve_coefficient_road(
                     w * crate::weights::curve_jacobian(&mean.derivatives(u, 1)[1], dim)[0]
                 })
                 .collect(),
+            size,
+            Extent::Length,
         )?,
         Weighting::Discrete => {
             let pts: Vec<f64> = rule.nodes.iter().flat_map(|&u| mean.point(u)).collect();
-            normalized(polyline_weights(&pts, dim))?
+            normalized(polyline_weights(&pts, dim), size, Extent::Length)?
         }
     };
     let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
-    Ok(coefficient::features(
-        &rows,
-        dim,
-        &coefficient::factor(&m),
-        par,
-    ))
+    let features = coefficient::features(&rows, dim, &coefficient::factor(&m)?, par);
+    Ok((features, estimate))
 }
 
 /// Features of surfaces on one basis by a tensor rule, in coefficient space.
@@ -158,7 +241,7 @@ fn surface_coefficient_road(
     integration: Integration,
     weighting: Weighting,
     par: Par,
-) -> Result<Features, CovarianceError> {
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let common = common_basis_surfaces(pop.surfaces())?;
     let dim = pop.dim();
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
@@ -167,6 +250,7 @@ fn surface_coefficient_road(
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean =
         BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, mean_of_shapes(&rows))?;
+    let size = size_of(&rows, dim);
     let base = rule.weights();
     let weights = match weighting {
         Weighting::Plain => base,
@@ -176,6 +260,8 @@ fn surface_coefficient_road(
                 .zip(&base)
                 .map(|(j, w)| w * j)
                 .collect(),
+            size,
+            Extent::Area,
         )?,
         Weighting::Discrete => {
             let mean = &mean;
@@ -185,29 +271,31 @@ fn surface_coefficient_road(
                 .iter()
                 .flat_map(|&u| rule.v.nodes.iter().flat_map(move |&v| mean.point(u, v)))
                 .collect();
-            normalized(grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()))?
+            normalized(
+                grid_area_weights(&pts, dim, rule.u.len(), rule.v.len()),
+                size,
+                Extent::Area,
+            )?
         }
     };
     let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
-    Ok(coefficient::features(
-        &rows,
-        dim,
-        &coefficient::factor(&m),
-        par,
-    ))
+    let features = coefficient::features(&rows, dim, &coefficient::factor(&m)?, par);
+    Ok((features, None))
 }
 
 /// The features of the weighted Gram of the samples `S_i(R_i(u_g))` at the points of a
 /// family's rule (eq. 35-37): the forward covariance on the engine of [`crate::family`],
 /// the same rule, samples and weights as the optimizer's objectives.
-fn sampled_features<F: ShapeFamily>(
+pub(crate) fn sampled_features<F: ShapeFamily>(
     family: &F,
     reparams: &[Option<&F::Reparam>],
     integration: Integration,
     weighting: Weighting,
-) -> Result<Features, CovarianceError> {
+    extent: Extent,
+) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
     let dim = family.dim();
     let rule = family.rule(integration, reparams)?;
+    let estimate = F::estimate(&rule);
     let needs = Needs {
         tangents: weighting == Weighting::Jacobian,
         gradient: false,
@@ -218,19 +306,20 @@ fn sampled_features<F: ShapeFamily>(
         .collect();
     let values: Vec<&[f64]> = jets.iter().map(F::values).collect();
     let w = family.rule_weights(&rule);
-    match weighting {
+    let features = match weighting {
         Weighting::Plain => plain(&values, dim, w),
         Weighting::Jacobian => {
             let tangents: Vec<&[f64]> = jets.iter().map(F::tangents).collect();
             let j = family.jacobian(&mean_of_shapes(&tangents));
             let w = w.iter().zip(&j).map(|(a, b)| a * b).collect();
-            weighted(&values, dim, w)
+            weighted(&values, dim, w, extent)
         }
         Weighting::Discrete => {
             let dw = family.discrete_weights(&mean_of_shapes(&values), &rule);
-            weighted(&values, dim, dw.raw().to_vec())
+            weighted(&values, dim, dw.raw().to_vec(), extent)
         }
-    }
+    }?;
+    Ok((features, estimate))
 }
 
 /// The breakpoints that make every span one polynomial piece of every `S_i(R_i(u))`: the
@@ -285,37 +374,52 @@ trait Roads {
     fn degrees(&self) -> (usize, usize);
     /// Analytic formulation I (eq. 20, 22; eq. 44 under reparameterization).
     fn analytic(&self, par: Par) -> Result<Features, CovarianceError>;
+    /// Whether the family has the error-controlled rule ([`Integration::Adaptive`]).
+    const ADAPTIVE: bool;
     /// The rule folded into a weighted mass matrix (shapes without reparameterization).
     fn coefficient_road(
         &self,
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError>;
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError>;
     /// The weighted Gram of the samples at the rule's points, by the family.
     fn sample_road(
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError>;
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError>;
 }
 
 /// The [`Integration`] of a method with an optional count: Gauss by default with the
-/// exact count of Table 2 (formulation I) or [`default_gauss_points_ii`] (II), mid-point
-/// with [`DEFAULT_MIDPOINT_POINTS`]. `None` for the analytic method.
+/// exact count of Table 2 for formulation I while it is at most
+/// [`MAX_GAUSS_POINTS`], and otherwise (formulation II, or formulation I above 64 points)
+/// the error-controlled rule with `tolerance` where the family has it (`adaptive`: curves)
+/// or [`default_gauss_points_ii`] points; mid-point with [`DEFAULT_MIDPOINT_POINTS`]. A
+/// count fixes the rule. `None` for the analytic method.
 pub fn integration_of(
     formulation: Formulation,
     method: Method,
     points: Option<usize>,
     degrees: (usize, usize),
+    tolerance: f64,
+    adaptive: bool,
 ) -> Option<Integration> {
     let (p, d) = degrees;
     match method {
         Method::Analytic => None,
-        Method::Gauss => Some(Integration::Gauss(points.unwrap_or(match formulation {
-            Formulation::II => default_gauss_points_ii(p, d),
-            Formulation::I => exact_gauss_points_i(p, d),
-        }))),
+        Method::Gauss => Some(match points {
+            Some(n) => Integration::Gauss(n),
+            None => {
+                let exact = exact_gauss_points_i(p, d);
+                match formulation {
+                    Formulation::I if exact <= MAX_GAUSS_POINTS => Integration::Gauss(exact),
+                    _ if adaptive => Integration::Adaptive { tolerance },
+                    Formulation::I => Integration::Gauss(exact),
+                    Formulation::II => Integration::Gauss(default_gauss_points_ii(p, d)),
+                }
+            }
+        }),
         Method::Midpoint => Some(Integration::Midpoint(
             points.unwrap_or(DEFAULT_MIDPOINT_POINTS),
         )),
@@ -328,33 +432,50 @@ fn covariance<D: Roads>(
     options: &CovarianceOptions,
 ) -> Result<Covariance, CovarianceError> {
     let method = options.resolved_method();
-    let (features, points) =
-        match integration_of(options.formulation, method, options.points, pop.degrees()) {
-            None => {
-                analytic_refused(options.formulation)?;
-                (pop.analytic(options.par)?, None)
+    let integration = integration_of(
+        options.formulation,
+        method,
+        options.points,
+        pop.degrees(),
+        options.tolerance,
+        D::ADAPTIVE,
+    );
+    let (features, points, quadrature) = match integration {
+        None => {
+            analytic_refused(options.formulation)?;
+            (pop.analytic(options.par)?, None, None)
+        }
+        Some(integration) => {
+            integration.check()?;
+            let weighting = Weighting::of(options.formulation, integration);
+            if weighting == Weighting::Discrete && integration.points().is_some_and(|n| n < 2) {
+                return Err(CovarianceError::Unsupported(format!(
+                    "formulation II by the mid-point rule weights each point by the length \
+                     (area) of the mean shape around it, which needs at least 2 points per \
+                     direction, got {}",
+                    integration.points().unwrap_or(0)
+                )));
             }
-            Some(integration) => {
-                integration.check()?;
-                let weighting = Weighting::of(options.formulation, integration);
-                let features = if pop.is_reparameterized() {
-                    pop.sample_road(integration, weighting)?
-                } else {
-                    pop.coefficient_road(integration, weighting, options.par)?
-                };
-                (features, Some(integration.points()))
-            }
-        };
+            let (features, estimate) = if pop.is_reparameterized() {
+                pop.sample_road(integration, weighting)?
+            } else {
+                pop.coefficient_road(integration, weighting, options.par)?
+            };
+            (features, integration.points(), estimate)
+        }
+    };
     Ok(Covariance {
         features,
         formulation: options.formulation,
         method: Some(method),
         points,
+        quadrature,
     })
 }
 
 impl Roads for CurvePopulation {
     type Family = CurveFamily;
+    const ADAPTIVE: bool = true;
 
     fn is_reparameterized(&self) -> bool {
         CurvePopulation::is_reparameterized(self)
@@ -385,7 +506,7 @@ impl Roads for CurvePopulation {
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         curve_coefficient_road(self, integration, weighting, par)
     }
 
@@ -393,19 +514,21 @@ impl Roads for CurvePopulation {
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         let family = CurveFamily::new(self.curves().to_vec())?;
         sampled_features(
             &family,
             &reparam_refs(self.reparams()),
             integration,
             weighting,
+            Extent::Length,
         )
     }
 }
 
 impl Roads for SurfacePopulation {
     type Family = SurfaceFamily;
+    const ADAPTIVE: bool = false;
 
     fn is_reparameterized(&self) -> bool {
         SurfacePopulation::is_reparameterized(self)
@@ -442,7 +565,7 @@ impl Roads for SurfacePopulation {
         integration: Integration,
         weighting: Weighting,
         par: Par,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         surface_coefficient_road(self, integration, weighting, par)
     }
 
@@ -450,13 +573,14 @@ impl Roads for SurfacePopulation {
         &self,
         integration: Integration,
         weighting: Weighting,
-    ) -> Result<Features, CovarianceError> {
+    ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
         let family = SurfaceFamily::new(self.surfaces().to_vec())?;
         sampled_features(
             &family,
             &reparam_refs(self.reparams()),
             integration,
             weighting,
+            Extent::Area,
         )
     }
 }
@@ -466,7 +590,8 @@ impl Roads for SurfacePopulation {
 /// (eq. 28-29) or area (eq. 30) around it on the mean shape.
 ///
 /// # Errors
-/// [`CovarianceError::DegenerateMean`] when the mean shape has zero length (II).
+/// [`CovarianceError::DegenerateMean`] when the mean shape has a length (area) of zero or of
+/// rounding relative to the shapes' size (II).
 pub fn point_covariance(
     pop: &PointPopulation,
     formulation: Formulation,
@@ -476,12 +601,18 @@ pub fn point_covariance(
     let features = match formulation {
         Formulation::I => plain(pop.shapes(), dim, vec![1.0 / np as f64; np])?,
         Formulation::II => {
+            if np < 2 {
+                return Err(CovarianceError::Unsupported(format!(
+                    "formulation II weights each landmark by the length of the mean shape \
+                     around it, which needs at least 2 landmarks per shape, got {np}"
+                )));
+            }
             let mean = mean_of_shapes(pop.shapes());
-            let w = match pop.grid() {
-                Some((nu, nv)) => grid_area_weights(&mean, dim, nu, nv),
-                None => polyline_weights(&mean, dim),
+            let (w, extent) = match pop.grid() {
+                Some((nu, nv)) => (grid_area_weights(&mean, dim, nu, nv), Extent::Area),
+                None => (polyline_weights(&mean, dim), Extent::Length),
             };
-            weighted(pop.shapes(), dim, w)?
+            weighted(pop.shapes(), dim, w, extent)?
         }
     };
     Ok(Covariance {
@@ -489,5 +620,6 @@ pub fn point_covariance(
         formulation,
         method: None,
         points: Some(np),
+        quadrature: None,
     })
 }

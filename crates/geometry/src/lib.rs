@@ -2,7 +2,8 @@
 //!
 //! The B-spline geometry kernel of splinessm (Li & Qian, *Covariance Matrix of A Shape
 //! Population: A Tale on Spline Setting*): validated clamped knot vectors and their basis
-//! functions, B-spline curves in any dimension and tensor-product surfaces, knot insertion
+//! functions, B-spline curves in any dimension (open and closed, on periodic knots) and
+//! tensor-product surfaces, knot insertion
 //! and refinement, degree elevation, Bezier extraction, the Bernstein algebra of the paper
 //! (eq. 18-19 and 40-41), and Gauss-Legendre and mid-point quadrature rules.
 //!
@@ -25,11 +26,14 @@
 pub mod bernstein;
 mod bezier;
 mod common;
+mod compose;
 mod curve;
 mod error;
 mod knot;
 pub mod limits;
 mod net;
+pub mod number;
+mod periodic;
 mod piecewise;
 pub mod quadrature;
 mod reparam;
@@ -37,9 +41,11 @@ mod surface;
 
 pub use bezier::{BezierCurve, BezierSurface};
 pub use common::{common_basis_curves, common_basis_surfaces};
+pub use compose::{compose_curve, compose_surface, composed_breaks, ComposeError};
 pub use curve::BSplineCurve;
 pub use error::{GeometryError, KnotError};
 pub use knot::KnotVector;
+pub use periodic::{ClosedCurve, ClosedReparam, PeriodicError, PeriodicKnots};
 pub use piecewise::Piecewise;
 pub use reparam::{CurveReparam, ReparamError, SurfaceReparam};
 pub use surface::{BSplineSurface, Direction};

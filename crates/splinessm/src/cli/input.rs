@@ -83,6 +83,28 @@ pub fn load_with(path: &Path, layout: &LayoutArgs) -> Result<Population> {
     Ok(splinessm::read_with(path, &layout.options()?)?)
 }
 
+/// Reads the population at `path` (a table in the layout of `layout`) for a computation on
+/// the whole population (covariance, model, alignment, quality, optimization): checked as
+/// well for point sets that do not correspond ([`splinessm::check_population`]), with the
+/// file named in the message.
+pub fn load_population(path: &Path, layout: &LayoutArgs) -> Result<Population> {
+    let population = load_with(path, layout)?;
+    if let Err(e) = splinessm::check_population(&population) {
+        bail!("{}: {e}", path.display());
+    }
+    Ok(population)
+}
+
+/// Reads the curves or surfaces at `path` for a computation on the whole population, checked
+/// as [`load_population`] checks.
+pub fn load_shapes(path: &Path) -> Result<Population> {
+    let population = load(path)?;
+    if let Err(e) = splinessm::check_population(&population) {
+        bail!("{}: {e}", path.display());
+    }
+    Ok(population)
+}
+
 /// Reads point data, refusing curves and surfaces.
 pub fn load_points(path: &Path, layout: &LayoutArgs) -> Result<Population> {
     let population = load_with(path, layout)?;

@@ -1,5 +1,8 @@
-//! `splinessm align`: generalized Procrustes alignment of the continuous shapes (rotation
-//! and translation, and scale with `--scale`), written as a population with the names kept.
+//! `splinessm align`: Procrustes alignment of the continuous shapes (rotation and
+//! translation, and scale with `--scale`) to their mean (generalized Procrustes, the
+//! default) or to the first shape (`--reference first`), written as a population with the
+//! names kept. Reparameterized shapes are aligned through their exact composition
+//! `S_i(R_i(u))` and keep their reparameterizations.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -7,6 +10,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use splinessm::{align_counted, AlignOptions, Format, MeshOptions};
 
+use crate::convert::ReferenceArg;
 use crate::input::{self, LayoutArgs};
 use crate::output::{format_of, OutputArgs};
 
@@ -18,9 +22,14 @@ pub struct Args {
     population: PathBuf,
     #[command(flatten)]
     layout: LayoutArgs,
-    /// Also scale the shapes (the mean is kept at size 1).
+    /// Also scale the shapes (the mean is kept at size 1; with --reference first, every
+    /// shape takes the first shape's size).
     #[arg(long)]
     scale: bool,
+    /// What the shapes are aligned to: `mean` (generalized Procrustes, iterated) or `first`
+    /// (every shape onto the first shape, once).
+    #[arg(long, value_enum, default_value = "mean")]
+    reference: ReferenceArg,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -29,14 +38,19 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let format = format_of(args.output.path(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
-    let pop = input::load_with(&args.population, &args.layout)?;
+    let pop = input::load_population(&args.population, &args.layout)?;
     let options = AlignOptions {
         scale: args.scale,
+        reference: args.reference.reference(),
         ..AlignOptions::default()
     };
     let (aligned, iterations) = align_counted(&pop, &options)?;
+    let how = match args.reference {
+        ReferenceArg::Mean => format!("to their mean in {iterations} Procrustes iterations"),
+        ReferenceArg::First => "to the first shape".into(),
+    };
     eprintln!(
-        "aligned {} {}s in {iterations} Procrustes iterations{}",
+        "aligned {} {}s {how}{}",
         aligned.len(),
         aligned.kind().as_str(),
         if args.scale { ", with scale" } else { "" }

@@ -56,6 +56,13 @@ pub struct Args {
     /// samples, seed, compactness, generalization, specificity) instead of a table.
     #[arg(long)]
     json: bool,
+    /// Align the continuous shapes first (Procrustes to their mean: translation and
+    /// rotation; reparameterized shapes through their composition S_i(R_i)).
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Also draw the three measures against the number of modes as an SVG here.
     #[arg(long, value_name = "QUALITY.svg")]
     plot: Option<PathBuf>,
@@ -104,7 +111,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
-    let pop = input::load_with(&args.population, &args.layout)?;
+    let pop = input::load_population(&args.population, &args.layout)?;
     if let (Some(n), false) = (args.landmarks, matches!(pop, Population::Points(_))) {
         if n == 0 {
             bail!("--landmarks must be at least 1");
@@ -119,6 +126,10 @@ pub fn run(args: Args) -> Result<()> {
             seed: args.seed,
             max_modes: args.modes,
         },
+        align: args.align.then_some(splinessm::AlignOptions {
+            scale: args.scale,
+            ..splinessm::AlignOptions::default()
+        }),
     };
     let q = evaluate(&pop, &options)?;
     // Both files are staged and moved into place together: a failure leaves neither.
@@ -133,6 +144,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let kind = match pop {
             Population::Curves(_) => "curves",
+            Population::Closed(_) => "closed curves",
             Population::Surfaces(_) => "surfaces",
             Population::Points(_) => "point sets",
         };

@@ -13,6 +13,10 @@
 //! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14),
 //!   `quality.svg` (the three measures against the number of modes, before and after);
 //! * with `--mesh vtk|vtp|ply`, `landmarks.EXT` and `optimized.EXT` for a 3-D viewer.
+//!
+//! `--warm-start` continues from the reparameterizations in the file, `--max-seconds`
+//! stops cleanly with the best result so far, and `--align` interleaves Procrustes
+//! alignment of the shapes `S_i(R_i)` with the optimization (docs/optimization.md).
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -20,7 +24,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use splinessm::{
-    optimize, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population, Record,
+    optimize, FigureStyle, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population,
+    Record,
 };
 
 use crate::convert::{FormulationArg, ThreadsArgs};
@@ -85,11 +90,28 @@ pub struct Args {
     reparam_degree: usize,
     /// lambda_cut of eq. 47a, a variance in the shapes' units squared. Default
     /// (0.002 s)^2, s the RMS radius of the mean shape (a noise of 0.2 % of its size).
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     lambda_cut: Option<f64>,
     /// Most iterations.
     #[arg(long, default_value_t = 3000, value_name = "K")]
     max_iterations: usize,
+    /// Continue from the reparameterizations the shapes already have (an earlier run's
+    /// optimized.json, on the same --reparam-degree and --reparam-coefficients) instead of
+    /// the identity.
+    #[arg(long)]
+    warm_start: bool,
+    /// Stop cleanly between two iterations after this many seconds, with the best result
+    /// so far (the summary and report.json say so).
+    #[arg(long, value_name = "S")]
+    max_seconds: Option<f64>,
+    /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
+    /// before the optimization and again every 25 iterations as the R_i change; the shapes
+    /// in optimized.json are the aligned ones.
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Output folder (created; refused if not empty, unless --force).
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     dir: PathBuf,
@@ -104,6 +126,9 @@ pub struct Args {
     /// this 3-D format.
     #[arg(long, value_enum, value_name = "FORMAT")]
     mesh: Option<MeshArg>,
+    /// In the 2-D figures, draw y growing downwards (image coordinates).
+    #[arg(long)]
+    flip_y: bool,
     #[command(flatten)]
     threads: ThreadsArgs,
 }
@@ -122,10 +147,15 @@ impl Args {
             reparam_degree: 2,
             lambda_cut: None,
             max_iterations: 3000,
+            warm_start: false,
+            max_seconds: None,
+            align: false,
+            scale: false,
             dir,
             force,
             quiet: false,
             mesh: None,
+            flip_y: false,
             threads: ThreadsArgs::default(),
         }
     }
@@ -149,6 +179,12 @@ impl Args {
             reparam_degree: self.reparam_degree,
             lambda_cut: self.lambda_cut,
             max_iterations: self.max_iterations,
+            warm_start: self.warm_start,
+            max_seconds: self.max_seconds,
+            align: self.align.then_some(splinessm::AlignOptions {
+                scale: self.scale,
+                ..splinessm::AlignOptions::default()
+            }),
         }
     }
 }
@@ -170,7 +206,7 @@ fn progress_bar(args: &Args) -> ProgressBar {
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     check_dir(&args.dir, args.force, "-o")?;
-    let pop = input::load(&args.population)?;
+    let pop = input::load_shapes(&args.population)?;
     if args.landmarks < 2 {
         bail!("--landmarks must be at least 2");
     }
@@ -179,11 +215,17 @@ pub fn run(args: Args) -> Result<()> {
     }
     let reparameterized = match &pop {
         Population::Curves(s) => s.iter().any(|s| s.reparam.is_some()),
+        Population::Closed(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Surfaces(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Points(_) => false,
     };
-    if reparameterized {
-        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
+    if reparameterized && !args.warm_start {
+        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity (--warm-start continues from them)");
+    }
+    if let Some(t) = args.max_seconds {
+        if !(t >= 0.0 && t.is_finite()) {
+            bail!("--max-seconds must be a number of seconds of at least 0, got {t}");
+        }
     }
     // Locked from here: a second run into the folder is refused before it does any work.
     let stage = StagedDir::new(&args.dir, args.force)?;
@@ -201,7 +243,10 @@ pub fn run(args: Args) -> Result<()> {
         Some(format) => result.write_meshes(stage.path(), format.into())?.join(", ") + ", ",
         None => String::new(),
     };
-    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result)?;
+        let style = FigureStyle {
+        flip_y: args.flip_y,
+    };
+    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result, &style)?;
     drop(stage.commit()?);
     print_summary(&args, &result, &meshes, landmark_plots)?;
     Ok(())
@@ -221,6 +266,22 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
         r.termination,
         r.wall_seconds
     )?;
+    if let Some(a) = &r.alignment {
+        writeln!(
+            out,
+            "aligned {} times (every {} iterations{}), the last alignment moved the shapes by {:.1e} of their size",
+            a.rounds,
+            a.iterations_per_round,
+            if a.scale { ", with scale" } else { "" },
+            a.motions.last().copied().unwrap_or(0.0)
+        )?;
+    }
+    if r.warm_start {
+        writeln!(
+            out,
+            "continued from the population's reparameterizations (warm start)"
+        )?;
+    }
     writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, {meshes}dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }
