@@ -21,7 +21,7 @@ use crate::banded::SymmetricBand;
 use crate::coefficient::{weighted_mass_curve, weighted_mass_surface};
 use crate::error::CovarianceError;
 use crate::family::{curve_rule_of, surface_rule_of, Integration, Weighting};
-use crate::formulation::{curve_rule_weights, surface_rule_weights};
+use crate::formulation::{curve_rule_weights, size_of, surface_rule_weights};
 use crate::options::{exact_gauss_points_i, Formulation, Method};
 use crate::weights::{grid_area_weights, polyline_weights};
 
@@ -138,7 +138,8 @@ pub fn curve_metric(
 ) -> Result<ModelMetric, CovarianceError> {
     let integration = integration(formulation, method, points, mean.degree())?;
     let rule = curve_rule_of(std::slice::from_ref(mean), &[], integration)?;
-    let weights = curve_rule_weights(mean, &rule, Weighting::of(formulation, integration))?;
+    let size = size_of(&[mean.control_flat()], mean.dim());
+    let weights = curve_rule_weights(mean, &rule, Weighting::of(formulation, integration), size)?;
     Ok(ModelMetric {
         dim: mean.dim(),
         kind: MetricKind::Band(weighted_mass_curve(mean.knots(), &rule.nodes, &weights)),
@@ -158,7 +159,9 @@ pub fn surface_metric(
     let (p, q) = mean.degree();
     let integration = integration(formulation, method, points, p.max(q))?;
     let rule = surface_rule_of(std::slice::from_ref(mean), std::iter::empty(), integration)?;
-    let weights = surface_rule_weights(mean, &rule, Weighting::of(formulation, integration))?;
+    let size = size_of(&[mean.control_flat()], mean.dim());
+    let weights =
+        surface_rule_weights(mean, &rule, Weighting::of(formulation, integration), size)?;
     Ok(ModelMetric {
         dim: mean.dim(),
         kind: MetricKind::Band(weighted_mass_surface(

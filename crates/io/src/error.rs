@@ -10,7 +10,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use splinessm_geometry::{GeometryError, KnotError, ReparamError};
+use splinessm_geometry::{GeometryError, KnotError, PeriodicError, ReparamError};
 use thiserror::Error;
 
 /// The kind of the shapes of a population: the `"type"` field of the file.
@@ -116,6 +116,9 @@ pub enum PopulationError {
     /// lists of different lengths as `.npy`, grids as `.csv`).
     #[error("{0}")]
     Format(String),
+    /// The file's extension names no format that can be written.
+    #[error(transparent)]
+    UnknownFormat(#[from] crate::format::FormatError),
     /// The file is not UTF-8 text (JSON must be).
     #[error("not UTF-8 text at line {line} column {column}: JSON files must be UTF-8")]
     Utf8 {
@@ -208,6 +211,21 @@ pub enum PopulationError {
         /// The first shape's type.
         expected: ShapeKind,
     },
+    /// A closed curve in a population of open ones, or an open one among closed ones.
+    #[error(
+        "{shape}: field \"closed\": the curve is {}, but {first} is {}: a population holds \
+         open curves or closed curves, not both",
+        if *closed { "closed" } else { "open" },
+        if *closed { "open" } else { "closed" }
+    )]
+    MixedClosed {
+        /// The first curve that differs.
+        shape: ShapeId,
+        /// Whether it is closed.
+        closed: bool,
+        /// The first shape of the population.
+        first: ShapeId,
+    },
     /// A shape lies in another dimension than the first shape.
     #[error(
         "{shape}: field {field:?}: points of dimension {found}, but {first} has dimension \
@@ -287,7 +305,7 @@ pub enum ShapeProblem {
     Knots(#[from] KnotError),
     /// Knots that are valid on their range but no longer after mapping onto `[0, 1]` (two
     /// knots merged by rounding).
-    #[error("mapping the knots from [{start}, {end}] onto [0, 1] breaks them: {source}")]
+    #[error("mapping the knots from [{shown_start}, {shown_end}] onto [0, 1] breaks them: {source}", shown_end = splinessm_geometry::number::Shown(*end), shown_start = splinessm_geometry::number::Shown(*start))]
     UnitDomain {
         /// First knot as given.
         start: f64,
@@ -299,7 +317,7 @@ pub enum ShapeProblem {
     },
     /// Knots on a range other than `[0, 1]` in a shape built in memory (files are mapped onto
     /// `[0, 1]` when read; see [`crate::unit_knots`]).
-    #[error("knots span [{start}, {end}], not [0, 1] (map them with splinessm_io::unit_knots)")]
+    #[error("knots span [{shown_start}, {shown_end}], not [0, 1] (map them with splinessm_io::unit_knots)", shown_end = splinessm_geometry::number::Shown(*end), shown_start = splinessm_geometry::number::Shown(*start))]
     NotUnitDomain {
         /// First knot.
         start: f64,
@@ -312,6 +330,10 @@ pub enum ShapeProblem {
     /// The reparameterization is invalid (eq. 32 for curves, 34 for surfaces).
     #[error(transparent)]
     Reparam(#[from] ReparamError),
+    /// The periodic knots, control points or reparameterization of a closed curve are
+    /// invalid.
+    #[error(transparent)]
+    Periodic(#[from] PeriodicError),
     /// An array that needs at least one entry is empty.
     #[error("{0}")]
     Empty(&'static str),
@@ -358,7 +380,7 @@ pub enum ShapeProblem {
     },
     /// A coordinate that is NaN or infinite (possible only in shapes built in memory: the
     /// reader refuses such numbers as [`PopulationError::NotFiniteNumber`]).
-    #[error("{at} is not a finite number ({value})")]
+    #[error("{at} is not a finite number ({shown_value})", shown_value = splinessm_geometry::number::Shown(*value))]
     NotFinite {
         /// Where, e.g. `points[3][1]`.
         at: String,
@@ -367,8 +389,9 @@ pub enum ShapeProblem {
     },
     /// A coordinate larger in magnitude than [`crate::MAX_COORDINATE`].
     #[error(
-        "{at} is {value:e}: coordinates must be at most {:e} in magnitude (larger ones overflow the products of the covariance)",
-        crate::MAX_COORDINATE
+        "{at} is {shown_value}: coordinates must be at most {:e} in magnitude (larger ones overflow the products of the covariance)",
+        crate::MAX_COORDINATE,
+        shown_value = splinessm_geometry::number::Shown(*value)
     )]
     TooLarge {
         /// Where, e.g. `control_points[3][1]`.

@@ -9,6 +9,7 @@ use splinessm_geometry::{
     BSplineCurve, BSplineSurface, CurveReparam, KnotError, KnotVector, SurfaceReparam,
 };
 
+use crate::closed::ClosedShape;
 use crate::error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 
 /// One curve of a population, with its optional reparameterization `R` (eq. 31).
@@ -201,6 +202,26 @@ fn check_points(points: &[Vec<f64>]) -> Result<(), ShapeProblem> {
     Ok(())
 }
 
+/// Refuses a control point coordinate beyond [`crate::MAX_COORDINATE`] in magnitude, as the
+/// reader does, so that nothing is written that cannot be read back; `nv` is the row length
+/// of a surface net (the position reads `control_points[i][j][c]`).
+fn check_magnitude(flat: &[f64], dim: usize, nv: Option<usize>) -> Result<(), ShapeProblem> {
+    match flat
+        .iter()
+        .position(|x| x.is_nan() || x.abs() > crate::MAX_COORDINATE)
+    {
+        None => Ok(()),
+        Some(k) => {
+            let (point, c) = (k / dim, k % dim);
+            let at = match nv {
+                Some(nv) => format!("control_points[{}][{}][{c}]", point / nv, point % nv),
+                None => format!("control_points[{point}][{c}]"),
+            };
+            Err(ShapeProblem::TooLarge { at, value: flat[k] })
+        }
+    }
+}
+
 /// The same knots mapped affinely onto `[0, 1]` ([`KnotVector::to_unit_domain`]), checked
 /// again: the basis functions are composed with the same affine map, so a shape keeps its
 /// geometry and only its parameter is rescaled.
@@ -234,6 +255,8 @@ pub fn unit_knots(knots: &KnotVector) -> Result<KnotVector, ShapeProblem> {
 pub enum Population {
     /// B-spline curves.
     Curves(Vec<CurveShape>),
+    /// Closed (periodic) B-spline curves: `"type": "curve"` with `"closed": true`.
+    Closed(Vec<ClosedShape>),
     /// B-spline surfaces.
     Surfaces(Vec<SurfaceShape>),
     /// Point sets.
@@ -244,7 +267,7 @@ impl Population {
     /// The type of its shapes.
     pub fn kind(&self) -> ShapeKind {
         match self {
-            Population::Curves(_) => ShapeKind::Curve,
+            Population::Curves(_) | Population::Closed(_) => ShapeKind::Curve,
             Population::Surfaces(_) => ShapeKind::Surface,
             Population::Points(_) => ShapeKind::Points,
         }
@@ -254,6 +277,7 @@ impl Population {
     pub fn len(&self) -> usize {
         match self {
             Population::Curves(s) => s.len(),
+            Population::Closed(s) => s.len(),
             Population::Surfaces(s) => s.len(),
             Population::Points(s) => s.len(),
         }
@@ -264,10 +288,16 @@ impl Population {
         self.len() == 0
     }
 
+    /// Whether the shapes are closed curves.
+    pub fn is_closed(&self) -> bool {
+        matches!(self, Population::Closed(_))
+    }
+
     /// The spatial dimension of the shapes (that of the first; 0 when there is none).
     pub fn dim(&self) -> usize {
         match self {
             Population::Curves(s) => s.first().map_or(0, CurveShape::dim),
+            Population::Closed(s) => s.first().map_or(0, ClosedShape::dim),
             Population::Surfaces(s) => s.first().map_or(0, SurfaceShape::dim),
             Population::Points(s) => s.first().map_or(0, PointShape::dim),
         }
@@ -277,6 +307,7 @@ impl Population {
     pub fn name(&self, index: usize) -> Option<&str> {
         match self {
             Population::Curves(s) => s.get(index)?.name.as_deref(),
+            Population::Closed(s) => s.get(index)?.name.as_deref(),
             Population::Surfaces(s) => s.get(index)?.name.as_deref(),
             Population::Points(s) => s.get(index)?.name.as_deref(),
         }
@@ -307,6 +338,14 @@ impl Population {
                         check_unit(r.knots()).map_err(|p| field(i, "reparam.knots", p))?;
                     }
                     dims.check(id(i), "control_points", s.dim())?;
+                    check_magnitude(s.curve.control_flat(), s.dim(), None)
+                        .map_err(|p| field(i, "control_points", p))?;
+                }
+            }
+            Population::Closed(shapes) => {
+                // Periodic knots are on [0, 1] by construction.
+                for (i, s) in shapes.iter().enumerate() {
+                    dims.check(id(i), "control_points", s.dim())?;
                 }
             }
             Population::Surfaces(shapes) => {
@@ -318,6 +357,9 @@ impl Population {
                         check_unit(r.knots_v()).map_err(|p| field(i, "reparam.knots[1]", p))?;
                     }
                     dims.check(id(i), "control_points", s.dim())?;
+                    let nv = s.surface.n_control().1;
+                    check_magnitude(s.surface.control_flat(), s.dim(), Some(nv))
+                        .map_err(|p| field(i, "control_points", p))?;
                 }
             }
             Population::Points(shapes) => {

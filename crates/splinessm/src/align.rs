@@ -1,21 +1,33 @@
 //! Generalized Procrustes alignment of a population, written out as a population.
 
-pub use splinessm_covariance::align::AlignOptions;
-use splinessm_covariance::model::{align_curves, align_points, align_surfaces};
+pub use splinessm_covariance::align::{AlignOptions, Reference, Similarity};
+use splinessm_covariance::model::{
+    align_curves, align_points, align_surfaces, curve_motions, surface_motions,
+};
+use splinessm_geometry::{BSplineCurve, BSplineSurface};
 
 use crate::error::{Error, Result};
 use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};
 
-/// The population after generalized Procrustes alignment (rotation and translation, and
-/// scale with `options.scale`), minimizing the integrated squared distance between the
-/// continuous shapes (the mass-matrix metric of their common basis; the plain landmark
-/// distance for points). Curves and surfaces come back on their common basis, with their
+/// The population after Procrustes alignment (rotation and translation, and scale with
+/// `options.scale`), minimizing the integrated squared distance between the continuous
+/// shapes (the mass-matrix metric of their common basis; the plain landmark distance for
+/// points). `options.reference` chooses generalized Procrustes to the iterated mean
+/// ([`Reference::Mean`], the default) or one fit of every shape onto the first
+/// ([`Reference::First`]). Curves and surfaces come back on their common basis, with their
 /// names; the first shape fixes the orientation (it is only translated, and scaled with
-/// `options.scale`), so aligning an aligned population leaves it as it is.
+/// `options.scale` and the mean as reference), so aligning an aligned population leaves
+/// it as it is.
+///
+/// Reparameterized shapes are aligned through their composition: the shapes
+/// `S_i(R_i(u))` are composed exactly into B-splines (eq. 38-41) and aligned as such, and
+/// each motion is applied to the control points of `S_i`, which moves `S_i(R_i(u))` by it
+/// (`R_i` acts on the parameter, the motion on the points). Such shapes come back on their
+/// own knots with their reparameterizations kept.
 ///
 /// # Errors
-/// [`Error::Invalid`] for reparameterized shapes (align their samples instead);
-/// [`Error::Covariance`] from the alignment.
+/// [`Error::Covariance`] from the composition (a surface whose `S_i(R_i)` is no
+/// tensor-product B-spline) or the alignment.
 ///
 /// ```
 /// use splinessm::{align, AlignOptions};
@@ -30,17 +42,124 @@ pub fn align(population: &Population, options: &AlignOptions) -> Result<Populati
 }
 
 /// [`align`] with the number of Procrustes iterations.
+///
+/// Coordinates far from 1 in magnitude (below `1e-50` or above `1e50`) are aligned on the
+/// population scaled by a power of two, which is exact, and scaled back: the squared
+/// distances of shapes of size 1e-200 underflow float64, and their alignment came back as
+/// zeros.
 pub fn align_counted(
     population: &Population,
     options: &AlignOptions,
 ) -> Result<(Population, usize)> {
+    crate::population::check(population)?;
+    let top = crate::population::largest_coordinate(population);
+    if top > 0.0 && !(1e-50..=1e50).contains(&top) {
+        let e = top.log2().round() as i32;
+        let down = scaled(population, 2f64.powi(-e))?;
+        let (aligned, iterations) = align_unscaled(&down, options)?;
+        return Ok((scaled(&aligned, 2f64.powi(e))?, iterations));
+    }
+    align_unscaled(population, options)
+}
+
+/// `population` with every coordinate multiplied by `factor` (a power of two: exact).
+fn scaled(population: &Population, factor: f64) -> Result<Population> {
+    let times = |src: &[f64], dst: &mut [f64]| {
+        dst.iter_mut().zip(src).for_each(|(d, s)| *d = s * factor);
+    };
+    Ok(match population {
+        Population::Curves(c) => Population::Curves(
+            c.iter()
+                .map(|s| {
+                    let curve = s.curve.map_control(s.curve.dim(), times)?;
+                    Ok(CurveShape::new(s.name.clone(), curve, s.reparam.clone())?)
+                })
+                .collect::<Result<_>>()?,
+        ),
+        Population::Surfaces(c) => Population::Surfaces(
+            c.iter()
+                .map(|s| {
+                    let f = &s.surface;
+                    let (nu, nv) = f.n_control();
+                    let control = f.control_flat().iter().map(|x| x * factor).collect();
+                    let surface = splinessm_geometry::BSplineSurface::from_flat(
+                        f.knots_u().clone(),
+                        f.knots_v().clone(),
+                        f.dim(),
+                        nu,
+                        nv,
+                        control,
+                    )?;
+                    Ok(SurfaceShape::new(
+                        s.name.clone(),
+                        surface,
+                        s.reparam.clone(),
+                    )?)
+                })
+                .collect::<Result<_>>()?,
+        ),
+        Population::Points(p) => Population::Points(
+            p.iter()
+                .map(|s| PointShape {
+                    name: s.name.clone(),
+                    points: s
+                        .points
+                        .iter()
+                        .map(|q| q.iter().map(|x| x * factor).collect())
+                        .collect(),
+                    grid: s.grid,
+                })
+                .collect(),
+        ),
+    })
+}
+
+/// [`align_counted`] without the scaling.
+fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Population, usize)> {
     let names = crate::population::names(population);
     let shapes = shapes(population)?;
     Ok(match shapes {
+        Shapes::Curves(p) if p.is_reparameterized() => {
+            let (motions, iterations) = curve_motions(&p, options)?;
+            let shapes = p
+                .curves()
+                .iter()
+                .zip(p.reparams())
+                .zip(motions.iter().zip(names))
+                .map(|((c, r), (m, name))| {
+                    let moved = BSplineCurve::from_flat(
+                        c.knots().clone(),
+                        c.dim(),
+                        m.apply(c.control_flat()),
+                    )?;
+                    Ok(CurveShape::new(name, moved, r.clone())?)
+                })
+                .collect::<Result<_>>()?;
+            (Population::Curves(shapes), iterations)
+        }
+        Shapes::Surfaces(p) if p.is_reparameterized() => {
+            let (motions, iterations) = surface_motions(&p, options)?;
+            let shapes = p
+                .surfaces()
+                .iter()
+                .zip(p.reparams())
+                .zip(motions.iter().zip(names))
+                .map(|((s, r), (m, name))| {
+                    let (nu, nv) = s.n_control();
+                    let moved = BSplineSurface::from_flat(
+                        s.knots_u().clone(),
+                        s.knots_v().clone(),
+                        s.dim(),
+                        nu,
+                        nv,
+                        m.apply(s.control_flat()),
+                    )?;
+                    Ok(SurfaceShape::new(name, moved, r.clone())?)
+                })
+                .collect::<Result<_>>()?;
+            (Population::Surfaces(shapes), iterations)
+        }
         Shapes::Curves(p) => {
-            if p.is_reparameterized() {
-                return Err(reparameterized());
-            }
             let (curves, iterations) = align_curves(p.curves().to_vec(), options)?;
             let shapes = curves
                 .into_iter()
@@ -49,10 +168,24 @@ pub fn align_counted(
                 .collect::<Result<_, _>>()?;
             (Population::Curves(shapes), iterations)
         }
-        Shapes::Surfaces(p) => {
+        Shapes::Closed(p) => {
             if p.is_reparameterized() {
                 return Err(reparameterized());
             }
+            let (curves, iterations) =
+                splinessm_covariance::align_closed(p.curves().to_vec(), options)?;
+            let shapes = curves
+                .into_iter()
+                .zip(names)
+                .map(|(curve, name)| crate::population::ClosedShape {
+                    name,
+                    curve,
+                    reparam: None,
+                })
+                .collect();
+            (Population::Closed(shapes), iterations)
+        }
+        Shapes::Surfaces(p) => {
             let (surfaces, iterations) = align_surfaces(p.surfaces().to_vec(), options)?;
             let shapes = surfaces
                 .into_iter()
@@ -77,10 +210,4 @@ pub fn align_counted(
             (Population::Points(shapes), iterations)
         }
     })
-}
-
-fn reparameterized() -> Error {
-    Error::Invalid(
-        "alignment of reparameterized shapes is not supported: align their samples".into(),
-    )
 }

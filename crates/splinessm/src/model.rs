@@ -15,13 +15,17 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use splinessm_covariance::closed_model;
 pub use splinessm_covariance::model::ModelOptions;
 use splinessm_covariance::model::{curve_model, point_model, surface_model, ModelGeometry};
-use splinessm_geometry::{BSplineCurve, BSplineSurface};
+use splinessm_geometry::number::Shown;
+use splinessm_geometry::{BSplineCurve, BSplineSurface, ClosedCurve};
 
 use crate::covariance::{check_options, formulation_name, method_name};
 use crate::error::{Error, Result};
-use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};
+use crate::population::{
+    shapes, ClosedShape, CurveShape, PointShape, Population, Shapes, SurfaceShape,
+};
 
 /// What the synthesis rule of a model file says, in words.
 const SYNTHESIS: &str = "shape = mean + sum_m b_m sqrt(eigenvalues[m]) modes[m] (control points); b_m in standard deviations";
@@ -33,8 +37,19 @@ pub struct Provenance {
     pub formulation: String,
     /// `analytic`, `gauss`, `midpoint`, or `discrete` for point populations.
     pub method: String,
-    /// Gauss points per span, mid-points per direction, or landmarks.
+    /// Gauss points per span, mid-points per direction, or landmarks (`null` for the
+    /// closed form and the error-controlled rule).
     pub points: Option<usize>,
+    /// The error-controlled rule's estimate of the relative error of the covariance
+    /// (Frobenius norm, a conservative bound); `null` for the other methods.
+    #[serde(default)]
+    pub quadrature_error_estimate: Option<f64>,
+    /// The tolerance the error-controlled rule was asked for (`null` without it).
+    #[serde(default)]
+    pub quadrature_tolerance: Option<f64>,
+    /// What the reader should know about the numbers (a tolerance that was not met).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Shapes the model was built from.
     pub n_shapes: usize,
     /// Whether the shapes were aligned first (generalized Procrustes).
@@ -82,9 +97,11 @@ impl ShapeModel {
     /// [`Error::Covariance`] as [`crate::covariance`], and for reparameterized shapes.
     pub fn fit(population: &Population, options: &ModelOptions) -> Result<Self> {
         let shapes = shapes(population)?;
+        crate::population::check_range(population)?;
         check_options(&shapes, &options.covariance)?;
         let inner = match &shapes {
             Shapes::Curves(p) => curve_model(p, options)?,
+            Shapes::Closed(p) => closed_model(p, options)?,
             Shapes::Surfaces(p) => surface_model(p, options)?,
             Shapes::Points(p) => point_model(p, options)?,
         };
@@ -93,6 +110,14 @@ impl ShapeModel {
                 formulation: formulation_name(inner.covariance.formulation).into(),
                 method: method_name(inner.covariance.method).into(),
                 points: inner.covariance.points,
+                quadrature_error_estimate: inner.covariance.quadrature.map(|q| q.relative_error),
+                quadrature_tolerance: inner.covariance.quadrature.map(|q| q.tolerance),
+                warnings: inner
+                    .covariance
+                    .quadrature
+                    .and_then(|q| q.warning())
+                    .into_iter()
+                    .collect(),
                 n_shapes: inner.covariance.n_shapes(),
                 aligned: inner.align_iterations.is_some(),
                 align_iterations: inner.align_iterations,
@@ -109,7 +134,14 @@ impl ShapeModel {
     /// variance of the first modes (at most 8), per mode and cumulative.
     pub fn summary(&self) -> String {
         let p = &self.provenance;
-        let points = p.points.map_or(String::new(), |n| format!(", {n} points"));
+        let points = match (p.points, p.quadrature_error_estimate) {
+            (Some(n), _) => format!(", {n} points"),
+            (None, Some(e)) => format!(
+                ", error-controlled to {:.1e}: estimated relative error {e:.2e}",
+                p.quadrature_tolerance.unwrap_or(f64::NAN)
+            ),
+            (None, None) => String::new(),
+        };
         let aligned = match p.align_iterations {
             Some(k) => format!(", aligned in {k} Procrustes iterations"),
             None => String::new(),
@@ -121,6 +153,9 @@ impl ShapeModel {
             p.method,
             self.n_modes()
         );
+        for w in &p.warnings {
+            out.push_str(&format!("warning: {w}\n"));
+        }
         let mut cumulative = 0.0;
         for (m, e) in self
             .explained_variance
@@ -192,6 +227,7 @@ impl ShapeModel {
         if parts.is_empty() {
             return Ok(match &self.geometry {
                 ModelGeometry::Curves { .. } => Population::Curves(Vec::new()),
+                ModelGeometry::Closed { .. } => Population::Closed(Vec::new()),
                 ModelGeometry::Surfaces { .. } => Population::Surfaces(Vec::new()),
                 ModelGeometry::Points { .. } => Population::Points(Vec::new()),
             });
@@ -203,10 +239,15 @@ impl ShapeModel {
     /// `mean`, `mean+2sd-mode-1`, `mean-2sd-mode-1`, ...
     ///
     /// # Errors
-    /// [`Error::Invalid`] for a `k` that is not finite.
+    /// [`Error::Invalid`] for a `k` that is not finite, or so large that a shape leaves the
+    /// coordinates a population file holds (at most [`splinessm_io::MAX_COORDINATE`] in
+    /// magnitude): what cannot be read back is not made.
     pub fn variations(&self, k: f64, n_modes: usize) -> Result<Population> {
         if !k.is_finite() {
-            return Err(Error::Invalid(format!("k = {k} is not a finite number")));
+            return Err(Error::Invalid(format!(
+                "k = {} is not a finite number",
+                Shown(k)
+            )));
         }
         let mut parts = vec![self.mean()?];
         for m in 0..n_modes.min(self.n_modes()) {
@@ -216,10 +257,21 @@ impl ShapeModel {
                 let label = format!(
                     "mean{}{}sd-mode-{}",
                     if sign > 0.0 { "+" } else { "-" },
-                    k,
+                    Shown(k),
                     m + 1
                 );
-                parts.push(self.shape_of(&label, self.synthesize_flat(&b))?);
+                let flat = self.synthesize_flat(&b);
+                let max = splinessm_io::MAX_COORDINATE;
+                if let Some(x) = flat.iter().find(|x| x.is_nan() || x.abs() > max) {
+                    return Err(Error::Invalid(format!(
+                        "k = {}: the variation {label} has a coordinate of {}, beyond the {} a \
+                         population file holds; choose a smaller k",
+                        Shown(k),
+                        Shown(*x),
+                        Shown(max)
+                    )));
+                }
+                parts.push(self.shape_of(&label, flat)?);
             }
         }
         Ok(merge(parts))
@@ -238,6 +290,12 @@ impl ShapeModel {
                 BSplineCurve::from_flat(mean.knots().clone(), mean.dim(), flat)?,
                 None,
             )?]),
+            ModelGeometry::Closed { mean, .. } => Population::Closed(vec![ClosedShape {
+                name,
+                curve: ClosedCurve::from_flat(mean.knots().clone(), mean.dim(), flat)
+                    .map_err(|e| Error::Invalid(format!("closed curve: {e}")))?,
+                reparam: None,
+            }]),
             ModelGeometry::Surfaces { mean, .. } => {
                 let (nu, nv) = mean.n_control();
                 let s = BSplineSurface::from_flat(
@@ -307,7 +365,10 @@ impl ShapeModel {
         } else {
             None
         };
-        if modes.as_ref().is_some_and(|m| m.kind() != mean.kind()) {
+        if modes
+            .as_ref()
+            .is_some_and(|m| m.kind() != mean.kind() || m.is_closed() != mean.is_closed())
+        {
             return Err(Error::ModelFile(
                 "the modes are not of the mean's kind".into(),
             ));
@@ -387,6 +448,22 @@ impl ShapeModel {
                     ));
                 }
                 ModelGeometry::Curves { mean, modes }
+            }
+            (Population::Closed(mut m), modes) => {
+                let mean = m.remove(0).curve;
+                let modes: Vec<ClosedCurve> = match modes {
+                    Some(Population::Closed(v)) => v.into_iter().map(|s| s.curve).collect(),
+                    _ => Vec::new(),
+                };
+                if modes
+                    .iter()
+                    .any(|c| c.knots() != mean.knots() || c.dim() != mean.dim())
+                {
+                    return Err(Error::ModelFile(
+                        "every mode must be on the mean's knots, in its dimension".into(),
+                    ));
+                }
+                ModelGeometry::Closed { mean, modes }
             }
             (Population::Surfaces(mut m), modes) => {
                 let mean = m.remove(0).surface;
@@ -519,6 +596,7 @@ pub(crate) fn merge(parts: Vec<Population>) -> Population {
     for p in it {
         match (&mut first, p) {
             (Population::Curves(a), Population::Curves(b)) => a.extend(b),
+            (Population::Closed(a), Population::Closed(b)) => a.extend(b),
             (Population::Surfaces(a), Population::Surfaces(b)) => a.extend(b),
             (Population::Points(a), Population::Points(b)) => a.extend(b),
             _ => unreachable!("one model has one kind"),

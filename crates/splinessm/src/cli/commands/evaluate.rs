@@ -17,13 +17,13 @@ use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use serde_json::json;
 use splinessm::{
-    evaluate, EvaluateOptions, Measure, Population, QualityOptions, Weighting, DEFAULT_SAMPLES,
-    DEFAULT_SEED,
+    evaluate, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting,
+    DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 
 use crate::convert::ThreadsArgs;
-use crate::input;
-use crate::output::{distinct_outputs, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, OutputArgs, Staged};
 
 /// Arguments of `splinessm evaluate`.
 #[derive(clap::Args, Debug)]
@@ -31,8 +31,10 @@ pub struct Args {
     /// Population file (curves, surfaces or points).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     /// N: landmarks per curve, or an N x N grid per surface, at the mid-points
-    /// u_j = (j + 1/2)/N through each shape's reparameterization [default: 64]. Not for
+    /// u_j = (j + 1/2)/N through each shape's reparameterization (default 64). Not for
     /// a points population, whose own landmarks are used.
     #[arg(long, value_name = "N")]
     landmarks: Option<usize>,
@@ -47,13 +49,20 @@ pub struct Args {
     /// area, eq. 30, for surfaces), as formulation II.
     #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
     weights: WeightsArg,
-    /// Evaluate M = 1 .. min(nS - 1, this) modes [default: all nS - 1].
+    /// Evaluate M = 1 .. min(nS - 1, this) modes (default: all nS - 1).
     #[arg(long, value_name = "M")]
     modes: Option<usize>,
     /// Print one JSON object (population, kind, n_shapes, dim, landmarks, grid, weights,
     /// samples, seed, compactness, generalization, specificity) instead of a table.
     #[arg(long)]
     json: bool,
+    /// Align the continuous shapes first (Procrustes to their mean: translation and
+    /// rotation; reparameterized shapes through their composition S_i(R_i)).
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Also draw the three measures against the number of modes as an SVG here.
     #[arg(long, value_name = "QUALITY.svg")]
     plot: Option<PathBuf>,
@@ -86,6 +95,13 @@ impl WeightsArg {
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     distinct_outputs(&[("-o", args.output.path()), ("--plot", args.plot.as_deref())])?;
+    // -o writes the table (.txt) or the JSON object (.json), by its extension.
+    let default = if args.json { Format::Json } else { Format::Txt };
+    let format = format_of(args.output.path(), &[Format::Txt, Format::Json], default)?;
+    if args.json && format != Format::Json {
+        bail!("--json writes JSON, but -o names a {format} file (name it .json)");
+    }
+    let json = format == Format::Json;
     let output = args.output.open()?;
     let plot = match &args.plot {
         Some(p) if p.as_os_str() == "-" => {
@@ -95,7 +111,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population, &args.layout)?;
     if let (Some(n), false) = (args.landmarks, matches!(pop, Population::Points(_))) {
         if n == 0 {
             bail!("--landmarks must be at least 1");
@@ -110,12 +126,16 @@ pub fn run(args: Args) -> Result<()> {
             seed: args.seed,
             max_modes: args.modes,
         },
+        align: args.align.then_some(splinessm::AlignOptions {
+            scale: args.scale,
+            ..splinessm::AlignOptions::default()
+        }),
     };
     let q = evaluate(&pop, &options)?;
     // Both files are staged and moved into place together: a failure leaves neither.
     let mut staged = Staged::new();
     staged.write(&output, |out: &mut dyn Write| {
-        if args.json {
+        if json {
             let mut value = serde_json::to_value(&q)?;
             value["population"] = json!(args.population.display().to_string());
             serde_json::to_writer(&mut *out, &value)?;
@@ -124,6 +144,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let kind = match pop {
             Population::Curves(_) => "curves",
+            Population::Closed(_) => "closed curves",
             Population::Surfaces(_) => "surfaces",
             Population::Points(_) => "point sets",
         };

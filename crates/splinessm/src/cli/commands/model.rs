@@ -2,17 +2,17 @@
 //! explained variance, the mean shape and every mode as B-splines, after an optional
 //! continuous Procrustes alignment. `--variations FILE` also writes the mean and
 //! `mean +- k sqrt(lambda_m) phi_m` of the first modes as a population file, and `--plot
-//! FILE.svg` draws the spectrum and, for 2-D shapes, those modes.
+//! FILE.svg` draws the spectrum and those modes.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use splinessm::{AlignOptions, ModelOptions, Population, ShapeModel};
+use splinessm::{AlignOptions, FigureStyle, Format, MeshOptions, ModelOptions, Population, ShapeModel};
 
 use crate::convert::ComputeArgs;
-use crate::input;
-use crate::output::{distinct_outputs, Output, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, Output, OutputArgs, Staged};
 
 /// Arguments of `splinessm model`.
 #[derive(clap::Args, Debug)]
@@ -20,6 +20,8 @@ pub struct Args {
     /// Population file (curves, surfaces or points).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     #[command(flatten)]
     compute: ComputeArgs,
     /// Align the shapes first (generalized Procrustes: translation and rotation,
@@ -33,19 +35,31 @@ pub struct Args {
     #[arg(long, value_name = "M")]
     modes: Option<usize>,
     /// Also write mean and mean +- k sqrt(lambda_m) phi_m of the first modes (see
-    /// --variation-modes) as a population file here.
-    #[arg(long, value_name = "POP.json")]
+    /// --variation-modes) here, by the extension: a population file (.json), or 3-D
+    /// geometry for a viewer (.vtk, .vtp, .ply: curves as polylines, surfaces as meshes);
+    /// .npy and .csv for models of point sets.
+    #[arg(long, value_name = "VAR.json")]
     variations: Option<PathBuf>,
     /// k of --variations, in standard deviations.
-    #[arg(long, default_value_t = 2.0, value_name = "K")]
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        value_name = "K",
+        allow_negative_numbers = true
+    )]
     k: f64,
     /// How many modes --variations writes (and --plot draws).
     #[arg(long, default_value_t = 3, value_name = "M")]
     variation_modes: usize,
     /// Also draw the model as an SVG here: the explained variance per mode and cumulative,
-    /// and, for 2-D curves and point sets, the first modes as mean and mean +- k sd.
+    /// and the first modes as mean and mean +- k sd (2-D shapes in the plane, 3-D curves,
+    /// surfaces and point sets in 3-D).
     #[arg(long, value_name = "MODEL.svg")]
     plot: Option<PathBuf>,
+    /// In --plot, draw y growing downwards (image coordinates, as outlines traced on
+    /// pictures are given).
+    #[arg(long)]
+    flip_y: bool,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -71,19 +85,21 @@ pub fn write_model(model: &ShapeModel, staged: &mut Staged, out: &Output) -> Res
     staged.write(out, |w: &mut dyn Write| Ok(model.write_to(w)?))
 }
 
-/// Stages mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes as a
-/// population file.
+/// Stages mean and `mean +- k sqrt(lambda_m) phi_m` of the first `n_modes` modes in
+/// `format`.
 pub fn write_variations(
     model: &ShapeModel,
     k: f64,
     n_modes: usize,
     staged: &mut Staged,
     out: &Output,
+    format: Format,
 ) -> Result<()> {
     let variations = model.variations(k, n_modes)?;
+    let mesh = MeshOptions::default();
     staged
         .write(out, |w: &mut dyn Write| {
-            Ok(splinessm_io::write_population_to(w, &variations)?)
+            Ok(splinessm::write_to(&variations, w, format, &mesh)?)
         })
         .context("writing the variations")
 }
@@ -92,17 +108,16 @@ pub fn write_variations(
 /// naming the plot `shown` (where `path` is a staged file for it).
 pub fn write_plot(
     model: &ShapeModel,
-    k: f64,
-    n_modes: usize,
+    (k, n_modes): (f64, usize),
     title: &str,
-    path: &Path,
-    shown: &Path,
+    (path, shown): (&Path, &Path),
+    style: &FigureStyle,
 ) -> Result<()> {
-    let drawn = splinessm::model_figure(model, k, n_modes, title, path)
+    let drawn = splinessm::model_figure(model, k, n_modes, title, path, style)
         .context("writing the model plot")?;
     if !drawn {
         eprintln!(
-            "note: {} shows the spectrum only: modes are drawn for 2-D curves and 2-D point sets",
+            "note: {} shows the spectrum only: modes are drawn for shapes in 2-D and 3-D",
             shown.display()
         );
     }
@@ -116,6 +131,9 @@ pub fn run(args: Args) -> Result<()> {
         ("--variations", args.variations.as_deref()),
         ("--plot", args.plot.as_deref()),
     ])?;
+    // The model file is JSON; the variations are written by their extension.
+    format_of(args.output.path(), &[Format::Json], Format::Json)?;
+    let variations_format = format_of(args.variations.as_deref(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
     let variations = match &args.variations {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
@@ -132,7 +150,23 @@ pub fn run(args: Args) -> Result<()> {
     if !args.k.is_finite() {
         bail!("--k must be a finite number");
     }
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population, &args.layout)?;
+    if variations.is_some()
+        && !matches!(pop, Population::Points(_))
+        && !Format::SHAPES.contains(&variations_format)
+    {
+        bail!(
+            "--variations {}: the variations of a model of {}s are {}s, written as {} (.npy \
+             and .csv hold point data)",
+            args.variations
+                .as_deref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            pop.kind(),
+            pop.kind(),
+            splinessm::layers::io::list_formats(Format::SHAPES)
+        );
+    }
     let align = args.align.then_some(AlignOptions {
         scale: args.scale,
         ..AlignOptions::default()
@@ -142,7 +176,14 @@ pub fn run(args: Args) -> Result<()> {
     let mut staged = Staged::new();
     write_model(&model, &mut staged, &output)?;
     if let Some(out) = &variations {
-        write_variations(&model, args.k, args.variation_modes, &mut staged, out)?;
+        write_variations(
+            &model,
+            args.k,
+            args.variation_modes,
+            &mut staged,
+            out,
+            variations_format,
+        )?;
     }
     if let Some(out) = &plot {
         let title = format!(
@@ -156,7 +197,16 @@ pub fn run(args: Args) -> Result<()> {
         );
         let at = staged.file(out)?;
         let shown = out.path().unwrap_or(&at).to_path_buf();
-        write_plot(&model, args.k, args.variation_modes, &title, &at, &shown)?;
+        let style = FigureStyle {
+            flip_y: args.flip_y,
+        };
+        write_plot(
+            &model,
+            (args.k, args.variation_modes),
+            &title,
+            (&at, &shown),
+            &style,
+        )?;
     }
     staged.commit()?;
     // The summary when standard output is free (the model went to a file).
@@ -168,6 +218,11 @@ pub fn run(args: Args) -> Result<()> {
             path.display(),
             model.summary()
         )?;
+    } else {
+        // The summary (which holds them) is not printed: the warnings go to the terminal.
+        for w in &model.provenance.warnings {
+            eprintln!("warning: {w}");
+        }
     }
     Ok(())
 }
