@@ -206,6 +206,21 @@ pub fn quality(
     weights: &[f64],
     options: &QualityOptions,
 ) -> Result<Quality, QualityError> {
+    quality_with_progress(pop, weights, options, &|_, _| {})
+}
+
+/// [`quality`], calling `progress(done, total)` (from any thread) as the leave-one-out
+/// models of the generalization are fitted: the long part of the work, `nS` models of
+/// `nS - 1` shapes each.
+///
+/// # Errors
+/// As [`quality`].
+pub fn quality_with_progress(
+    pop: &PointPopulation,
+    weights: &[f64],
+    options: &QualityOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Quality, QualityError> {
     if options.samples == 0 {
         return Err(QualityError::NoSamples);
     }
@@ -226,7 +241,7 @@ pub fn quality(
     let model = Model::fit(&shapes, pop.dim(), &weights)?;
     Ok(Quality {
         compactness: compactness(&model.eigenvalues, shapes.len(), modes),
-        generalization: generalization(&shapes, pop.dim(), &weights, modes)?,
+        generalization: generalization(&shapes, pop.dim(), &weights, modes, progress)?,
         specificity: specificity(&model, modes, options.samples, options.seed),
     })
 }
@@ -298,14 +313,21 @@ fn generalization(
     dim: usize,
     weights: &[f64],
     modes: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<Measure>, QualityError> {
     let n = shapes.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let errors: Vec<Vec<f64>> = (0..n)
         .into_par_iter()
         .map(|i| {
             let others: Vec<&[f64]> = (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
             let model = Model::fit(&others, dim, weights)?;
-            Ok(model.reconstruction_errors(shapes[i], modes))
+            let errors = model.reconstruction_errors(shapes[i], modes);
+            progress(
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                n,
+            );
+            Ok(errors)
         })
         .collect::<Result<_, QualityError>>()?;
     Ok((1..=modes)

@@ -2,7 +2,7 @@
 //! compactness, generalization and specificity against the number of modes, on landmarks.
 
 use serde::{Deserialize, Serialize};
-use splinessm_covariance::quality::{landmark_weights, quality};
+use splinessm_covariance::quality::{landmark_weights, quality, quality_with_progress};
 pub use splinessm_covariance::quality::{
     Measure, Quality, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
@@ -143,6 +143,23 @@ pub fn weighting_name(w: Weighting) -> &'static str {
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Evaluation> {
+    evaluate_with_progress(population, options, &|_, _| {})
+}
+
+/// [`evaluate`], calling `progress(done, total)` (from any thread) as the leave-one-out
+/// models of the generalization are fitted, the long part of the work: `nS` models of
+/// `nS - 1` shapes, each an eigendecomposition of the `(nS - 1)`-square Gram of the
+/// landmarks, so the time grows about as `nS^4` (about as `nS^3 nP d` while the landmark
+/// coordinates `nP d` outnumber the shapes). A front end learns the rate from the first
+/// calls and can say how long the rest will take.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_with_progress(
+    population: &Population,
+    options: &EvaluateOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Evaluation> {
     crate::population::check(population)?;
     crate::population::check_range(population)?;
     let aligned;
@@ -154,7 +171,8 @@ pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Ev
         None => population,
     };
     let points = landmarks(population, options.landmarks)?;
-    let q = quality_of(&points, options.weighting, &options.quality)?;
+    let w = landmark_weights(&points, options.weighting);
+    let q = quality_with_progress(&points, &w, &options.quality, progress)?;
     Ok(Evaluation {
         kind: population.kind().as_str().into(),
         n_shapes: points.len(),

@@ -61,6 +61,7 @@ mod fitting;
 mod model;
 mod optimize;
 mod population;
+pub mod progress;
 mod projection;
 pub mod studies;
 
@@ -71,7 +72,7 @@ pub use covariance::{
 };
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, landmarks, quality_of, weighting_name, EvaluateOptions, Evaluation, Measure, Quality,
+    evaluate, evaluate_with_progress, landmarks, quality_of, weighting_name, EvaluateOptions, Evaluation, Measure, Quality,
     QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 pub use examples::{example_population, ExampleName, SamplingScheme};

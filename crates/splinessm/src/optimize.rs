@@ -199,6 +199,48 @@ pub struct OptimizationReport {
     pub alignment: Option<AlignmentReport>,
 }
 
+impl OptimizationReport {
+    /// The quality of the landmark models before and after, as a table of text:
+    /// compactness, generalization and specificity (Davies et al. 2002; smaller is better)
+    /// at each number of modes in `modes` that the population has, with the change in per
+    /// cent. A number of modes the models do not reach is left out.
+    ///
+    /// ```
+    /// # use splinessm::{example, optimize, OptimizeOptions};
+    /// let pop = example("line-bump", 4)?;
+    /// let options = OptimizeOptions { max_iterations: 5, ..OptimizeOptions::default() };
+    /// let report = optimize(&pop, &options, &mut |_| {})?.report;
+    /// let table = report.quality_table(&[1, 3, 5]);
+    /// assert!(table.contains("compactness") && table.contains("specificity"));
+    /// # Ok::<(), splinessm::Error>(())
+    /// ```
+    pub fn quality_table(&self, modes: &[usize]) -> String {
+        let rows = [
+            ("compactness", &self.compactness),
+            ("generalization", &self.generalization),
+            ("specificity", &self.specificity),
+        ];
+        let at = |v: &[crate::evaluate::Measure], m: usize| v.iter().find(|x| x.modes == m).copied();
+        let shown: Vec<usize> = modes
+            .iter()
+            .copied()
+            .filter(|&m| rows.iter().all(|(_, b)| at(&b.before, m).is_some() && at(&b.after, m).is_some()))
+            .collect();
+        if shown.is_empty() {
+            return String::new();
+        }
+        let mut out = format!("{:<16}{:>6}{:>13}{:>13}{:>9}\n", "quality", "modes", "before", "after", "change");
+        for (name, b) in rows {
+            for &m in &shown {
+                let (x, y) = (at(&b.before, m).map_or(f64::NAN, |x| x.value), at(&b.after, m).map_or(f64::NAN, |x| x.value));
+                let change = if x != 0.0 { format!("{:+.1} %", 100.0 * (y - x) / x) } else { "-".into() };
+                out.push_str(&format!("{name:<16}{m:>6}{x:>13.4e}{y:>13.4e}{change:>9}\n"));
+            }
+        }
+        out
+    }
+}
+
 /// How the alignment interleaved with the optimization ran ([`OptimizeOptions::align`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AlignmentReport {

@@ -10,14 +10,16 @@
 //!
 //! `--plot FILE.svg` draws the three measures against the number of modes.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use splinessm::{
-    evaluate, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting,
+    evaluate_with_progress, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting,
     DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 
@@ -91,6 +93,90 @@ impl WeightsArg {
     }
 }
 
+/// A projected leave-one-out time (seconds) beyond which a warning says how long it takes.
+const WARN_AFTER: f64 = 120.0;
+
+/// Seconds between two log lines when standard error is not a terminal.
+const LOG_EVERY: f64 = 5.0;
+
+/// The progress of the leave-one-out models: a bar with an ETA on a terminal, a line every
+/// [`LOG_EVERY`] seconds elsewhere, and one warning, from the rate of the first models,
+/// when the whole would take more than [`WARN_AFTER`] seconds.
+struct LeaveOneOut {
+    start: std::time::Instant,
+    bar: Option<ProgressBar>,
+    state: Mutex<(f64, bool)>,
+}
+
+impl LeaveOneOut {
+    fn new() -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(0);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} leave-one-out models (ETA {eta})",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            b
+        });
+        Self {
+            start: std::time::Instant::now(),
+            bar,
+            state: Mutex::new((0.0, false)),
+        }
+    }
+
+    fn update(&self, done: usize, total: usize) {
+        let t = self.start.elapsed().as_secs_f64();
+        if let Some(bar) = &self.bar {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
+        let Ok(mut state) = self.state.lock() else {
+            return;
+        };
+        let (last_log, warned) = &mut *state;
+        // The rate is read after a few models (or a few seconds), not the first alone.
+        if !*warned && (done >= 4.min(total) || t > 2.0) {
+            *warned = true;
+            let projected = t * total as f64 / done as f64;
+            if projected > WARN_AFTER {
+                let message = format!(
+                    "warning: the generalization fits {total} leave-one-out models, about {} in all at this rate (fewer shapes, fewer --landmarks or more --threads shorten it)",
+                    duration(projected)
+                );
+                match &self.bar {
+                    Some(bar) => bar.println(message),
+                    None => eprintln!("{message}"),
+                }
+            }
+        }
+        if self.bar.is_none() && t - *last_log >= LOG_EVERY && done < total {
+            *last_log = t;
+            eprintln!("evaluate: {done}/{total} leave-one-out models, {t:.0} s");
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// Seconds as the user reads them: seconds, minutes or hours.
+fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.1} h", seconds / 3600.0)
+    }
+}
+
 /// Runs `splinessm evaluate`.
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
@@ -131,7 +217,10 @@ pub fn run(args: Args) -> Result<()> {
             ..splinessm::AlignOptions::default()
         }),
     };
-    let q = evaluate(&pop, &options)?;
+    let watch = LeaveOneOut::new();
+    let q = evaluate_with_progress(&pop, &options, &|done, total| watch.update(done, total));
+    watch.finish();
+    let q = q?;
     // Both files are staged and moved into place together: a failure leaves neither.
     let mut staged = Staged::new();
     staged.write(&output, |out: &mut dyn Write| {

@@ -23,6 +23,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use splinessm::progress::Convergence;
 use splinessm::{
     optimize, FigureStyle, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population,
     Record,
@@ -189,17 +190,76 @@ impl Args {
     }
 }
 
-fn progress_bar(args: &Args) -> ProgressBar {
-    if args.quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
+/// Seconds between two log lines when standard error is not a terminal.
+const LOG_EVERY: f64 = 5.0;
+
+/// What the run shows while it works: on a terminal a bar whose length follows the
+/// estimate of the iterations left ([`Convergence`]), so that its ETA follows convergence;
+/// elsewhere (a log file) a line every [`LOG_EVERY`] seconds, the first after as many;
+/// nothing with `--quiet`.
+struct Progress {
+    bar: Option<ProgressBar>,
+    log: bool,
+    convergence: Convergence,
+    max_iterations: usize,
+    last_log: Option<f64>,
+}
+
+impl Progress {
+    fn new(args: &Args) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (!args.quiet && terminal).then(|| {
+            let b = ProgressBar::new(args.max_iterations as u64);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} iterations (ETA {eta})  {msg}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            b
+        });
+        Self {
+            bar,
+            log: !args.quiet && !terminal,
+            convergence: Convergence::for_run(args.max_iterations),
+            max_iterations: args.max_iterations,
+            last_log: Some(0.0),
+        }
     }
-    let b = ProgressBar::new(args.max_iterations as u64);
-    b.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} iterations  {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    b
+
+    /// The iterations the run is expected to take, by the estimate (the limit without one).
+    fn expected(&self, iteration: usize) -> usize {
+        self.convergence
+            .remaining()
+            .map_or(self.max_iterations, |left| iteration + left.max(1))
+    }
+
+    fn update(&mut self, r: &Record) {
+        self.convergence.push(r);
+        if let Some(bar) = &self.bar {
+            bar.set_length(self.expected(r.iteration) as u64);
+            bar.set_position(r.iteration as u64);
+            bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+        }
+        if self.log && self.last_log.is_none_or(|t| r.seconds - t >= LOG_EVERY) {
+            self.last_log = Some(r.seconds);
+            let left = match self.convergence.remaining() {
+                Some(k) => format!(", about {k} iterations left"),
+                None => String::new(),
+            };
+            eprintln!(
+                "optimize: iteration {}, description length {:.6}, |grad| {:.2e}, {:.1} s{left}",
+                r.iteration, r.value, r.gradient_norm, r.seconds
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// Runs the command.
@@ -230,12 +290,9 @@ pub fn run(args: Args) -> Result<()> {
     // Locked from here: a second run into the folder is refused before it does any work.
     let stage = StagedDir::new(&args.dir, args.force)?;
     let options = args.options();
-    let bar = progress_bar(&args);
-    let result = optimize(&pop, &options, &mut |r: &Record| {
-        bar.set_position(r.iteration as u64);
-        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
-    });
-    bar.finish_and_clear();
+    let mut progress = Progress::new(&args);
+    let result = optimize(&pop, &options, &mut |r: &Record| progress.update(r));
+    progress.finish();
     let mut result = result?;
     result.report.population = Some(args.population.display().to_string());
     result.write_files(stage.path())?;
@@ -243,7 +300,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(format) => result.write_meshes(stage.path(), format.into())?.join(", ") + ", ",
         None => String::new(),
     };
-        let style = FigureStyle {
+    let style = FigureStyle {
         flip_y: args.flip_y,
     };
     let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result, &style)?;
@@ -252,7 +309,10 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The two lines printed at the end; `meshes` and `plots` name the 3-D files and the
+/// The numbers of modes at which the summary compares the quality before and after.
+const QUALITY_TABLE_MODES: [usize; 3] = [1, 3, 5];
+
+/// The lines printed at the end; `meshes` and `plots` name the 3-D files and the
 /// landmark plots written.
 fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Result<()> {
     let r = &o.report;
@@ -282,6 +342,11 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
             "continued from the population's reparameterizations (warm start)"
         )?;
     }
+    write!(
+        out,
+        "{}",
+        r.quality_table(&QUALITY_TABLE_MODES)
+    )?;
     writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, {meshes}dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }
