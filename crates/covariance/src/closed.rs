@@ -18,7 +18,7 @@ use splinessm_geometry::{ClosedCurve, ClosedReparam, PeriodicKnots, Piecewise};
 
 use crate::error::CovarianceError;
 use crate::family::{Integration, JacobianTerm, Needs, ShapeFamily, Weighting};
-use crate::formulation::{integration_of, sampled_features, Covariance};
+use crate::formulation::{integration_of, sampled_features, Covariance, Extent};
 use crate::options::{CovarianceOptions, Formulation, Method};
 use crate::population::CurvePopulation;
 use crate::rule::{gauss_on_breaks, midpoint_on_domain, union_breaks};
@@ -169,7 +169,8 @@ pub fn closed_covariance(
     let family = ClosedFamily::new(pop.curves.clone())?;
     let refs: Vec<Option<&ClosedReparam>> = pop.reparams.iter().map(Option::as_ref).collect();
     let weighting = Weighting::of(options.formulation, integration);
-    let (features, quadrature) = sampled_features(&family, &refs, integration, weighting)?;
+    let (features, quadrature) =
+        sampled_features(&family, &refs, integration, weighting, Extent::Length)?;
     Ok(Covariance {
         features,
         formulation: options.formulation,

@@ -151,6 +151,51 @@ pub fn check_dense(n: usize, what: &str) -> Result<(), CovarianceError> {
     }
 }
 
+/// Refuses a tensor rule on surfaces of `n_control = (nu, nv)` coefficients and degrees
+/// `(p, q)` whose plan exceeds [`splinessm_geometry::limits::MAX_MATRIX_NUMBERS`] numbers:
+/// the rule's `nodes.0 x nodes.1` points with their weights and the mean's `dim`
+/// coordinates at each, or the banded weighted mass matrix (`nu nv` rows of
+/// `p nv + q + 1`), before either is allocated.
+///
+/// # Errors
+/// [`CovarianceError::Size`] with the figures and what to change.
+pub fn check_surface_plan(
+    n_control: (usize, usize),
+    degrees: (usize, usize),
+    nodes: (usize, usize),
+    dim: usize,
+) -> Result<(), CovarianceError> {
+    let max = splinessm_geometry::limits::MAX_MATRIX_NUMBERS as f64;
+    let points = nodes.0 as f64 * nodes.1 as f64;
+    let rule = points * (dim as f64 + 2.0);
+    let (nu, nv) = n_control;
+    let band = nu as f64 * nv as f64 * (degrees.0 as f64 * nv as f64 + degrees.1 as f64 + 1.0);
+    if rule > max {
+        return Err(CovarianceError::Size(format!(
+            "the tensor rule has {} x {} points ({} GB with their weights and the mean's \
+             coordinates), more than the limit of {} numbers ({} GB): choose fewer points \
+             per span, or the mid-point rule with fewer points per direction",
+            nodes.0,
+            nodes.1,
+            gigabytes(rule),
+            splinessm_geometry::limits::MAX_MATRIX_NUMBERS,
+            gigabytes(max),
+        )));
+    }
+    if band > max {
+        return Err(CovarianceError::Size(format!(
+            "surfaces of {nu} x {nv} control points: the weighted mass matrix has {} \
+             coefficients and {} GB in its band, more than the limit of {} numbers ({} GB): \
+             fit the surfaces with fewer control points",
+            nu * nv,
+            gigabytes(band),
+            splinessm_geometry::limits::MAX_MATRIX_NUMBERS,
+            gigabytes(max),
+        )));
+    }
+    Ok(())
+}
+
 /// `numbers` float64 in GB, to 3 significant digits.
 pub(crate) fn gigabytes(numbers: f64) -> String {
     let gb = numbers * 8.0 / 1e9;

@@ -304,6 +304,12 @@ fn surface_coefficient_road(
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
     let (nu, nv) = common[0].n_control();
     let rule = surface_rule_of(pop.surfaces(), std::iter::empty(), integration)?;
+    coefficient::check_surface_plan(
+        (nu, nv),
+        (ku.degree(), kv.degree()),
+        (rule.u.len(), rule.v.len()),
+        dim,
+    )?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean =
         BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, mean_of_shapes(&rows))?;

@@ -330,7 +330,7 @@ pub fn curve_motions(
     let common = common_basis_curves(&composed_curves(pop)?)?;
     let dim = common[0].dim();
     let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-    let metric = Metric::curve(mass_matrix(common[0].knots()));
+    let metric = Metric::curve(mass_matrix(common[0].knots())?);
     let out = align(&flat, dim, &metric, options)?;
     Ok((out.transforms, out.iterations))
 }
@@ -348,8 +348,8 @@ pub fn surface_motions(
     let dim = common[0].dim();
     let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
     let metric = Metric::surface(
-        mass_matrix(common[0].knots_u()),
-        mass_matrix(common[0].knots_v()),
+        mass_matrix(common[0].knots_u())?,
+        mass_matrix(common[0].knots_v())?,
     );
     let out = align(&flat, dim, &metric, options)?;
     Ok((out.transforms, out.iterations))

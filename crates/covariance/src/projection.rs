@@ -21,7 +21,7 @@ use crate::banded::SymmetricBand;
 use crate::coefficient::{weighted_mass_curve, weighted_mass_surface};
 use crate::error::CovarianceError;
 use crate::family::{curve_rule_of, surface_rule_of, Integration, Weighting};
-use crate::formulation::{curve_rule_weights, size_of, surface_rule_weights};
+use crate::formulation::{check_mean, curve_rule_weights, size_of, surface_rule_weights, Extent};
 use crate::options::{exact_gauss_points_i, Formulation, Method};
 use crate::weights::{grid_area_weights, polyline_weights};
 
@@ -160,8 +160,7 @@ pub fn surface_metric(
     let integration = integration(formulation, method, points, p.max(q))?;
     let rule = surface_rule_of(std::slice::from_ref(mean), std::iter::empty(), integration)?;
     let size = size_of(&[mean.control_flat()], mean.dim());
-    let weights =
-        surface_rule_weights(mean, &rule, Weighting::of(formulation, integration), size)?;
+    let weights = surface_rule_weights(mean, &rule, Weighting::of(formulation, integration), size)?;
     Ok(ModelMetric {
         dim: mean.dim(),
         kind: MetricKind::Band(weighted_mass_surface(
@@ -189,14 +188,12 @@ pub fn point_metric(
     let weights = match formulation {
         Formulation::I => vec![1.0 / np as f64; np],
         Formulation::II => {
-            let w = match grid {
-                Some((nu, nv)) => grid_area_weights(mean, dim, nu, nv),
-                None => polyline_weights(mean, dim),
+            let (w, extent) = match grid {
+                Some((nu, nv)) => (grid_area_weights(mean, dim, nu, nv), Extent::Area),
+                None => (polyline_weights(mean, dim), Extent::Length),
             };
             let total: f64 = w.iter().sum();
-            if total.is_nan() || total <= 0.0 {
-                return Err(CovarianceError::DegenerateMean(total));
-            }
+            check_mean(total, size_of(&[mean], dim), extent)?;
             w.into_iter().map(|x| x / total).collect()
         }
     };

@@ -51,6 +51,8 @@ impl Format {
     ];
     /// The formats curves and surfaces are written in (`.npy` and `.csv` hold points only).
     pub const SHAPES: &'static [Format] = &[Format::Json, Format::Vtk, Format::Vtp, Format::Ply];
+    /// The formats of a table of scores (`splinessm project`).
+    pub const SCORES: &'static [Format] = &[Format::Json, Format::Npy, Format::Csv];
     /// The 3-D formats: curves are written as polylines, surfaces as meshes, both sampled,
     /// and point sets as points that carry their index.
     pub const MESH: &'static [Format] = &[Format::Vtk, Format::Vtp, Format::Ply];

@@ -152,6 +152,21 @@ fn mesh(population: &Population, options: &MeshOptions) -> Result<Mesh, Populati
             }
             mesh.title = format!("{} curves sampled at {n} points", curves.len());
         }
+        Population::Closed(curves) => {
+            // u = j / (n - 1) from 0 to 1: the last sample is the first again, so the
+            // polyline closes.
+            let n = options.curve_samples;
+            check(n, false, "samples per curve")?;
+            let u = uniform(n);
+            for (i, c) in curves.iter().enumerate() {
+                let points = u.iter().map(|&t| in_3d(&c.point(t))).collect();
+                mesh.add(i, points, None, false);
+            }
+            mesh.title = format!(
+                "{} closed curves sampled at {n} points (the last is the first)",
+                curves.len()
+            );
+        }
         Population::Surfaces(surfaces) => {
             let n = options.surface_samples;
             check(n, true, "samples per direction of a surface")?;

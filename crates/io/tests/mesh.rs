@@ -195,6 +195,14 @@ fn json_sample(pop: &Population, n: usize) -> Vec<PointShape> {
                 grid: None,
             })
             .collect(),
+        Population::Closed(c) => c
+            .iter()
+            .map(|c| PointShape {
+                name: c.name.clone(),
+                points: u.iter().map(|&t| c.point(t)).collect(),
+                grid: None,
+            })
+            .collect(),
         Population::Surfaces(s) => s
             .iter()
             .map(|s| PointShape {

@@ -98,14 +98,18 @@ fn checked_lambda_cut(
     }
 }
 
-pub use splinessm_geometry::limits::{MAX_COORDINATES, MAX_SHAPES, MAX_VARIABLES};
+pub use splinessm_geometry::limits::{
+    MAX_COORDINATES, MAX_MATRIX_NUMBERS, MAX_SHAPES, MAX_VARIABLES,
+};
 use splinessm_geometry::number::Shown;
 
 /// Refuses sizes that would exhaust memory before any is allocated: more than
 /// [`MAX_SHAPES`] shapes, more than [`MAX_VARIABLES`] variables (`per_shape` coefficients
 /// each, `None` when that count overflowed), a Gauss rule outside `1..=64` points per span,
 /// or mid-point landmarks (`n`, `n x n` for surfaces) of more than [`MAX_COORDINATES`]
-/// coordinates.
+/// coordinates; and, for curves by Gauss on the union of the inverse-mapped knots
+/// (`spans`, an upper bound on that union's spans), a plan whose samples would hold more
+/// than [`MAX_MATRIX_NUMBERS`] numbers.
 fn check_size(
     ns: usize,
     dim: usize,
@@ -113,6 +117,7 @@ fn check_size(
     integration: Integration,
     surfaces: bool,
     formulation: Formulation,
+    spans: Option<usize>,
 ) -> Result<(), OptimizeError> {
     let too_large = |what: String| Err(OptimizeError::Options(what));
     if ns > MAX_SHAPES {
@@ -146,8 +151,55 @@ fn check_size(
             }
             Ok(())
         }
-        Integration::Gauss(_) | Integration::Adaptive { .. } => Ok(()),
+        Integration::Gauss(k) => match spans {
+            Some(spans) => {
+                // Values, tangents and their weighted copies of every shape at every node.
+                let numbers =
+                    (spans as f64) * (k as f64) * (ns as f64) * (dim as f64) * SAMPLE_COPIES as f64;
+                if numbers > MAX_MATRIX_NUMBERS as f64 {
+                    return too_large(format!(
+                        "the Gauss rule on the union of the {ns} shapes' inverse-mapped knots \
+                         may reach {} spans of {k} points, and its samples {} GB ({} numbers, \
+                         more than {MAX_MATRIX_NUMBERS}): choose --method midpoint (a fixed \
+                         number of landmarks), or fewer shapes",
+                        Shown(spans as f64),
+                        Shown(numbers * 8.0 / 1e9),
+                        Shown(numbers),
+                    ));
+                }
+                Ok(())
+            }
+            None => Ok(()),
+        },
+        Integration::Adaptive { .. } => Ok(()),
     }
+}
+
+/// Copies of the samples a curve evaluation keeps per node and shape (values, tangents,
+/// and the weighted features of both), for [`check_size`].
+const SAMPLE_COPIES: usize = 4;
+
+/// An upper bound on the spans of the union of the curves' breakpoints, mapped back
+/// through any reparameterizations, with the `reparam_breaks` interior knots of the
+/// reparameterizations: the spans a Gauss rule of the optimization may reach.
+fn union_spans(curves: &[BSplineCurve], reparam_breaks: usize) -> usize {
+    curves
+        .iter()
+        .map(|c| {
+            let k = c.knots().knots();
+            let p = c.degree();
+            let inner = &k[p + 1..k.len() - p - 1];
+            let mut distinct = 0usize;
+            let mut last = f64::NAN;
+            for &t in inner {
+                if t != last {
+                    distinct += 1;
+                    last = t;
+                }
+            }
+            distinct
+        })
+        .fold(1 + reparam_breaks, usize::saturating_add)
 }
 
 /// Refuses a start where the description length is not finite (a `lambda_cut` so small
@@ -361,6 +413,12 @@ pub fn optimize_curves_from(
         options.integration,
         false,
         options.formulation,
+        Some(union_spans(
+            &curves,
+            options
+                .reparam_coefficients
+                .saturating_sub(options.reparam_degree + 1),
+        )),
     )?;
     let knots = KnotVector::uniform(options.reparam_degree, options.reparam_coefficients)
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
@@ -556,6 +614,7 @@ pub fn optimize_surfaces_from(
         options.integration,
         true,
         options.formulation,
+        None,
     )?;
     let param = SurfaceParam::new((d, d), (n, n))?;
     let knots = (

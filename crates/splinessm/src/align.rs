@@ -98,6 +98,24 @@ fn scaled(population: &Population, factor: f64) -> Result<Population> {
                 })
                 .collect::<Result<_>>()?,
         ),
+        Population::Closed(c) => Population::Closed(
+            c.iter()
+                .map(|s| {
+                    let control = s.curve.control_flat().iter().map(|x| x * factor).collect();
+                    let curve = splinessm_geometry::ClosedCurve::from_flat(
+                        s.curve.knots().clone(),
+                        s.curve.dim(),
+                        control,
+                    )
+                    .map_err(|e| Error::Invalid(e.to_string()))?;
+                    Ok(crate::population::ClosedShape {
+                        name: s.name.clone(),
+                        curve,
+                        reparam: s.reparam.clone(),
+                    })
+                })
+                .collect::<Result<_>>()?,
+        ),
         Population::Points(p) => Population::Points(
             p.iter()
                 .map(|s| PointShape {
@@ -210,4 +228,12 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
             (Population::Points(shapes), iterations)
         }
     })
+}
+
+/// Closed curves with a reparameterization (a start point and speed per shape) are aligned
+/// through their samples.
+fn reparameterized() -> Error {
+    Error::Invalid(
+        "alignment of reparameterized closed curves is not supported: align their samples".into(),
+    )
 }

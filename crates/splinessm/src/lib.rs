@@ -72,8 +72,9 @@ pub use covariance::{
 };
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, evaluate_with_progress, landmarks, quality_of, weighting_name, EvaluateOptions, Evaluation, Measure, Quality,
-    QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
+    evaluate, evaluate_with_progress, landmarks, quality_of, weighting_name, EvaluateOptions,
+    Evaluation, Measure, Quality, QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES,
+    DEFAULT_SEED,
 };
 pub use examples::{example_population, ExampleName, SamplingScheme};
 pub use figures::{model_figure, optimization_figures, quality_figure, FigureStyle};

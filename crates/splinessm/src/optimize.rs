@@ -220,21 +220,37 @@ impl OptimizationReport {
             ("generalization", &self.generalization),
             ("specificity", &self.specificity),
         ];
-        let at = |v: &[crate::evaluate::Measure], m: usize| v.iter().find(|x| x.modes == m).copied();
+        let at =
+            |v: &[crate::evaluate::Measure], m: usize| v.iter().find(|x| x.modes == m).copied();
         let shown: Vec<usize> = modes
             .iter()
             .copied()
-            .filter(|&m| rows.iter().all(|(_, b)| at(&b.before, m).is_some() && at(&b.after, m).is_some()))
+            .filter(|&m| {
+                rows.iter()
+                    .all(|(_, b)| at(&b.before, m).is_some() && at(&b.after, m).is_some())
+            })
             .collect();
         if shown.is_empty() {
             return String::new();
         }
-        let mut out = format!("{:<16}{:>6}{:>13}{:>13}{:>9}\n", "quality", "modes", "before", "after", "change");
+        let mut out = format!(
+            "{:<16}{:>6}{:>13}{:>13}{:>9}\n",
+            "quality", "modes", "before", "after", "change"
+        );
         for (name, b) in rows {
             for &m in &shown {
-                let (x, y) = (at(&b.before, m).map_or(f64::NAN, |x| x.value), at(&b.after, m).map_or(f64::NAN, |x| x.value));
-                let change = if x != 0.0 { format!("{:+.1} %", 100.0 * (y - x) / x) } else { "-".into() };
-                out.push_str(&format!("{name:<16}{m:>6}{x:>13.4e}{y:>13.4e}{change:>9}\n"));
+                let (x, y) = (
+                    at(&b.before, m).map_or(f64::NAN, |x| x.value),
+                    at(&b.after, m).map_or(f64::NAN, |x| x.value),
+                );
+                let change = if x != 0.0 {
+                    format!("{:+.1} %", 100.0 * (y - x) / x)
+                } else {
+                    "-".into()
+                };
+                out.push_str(&format!(
+                    "{name:<16}{m:>6}{x:>13.4e}{y:>13.4e}{change:>9}\n"
+                ));
             }
         }
         out

@@ -192,6 +192,9 @@ pub(crate) fn largest_coordinate(population: &Population) -> f64 {
         Population::Curves(c) => top(&mut c
             .iter()
             .flat_map(|s| s.curve.control_flat().iter().copied())),
+        Population::Closed(c) => top(&mut c
+            .iter()
+            .flat_map(|s| s.curve.control_flat().iter().copied())),
         Population::Surfaces(c) => top(&mut c
             .iter()
             .flat_map(|s| s.surface.control_flat().iter().copied())),

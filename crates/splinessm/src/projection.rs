@@ -12,6 +12,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use npyz::WriterBuilder;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use splinessm_covariance::model::ModelGeometry;
@@ -23,7 +24,7 @@ use splinessm_geometry::{common_basis_curves, common_basis_surfaces};
 
 use crate::error::{Error, Result};
 use crate::model::{merge, ShapeModel};
-use crate::population::{check, Format, Population, ShapeId};
+use crate::population::{check, Direction, Format, Population, ShapeId};
 
 /// The scores of shapes on a model: `scores[i][m]` in standard deviations (eq. 9b: shape
 /// `i` is `mean + sum_m scores[i][m] sqrt(lambda_m) phi_m` plus its residual), with each
@@ -67,6 +68,13 @@ impl ShapeModel {
 
     /// The metric of the model's covariance on the basis of its mean.
     fn metric(&self) -> Result<ModelMetric> {
+        if matches!(self.geometry, ModelGeometry::Closed { .. }) {
+            return Err(Error::Invalid(
+                "projection onto a model of closed curves is not available: sample the \
+                 shapes with a common start point and project them on a model of the points"
+                    .into(),
+            ));
+        }
         let (formulation, method) = self.roads()?;
         let points = self.provenance.points;
         Ok(match (&self.geometry, method) {
@@ -97,6 +105,7 @@ impl ShapeModel {
             ModelGeometry::Curves { .. } => "curve",
             ModelGeometry::Surfaces { .. } => "surface",
             ModelGeometry::Points { .. } => "points",
+            ModelGeometry::Closed { .. } => "closed curve",
         }
     }
 
@@ -405,6 +414,11 @@ impl Scores {
                 }
                 w.flush()?;
             }
+            other => {
+                return Err(Error::Invalid(format!(
+                    "scores are written as .json, .npy or .csv, not {other}"
+                )))
+            }
         }
         Ok(())
     }
@@ -416,7 +430,9 @@ impl Scores {
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let mut bytes = Vec::new();
-        self.write_to(&mut bytes, Format::of_path(path))
+        let format = Format::among(path, Format::SCORES, Direction::Write)
+            .map_err(|e| Error::Invalid(e.to_string()))?;
+        self.write_to(&mut bytes, format)
             .map_err(|e| e.in_file(path))?;
         crate::error::write_file(path, &bytes)
     }
@@ -437,7 +453,9 @@ impl Scores {
                 format!("cannot read {}: {e}", path.display()),
             ))
         })?;
-        Self::parse(&bytes, Format::of_path(path)).map_err(|e| e.in_file(path))
+        let format = Format::among(path, Format::SCORES, Direction::Read)
+            .map_err(|e| Error::Invalid(e.to_string()))?;
+        Self::parse(&bytes, format).map_err(|e| e.in_file(path))
     }
 
     /// Parses a scores file's content in `format` (see [`Scores::load`]).
@@ -450,6 +468,11 @@ impl Scores {
                 .map_err(|e| Error::Invalid(format!("not a scores file: {e}")))?,
             Format::Npy => parse_npy(bytes)?,
             Format::Csv => parse_csv(bytes)?,
+            other => {
+                return Err(Error::Invalid(format!(
+                    "scores are read from .json, .npy or .csv, not {other}"
+                )))
+            }
         };
         scores.check()?;
         Ok(scores)

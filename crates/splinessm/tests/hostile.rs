@@ -455,3 +455,77 @@ fn report_json_is_bit_identical_on_one_and_two_threads() {
     assert!(one.contains("\"generalization\""), "{one}");
     assert_eq!(one, two);
 }
+
+/// `count` clamped cubic 2-D curves of `n` control points on uniform knots.
+fn long_curves(count: usize, n: usize) -> Vec<Value> {
+    let mut knots = vec![0.0; 4];
+    knots.extend((1..n - 3).map(|i| i as f64 / (n - 3) as f64));
+    knots.extend([1.0; 4]);
+    (0..count)
+        .map(|s| {
+            let pts: Vec<[f64; 2]> = (0..n)
+                .map(|i| [i as f64, ((i * (s + 2)) % 5) as f64])
+                .collect();
+            json!({"type": "curve", "name": format!("c{s}"), "degree": 3, "knots": knots,
+                   "control_points": pts})
+        })
+        .collect()
+}
+
+#[test]
+fn gauss_plans_that_would_not_fit_are_refused_before_they_allocate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The optimizer's Gauss rule follows the union of every shape's inverse-mapped knots:
+    // 300 curves of 400 control points may reach some 119 000 spans, and the samples of
+    // all shapes on them far more than memory holds.
+    write_population(d, "long.json", &long_curves(300, 400));
+    refused(
+        d,
+        &[
+            "optimize",
+            "long.json",
+            "--method",
+            "gauss",
+            "--max-iterations",
+            "1",
+            "--quiet",
+            "-o",
+            "out",
+        ],
+        "choose --method midpoint",
+    );
+    // Surfaces of 200 x 200 control points by Gauss with 64 points per span: the tensor
+    // rule alone would hold 12 608 x 12 608 points.
+    let n = 200;
+    let mut knots = vec![0.0; 4];
+    knots.extend((1..n - 3).map(|i| i as f64 / (n - 3) as f64));
+    knots.extend([1.0; 4]);
+    let shapes: Vec<Value> = (0..2)
+        .map(|s| {
+            let net: Vec<Vec<[f64; 3]>> = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| [i as f64, j as f64, ((i + j * (s + 1)) % 3) as f64])
+                        .collect()
+                })
+                .collect();
+            json!({"type": "surface", "name": format!("s{s}"), "degree": [3, 3],
+                   "knots": [knots, knots], "control_points": net})
+        })
+        .collect();
+    write_population(d, "big.json", &shapes);
+    refused(
+        d,
+        &[
+            "covariance",
+            "big.json",
+            "--method",
+            "gauss",
+            "--points",
+            "64",
+        ],
+        "the tensor rule has 12608 x 12608 points",
+    );
+    assert_eq!(left(d, &["long.json", "big.json"]), Vec::<String>::new());
+}

@@ -19,8 +19,8 @@ use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use splinessm::{
-    evaluate_with_progress, EvaluateOptions, Format, Measure, Population, QualityOptions, Weighting,
-    DEFAULT_SAMPLES, DEFAULT_SEED,
+    evaluate_with_progress, EvaluateOptions, Format, Measure, Population, QualityOptions,
+    Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 
 use crate::convert::ThreadsArgs;

@@ -8,7 +8,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use splinessm::{AlignOptions, FigureStyle, Format, MeshOptions, ModelOptions, Population, ShapeModel};
+use splinessm::{
+    AlignOptions, FigureStyle, Format, MeshOptions, ModelOptions, Population, ShapeModel,
+};
 
 use crate::convert::ComputeArgs;
 use crate::input::{self, LayoutArgs};

@@ -342,11 +342,7 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
             "continued from the population's reparameterizations (warm start)"
         )?;
     }
-    write!(
-        out,
-        "{}",
-        r.quality_table(&QUALITY_TABLE_MODES)
-    )?;
+    write!(out, "{}", r.quality_table(&QUALITY_TABLE_MODES))?;
     writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, {meshes}dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use splinessm::{Format, ShapeModel};
 
 use crate::input;
-use crate::output::OutputArgs;
+use crate::output::{format_of, OutputArgs};
 
 /// Arguments of `splinessm project`.
 #[derive(clap::Args, Debug)]
@@ -25,6 +25,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    let format = format_of(args.output.path(), Format::SCORES, Format::Json)?;
     let output = args.output.open()?;
     let model = ShapeModel::load(&args.model)?;
     let pop = input::load(&args.population)?;
@@ -40,7 +41,6 @@ pub fn run(args: Args) -> Result<()> {
         pop.kind().as_str(),
         model.n_modes()
     );
-    let format = args.output.path().map_or(Format::Json, Format::of_path);
     if format == Format::Npy {
         eprintln!("the .npy holds the scores only; .json and .csv also hold the residuals");
     }

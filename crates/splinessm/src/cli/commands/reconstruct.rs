@@ -8,7 +8,7 @@ use anyhow::Result;
 use splinessm::{Format, Scores, ShapeModel};
 use splinessm_io::write_population_as;
 
-use crate::output::OutputArgs;
+use crate::output::{format_of, OutputArgs};
 
 /// Arguments of `splinessm reconstruct`.
 #[derive(clap::Args, Debug)]
@@ -26,6 +26,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
+    let format = format_of(args.output.path(), Format::OUTPUT, Format::Json)?;
     let output = args.output.open()?;
     let model = ShapeModel::load(&args.model)?;
     let scores = Scores::load(&args.scores)?;
@@ -36,6 +37,5 @@ pub fn run(args: Args) -> Result<()> {
         pop.kind().as_str(),
         scores.n_modes()
     );
-    let format = args.output.path().map_or(Format::Json, Format::of_path);
     output.write_with(|out: &mut dyn Write| Ok(write_population_as(out, &pop, format)?))
 }
