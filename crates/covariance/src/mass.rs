@@ -138,7 +138,7 @@ mod tests {
     #[test]
     fn band_mass_matrix_equals_gauss_with_repeated_knots_and_high_degree() {
         for (p, inner) in [
-            (1, vec![0.3, 0.3]),
+            (2, vec![0.3, 0.3]),
             (3, vec![0.1, 0.5, 0.5, 0.5, 0.7]),
             (5, vec![0.25, 0.5, 0.75]),
             (12, vec![0.4]),

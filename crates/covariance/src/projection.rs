@@ -20,7 +20,7 @@ use splinessm_geometry::{BSplineCurve, BSplineSurface};
 use crate::banded::SymmetricBand;
 use crate::coefficient::{weighted_mass_curve, weighted_mass_surface};
 use crate::error::CovarianceError;
-use crate::family::{curve_rule_of, surface_rule_of, Integration, Weighting};
+use crate::family::{curve_rule_of, surface_rule_of, Integration, ShapeFamily, Weighting};
 use crate::formulation::{check_mean, curve_rule_weights, size_of, surface_rule_weights, Extent};
 use crate::options::{exact_gauss_points_i, Formulation, Method};
 use crate::weights::{grid_area_weights, polyline_weights};
@@ -130,16 +130,39 @@ fn integration(
 ///
 /// # Errors
 /// [`CovarianceError`] for a count the rule refuses, or a mean of zero length (II).
+///
+/// A model computed by the error-controlled rule (Gauss without a count, `tolerance`
+/// given) gets that rule again, built on `spread`: shapes whose covariance is the model's
+/// (the mean plus and minus one standard deviation of each mode, whose mean is the
+/// model's), so that the metric is integrated to the model's tolerance.
 pub fn curve_metric(
     mean: &BSplineCurve,
     formulation: Formulation,
     method: Method,
     points: Option<usize>,
+    tolerance: Option<f64>,
+    spread: &[BSplineCurve],
 ) -> Result<ModelMetric, CovarianceError> {
-    let integration = integration(formulation, method, points, mean.degree())?;
-    let rule = curve_rule_of(std::slice::from_ref(mean), &[], integration)?;
+    let rule = match (method, points, tolerance) {
+        (Method::Gauss, None, Some(tolerance)) if spread.len() >= 2 => {
+            let integration = Integration::Adaptive { tolerance };
+            integration.check()?;
+            crate::family::CurveFamily::new(spread.to_vec())?
+                .rule(integration, &[])?
+                .quadrature
+        }
+        _ => {
+            let integration = integration(formulation, method, points, mean.degree())?;
+            curve_rule_of(std::slice::from_ref(mean), &[], integration)?
+        }
+    };
+    // The weighting of the rule's kind: mid-point landmarks or Gauss points.
+    let weighting = match method {
+        Method::Midpoint => Weighting::of(formulation, Integration::Midpoint(2)),
+        _ => Weighting::of(formulation, Integration::Gauss(1)),
+    };
     let size = size_of(&[mean.control_flat()], mean.dim());
-    let weights = curve_rule_weights(mean, &rule, Weighting::of(formulation, integration), size)?;
+    let weights = curve_rule_weights(mean, &rule, weighting, size)?;
     Ok(ModelMetric {
         dim: mean.dim(),
         kind: MetricKind::Band(weighted_mass_curve(mean.knots(), &rule.nodes, &weights)),

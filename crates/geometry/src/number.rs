@@ -8,7 +8,7 @@ use std::fmt;
 pub const MESSAGE_DIGITS: usize = 6;
 
 /// A double displayed with at most [`MESSAGE_DIGITS`] significant digits, trailing zeros
-/// dropped: fixed notation for exponents from -5 to 5, `1.23457e8` style beyond (the
+/// dropped: fixed notation for exponents from -4 to 5, `1.23457e8` style beyond (the
 /// notation of Rust's `{:e}`), `inf`, `-inf` and `NaN` as Rust writes them.
 ///
 /// ```
@@ -41,7 +41,7 @@ pub fn significant(x: f64, digits: usize) -> String {
     let sci = format!("{:.*e}", digits - 1, x);
     let (mantissa, exponent) = sci.split_once('e').expect("{:e} writes an exponent");
     let exponent: i32 = exponent.parse().expect("{:e} writes an integer exponent");
-    if (-5..=5).contains(&exponent) {
+    if (-4..=5).contains(&exponent) {
         let decimals = (digits as i32 - 1 - exponent).max(0) as usize;
         trim(&format!("{:.*}", decimals, x)).to_string()
     } else {

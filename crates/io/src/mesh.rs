@@ -328,8 +328,12 @@ fn joined<T: ToString>(values: impl IntoIterator<Item = T>) -> String {
         .join(" ")
 }
 
-/// The connectivity and offsets arrays of a cell block.
+/// The connectivity and offsets arrays of a cell block; nothing for no cells (the piece's
+/// count says 0, and some readers refuse an empty data array).
 fn cells(out: &mut String, tag: &str, cells: &[Vec<usize>]) {
+    if cells.is_empty() {
+        return;
+    }
     let mut offsets = Vec::with_capacity(cells.len());
     let mut end = 0;
     for c in cells {

@@ -46,7 +46,8 @@ pub fn align(population: &Population, options: &AlignOptions) -> Result<Populati
 /// Coordinates far from 1 in magnitude (below `1e-50` or above `1e50`) are aligned on the
 /// population scaled by a power of two, which is exact, and scaled back: the squared
 /// distances of shapes of size 1e-200 underflow float64, and their alignment came back as
-/// zeros.
+/// zeros. With scale and the mean as reference the result does not depend on the input's
+/// size (the mean is brought to size 1), and it is not scaled back.
 pub fn align_counted(
     population: &Population,
     options: &AlignOptions,
@@ -57,6 +58,9 @@ pub fn align_counted(
         let e = top.log2().round() as i32;
         let down = scaled(population, 2f64.powi(-e))?;
         let (aligned, iterations) = align_unscaled(&down, options)?;
+        if options.scale && options.reference == Reference::Mean {
+            return Ok((aligned, iterations));
+        }
         return Ok((scaled(&aligned, 2f64.powi(e))?, iterations));
     }
     align_unscaled(population, options)

@@ -207,7 +207,7 @@ impl OptimizationReport {
     ///
     /// ```
     /// # use splinessm::{example, optimize, OptimizeOptions};
-    /// let pop = example("line-bump", 4)?;
+    /// let pop = example("line-bump", None)?;
     /// let options = OptimizeOptions { max_iterations: 5, ..OptimizeOptions::default() };
     /// let report = optimize(&pop, &options, &mut |_| {})?.report;
     /// let table = report.quality_table(&[1, 3, 5]);

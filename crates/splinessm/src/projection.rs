@@ -78,8 +78,16 @@ impl ShapeModel {
         let (formulation, method) = self.roads()?;
         let points = self.provenance.points;
         Ok(match (&self.geometry, method) {
-            (ModelGeometry::Curves { mean, .. }, Some(m)) => {
-                curve_metric(mean, formulation, m, points)?
+            (ModelGeometry::Curves { mean, modes }, Some(m)) => {
+                let spread = self.spread_curves(mean, modes)?;
+                curve_metric(
+                    mean,
+                    formulation,
+                    m,
+                    points,
+                    self.provenance.quadrature_tolerance,
+                    &spread,
+                )?
             }
             (ModelGeometry::Surfaces { mean, .. }, Some(m)) => {
                 surface_metric(mean, formulation, m, points)?
@@ -98,6 +106,33 @@ impl ShapeModel {
                 )))
             }
         })
+    }
+
+    /// The mean plus and minus one standard deviation of each mode: shapes whose
+    /// covariance is the model's, on which an error-controlled rule is built again.
+    fn spread_curves(
+        &self,
+        mean: &splinessm_geometry::BSplineCurve,
+        modes: &[splinessm_geometry::BSplineCurve],
+    ) -> Result<Vec<splinessm_geometry::BSplineCurve>> {
+        let mut out = Vec::with_capacity(2 * modes.len());
+        for (mode, lambda) in modes.iter().zip(&self.eigenvalues) {
+            let sd = lambda.max(0.0).sqrt();
+            for sign in [1.0, -1.0] {
+                let control = mean
+                    .control_flat()
+                    .iter()
+                    .zip(mode.control_flat())
+                    .map(|(m, d)| m + sign * sd * d)
+                    .collect();
+                out.push(splinessm_geometry::BSplineCurve::from_flat(
+                    mean.knots().clone(),
+                    mean.dim(),
+                    control,
+                )?);
+            }
+        }
+        Ok(out)
     }
 
     fn kind_name(&self) -> &'static str {
@@ -198,7 +233,15 @@ impl ShapeModel {
                         .iter()
                         .map(|m| Ok(common_basis_curves(&[fine.clone(), m.clone()])?.remove(1)))
                         .collect::<Result<Vec<_>>>()?;
-                    let metric = curve_metric(fine, formulation, method_or(method)?, points)?;
+                    let spread = self.spread_curves(fine, &modes)?;
+                    let metric = curve_metric(
+                        fine,
+                        formulation,
+                        method_or(method)?,
+                        points,
+                        self.provenance.quadrature_tolerance,
+                        &spread,
+                    )?;
                     let flats = modes.iter().map(|m| m.control_flat()).collect();
                     let p = Projector::new(&metric, fine.control_flat(), flats)?;
                     Ok(p.project(pair[1].control_flat()))

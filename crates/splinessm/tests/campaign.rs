@@ -237,6 +237,11 @@ fn legitimate_null(at: &str) -> bool {
         "population",
         "name",
         "reparam",
+        // Absent where no error-controlled rule ran (closed forms, fixed rules).
+        "quadrature_error_estimate",
+        "quadrature_pieces",
+        "quadrature_points_per_piece",
+        "quadrature_tolerance",
     ]
     .iter()
     .any(|k| at.ends_with(&format!(".{k}")))

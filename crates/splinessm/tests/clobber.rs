@@ -437,10 +437,11 @@ fn outputs_are_checked_before_any_work() {
     #[cfg(unix)]
     {
         std::os::unix::fs::symlink("nowhere/m.json", d.join("dangling")).unwrap();
+        std::os::unix::fs::symlink("nowhere/m.json", d.join("dangling.json")).unwrap();
         refused(
             d,
-            &["model", "pop.json", "-o", "dangling"],
-            "dangling is a symbolic link to nowhere/m.json, which does not exist",
+            &["model", "pop.json", "-o", "dangling.json"],
+            "dangling.json is a symbolic link to nowhere/m.json, which does not exist",
         );
         refused(
             d,
@@ -471,7 +472,9 @@ fn outputs_are_checked_before_any_work() {
         assert!(names(&ro).is_empty());
     }
     let mut left = names(d);
-    left.retain(|n| !["pop.json", "afile", "dangling", "ro"].contains(&n.as_str()));
+    left.retain(|n| {
+        !["pop.json", "afile", "dangling", "dangling.json", "ro"].contains(&n.as_str())
+    });
     assert!(left.is_empty(), "{left:?}");
 }
 

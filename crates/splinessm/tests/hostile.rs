@@ -199,7 +199,8 @@ fn coordinates_from_1e_200_to_1e100_give_the_scaled_answer_or_the_real_reason() 
     // Eigenvalues are in units squared: 1e100 coordinates give 1e200 times the numbers
     // (the Frobenius norm overflowed from 1e78 on), 1e-140 give 1e-280 times them.
     for (scale, file) in [
-        (1e100, "big.json"),
+        // The largest coordinate, 3 x 3e99, stays under the reader's limit of 1e100.
+        (3e99, "big.json"),
         (1e78, "78.json"),
         (1e-140, "small.json"),
     ] {
@@ -244,21 +245,28 @@ fn coordinates_from_1e_200_to_1e100_give_the_scaled_answer_or_the_real_reason() 
     ] {
         refused(d, args, "multiply the coordinates by 1e200");
     }
-    // Alignment is scale free: the aligned shapes of 1e-200 are those of 1 times 1e-200
-    // (with --scale they came back as zeros).
-    splinessm(d)
-        .args(["align", "pop.json", "--scale", "-o", "a1.json"])
-        .assert()
-        .success();
-    splinessm(d)
-        .args(["align", "tiny.json", "--scale", "-o", "a2.json"])
-        .assert()
-        .success();
-    let (a, b) = (control_points(d, "a1.json"), control_points(d, "a2.json"));
-    let top = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(top > 0.0);
-    for (x, y) in a.iter().zip(&b) {
-        assert!((y / 1e-200 - x).abs() <= 1e-12 * top, "{x:e} vs {y:e}");
+    // Alignment works at any size: the aligned shapes of 1e-200 are those of 1 times
+    // 1e-200, and with --scale (the mean brought to size 1) those of 1 (they came back as
+    // zeros).
+    for (scale, factor) in [(false, 1e-200), (true, 1.0)] {
+        let with = |file: &str, out: &str| {
+            let mut args = vec!["align", file, "-o", out, "--force"];
+            if scale {
+                args.push("--scale");
+            }
+            splinessm(d).args(&args).assert().success();
+        };
+        with("pop.json", "a1.json");
+        with("tiny.json", "a2.json");
+        let (a, b) = (control_points(d, "a1.json"), control_points(d, "a2.json"));
+        let top = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(top > 0.0);
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (y / factor - x).abs() <= 1e-12 * top,
+                "scale {scale}: {x:e} vs {y:e}"
+            );
+        }
     }
 }
 

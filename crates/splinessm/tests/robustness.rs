@@ -303,12 +303,12 @@ fn populations_too_large_for_an_ns_by_ns_matrix_are_refused() {
     refused(
         d,
         &["covariance", "points.json", "--json"],
-        "20001 shapes: --json and --npy",
+        "20001 shapes: JSON and .npy outputs hold the nS x nS matrix",
     );
     refused(
         d,
         &["covariance", "points.json", "--npy", "c.npy"],
-        "20001 shapes: --json and --npy",
+        "20001 shapes: JSON and .npy outputs hold the nS x nS matrix",
     );
     refused(d, &["evaluate", "points.json"], "20001 shapes are too many");
     refused(

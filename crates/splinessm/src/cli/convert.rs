@@ -69,7 +69,7 @@ pub struct ComputeArgs {
     pub points: Option<usize>,
     /// Relative tolerance on the covariance of the error-controlled Gauss rule (curves,
     /// formulation II or formulation I beyond Table 2's 64 points, without --points).
-    #[arg(long, value_name = "TOL", default_value_t = splinessm::DEFAULT_TOLERANCE)]
+    #[arg(long, value_name = "TOL", default_value = "1e-10")]
     pub tolerance: f64,
     /// Threads for the matrix products and sampling (default: all cores; at most 1024).
     #[arg(long, value_name = "N")]

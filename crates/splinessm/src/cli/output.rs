@@ -33,6 +33,8 @@ pub fn format_of(
 ) -> Result<Format> {
     match path.filter(|p| p.as_os_str() != "-") {
         None => Ok(default),
+        // A folder has no format: that, not its extension, is what is wrong.
+        Some(p) if p.is_dir() => bail!("output {} is a directory", p.display()),
         // A device or FIFO has no format of its own: it takes the default.
         Some(p)
             if fs::metadata(p).is_ok_and(|m| is_device(&m))

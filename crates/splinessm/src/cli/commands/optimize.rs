@@ -103,7 +103,7 @@ pub struct Args {
     warm_start: bool,
     /// Stop cleanly between two iterations after this many seconds, with the best result
     /// so far (the summary and report.json say so).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     max_seconds: Option<f64>,
     /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
     /// before the optimization and again every 25 iterations as the R_i change; the shapes
