@@ -222,8 +222,8 @@ impl Similarity {
         let d = self.dim();
         let mut out = vec![0.0; flat.len()];
         for (src, dst) in flat.chunks(d).zip(out.chunks_mut(d)) {
-            for i in 0..d {
-                dst[i] = self.translation[i]
+            for (i, x) in dst.iter_mut().enumerate() {
+                *x = self.translation[i]
                     + (0..d).map(|k| self.linear[i * d + k] * src[k]).sum::<f64>();
             }
         }

@@ -479,21 +479,28 @@ struct Rounds<S, R> {
     alignment: Option<AlignmentReport>,
 }
 
+/// The Procrustes motions of the shapes `S_i(R_i)` and the iterations done.
+type Motions<'a, S, R> =
+    &'a dyn Fn(&[S], &[Option<R>], &AlignOptions) -> Result<(Vec<Similarity>, usize)>;
+
+/// The optimizer from the given reparameterizations.
+type Runner<'a, S, R> = &'a dyn Fn(
+    Vec<S>,
+    &[Option<R>],
+    &CurveOptions,
+    &mut dyn FnMut(&Record),
+) -> Result<splinessm_mdl::Optimization<R>>;
+
 /// What [`run_rounds`] needs of a kind of shape.
 struct Kind<'a, S, R> {
     /// The Procrustes motions of the shapes `S_i(R_i)` and the iterations done.
-    motions: &'a dyn Fn(&[S], &[Option<R>], &AlignOptions) -> Result<(Vec<Similarity>, usize)>,
+    motions: Motions<'a, S, R>,
     /// A shape moved by a similarity (its control points).
     apply: &'a dyn Fn(&S, &Similarity) -> Result<S>,
     /// The control points of a shape.
     flat: &'a dyn Fn(&S) -> &[f64],
     /// The optimizer from the given reparameterizations.
-    run: &'a dyn Fn(
-        Vec<S>,
-        &[Option<R>],
-        &CurveOptions,
-        &mut dyn FnMut(&Record),
-    ) -> Result<splinessm_mdl::Optimization<R>>,
+    run: Runner<'a, S, R>,
 }
 
 /// The optimization of `shapes` from `start`, in one run, or in rounds of
