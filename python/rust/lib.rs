@@ -141,6 +141,7 @@ fn covariance_options(
         method: method(method_name)?,
         points,
         par: par(),
+        ..CovarianceOptions::default()
     })
 }
 
@@ -199,6 +200,7 @@ impl PyPopulation {
     fn kind(&self) -> &'static str {
         match &self.inner {
             Population::Curves(_) => "curves",
+            Population::Closed(_) => "closed",
             Population::Surfaces(_) => "surfaces",
             Population::Points(_) => "points",
         }
@@ -221,6 +223,7 @@ impl PyPopulation {
     fn reparameterized(&self) -> bool {
         match &self.inner {
             Population::Curves(c) => c.iter().any(|s| s.reparam.is_some()),
+            Population::Closed(c) => c.iter().any(|s| s.reparam.is_some()),
             Population::Surfaces(s) => s.iter().any(|s| s.reparam.is_some()),
             Population::Points(_) => false,
         }
@@ -304,6 +307,15 @@ impl PyPopulation {
                     )
                 })
                 .collect(),
+            Population::Closed(c) => c
+                .iter()
+                .map(|s| {
+                    (
+                        vec![s.curve.n_control(), s.curve.dim()],
+                        s.curve.control_flat().to_vec(),
+                    )
+                })
+                .collect(),
             Population::Surfaces(v) => v
                 .iter()
                 .map(|s| {
@@ -342,6 +354,11 @@ impl PyPopulation {
                     list.append(PyArray1::from_slice(py, s.curve.knots().knots()))?;
                 }
             }
+            Population::Closed(c) => {
+                for s in c {
+                    list.append(PyArray1::from_slice(py, s.curve.knots().knots()))?;
+                }
+            }
             Population::Surfaces(v) => {
                 for s in v {
                     list.append((
@@ -359,6 +376,13 @@ impl PyPopulation {
     fn degrees(&self, py: Python<'_>) -> PyResult<PyObject> {
         Ok(match &self.inner {
             Population::Curves(c) => c
+                .iter()
+                .map(|s| s.curve.degree())
+                .collect::<Vec<_>>()
+                .into_pyobject(py)?
+                .into_any()
+                .unbind(),
+            Population::Closed(c) => c
                 .iter()
                 .map(|s| s.curve.degree())
                 .collect::<Vec<_>>()
@@ -725,6 +749,7 @@ fn optimize(
         reparam_degree,
         lambda_cut,
         max_iterations: max_iterations.unwrap_or(defaults.max_iterations),
+        ..defaults
     };
     let pop = population.inner.clone();
     let done = run(py, move || {
@@ -815,6 +840,7 @@ fn evaluate(
             seed,
             max_modes: modes,
         },
+        align: None,
     };
     let pop = population.inner.clone();
     let evaluation = run(py, move || splinessm::evaluate(&pop, &options))?;
