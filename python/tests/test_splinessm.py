@@ -121,7 +121,9 @@ def test_model_equals_the_command_line_and_reads_back(hands, cli, tmp_path):
     close(model.eigenvalues_, expected["eigenvalues"])
     close(model.explained_variance_ratio_, expected["explained_variance"])
     close(model.mean_.control_points()[0], expected["mean"]["control_points"])
-    assert model.n_modes_ == len(expected["modes"]) == 39
+    # 20 control points are 40 coordinates; alignment (two translations and a rotation)
+    # leaves the aligned shapes 37 of them to vary in: 37 modes, not nS - 1 = 39.
+    assert model.n_modes_ == len(expected["modes"]) == 37
     close(np.abs(model.scores_), np.abs(np.array(expected["scores"])), tol=1e-12)
     model.save(tmp_path / "m.json")
     loaded = ssm.ShapeModel.load(tmp_path / "m.json")
@@ -202,8 +204,8 @@ def test_ctrl_c_stops_optimize_between_iterations(hands):
 
 def test_errors_carry_the_command_lines_message(tmp_path, cli):
     bad = tmp_path / "bad.json"
-    bad.write_text('{"type": "points", "shapes": [{"name": "a", "points": [[0, 0], [1]]}]}')
-    out = cli("sample", "bad.json", "--count", "3", cwd=tmp_path, ok=False)
+    bad.write_text('{"shapes": [{"type": "points", "name": "a", "points": [[0, 0], [1]]}]}')
+    out = cli("sample", str(bad), "--count", "3", cwd=tmp_path, ok=False)
     assert out.returncode == 1
     message = out.stderr.strip().removeprefix("error: ")
     with pytest.raises(ssm.Error) as e:
