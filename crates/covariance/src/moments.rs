@@ -347,6 +347,8 @@ impl Moments {
             method,
             options.points,
             (self.basis.degree(), 1),
+            options.tolerance,
+            matches!(self.basis, Basis::Curve(_)),
         );
         let Some(integration) = integration else {
             analytic_refused(options.formulation)?;
@@ -363,7 +365,15 @@ impl Moments {
         let band = match &self.basis {
             Basis::Curve(k) => {
                 let mean = BSplineCurve::from_flat(k.clone(), self.dim, self.mean.clone())?;
-                curve_metric(std::slice::from_ref(&mean), &mean, integration, weighting)?
+                // The error-controlled rule measures its error on the covariance it
+                // integrates: shapes whose covariance is proportional to the population's
+                // (the mean plus and minus each principal direction of the scatter) give it
+                // the same pieces as the shapes themselves.
+                let spread = match integration {
+                    crate::family::Integration::Adaptive { .. } => self.spread_curves(k)?,
+                    _ => vec![mean.clone()],
+                };
+                curve_metric(&spread, &mean, integration, weighting, self.size())?
             }
             Basis::Surface(u, v) => {
                 let mean = BSplineSurface::from_flat(
@@ -374,14 +384,63 @@ impl Moments {
                     v.n_basis(),
                     self.mean.clone(),
                 )?;
-                surface_metric(std::slice::from_ref(&mean), &mean, integration, weighting)?
+                surface_metric(
+                    std::slice::from_ref(&mean),
+                    &mean,
+                    integration,
+                    weighting,
+                    self.size(),
+                )?
             }
         };
         let l = match factor(&band) {
             Factor::Band(l) => l.to_dense(),
             Factor::Dense(l) => l,
         };
-        Ok((l, Some(integration.points())))
+        Ok((l, integration.points()))
+    }
+
+    /// The size of the shapes, against which a degenerate mean is judged: the root mean
+    /// square distance of the control points from their centroid, from the mean and the
+    /// scatter (as [`crate::formulation::size_of`] measures the shapes).
+    fn size(&self) -> f64 {
+        let d = self.dim;
+        let n = self.mean.len() / d.max(1);
+        if n == 0 || self.count == 0 {
+            return 0.0;
+        }
+        let centroid: Vec<f64> = (0..d)
+            .map(|c| (0..n).map(|j| self.mean[j * d + c]).sum::<f64>() / n as f64)
+            .collect();
+        let of_mean: f64 = (0..n)
+            .map(|j| (0..d).map(|c| (self.mean[j * d + c] - centroid[c]).powi(2)).sum::<f64>())
+            .sum();
+        let trace: f64 = (0..n * d).map(|k| self.scatter[(k, k)]).sum();
+        ((of_mean + trace / self.count as f64) / n as f64).sqrt()
+    }
+
+    /// The mean plus and minus `sqrt(mu_k) u_k` for the eigenpairs of the scatter with
+    /// `mu_k` above rounding: their scatter is `2 S`, their mean the mean.
+    fn spread_curves(&self, knots: &KnotVector) -> Result<Vec<BSplineCurve>, CovarianceError> {
+        let (values, vectors) = splinessm_stats::symmetric_eigen(self.scatter.as_ref(), Par::Seq)?;
+        let top = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut out = Vec::new();
+        for (k, &mu) in values.iter().enumerate() {
+            if !(mu > top * 1e-14) {
+                continue;
+            }
+            let r = mu.sqrt();
+            for sign in [1.0, -1.0] {
+                let control: Vec<f64> = (0..self.mean.len())
+                    .map(|j| self.mean[j] + sign * r * vectors[(j, k)])
+                    .collect();
+                out.push(BSplineCurve::from_flat(knots.clone(), self.dim, control)?);
+            }
+        }
+        if out.is_empty() {
+            out.push(BSplineCurve::from_flat(knots.clone(), self.dim, self.mean.clone())?);
+        }
+        Ok(out)
     }
 
     /// The shape model of the population these moments came from, by `options` (its

@@ -137,7 +137,7 @@ pub enum QualityError {
         points: usize,
     },
     /// A weight is negative or not finite.
-    #[error("weight {index} is {value}: weights must be finite and non-negative")]
+    #[error("weight {index} is {shown_value}: weights must be finite and non-negative", shown_value = splinessm_geometry::number::Shown(*value))]
     Weight {
         /// Its landmark.
         index: usize,
@@ -148,7 +148,7 @@ pub enum QualityError {
     #[error("the weights sum to {0}: they need a positive total (is the mean shape a point?)")]
     WeightTotal(f64),
     /// A coordinate is not finite.
-    #[error("shape {shape}, coordinate {coordinate} is {value}: coordinates must be finite")]
+    #[error("shape {shape}, coordinate {coordinate} is {shown_value}: coordinates must be finite", shown_value = splinessm_geometry::number::Shown(*value))]
     Coordinate {
         /// The shape.
         shape: usize,
@@ -160,15 +160,18 @@ pub enum QualityError {
     /// No random shapes were asked for.
     #[error("specificity needs at least 1 random shape, got 0")]
     NoSamples,
-    /// More random numbers than [`MAX_DRAWS`] (`samples x (nS - 1)`), or more shapes than
-    /// [`splinessm_geometry::limits::MAX_SHAPES`].
-    #[error("{samples} random shapes of {shapes} shapes are too many: the measures take at most {max_shapes} shapes and {MAX_DRAWS} random numbers (samples x (shapes - 1))", max_shapes = splinessm_geometry::limits::MAX_SHAPES)]
+    /// More random numbers than [`MAX_DRAWS`] (`samples x (nS - 1)`).
+    #[error("{samples} random shapes of {shapes} shapes are too many: the specificity draws at most {MAX_DRAWS} random numbers (samples x (shapes - 1)); choose fewer samples")]
     TooLarge {
         /// Random shapes asked for.
         samples: usize,
         /// Shapes of the population.
         shapes: usize,
     },
+    /// More shapes than [`splinessm_geometry::limits::MAX_SHAPES`]: every measure decomposes
+    /// `nS x nS` matrices.
+    #[error("{0} shapes are too many: the quality measures take at most {max} shapes (they decompose nS x nS matrices, 3.2 GB at {max})", max = splinessm_geometry::limits::MAX_SHAPES)]
+    TooManyShapes(usize),
     /// No modes were asked for.
     #[error("the measures need at least 1 mode, got 0")]
     NoModes,
@@ -206,11 +209,29 @@ pub fn quality(
     weights: &[f64],
     options: &QualityOptions,
 ) -> Result<Quality, QualityError> {
+    quality_with_progress(pop, weights, options, &|_, _| {})
+}
+
+/// [`quality`], calling `progress(done, total)` (from any thread) as the leave-one-out
+/// models of the generalization are fitted: the long part of the work, `nS` models of
+/// `nS - 1` shapes each.
+///
+/// # Errors
+/// As [`quality`].
+pub fn quality_with_progress(
+    pop: &PointPopulation,
+    weights: &[f64],
+    options: &QualityOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Quality, QualityError> {
     if options.samples == 0 {
         return Err(QualityError::NoSamples);
     }
+    if pop.len() > splinessm_geometry::limits::MAX_SHAPES {
+        return Err(QualityError::TooManyShapes(pop.len()));
+    }
     let draws = options.samples.checked_mul(pop.len().saturating_sub(1));
-    if pop.len() > splinessm_geometry::limits::MAX_SHAPES || draws.is_none_or(|d| d > MAX_DRAWS) {
+    if draws.is_none_or(|d| d > MAX_DRAWS) {
         return Err(QualityError::TooLarge {
             samples: options.samples,
             shapes: pop.len(),
@@ -223,7 +244,7 @@ pub fn quality(
     let model = Model::fit(&shapes, pop.dim(), &weights)?;
     Ok(Quality {
         compactness: compactness(&model.eigenvalues, shapes.len(), modes),
-        generalization: generalization(&shapes, pop.dim(), &weights, modes)?,
+        generalization: generalization(&shapes, pop.dim(), &weights, modes, progress)?,
         specificity: specificity(&model, modes, options.samples, options.seed),
     })
 }
@@ -295,17 +316,26 @@ fn generalization(
     dim: usize,
     weights: &[f64],
     modes: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<Measure>, QualityError> {
     let n = shapes.len();
     let errors: Vec<Vec<f64>> = if n > 2 && n - 1 > shapes[0].len() {
-        downdated_errors(shapes, dim, weights, modes)?
+        let errors = downdated_errors(shapes, dim, weights, modes)?;
+        progress(n, n);
+        errors
     } else {
+        let done = std::sync::atomic::AtomicUsize::new(0);
         (0..n)
             .into_par_iter()
             .map(|i| {
                 let others: Vec<&[f64]> = (0..n).filter(|&j| j != i).map(|j| shapes[j]).collect();
                 let model = Model::fit(&others, dim, weights)?;
-                Ok(model.reconstruction_errors(shapes[i], modes))
+                let errors = model.reconstruction_errors(shapes[i], modes);
+                progress(
+                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    n,
+                );
+                Ok(errors)
             })
             .collect::<Result<_, QualityError>>()?
     };

@@ -11,6 +11,10 @@ use splinessm_geometry::{
     BSplineCurve, BSplineSurface, CurveReparam, KnotVector, ReparamError, SurfaceReparam,
 };
 
+/// How far a warm start's boundary coefficient may lie from the identity's (the tolerance
+/// of a reparameterization's end values).
+const END_TOLERANCE: f64 = 1e-12;
+
 use crate::curve_objective::{CurveObjective, Evaluation, Integration};
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
@@ -85,25 +89,35 @@ fn checked_lambda_cut(
     match given {
         Some(l) if l.is_finite() && l > 0.0 => Ok(l),
         Some(l) => Err(OptimizeError::Options(format!(
-            "lambda_cut must be a positive number, got {l}"
+            "lambda_cut must be a positive number (a variance in the shapes' units squared), \
+             got {}; leave it out for the default (0.002 s)^2, s the RMS radius of the mean \
+             shape",
+            Shown(l)
         ))),
         None => default(),
     }
 }
 
-pub use splinessm_geometry::limits::{MAX_COORDINATES, MAX_SHAPES, MAX_VARIABLES};
+pub use splinessm_geometry::limits::{
+    MAX_COORDINATES, MAX_MATRIX_NUMBERS, MAX_SHAPES, MAX_VARIABLES,
+};
+use splinessm_geometry::number::Shown;
 
 /// Refuses sizes that would exhaust memory before any is allocated: more than
 /// [`MAX_SHAPES`] shapes, more than [`MAX_VARIABLES`] variables (`per_shape` coefficients
 /// each, `None` when that count overflowed), a Gauss rule outside `1..=64` points per span,
 /// or mid-point landmarks (`n`, `n x n` for surfaces) of more than [`MAX_COORDINATES`]
-/// coordinates.
+/// coordinates; and, for curves by Gauss on the union of the inverse-mapped knots
+/// (`spans`, an upper bound on that union's spans), a plan whose samples would hold more
+/// than [`MAX_MATRIX_NUMBERS`] numbers.
 fn check_size(
     ns: usize,
     dim: usize,
     per_shape: Option<usize>,
     integration: Integration,
     surfaces: bool,
+    formulation: Formulation,
+    spans: Option<usize>,
 ) -> Result<(), OptimizeError> {
     let too_large = |what: String| Err(OptimizeError::Options(what));
     if ns > MAX_SHAPES {
@@ -124,6 +138,11 @@ fn check_size(
             "Gauss rules have 1 to {MAX_GAUSS_POINTS} points per span, got {k}"
         )),
         Integration::Midpoint(0) => too_large("the mid-point rule needs at least 1 point".into()),
+        Integration::Midpoint(1) if formulation == Formulation::II => too_large(
+            "formulation II by the mid-point rule weights each landmark by the length (area) of \
+             the mean shape around it, which needs at least 2 landmarks per direction, got 1"
+                .into(),
+        ),
         Integration::Midpoint(n) => {
             if !splinessm_geometry::limits::samples_fit(n, surfaces, ns, dim) {
                 return too_large(format!(
@@ -132,8 +151,55 @@ fn check_size(
             }
             Ok(())
         }
-        Integration::Gauss(_) => Ok(()),
+        Integration::Gauss(k) => match spans {
+            Some(spans) => {
+                // Values, tangents and their weighted copies of every shape at every node.
+                let numbers =
+                    (spans as f64) * (k as f64) * (ns as f64) * (dim as f64) * SAMPLE_COPIES as f64;
+                if numbers > MAX_MATRIX_NUMBERS as f64 {
+                    return too_large(format!(
+                        "the Gauss rule on the union of the {ns} shapes' inverse-mapped knots \
+                         may reach {} spans of {k} points, and its samples {} GB ({} numbers, \
+                         more than {MAX_MATRIX_NUMBERS}): choose --method midpoint (a fixed \
+                         number of landmarks), or fewer shapes",
+                        Shown(spans as f64),
+                        Shown(numbers * 8.0 / 1e9),
+                        Shown(numbers),
+                    ));
+                }
+                Ok(())
+            }
+            None => Ok(()),
+        },
+        Integration::Adaptive { .. } => Ok(()),
     }
+}
+
+/// Copies of the samples a curve evaluation keeps per node and shape (values, tangents,
+/// and the weighted features of both), for [`check_size`].
+const SAMPLE_COPIES: usize = 4;
+
+/// An upper bound on the spans of the union of the curves' breakpoints, mapped back
+/// through any reparameterizations, with the `reparam_breaks` interior knots of the
+/// reparameterizations: the spans a Gauss rule of the optimization may reach.
+fn union_spans(curves: &[BSplineCurve], reparam_breaks: usize) -> usize {
+    curves
+        .iter()
+        .map(|c| {
+            let k = c.knots().knots();
+            let p = c.degree();
+            let inner = &k[p + 1..k.len() - p - 1];
+            let mut distinct = 0usize;
+            let mut last = f64::NAN;
+            for &t in inner {
+                if t != last {
+                    distinct += 1;
+                    last = t;
+                }
+            }
+            distinct
+        })
+        .fold(1 + reparam_breaks, usize::saturating_add)
 }
 
 /// Refuses a start where the description length is not finite (a `lambda_cut` so small
@@ -144,9 +210,11 @@ fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), OptimizeErro
     }
     let largest = initial.eigenvalues.first().copied().unwrap_or(f64::NAN);
     Err(OptimizeError::Options(format!(
-        "the description length at the start is {} (lambda_cut {lambda_cut:e}, largest eigenvalue {largest:e}): \
+        "the description length at the start is {} (lambda_cut {}, largest eigenvalue {}): \
          lambda_cut is too small for these shapes, or their coordinates too large",
-        initial.description_length
+        initial.description_length,
+        Shown(lambda_cut),
+        Shown(largest)
     )))
 }
 
@@ -229,12 +297,95 @@ fn rms_radius(points: &[f64], dim: usize, weights: &[f64]) -> f64 {
     ms.sqrt()
 }
 
+/// The RMS radius of the mean shape's samples ([`rms_radius`]), refused when it is rounding
+/// against the radius of all the shapes' samples about their common centroid: shapes that
+/// cancel (a segment and its reverse) have a mean of no size, and the default
+/// `lambda_cut = (0.002 s)^2` would be rounding too.
+fn checked_mean_radius(
+    mean: &[f64],
+    samples: &[Vec<f64>],
+    dim: usize,
+    weights: &[f64],
+) -> Result<f64, OptimizeError> {
+    let radius = rms_radius(mean, dim, weights);
+    let all: Vec<f64> = samples.concat();
+    let repeated: Vec<f64> = samples
+        .iter()
+        .flat_map(|_| weights.iter().copied())
+        .collect();
+    let size = rms_radius(&all, dim, &repeated);
+    if radius.is_nan() || radius <= 1e-9 * size || radius == 0.0 {
+        return Err(OptimizeError::Options(format!(
+            "the mean shape has an RMS radius of {} while the shapes have {}: the mean is \
+             degenerate (of zero length or area), as for shapes that cancel (a segment and its \
+             reverse); the default lambda_cut (0.002 s)^2 and formulation II need a mean shape \
+             of positive size",
+            Shown(radius),
+            Shown(size)
+        )));
+    }
+    Ok(radius)
+}
+
 /// Optimizes the correspondence of `curves` (all starting at the identity parameterization).
 ///
 /// # Errors
 /// [`OptimizeError`] for fewer than two curves or invalid reparameterization options.
 pub fn optimize_curves(
     curves: Vec<BSplineCurve>,
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<CurveOptimization, OptimizeError> {
+    optimize_curves_from(curves, &[], options, progress)
+}
+
+/// The reparameterizations a warm start continues from: `start[i]`, or the identity where
+/// it is `None` (or `start` is empty). Each given one must lie on the optimizer's knots
+/// (uniform, `options.reparam_degree`, `options.reparam_coefficients`), so that the
+/// optimizer's variables represent it: `z_k = log(b_{k+1} - b_k)` gives back `b` to
+/// rounding. The first shape's is kept fixed, as the identity is otherwise.
+fn curve_start(
+    start: &[Option<CurveReparam>],
+    ns: usize,
+    knots: &KnotVector,
+    identity: &CurveReparam,
+) -> Result<Vec<CurveReparam>, OptimizeError> {
+    if !start.is_empty() && start.len() != ns {
+        return Err(OptimizeError::Options(format!(
+            "{} starting reparameterizations for {ns} shapes",
+            start.len()
+        )));
+    }
+    (0..ns)
+        .map(|i| match start.get(i).cloned().flatten() {
+            None => Ok(identity.clone()),
+            Some(r) if r.knots() == knots => Ok(r),
+            Some(r) => Err(OptimizeError::Options(format!(
+                "shape {i}: a warm start needs reparameterizations on the optimizer's knots \
+                 (degree {}, {} coefficients, uniform), but this one has degree {} and {} \
+                 coefficients{}",
+                knots.degree(),
+                knots.n_basis(),
+                r.degree(),
+                r.coefficients().len(),
+                if r.degree() == knots.degree() && r.coefficients().len() == knots.n_basis() {
+                    " on other knots"
+                } else {
+                    ""
+                }
+            ))),
+        })
+        .collect()
+}
+
+/// [`optimize_curves`] from the reparameterizations `start` (a warm start: see
+/// [`curve_start`]; empty for the identity).
+///
+/// # Errors
+/// As [`optimize_curves`], and for a starting reparameterization off the optimizer's knots.
+pub fn optimize_curves_from(
+    curves: Vec<BSplineCurve>,
+    start_reparams: &[Option<CurveReparam>],
     options: &CurveOptions,
     progress: &mut dyn FnMut(&Record),
 ) -> Result<CurveOptimization, OptimizeError> {
@@ -261,6 +412,13 @@ pub fn optimize_curves(
         Some(options.reparam_coefficients),
         options.integration,
         false,
+        options.formulation,
+        Some(union_spans(
+            &curves,
+            options
+                .reparam_coefficients
+                .saturating_sub(options.reparam_degree + 1),
+        )),
     )?;
     let knots = KnotVector::uniform(options.reparam_degree, options.reparam_coefficients)
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
@@ -278,11 +436,13 @@ pub fn optimize_curves(
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
         let (nodes, weights) = probe.rule(&vec![identity.clone(); ns]);
         let mean: Vec<f64> = nodes.iter().flat_map(|&u| mean_point(&curves, u)).collect();
-        Ok(default_lambda_cut(rms_radius(
-            &mean,
-            curves[0].dim(),
-            &weights,
-        )))
+        let samples: Vec<Vec<f64>> = curves
+            .iter()
+            .map(|c| nodes.iter().flat_map(|&u| c.point(u)).collect())
+            .collect();
+        let dim = curves[0].dim();
+        let radius = checked_mean_radius(&mean, &samples, dim, &weights)?;
+        Ok(default_lambda_cut(radius))
     })?;
     let objective = CurveObjective::new(
         curves,
@@ -293,14 +453,15 @@ pub fn optimize_curves(
     )
     .map_err(|e| OptimizeError::Options(e.to_string()))?;
     let n = param.n_free();
+    let from = curve_start(start_reparams, ns, param.knots(), &identity)?;
     let problem = Problem {
         objective: &objective,
         param: &param,
-        first: identity.clone(),
+        first: from[0].clone(),
         n,
     };
-    let x0: Vec<f64> = (1..ns).flat_map(|_| param.free_of(&identity)).collect();
-    let initial = objective.evaluate(&vec![identity.clone(); ns], false);
+    let x0: Vec<f64> = from[1..].iter().flat_map(|r| param.free_of(r)).collect();
+    let initial = objective.evaluate(&from, false);
     check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem
@@ -321,12 +482,13 @@ pub fn optimize_curves(
 struct SurfaceProblem<'a> {
     objective: &'a SurfaceObjective,
     param: &'a SurfaceParam,
+    first: SurfaceReparam,
     n: usize,
 }
 
 impl SurfaceProblem<'_> {
     fn reparams(&self, x: &[f64]) -> Option<Vec<SurfaceReparam>> {
-        let mut out = vec![self.param.identity().clone()];
+        let mut out = vec![self.first.clone()];
         for xi in x.chunks(self.n) {
             out.push(self.param.reparam(xi).ok()?);
         }
@@ -371,6 +533,69 @@ pub fn optimize_surfaces(
     options: &CurveOptions,
     progress: &mut dyn FnMut(&Record),
 ) -> Result<SurfaceOptimization, OptimizeError> {
+    optimize_surfaces_from(surfaces, &[], options, progress)
+}
+
+/// The surface reparameterizations a warm start continues from, as [`curve_start`]: each
+/// given one on the optimizer's knots with the identity's boundary coefficients (to
+/// [`END_TOLERANCE`]), which the optimizer keeps fixed.
+fn surface_start(
+    start: &[Option<SurfaceReparam>],
+    ns: usize,
+    param: &SurfaceParam,
+) -> Result<Vec<SurfaceReparam>, OptimizeError> {
+    if !start.is_empty() && start.len() != ns {
+        return Err(OptimizeError::Options(format!(
+            "{} starting reparameterizations for {ns} surfaces",
+            start.len()
+        )));
+    }
+    let id = param.identity();
+    let (nu, nv) = id.n_coefficients();
+    (0..ns)
+        .map(|i| match start.get(i).cloned().flatten() {
+            None => Ok(id.clone()),
+            Some(r) => {
+                if r.knots_u() != id.knots_u() || r.knots_v() != id.knots_v() {
+                    return Err(OptimizeError::Options(format!(
+                        "surface {i}: a warm start needs reparameterizations on the optimizer's \
+                         knots (degree {}, {nu} x {nv} coefficients, uniform)",
+                        id.knots_u().degree()
+                    )));
+                }
+                let boundary = (0..nu).flat_map(|a| (0..nv).map(move |b| (a, b)));
+                let off = boundary
+                    .filter(|&(a, b)| a == 0 || b == 0 || a == nu - 1 || b == nv - 1)
+                    .find(|&(a, b)| {
+                        let (x, y) = (r.coefficient(a, b), id.coefficient(a, b));
+                        (x[0] - y[0]).abs().max((x[1] - y[1]).abs()) > END_TOLERANCE
+                    });
+                match off {
+                    Some((a, b)) => Err(OptimizeError::Options(format!(
+                        "surface {i}: a warm start keeps the boundary of the identity, but \
+                         coefficient b[{a}][{b}] = {:?} is not the identity's {:?}",
+                        r.coefficient(a, b),
+                        id.coefficient(a, b)
+                    ))),
+                    None => Ok(r),
+                }
+            }
+        })
+        .collect()
+}
+
+/// [`optimize_surfaces`] from the reparameterizations `start` (a warm start, see
+/// [`surface_start`]; empty for the identity).
+///
+/// # Errors
+/// As [`optimize_surfaces`], and for a starting reparameterization the optimizer's
+/// variables cannot represent.
+pub fn optimize_surfaces_from(
+    surfaces: Vec<BSplineSurface>,
+    start_reparams: &[Option<SurfaceReparam>],
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<SurfaceOptimization, OptimizeError> {
     let start = Instant::now();
     if surfaces.len() < 2 {
         return Err(OptimizeError::Options(format!(
@@ -388,6 +613,8 @@ pub fn optimize_surfaces(
         n.checked_mul(n).and_then(|nn| nn.checked_mul(2)),
         options.integration,
         true,
+        options.formulation,
+        None,
     )?;
     let param = SurfaceParam::new((d, d), (n, n))?;
     let knots = (
@@ -406,11 +633,9 @@ pub fn optimize_surfaces(
         .map_err(|e| OptimizeError::Options(e.to_string()))?;
         let samples = probe.samples(&vec![param.identity().clone(); ns]);
         let mean = mean_of_shapes(&samples);
-        Ok(default_lambda_cut(rms_radius(
-            &mean,
-            surfaces[0].dim(),
-            &probe.rule().weights(),
-        )))
+        let dim = surfaces[0].dim();
+        let radius = checked_mean_radius(&mean, &samples, dim, &probe.rule().weights())?;
+        Ok(default_lambda_cut(radius))
     })?;
     let objective = SurfaceObjective::new(
         surfaces,
@@ -421,13 +646,15 @@ pub fn optimize_surfaces(
     )
     .map_err(|e| OptimizeError::Options(e.to_string()))?;
     let nfree = param.n_free();
+    let from = surface_start(start_reparams, ns, &param)?;
     let problem = SurfaceProblem {
         objective: &objective,
         param: &param,
+        first: from[0].clone(),
         n: nfree,
     };
-    let x0: Vec<f64> = (1..ns).flat_map(|_| param.identity_free()).collect();
-    let initial = objective.evaluate(&vec![param.identity().clone(); ns], false);
+    let x0: Vec<f64> = from[1..].iter().flat_map(|r| param.free_of(r)).collect();
+    let initial = objective.evaluate(&from, false);
     check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem

@@ -2,12 +2,13 @@
 //! compactness, generalization and specificity against the number of modes, on landmarks.
 
 use serde::{Deserialize, Serialize};
-use splinessm_covariance::quality::{landmark_weights, quality};
+use splinessm_covariance::quality::{landmark_weights, quality, quality_with_progress};
 pub use splinessm_covariance::quality::{
     Measure, Quality, QualityOptions, Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 use splinessm_covariance::PointPopulation;
 
+use crate::align::AlignOptions;
 use crate::error::{Error, Result};
 use crate::population::{sample, shapes, Population, Scheme, Shapes};
 
@@ -26,6 +27,10 @@ pub struct EvaluateOptions {
     pub weighting: Weighting,
     /// Random shapes, seed and modes of the measures.
     pub quality: QualityOptions,
+    /// Procrustes alignment of the continuous shapes before the landmarks are taken
+    /// ([`crate::align`]: reparameterized shapes through their composition), or none (the
+    /// default).
+    pub align: Option<AlignOptions>,
 }
 
 impl Default for EvaluateOptions {
@@ -34,6 +39,7 @@ impl Default for EvaluateOptions {
             landmarks: None,
             weighting: Weighting::Uniform,
             quality: QualityOptions::default(),
+            align: None,
         }
     }
 }
@@ -54,7 +60,7 @@ pub fn landmarks(population: &Population, count: Option<usize>) -> Result<PointP
             }
             shapes(population)?
         }
-        Population::Curves(_) | Population::Surfaces(_) => {
+        Population::Curves(_) | Population::Closed(_) | Population::Surfaces(_) => {
             let n = count.unwrap_or(DEFAULT_LANDMARKS);
             if n == 0 {
                 return Err(Error::Invalid(
@@ -91,6 +97,9 @@ pub struct Evaluation {
     pub samples: usize,
     /// Their seed.
     pub seed: u64,
+    /// Whether the shapes were aligned first.
+    #[serde(default)]
+    pub aligned: bool,
     /// Compactness `C(M)`.
     pub compactness: Vec<Measure>,
     /// Generalization `G(M)` (leave one out).
@@ -123,7 +132,7 @@ pub fn weighting_name(w: Weighting) -> &'static str {
 ///
 /// # Errors
 /// [`Error::Invalid`] for landmark counts that do not apply, [`Error::Quality`] from the
-/// measures.
+/// measures, [`Error::Covariance`] from the alignment.
 ///
 /// ```
 /// use splinessm::{evaluate, EvaluateOptions};
@@ -134,8 +143,36 @@ pub fn weighting_name(w: Weighting) -> &'static str {
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Evaluation> {
+    evaluate_with_progress(population, options, &|_, _| {})
+}
+
+/// [`evaluate`], calling `progress(done, total)` (from any thread) as the leave-one-out
+/// models of the generalization are fitted, the long part of the work: `nS` models of
+/// `nS - 1` shapes, each an eigendecomposition of the `(nS - 1)`-square Gram of the
+/// landmarks, so the time grows about as `nS^4` (about as `nS^3 nP d` while the landmark
+/// coordinates `nP d` outnumber the shapes). A front end learns the rate from the first
+/// calls and can say how long the rest will take.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_with_progress(
+    population: &Population,
+    options: &EvaluateOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Evaluation> {
+    crate::population::check(population)?;
+    crate::population::check_range(population)?;
+    let aligned;
+    let population = match &options.align {
+        Some(a) => {
+            aligned = crate::align::align(population, a)?;
+            &aligned
+        }
+        None => population,
+    };
     let points = landmarks(population, options.landmarks)?;
-    let q = quality_of(&points, options.weighting, &options.quality)?;
+    let w = landmark_weights(&points, options.weighting);
+    let q = quality_with_progress(&points, &w, &options.quality, progress)?;
     Ok(Evaluation {
         kind: population.kind().as_str().into(),
         n_shapes: points.len(),
@@ -150,6 +187,7 @@ pub fn evaluate(population: &Population, options: &EvaluateOptions) -> Result<Ev
         .into(),
         samples: options.quality.samples,
         seed: options.quality.seed,
+        aligned: options.align.is_some(),
         compactness: q.compactness,
         generalization: q.generalization,
         specificity: q.specificity,

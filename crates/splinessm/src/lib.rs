@@ -21,11 +21,12 @@
 //!
 //! | step | function |
 //! |---|---|
-//! | read and write every format (`.json`, `.npy`, `.csv`) | [`read`], [`write`] |
+//! | read and write every format by extension (`.json`, `.npy`, `.csv`, `.txt`; `.vtk`, `.vtp`, `.ply` for 3-D viewers) | [`read`], [`read_with`], [`write`], [`write_to`] |
 //! | fit B-splines to point data | [`fit`] |
 //! | Procrustes alignment of the continuous shapes | [`align`] |
 //! | the covariance, its norm (eq. 48) and spectrum | [`covariance`], [`CovarianceSummary`] |
 //! | the shape model: mean, modes, scores; saved and loaded | [`ShapeModel`] |
+//! | scores of new shapes and their residuals; shapes from scores | [`ShapeModel::project`], [`ShapeModel::reconstruct`], [`Scores`] |
 //! | mergeable moments (count, mean, scatter) of shards, and the model from them | [`Moments`] |
 //! | correspondence by minimum description length | [`optimize`] |
 //! | compactness, generalization, specificity | [`evaluate`] |
@@ -62,20 +63,23 @@ mod model;
 mod moments;
 mod optimize;
 mod population;
+pub mod progress;
+mod projection;
 pub mod studies;
 
-pub use align::{align, align_counted, AlignOptions};
+pub use align::{align, align_counted, AlignOptions, Reference, Similarity};
 pub use covariance::{
     covariance, formulation_name, method_name, Covariance, CovarianceOptions, CovarianceSummary,
-    Formulation, Method, Par, MATRIX_UP_TO,
+    Formulation, Method, Par, QuadratureEstimate, DEFAULT_TOLERANCE, MATRIX_UP_TO,
 };
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, landmarks, quality_of, weighting_name, EvaluateOptions, Evaluation, Measure, Quality,
-    QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES, DEFAULT_SEED,
+    evaluate, evaluate_with_progress, landmarks, quality_of, weighting_name, EvaluateOptions,
+    Evaluation, Measure, Quality, QualityOptions, Weighting, DEFAULT_LANDMARKS, DEFAULT_SAMPLES,
+    DEFAULT_SEED,
 };
 pub use examples::{example_population, ExampleName, SamplingScheme};
-pub use figures::{model_figure, optimization_figures, quality_figure};
+pub use figures::{model_figure, optimization_figures, quality_figure, FigureStyle};
 pub use fitting::{
     fit, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit, SWING_OVER_MAX,
     SWING_SHARE,
@@ -83,14 +87,16 @@ pub use fitting::{
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use moments::{Moments, MOMENTS_MAGIC, MOMENTS_VERSION};
 pub use optimize::{
-    optimize, BeforeAfter, CurveOptimization, Integration, OptimizationReport, OptimizeMethod,
-    OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,
-    MAX_SURFACE_LANDMARKS,
+    optimize, AlignmentReport, BeforeAfter, CurveOptimization, Integration, OptimizationReport,
+    OptimizeMethod, OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,
+    ALIGN_ROUND_ITERATIONS, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
-    example, names, read, sample, write, CurveShape, Format, PointShape, Population, Scheme,
-    ShapeId, ShapeKind, SurfaceShape,
+    check_population, example, names, read, read_with, sample, write, write_to, ClosedShape,
+    CurveShape, Direction, Format, FormatError, Layout, MeshOptions, Order, PointShape, Population,
+    ReadOptions, Scheme, ShapeId, ShapeKind, SurfaceShape,
 };
+pub use projection::Scores;
 
 /// The layers below the facade.
 pub mod layers {

@@ -90,7 +90,7 @@ impl Moments {
     /// [`Error::File`] naming the file, the shape and the field; as [`Moments::of`].
     pub fn of_file(path: impl AsRef<Path>, par: Par) -> Result<Self> {
         let path = path.as_ref();
-        if crate::Format::of_path(path) != crate::Format::Npz {
+        if crate::Format::of_extension(path) != Some(crate::Format::Npz) {
             return Self::of_with(&crate::read(path)?, par);
         }
         Self::of_npz(path, par).map_err(|e| e.in_file(path))

@@ -10,20 +10,22 @@
 //!
 //! `--plot FILE.svg` draws the three measures against the number of modes.
 
-use std::io::Write;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use splinessm::{
-    evaluate, EvaluateOptions, Measure, Population, QualityOptions, Weighting, DEFAULT_SAMPLES,
-    DEFAULT_SEED,
+    evaluate_with_progress, EvaluateOptions, Format, Measure, Population, QualityOptions,
+    Weighting, DEFAULT_SAMPLES, DEFAULT_SEED,
 };
 
 use crate::convert::ThreadsArgs;
-use crate::input;
-use crate::output::{distinct_outputs, OutputArgs, Staged};
+use crate::input::{self, LayoutArgs};
+use crate::output::{distinct_outputs, format_of, OutputArgs, Staged};
 
 /// Arguments of `splinessm evaluate`.
 #[derive(clap::Args, Debug)]
@@ -31,8 +33,10 @@ pub struct Args {
     /// Population file (curves, surfaces or points).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    #[command(flatten)]
+    layout: LayoutArgs,
     /// N: landmarks per curve, or an N x N grid per surface, at the mid-points
-    /// u_j = (j + 1/2)/N through each shape's reparameterization [default: 64]. Not for
+    /// u_j = (j + 1/2)/N through each shape's reparameterization (default 64). Not for
     /// a points population, whose own landmarks are used.
     #[arg(long, value_name = "N")]
     landmarks: Option<usize>,
@@ -47,13 +51,20 @@ pub struct Args {
     /// area, eq. 30, for surfaces), as formulation II.
     #[arg(long, value_enum, default_value_t = WeightsArg::Uniform)]
     weights: WeightsArg,
-    /// Evaluate M = 1 .. min(nS - 1, this) modes [default: all nS - 1].
+    /// Evaluate M = 1 .. min(nS - 1, this) modes (default: all nS - 1).
     #[arg(long, value_name = "M")]
     modes: Option<usize>,
     /// Print one JSON object (population, kind, n_shapes, dim, landmarks, grid, weights,
     /// samples, seed, compactness, generalization, specificity) instead of a table.
     #[arg(long)]
     json: bool,
+    /// Align the continuous shapes first (Procrustes to their mean: translation and
+    /// rotation; reparameterized shapes through their composition S_i(R_i)).
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Also draw the three measures against the number of modes as an SVG here.
     #[arg(long, value_name = "QUALITY.svg")]
     plot: Option<PathBuf>,
@@ -82,10 +93,101 @@ impl WeightsArg {
     }
 }
 
+/// A projected leave-one-out time (seconds) beyond which a warning says how long it takes.
+const WARN_AFTER: f64 = 120.0;
+
+/// Seconds between two log lines when standard error is not a terminal.
+const LOG_EVERY: f64 = 5.0;
+
+/// The progress of the leave-one-out models: a bar with an ETA on a terminal, a line every
+/// [`LOG_EVERY`] seconds elsewhere, and one warning, from the rate of the first models,
+/// when the whole would take more than [`WARN_AFTER`] seconds.
+struct LeaveOneOut {
+    start: std::time::Instant,
+    bar: Option<ProgressBar>,
+    state: Mutex<(f64, bool)>,
+}
+
+impl LeaveOneOut {
+    fn new() -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(0);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} leave-one-out models (ETA {eta})",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            b
+        });
+        Self {
+            start: std::time::Instant::now(),
+            bar,
+            state: Mutex::new((0.0, false)),
+        }
+    }
+
+    fn update(&self, done: usize, total: usize) {
+        let t = self.start.elapsed().as_secs_f64();
+        if let Some(bar) = &self.bar {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        }
+        let Ok(mut state) = self.state.lock() else {
+            return;
+        };
+        let (last_log, warned) = &mut *state;
+        // The rate is read after a few models (or a few seconds), not the first alone.
+        if !*warned && (done >= 4.min(total) || t > 2.0) {
+            *warned = true;
+            let projected = t * total as f64 / done as f64;
+            if projected > WARN_AFTER {
+                let message = format!(
+                    "warning: the generalization fits {total} leave-one-out models, about {} in all at this rate (fewer shapes, fewer --landmarks or more --threads shorten it)",
+                    duration(projected)
+                );
+                match &self.bar {
+                    Some(bar) => bar.println(message),
+                    None => eprintln!("{message}"),
+                }
+            }
+        }
+        if self.bar.is_none() && t - *last_log >= LOG_EVERY && done < total {
+            *last_log = t;
+            eprintln!("evaluate: {done}/{total} leave-one-out models, {t:.0} s");
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// Seconds as the user reads them: seconds, minutes or hours.
+fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.1} h", seconds / 3600.0)
+    }
+}
+
 /// Runs `splinessm evaluate`.
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     distinct_outputs(&[("-o", args.output.path()), ("--plot", args.plot.as_deref())])?;
+    // -o writes the table (.txt) or the JSON object (.json), by its extension.
+    let default = if args.json { Format::Json } else { Format::Txt };
+    let format = format_of(args.output.path(), &[Format::Txt, Format::Json], default)?;
+    if args.json && format != Format::Json {
+        bail!("--json writes JSON, but -o names a {format} file (name it .json)");
+    }
+    let json = format == Format::Json;
     let output = args.output.open()?;
     let plot = match &args.plot {
         Some(p) if p.as_os_str() == "-" => {
@@ -95,7 +197,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
-    let pop = input::load(&args.population)?;
+    let pop = input::load_population(&args.population, &args.layout)?;
     if let (Some(n), false) = (args.landmarks, matches!(pop, Population::Points(_))) {
         if n == 0 {
             bail!("--landmarks must be at least 1");
@@ -110,12 +212,19 @@ pub fn run(args: Args) -> Result<()> {
             seed: args.seed,
             max_modes: args.modes,
         },
+        align: args.align.then_some(splinessm::AlignOptions {
+            scale: args.scale,
+            ..splinessm::AlignOptions::default()
+        }),
     };
-    let q = evaluate(&pop, &options)?;
+    let watch = LeaveOneOut::new();
+    let q = evaluate_with_progress(&pop, &options, &|done, total| watch.update(done, total));
+    watch.finish();
+    let q = q?;
     // Both files are staged and moved into place together: a failure leaves neither.
     let mut staged = Staged::new();
     staged.write(&output, |out: &mut dyn Write| {
-        if args.json {
+        if json {
             let mut value = serde_json::to_value(&q)?;
             value["population"] = json!(args.population.display().to_string());
             serde_json::to_writer(&mut *out, &value)?;
@@ -124,6 +233,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         let kind = match pop {
             Population::Curves(_) => "curves",
+            Population::Closed(_) => "closed curves",
             Population::Surfaces(_) => "surfaces",
             Population::Points(_) => "point sets",
         };

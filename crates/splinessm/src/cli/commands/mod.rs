@@ -9,5 +9,7 @@ pub mod fit;
 pub mod model;
 pub mod moments;
 pub mod optimize;
+pub mod project;
+pub mod reconstruct;
 pub mod sample;
 pub mod study;

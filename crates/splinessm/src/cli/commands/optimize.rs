@@ -11,15 +11,22 @@
 //!   eigenvalues before and after, `compactness`, `generalization`, `specificity` of the
 //!   landmark models before and after;
 //! * `dl.svg` (Fig. 13b), `reparams.svg` (Fig. 13c-d), `landmarks.svg` (Fig. 14),
-//!   `quality.svg` (the three measures against the number of modes, before and after).
+//!   `quality.svg` (the three measures against the number of modes, before and after);
+//! * with `--mesh vtk|vtp|ply`, `landmarks.EXT` and `optimized.EXT` for a 3-D viewer.
+//!
+//! `--warm-start` continues from the reparameterizations in the file, `--max-seconds`
+//! stops cleanly with the best result so far, and `--align` interleaves Procrustes
+//! alignment of the shapes `S_i(R_i)` with the optimization (docs/optimization.md).
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use splinessm::progress::Convergence;
 use splinessm::{
-    optimize, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population, Record,
+    optimize, FigureStyle, Formulation, OptimizeMethod, OptimizeOptions, Optimized, Population,
+    Record,
 };
 
 use crate::convert::{FormulationArg, ThreadsArgs};
@@ -33,6 +40,27 @@ pub enum OptMethod {
     Gauss,
     /// N landmarks at the mid-points (eq. 26, 28), as in the paper's Sec. 6.4.
     Midpoint,
+}
+
+/// `--mesh`: a 3-D format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MeshArg {
+    /// Legacy VTK polydata.
+    Vtk,
+    /// VTK XML polydata.
+    Vtp,
+    /// PLY.
+    Ply,
+}
+
+impl From<MeshArg> for splinessm::Format {
+    fn from(m: MeshArg) -> Self {
+        match m {
+            MeshArg::Vtk => splinessm::Format::Vtk,
+            MeshArg::Vtp => splinessm::Format::Vtp,
+            MeshArg::Ply => splinessm::Format::Ply,
+        }
+    }
 }
 
 /// Arguments of `splinessm optimize`.
@@ -63,11 +91,28 @@ pub struct Args {
     reparam_degree: usize,
     /// lambda_cut of eq. 47a, a variance in the shapes' units squared. Default
     /// (0.002 s)^2, s the RMS radius of the mean shape (a noise of 0.2 % of its size).
-    #[arg(long, value_name = "X")]
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
     lambda_cut: Option<f64>,
     /// Most iterations.
     #[arg(long, default_value_t = 3000, value_name = "K")]
     max_iterations: usize,
+    /// Continue from the reparameterizations the shapes already have (an earlier run's
+    /// optimized.json, on the same --reparam-degree and --reparam-coefficients) instead of
+    /// the identity.
+    #[arg(long)]
+    warm_start: bool,
+    /// Stop cleanly between two iterations after this many seconds, with the best result
+    /// so far (the summary and report.json say so).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    max_seconds: Option<f64>,
+    /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
+    /// before the optimization and again every 25 iterations as the R_i change; the shapes
+    /// in optimized.json are the aligned ones.
+    #[arg(long)]
+    align: bool,
+    /// With --align, also scale the shapes (the mean is kept at size 1).
+    #[arg(long, requires = "align")]
+    scale: bool,
     /// Output folder (created; refused if not empty, unless --force).
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     dir: PathBuf,
@@ -77,6 +122,14 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Also write landmarks.EXT (each landmark carrying its index and shape, for a viewer
+    /// to colour the correspondence) and optimized.EXT (the optimized shapes sampled) in
+    /// this 3-D format.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    mesh: Option<MeshArg>,
+    /// In the 2-D figures, draw y growing downwards (image coordinates).
+    #[arg(long)]
+    flip_y: bool,
     #[command(flatten)]
     threads: ThreadsArgs,
 }
@@ -95,9 +148,15 @@ impl Args {
             reparam_degree: 2,
             lambda_cut: None,
             max_iterations: 3000,
+            warm_start: false,
+            max_seconds: None,
+            align: false,
+            scale: false,
             dir,
             force,
             quiet: false,
+            mesh: None,
+            flip_y: false,
             threads: ThreadsArgs::default(),
         }
     }
@@ -121,28 +180,93 @@ impl Args {
             reparam_degree: self.reparam_degree,
             lambda_cut: self.lambda_cut,
             max_iterations: self.max_iterations,
+            warm_start: self.warm_start,
+            max_seconds: self.max_seconds,
+            align: self.align.then_some(splinessm::AlignOptions {
+                scale: self.scale,
+                ..splinessm::AlignOptions::default()
+            }),
         }
     }
 }
 
-fn progress_bar(args: &Args) -> ProgressBar {
-    if args.quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
+/// Seconds between two log lines when standard error is not a terminal.
+const LOG_EVERY: f64 = 5.0;
+
+/// What the run shows while it works: on a terminal a bar whose length follows the
+/// estimate of the iterations left ([`Convergence`]), so that its ETA follows convergence;
+/// elsewhere (a log file) a line every [`LOG_EVERY`] seconds, the first after as many;
+/// nothing with `--quiet`.
+struct Progress {
+    bar: Option<ProgressBar>,
+    log: bool,
+    convergence: Convergence,
+    max_iterations: usize,
+    last_log: Option<f64>,
+}
+
+impl Progress {
+    fn new(args: &Args) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (!args.quiet && terminal).then(|| {
+            let b = ProgressBar::new(args.max_iterations as u64);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} iterations (ETA {eta})  {msg}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            b
+        });
+        Self {
+            bar,
+            log: !args.quiet && !terminal,
+            convergence: Convergence::for_run(args.max_iterations),
+            max_iterations: args.max_iterations,
+            last_log: Some(0.0),
+        }
     }
-    let b = ProgressBar::new(args.max_iterations as u64);
-    b.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} iterations  {msg}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    b
+
+    /// The iterations the run is expected to take, by the estimate (the limit without one).
+    fn expected(&self, iteration: usize) -> usize {
+        self.convergence
+            .remaining()
+            .map_or(self.max_iterations, |left| iteration + left.max(1))
+    }
+
+    fn update(&mut self, r: &Record) {
+        self.convergence.push(r);
+        if let Some(bar) = &self.bar {
+            bar.set_length(self.expected(r.iteration) as u64);
+            bar.set_position(r.iteration as u64);
+            bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
+        }
+        if self.log && self.last_log.is_none_or(|t| r.seconds - t >= LOG_EVERY) {
+            self.last_log = Some(r.seconds);
+            let left = match self.convergence.remaining() {
+                Some(k) => format!(", about {k} iterations left"),
+                None => String::new(),
+            };
+            eprintln!(
+                "optimize: iteration {}, description length {:.6}, |grad| {:.2e}, {:.1} s{left}",
+                r.iteration, r.value, r.gradient_norm, r.seconds
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<()> {
     args.threads.apply()?;
     check_dir(&args.dir, args.force, "-o")?;
-    let pop = input::load(&args.population)?;
+    let pop = input::load_shapes(&args.population)?;
     if args.landmarks < 2 {
         bail!("--landmarks must be at least 2");
     }
@@ -151,32 +275,46 @@ pub fn run(args: Args) -> Result<()> {
     }
     let reparameterized = match &pop {
         Population::Curves(s) => s.iter().any(|s| s.reparam.is_some()),
+        Population::Closed(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Surfaces(s) => s.iter().any(|s| s.reparam.is_some()),
         Population::Points(_) => false,
     };
-    if reparameterized {
-        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity");
+    if reparameterized && !args.warm_start {
+        eprintln!("note: the shapes' reparameterizations in the file are replaced; the optimization starts from the identity (--warm-start continues from them)");
+    }
+    if let Some(t) = args.max_seconds {
+        if !(t >= 0.0 && t.is_finite()) {
+            bail!("--max-seconds must be a number of seconds of at least 0, got {t}");
+        }
     }
     // Locked from here: a second run into the folder is refused before it does any work.
     let stage = StagedDir::new(&args.dir, args.force)?;
     let options = args.options();
-    let bar = progress_bar(&args);
-    let result = optimize(&pop, &options, &mut |r: &Record| {
-        bar.set_position(r.iteration as u64);
-        bar.set_message(format!("DL {:.6}  |grad| {:.2e}", r.value, r.gradient_norm));
-    });
-    bar.finish_and_clear();
+    let mut progress = Progress::new(&args);
+    let result = optimize(&pop, &options, &mut |r: &Record| progress.update(r));
+    progress.finish();
     let mut result = result?;
     result.report.population = Some(args.population.display().to_string());
     result.write_files(stage.path())?;
-    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result)?;
+    let meshes = match args.mesh {
+        Some(format) => result.write_meshes(stage.path(), format.into())?.join(", ") + ", ",
+        None => String::new(),
+    };
+    let style = FigureStyle {
+        flip_y: args.flip_y,
+    };
+    let landmark_plots = splinessm::optimization_figures(stage.path(), &pop, &result, &style)?;
     drop(stage.commit()?);
-    print_summary(&args, &result, landmark_plots)?;
+    print_summary(&args, &result, &meshes, landmark_plots)?;
     Ok(())
 }
 
-/// The two lines printed at the end; `plots` names the landmark plots written.
-fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
+/// The numbers of modes at which the summary compares the quality before and after.
+const QUALITY_TABLE_MODES: [usize; 3] = [1, 3, 5];
+
+/// The lines printed at the end; `meshes` and `plots` name the 3-D files and the
+/// landmark plots written.
+fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Result<()> {
     let r = &o.report;
     let mut out = std::io::stdout();
     writeln!(
@@ -188,6 +326,23 @@ fn print_summary(args: &Args, o: &Optimized, plots: &str) -> Result<()> {
         r.termination,
         r.wall_seconds
     )?;
-    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
+    if let Some(a) = &r.alignment {
+        writeln!(
+            out,
+            "aligned {} times (every {} iterations{}), the last alignment moved the shapes by {:.1e} of their size",
+            a.rounds,
+            a.iterations_per_round,
+            if a.scale { ", with scale" } else { "" },
+            a.motions.last().copied().unwrap_or(0.0)
+        )?;
+    }
+    if r.warm_start {
+        writeln!(
+            out,
+            "continued from the population's reparameterizations (warm start)"
+        )?;
+    }
+    write!(out, "{}", r.quality_table(&QUALITY_TABLE_MODES))?;
+    writeln!(out, "results in {}/ (optimized.json, history.csv, landmarks.json, report.json, {meshes}dl.svg, reparams.svg, quality.svg, {plots})", args.dir.display())?;
     Ok(())
 }
