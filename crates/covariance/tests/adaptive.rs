@@ -338,6 +338,8 @@ proptest! {
         let fine = reference(&curves, &reparams, &breaks, Formulation::II, 64, 32);
         let error = relative(&cov.matrix(Par::Seq), &fine);
         prop_assert!(e.met(), "{:?}", e);
-        prop_assert!(error <= e.relative_error.max(1e-13), "error {:e} above the estimate {:?}", error, e);
+        // Below 1e-12 the two sides differ by rounding (the reference sums some thousand
+        // points per span), which no estimate of the quadrature's error can bound.
+        prop_assert!(error <= e.relative_error.max(1e-12), "error {:e} above the estimate {:?}", error, e);
     }
 }
