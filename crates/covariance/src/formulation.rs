@@ -7,8 +7,8 @@ use faer::{Mat, Par};
 use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
-use crate::banded::SymmetricBand;
 use crate::adaptive::QuadratureEstimate;
+use crate::banded::SymmetricBand;
 use crate::error::CovarianceError;
 use crate::family::{
     curve_breaks_of, curve_domain, curve_rule_of, surface_rule_of, CurveFamily, Integration, Needs,

@@ -28,7 +28,7 @@ use splinessm_geometry::{
     common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, KnotVector,
 };
 
-use crate::coefficient::{factor, Factor};
+use crate::coefficient::factor;
 use crate::error::CovarianceError;
 use crate::family::Weighting;
 use crate::formulation::{analytic_refused, curve_metric, integration_of, surface_metric};
@@ -354,8 +354,11 @@ impl Moments {
             analytic_refused(options.formulation)?;
             return Ok((
                 match &self.basis {
-                    Basis::Curve(k) => mass_factor(k),
-                    Basis::Surface(u, v) => kron(&mass_factor(u), &mass_factor(v)),
+                    Basis::Curve(k) => mass_factor(k)?.to_dense("the factor of the mass matrix")?,
+                    Basis::Surface(u, v) => kron(
+                        &mass_factor(u)?.to_dense("the factor of the mass matrix in u")?,
+                        &mass_factor(v)?.to_dense("the factor of the mass matrix in v")?,
+                    ),
                 },
                 None,
             ));
@@ -393,10 +396,7 @@ impl Moments {
                 )?
             }
         };
-        let l = match factor(&band) {
-            Factor::Band(l) => l.to_dense(),
-            Factor::Dense(l) => l,
-        };
+        let l = factor(&band)?.to_dense("the factor of the metric")?;
         Ok((l, integration.points()))
     }
 
@@ -413,7 +413,11 @@ impl Moments {
             .map(|c| (0..n).map(|j| self.mean[j * d + c]).sum::<f64>() / n as f64)
             .collect();
         let of_mean: f64 = (0..n)
-            .map(|j| (0..d).map(|c| (self.mean[j * d + c] - centroid[c]).powi(2)).sum::<f64>())
+            .map(|j| {
+                (0..d)
+                    .map(|c| (self.mean[j * d + c] - centroid[c]).powi(2))
+                    .sum::<f64>()
+            })
             .sum();
         let trace: f64 = (0..n * d).map(|k| self.scatter[(k, k)]).sum();
         ((of_mean + trace / self.count as f64) / n as f64).sqrt()
@@ -426,7 +430,7 @@ impl Moments {
         let top = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut out = Vec::new();
         for (k, &mu) in values.iter().enumerate() {
-            if !(mu > top * 1e-14) {
+            if mu.is_nan() || mu <= top * 1e-14 {
                 continue;
             }
             let r = mu.sqrt();
@@ -438,7 +442,11 @@ impl Moments {
             }
         }
         if out.is_empty() {
-            out.push(BSplineCurve::from_flat(knots.clone(), self.dim, self.mean.clone())?);
+            out.push(BSplineCurve::from_flat(
+                knots.clone(),
+                self.dim,
+                self.mean.clone(),
+            )?);
         }
         Ok(out)
     }

@@ -15,6 +15,7 @@ fn opts(formulation: Formulation, method: Method, points: Option<usize>) -> Cova
         method: Some(method),
         points,
         par: Par::Seq,
+        ..CovarianceOptions::default()
     }
 }
 
@@ -100,13 +101,23 @@ fn assert_same(whole: &model::ShapeModel, from: &MomentModel, tol: f64, what: &s
     }
     assert_eq!(modes_a.len(), modes_b.len(), "{what}: modes");
     assert!(!modes_a.is_empty());
+    let lambda = &whole.eigenvalues;
     for (m, (a, b)) in modes_a.iter().zip(&modes_b).enumerate() {
         let dot: f64 = a.iter().zip(b.iter()).map(|(x, y)| x * y).sum();
         let sign = dot.signum();
         let s = size(a);
+        // A mode is determined to rounding over its eigenvalue's gap (Davis-Kahan): a
+        // perturbation of relative size tol moves it by about tol lambda_1 / gap.
+        let gap = [m.checked_sub(1), Some(m + 1)]
+            .into_iter()
+            .flatten()
+            .filter_map(|k| lambda.get(k))
+            .map(|l| (l - lambda[m]).abs())
+            .fold(f64::INFINITY, f64::min);
+        let mode_tol = tol * (top / gap).max(1.0);
         for (x, y) in a.iter().zip(b.iter()) {
             assert!(
-                (x - sign * y).abs() <= tol * s,
+                (x - sign * y).abs() <= mode_tol * s,
                 "{what}: mode {m}: {x} vs {}",
                 sign * y
             );

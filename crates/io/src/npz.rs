@@ -798,6 +798,7 @@ pub fn write_npz<W: Write + Seek>(out: W, population: &Population) -> Result<W, 
         .collect();
     match population {
         Population::Points(_) => refuse("point sets (use .npy for point data)"),
+        Population::Closed(_) => refuse("closed curves (periodic bases)"),
         Population::Curves(c) => {
             if c.iter().any(|s| s.reparam.is_some()) {
                 return refuse("reparameterized curves");

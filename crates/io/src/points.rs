@@ -115,7 +115,7 @@ pub fn read_input(path: impl AsRef<Path>) -> Result<Population, PointsError> {
 /// assert_eq!(s[1].points, vec![vec![5.0, 15.0], vec![6.0, 16.0], vec![7.0, 17.0]]);
 /// // An extension that names no format is refused with the list of those that are.
 /// let err = splinessm_io::read_input(dir.path().join("pop.dat")).unwrap_err().to_string();
-/// assert!(err.ends_with("one of .json, .npy, .csv or .txt"), "{err}");
+/// assert!(err.ends_with("one of .json, .npy, .csv, .txt or .npz"), "{err}");
 /// ```
 ///
 /// # Errors

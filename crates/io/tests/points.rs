@@ -43,7 +43,7 @@ fn the_format_follows_the_extension() {
         let err = input(bad).unwrap_err();
         assert!(
             err.to_string().ends_with(
-                "the format is chosen by the extension, one of .json, .npy, .csv or .txt"
+                "the format is chosen by the extension, one of .json, .npy, .csv, .txt or .npz"
             ),
             "{bad}: {err}"
         );
@@ -51,12 +51,12 @@ fn the_format_follows_the_extension() {
     assert_eq!(
         input("a.points").unwrap_err().to_string(),
         "a.points: unknown extension .points: the format is chosen by the extension, one of \
-         .json, .npy, .csv or .txt"
+         .json, .npy, .csv, .txt or .npz"
     );
     assert_eq!(
         input("a.ply").unwrap_err().to_string(),
         "a.ply: .ply files cannot be read here: the format is chosen by the extension, one of \
-         .json, .npy, .csv or .txt"
+         .json, .npy, .csv, .txt or .npz"
     );
     let output = |p: &str| Format::for_output(Path::new(p));
     for (name, format) in [
@@ -72,7 +72,7 @@ fn the_format_follows_the_extension() {
     assert_eq!(
         output("a.txt").unwrap_err().to_string(),
         "a.txt: .txt files cannot be written here: the format is chosen by the extension, one \
-         of .json, .npy, .csv, .vtk, .vtp or .ply"
+         of .json, .npy, .csv, .vtk, .vtp, .ply or .npz"
     );
 }
 

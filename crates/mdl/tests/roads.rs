@@ -77,8 +77,18 @@ fn gram_and_coordinate_roads_give_one_value_and_gradient() {
             .flatten()
             .zip(b.iter().flatten())
             .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+        // On the landmarks (32 coordinates, the coordinate road is the one taken) the two
+        // agree to 1e-12 of the gradient's size. By Gauss(2) on the union of 120 shapes'
+        // knots the coordinates outnumber the shapes, the Gram road is the one taken, and
+        // the coordinate road's cut-off of rounding modes (16 eps D lambda_1, D in the
+        // thousands) drops modes the Gram keeps: measured 2.2e-10 of the size.
+        let tol = if matches!(integration, Integration::Midpoint(_)) {
+            1e-12
+        } else {
+            1e-9
+        };
         assert!(
-            worst <= 1e-12 * size,
+            worst <= tol * size,
             "{what}: gradient differs by {worst:e} of {size:e}"
         );
         assert_eq!(gram.eigenvalues.len(), small.eigenvalues.len());

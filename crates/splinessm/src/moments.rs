@@ -77,6 +77,13 @@ impl Moments {
                     "moments are taken of curves or surfaces on one basis, not of points".into(),
                 ))
             }
+            Shapes::Closed(_) => {
+                return Err(Error::Invalid(
+                    "moments are taken of open curves or surfaces on one basis, not of closed \
+                     curves"
+                        .into(),
+                ))
+            }
         };
         Ok(Self { inner })
     }
@@ -179,6 +186,13 @@ impl Moments {
                 formulation: formulation_name(cov.formulation).into(),
                 method: method_name(Some(m.method)).into(),
                 points: m.points,
+                // The error-controlled rule (Gauss without a count) was built to this
+                // tolerance on the scatter's spread; its estimate is not kept.
+                quadrature_error_estimate: None,
+                quadrature_tolerance: (m.points.is_none()
+                    && m.method == splinessm_covariance::Method::Gauss)
+                    .then_some(cov.tolerance),
+                warnings: Vec::new(),
                 n_shapes,
                 aligned: false,
                 align_iterations: None,

@@ -83,7 +83,7 @@ pub fn read_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Popula
 /// let pop = splinessm::example("line-bump", None)?;
 /// splinessm::write(&pop, dir.path().join("line-bump.vtp"))?;
 /// let err = splinessm::write(&pop, dir.path().join("line-bump.xyz")).unwrap_err();
-/// assert!(err.to_string().ends_with("one of .json, .npy, .csv, .vtk, .vtp or .ply"), "{err}");
+/// assert!(err.to_string().ends_with("one of .json, .npy, .csv, .vtk, .vtp, .ply or .npz"), "{err}");
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 ///

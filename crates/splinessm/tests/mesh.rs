@@ -129,7 +129,7 @@ fn model_variations_in_3d_are_the_json_variations() {
             "-o",
             "m5.json",
         ],
-        "written as .json, .vtk, .vtp or .ply",
+        "written as .json, .npz, .vtk, .vtp or .ply",
     );
 }
 
@@ -200,7 +200,7 @@ fn every_output_names_its_format_or_is_refused_with_the_list() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     write_population(d, "pop.json", &[curve("a"), curve("b"), curve("c")]);
-    let all = "one of .json, .npy, .csv, .vtk, .vtp or .ply";
+    let all = "one of .json, .npy, .csv, .vtk, .vtp, .ply or .npz";
     refused(d, &["sample", "pop.json", "-n", "5", "-o", "s.txt"], all);
     refused(d, &["align", "pop.json", "-o", "a.dat"], all);
     refused(d, &["example", "line-bump", "-o", "lb"], all);
@@ -218,12 +218,12 @@ fn every_output_names_its_format_or_is_refused_with_the_list() {
     refused(
         d,
         &["fit", "pop.json", "-o", "f.npy"],
-        "one of .json, .vtk, .vtp or .ply",
+        "one of .json, .npz, .vtk, .vtp or .ply",
     );
     refused(
         d,
         &["covariance", "pop.dat"],
-        "one of .json, .npy, .csv or .txt",
+        "one of .json, .npy, .csv, .txt or .npz",
     );
     let files: Vec<_> = std::fs::read_dir(d)
         .unwrap()

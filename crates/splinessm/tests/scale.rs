@@ -20,6 +20,7 @@ fn worms() -> Population {
 fn part(pop: &Population, range: std::ops::Range<usize>) -> Population {
     match pop {
         Population::Curves(c) => Population::Curves(c[range].to_vec()),
+        Population::Closed(c) => Population::Closed(c[range].to_vec()),
         Population::Surfaces(s) => Population::Surfaces(s[range].to_vec()),
         Population::Points(p) => Population::Points(p[range].to_vec()),
     }
@@ -39,7 +40,7 @@ fn assert_same_model(a: &ShapeModel, b: &ShapeModel, tol: f64) {
                 .iter()
                 .map(|s| s.surface.control_flat().to_vec())
                 .collect(),
-            Population::Points(_) => unreachable!(),
+            Population::Closed(_) | Population::Points(_) => unreachable!(),
         }
     };
     let (ma, mb) = (flat(&a.mean().unwrap()), flat(&b.mean().unwrap()));
@@ -48,14 +49,28 @@ fn assert_same_model(a: &ShapeModel, b: &ShapeModel, tol: f64) {
         assert!((x - y).abs() <= tol * scale, "mean {x} vs {y}");
     }
     assert_eq!(a.n_modes(), b.n_modes());
-    for (pa, pb) in flat(&a.modes().unwrap())
+    let lambda = &a.eigenvalues;
+    for (m, (pa, pb)) in flat(&a.modes().unwrap())
         .iter()
         .zip(&flat(&b.modes().unwrap()))
+        .enumerate()
     {
         let sign = pa.iter().zip(pb).map(|(x, y)| x * y).sum::<f64>().signum();
         let s = pa.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        // A mode is known to rounding over its eigenvalue's gap (Davis-Kahan).
+        let gap = [m.checked_sub(1), Some(m + 1)]
+            .into_iter()
+            .flatten()
+            .filter_map(|k| lambda.get(k))
+            .map(|l| (l - lambda[m]).abs())
+            .fold(f64::INFINITY, f64::min);
+        let mode_tol = tol * (top / gap).max(1.0);
         for (x, y) in pa.iter().zip(pb) {
-            assert!((x - sign * y).abs() <= tol * s, "mode {x} vs {}", sign * y);
+            assert!(
+                (x - sign * y).abs() <= mode_tol * s,
+                "mode {m}: {x} vs {}",
+                sign * y
+            );
         }
     }
 }
@@ -125,7 +140,7 @@ fn moments_refuse_alignment_points_and_bad_files() {
         let e = Moments::from_bytes(b).unwrap_err().to_string();
         assert!(e.contains(what), "{e}");
     };
-    bad(b"not a moments file", "magic");
+    bad(b"not a moments file", "not a moments file");
     let mut v2 = bytes.clone();
     v2[8] = 2;
     bad(&v2, "version 2");

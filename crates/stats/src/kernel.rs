@@ -321,10 +321,9 @@ fn coordinate_eigen(a: MatRef<'_, f64>) -> (Vec<f64>, Mat<f64>) {
     let d = a.nrows();
     let mut k = Mat::<f64>::zeros(d, d);
     matmul(k.as_mut(), Accum::Replace, a, a.transpose(), 1.0, Par::Seq);
-    match k.self_adjoint_eigen(Side::Lower) {
-        Ok(evd) => {
-            let s = evd.S().column_vector();
-            let u = evd.U();
+    // On the caller's thread, as every eigendecomposition: bit-identical on any pool.
+    match crate::spectrum::symmetric_eigen(k.as_ref(), Par::Seq) {
+        Ok((s, u)) => {
             let lambda = (0..d).rev().map(|m| s[m].max(0.0)).collect();
             let u = Mat::from_fn(d, d, |i, m| u[(i, d - 1 - m)]);
             (lambda, u)

@@ -10,8 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use splinessm::{
-    AlignOptions, FigureStyle, Format, MeshOptions, ModelOptions, Moments, Population,
-    ShapeModel,
+    AlignOptions, FigureStyle, Format, MeshOptions, ModelOptions, Moments, Population, ShapeModel,
 };
 
 use crate::convert::ComputeArgs;
