@@ -713,6 +713,96 @@ impl PyModel {
     }
 }
 
+/// Mergeable moments of curves or surfaces on one basis: count, mean and scatter of the
+/// control points (the facade's `Moments`).
+#[pyclass(name = "_Moments", module = "splinessm", frozen)]
+pub struct PyMoments {
+    inner: splinessm::Moments,
+}
+
+#[pymethods]
+impl PyMoments {
+    /// The moments of `population` (curves or surfaces, no reparameterization).
+    #[staticmethod]
+    fn of(py: Python<'_>, population: &PyPopulation) -> PyResult<Self> {
+        let pop = population.inner.clone();
+        Ok(Self {
+            inner: run(py, move || splinessm::Moments::of(&pop))?,
+        })
+    }
+
+    /// The moments of the file at `path`, a `.npz` streamed in chunks.
+    #[staticmethod]
+    fn of_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        Ok(Self {
+            inner: run(py, move || splinessm::Moments::of_file(&path, par()))?,
+        })
+    }
+
+    /// The moments of both populations (Chan et al.'s pairwise merge).
+    fn merge(&self, py: Python<'_>, other: &PyMoments) -> PyResult<Self> {
+        let (mut a, b) = (self.inner.clone(), other.inner.clone());
+        run(py, move || {
+            a.merge(&b)?;
+            Ok(Self { inner: a })
+        })
+    }
+
+    /// The number of shapes.
+    #[getter]
+    fn count(&self) -> u64 {
+        self.inner.count()
+    }
+
+    /// The moments file's bytes (docs/moments-format.md).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// Moments from the bytes of a moments file.
+    #[staticmethod]
+    fn from_bytes(py: Python<'_>, bytes: Vec<u8>) -> PyResult<Self> {
+        Ok(Self {
+            inner: run(py, move || splinessm::Moments::from_bytes(&bytes))?,
+        })
+    }
+
+    /// Writes the moments file.
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        let m = self.inner.clone();
+        run(py, move || m.save(&path))
+    }
+
+    /// Reads a moments file.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        Ok(Self {
+            inner: run(py, move || splinessm::Moments::load(&path))?,
+        })
+    }
+
+    /// The shape model from the moments (no scores: those need the shapes).
+    #[pyo3(signature = (formulation, method, points, n_modes))]
+    fn model(
+        &self,
+        py: Python<'_>,
+        formulation: &str,
+        method: Option<&str>,
+        points: Option<usize>,
+        n_modes: Option<usize>,
+    ) -> PyResult<PyModel> {
+        let options = ModelOptions {
+            covariance: covariance_options(formulation, method, points)?,
+            align: None,
+            max_modes: n_modes,
+        };
+        let m = self.inner.clone();
+        Ok(PyModel {
+            inner: run(py, move || m.model(&options))?,
+        })
+    }
+}
+
 /// The correspondence optimization by minimum description length.
 #[pyfunction]
 #[pyo3(signature = (population, formulation, method, points, landmarks, reparam_coefficients, reparam_degree, lambda_cut, max_iterations, progress))]
@@ -870,6 +960,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Error", m.py().get_type::<Error>())?;
     m.add_class::<PyPopulation>()?;
     m.add_class::<PyModel>()?;
+    m.add_class::<PyMoments>()?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
     m.add_function(wrap_pyfunction!(curves, m)?)?;
     m.add_function(wrap_pyfunction!(points, m)?)?;

@@ -42,6 +42,8 @@ __all__ = [
     "optimize",
     "OptimizeResult",
     "evaluate",
+    "moments",
+    "Moments",
 ]
 
 __version__ = _core.defaults()["version"]
@@ -374,6 +376,96 @@ class ShapeModel:
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
         return f"ShapeModel({params})"
+
+
+class Moments:
+    """Mergeable moments of curves or surfaces on one basis: the count, the mean and the
+    scatter of the control points, from which the covariance's spectrum and the shape
+    model follow exactly in formulations I and II (the metric depends on the mean only).
+
+    ``ssm.moments(pop)`` (or a ``.npz`` path, streamed in chunks) gives them;
+    ``a.merge(b)`` or ``a + b`` merges two populations' moments (Chan, Golub and LeVeque's
+    pairwise update); ``m.model(formulation="II")`` is the ShapeModel of all the shapes
+    merged, equal to the model of the whole population to rounding (it has no scores: those
+    need the shapes, ``model.transform(shard)`` shard by shard). Moments pickle through
+    their file bytes, so they travel between the processes of Dask, Ray or Spark.
+    """
+
+    def __init__(self, core: Any):
+        if not isinstance(core, _core._Moments):
+            raise TypeError("use ssm.moments(pop) or Moments.load(path) to make moments")
+        self._m = core
+
+    @property
+    def count(self) -> int:
+        """The number of shapes."""
+        return self._m.count
+
+    def merge(self, other: "Moments") -> "Moments":
+        """The moments of both populations (neither is changed)."""
+        if not isinstance(other, Moments):
+            raise TypeError(f"merge takes Moments, not {type(other).__name__}")
+        return Moments(self._m.merge(other._m))
+
+    def __add__(self, other: "Moments") -> "Moments":
+        if not isinstance(other, Moments):
+            return NotImplemented
+        return self.merge(other)
+
+    def model(
+        self,
+        formulation: str = "I",
+        method: Optional[str] = None,
+        points: Optional[int] = None,
+        n_modes: Optional[int] = None,
+    ) -> "ShapeModel":
+        """The shape model of the shapes these moments came from."""
+        inner = self._m.model(
+            formulation,
+            method,
+            _count(points, "points", 1, optional=True),
+            _count(n_modes, "n_modes", 0, optional=True),
+        )
+        model = ShapeModel(formulation=formulation, method=method, points=points,
+                           n_modes=n_modes)
+        model._model = inner
+        model._publish()
+        return model
+
+    def to_bytes(self) -> bytes:
+        """The moments file's bytes (docs/moments-format.md)."""
+        return self._m.to_bytes()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "Moments":
+        """Moments from a moments file's bytes."""
+        return cls(_core._Moments.from_bytes(bytes(data)))
+
+    def save(self, path: PathLike) -> None:
+        """Writes the moments file (as ``splinessm moments -o``)."""
+        self._m.save(_path(path))
+
+    @classmethod
+    def load(cls, path: PathLike) -> "Moments":
+        """Reads a moments file."""
+        return cls(_core._Moments.load(_path(path)))
+
+    def __reduce__(self):
+        return (Moments.from_bytes, (self.to_bytes(),))
+
+    def __repr__(self) -> str:
+        return f"<splinessm.Moments of {self.count} shapes>"
+
+
+def moments(pop: Union[Population, PathLike]) -> Moments:
+    """The mergeable moments of a population of curves or surfaces on one basis, or of the
+    population file at a path (a ``.npz`` is streamed in chunks: memory bounded by a chunk,
+    not by the number of shapes)."""
+    if isinstance(pop, Population):
+        return Moments(_core._Moments.of(pop))
+    if isinstance(pop, (str, os.PathLike)):
+        return Moments(_core._Moments.of_file(_path(pop)))
+    raise TypeError(f"moments takes a Population or a path, not {type(pop).__name__}")
 
 
 def align(pop: Population, scale: bool = False) -> Population:
