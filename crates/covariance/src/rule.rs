@@ -80,28 +80,7 @@ pub fn midpoint_on_domain(n: usize, domain: (f64, f64)) -> Result<Rule, Quadratu
 /// Values closer than `1e-14` times the domain's size are merged so that rounding of
 /// inverse-mapped knots leaves no sliver spans.
 pub fn union_breaks(lists: impl IntoIterator<Item = Vec<f64>>, domain: (f64, f64)) -> Vec<f64> {
-    let (a, b) = domain;
-    let tol = 1e-14 * (b - a).abs().max(a.abs()).max(b.abs()).max(1.0);
-    let mut all: Vec<f64> = lists
-        .into_iter()
-        .flatten()
-        .filter(|x| x.is_finite())
-        .collect();
-    all.push(a);
-    all.push(b);
-    all.sort_by(f64::total_cmp);
-    let mut out: Vec<f64> = Vec::with_capacity(all.len());
-    for x in all {
-        let x = x.clamp(a, b);
-        match out.last() {
-            Some(&last) if x - last <= tol => {}
-            _ => out.push(x),
-        }
-    }
-    if let Some(last) = out.last_mut() {
-        *last = b;
-    }
-    out
+    splinessm_geometry::union_breaks(lists.into_iter().flatten(), domain)
 }
 
 /// A tensor-product rule on a rectangle: point `a * nv + b` is `(u_a, v_b)` with weight

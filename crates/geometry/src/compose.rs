@@ -63,9 +63,15 @@ pub enum ComposeError {
     Geometry(#[from] GeometryError),
 }
 
-/// Sorted breakpoints of `lists` in `[a, b]`, the ends included, with values closer than
-/// `1e-14` (relative to the domain) taken as one.
-fn union_breaks(all: impl IntoIterator<Item = f64>, (a, b): (f64, f64)) -> Vec<f64> {
+/// Sorted breakpoints of `all` in `[a, b]`, the ends included, with values closer than
+/// `1e-14` (relative to the domain) taken as one, so that rounding of inverse-mapped knots
+/// leaves no sliver spans; the last is `b` exactly.
+///
+/// ```
+/// let b = splinessm_geometry::union_breaks([0.5, 0.25, 0.5 + 1e-17, 2.0], (0.0, 1.0));
+/// assert_eq!(b, vec![0.0, 0.25, 0.5, 1.0]);
+/// ```
+pub fn union_breaks(all: impl IntoIterator<Item = f64>, (a, b): (f64, f64)) -> Vec<f64> {
     let tol = 1e-14 * (b - a).abs().max(a.abs()).max(b.abs()).max(1.0);
     let mut all: Vec<f64> = all.into_iter().filter(|x| x.is_finite()).collect();
     all.push(a);

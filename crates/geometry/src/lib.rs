@@ -41,7 +41,7 @@ mod surface;
 
 pub use bezier::{BezierCurve, BezierSurface};
 pub use common::{common_basis_curves, common_basis_surfaces};
-pub use compose::{compose_curve, compose_surface, composed_breaks, ComposeError};
+pub use compose::{compose_curve, compose_surface, composed_breaks, union_breaks, ComposeError};
 pub use curve::BSplineCurve;
 pub use error::{GeometryError, KnotError};
 pub use knot::KnotVector;
