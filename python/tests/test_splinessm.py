@@ -190,13 +190,16 @@ def test_optimize_equals_the_command_line(line_bump, cli):
 
 def test_ctrl_c_stops_optimize_between_iterations(hands):
     _, pop = hands
-    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    # A run far longer than the signal's delay: with 1024 landmarks and 48 coefficients
+    # per shape an iteration takes about 12 ms here and the description length is still
+    # falling fast after 20, so 0.3 s is a few dozen iterations into a run of thousands.
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     start = time.monotonic()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            ssm.optimize(pop, method="midpoint", landmarks=64, max_iterations=100000,
-                         progress=False)
+            ssm.optimize(pop, method="midpoint", landmarks=1024, reparam_coefficients=48,
+                         max_iterations=100000, progress=False)
     finally:
         timer.cancel()
     assert time.monotonic() - start < 60
