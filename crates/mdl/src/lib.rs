@@ -29,6 +29,7 @@
 
 #![warn(missing_docs)]
 
+pub mod closed;
 pub mod curve_objective;
 pub mod lbfgs;
 pub mod objective;
@@ -38,6 +39,9 @@ pub mod param;
 mod sampled;
 pub mod surface_objective;
 
+pub use closed::{
+    best_shift, optimize_closed, optimize_closed_from, ClosedObjective, ClosedOptimization,
+};
 pub use curve_objective::{CurveObjective, Evaluation, Integration, ObjectiveError, Road};
 pub use lbfgs::{Record, Stopping, Termination};
 pub use objective::{
@@ -47,4 +51,4 @@ pub use optimize::{
     optimize_curves, optimize_curves_from, optimize_surfaces, optimize_surfaces_from,
     CurveOptimization, CurveOptions, Optimization, OptimizeError, SurfaceOptimization,
 };
-pub use param::{CurveParam, SurfaceParam};
+pub use param::{ClosedParam, CurveParam, SurfaceParam};

@@ -82,7 +82,7 @@ pub type CurveOptimization = Optimization<CurveReparam>;
 pub type SurfaceOptimization = Optimization<SurfaceReparam>;
 
 /// `lambda_cut` as given (checked) or, when absent, by the default rule.
-fn checked_lambda_cut(
+pub(crate) fn checked_lambda_cut(
     given: Option<f64>,
     default: impl FnOnce() -> Result<f64, OptimizeError>,
 ) -> Result<f64, OptimizeError> {
@@ -110,7 +110,7 @@ use splinessm_geometry::number::Shown;
 /// coordinates; and, for curves by Gauss on the union of the inverse-mapped knots
 /// (`spans`, an upper bound on that union's spans), a plan whose samples would hold more
 /// than [`MAX_MATRIX_NUMBERS`] numbers.
-fn check_size(
+pub(crate) fn check_size(
     ns: usize,
     dim: usize,
     per_shape: Option<usize>,
@@ -182,7 +182,7 @@ const SAMPLE_COPIES: usize = 4;
 /// An upper bound on the spans of the union of the curves' breakpoints, mapped back
 /// through any reparameterizations, with the `reparam_breaks` interior knots of the
 /// reparameterizations: the spans a Gauss rule of the optimization may reach.
-fn union_spans(curves: &[BSplineCurve], reparam_breaks: usize) -> usize {
+pub(crate) fn union_spans(curves: &[BSplineCurve], reparam_breaks: usize) -> usize {
     curves
         .iter()
         .map(|c| {
@@ -204,7 +204,7 @@ fn union_spans(curves: &[BSplineCurve], reparam_breaks: usize) -> usize {
 
 /// Refuses a start where the description length is not finite (a `lambda_cut` so small
 /// that `lambda / lambda_cut` overflows).
-fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), OptimizeError> {
+pub(crate) fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), OptimizeError> {
     if initial.description_length.is_finite() {
         return Ok(());
     }
@@ -301,7 +301,7 @@ fn rms_radius(points: &[f64], dim: usize, weights: &[f64]) -> f64 {
 /// against the radius of all the shapes' samples about their common centroid: shapes that
 /// cancel (a segment and its reverse) have a mean of no size, and the default
 /// `lambda_cut = (0.002 s)^2` would be rounding too.
-fn checked_mean_radius(
+pub(crate) fn checked_mean_radius(
     mean: &[f64],
     samples: &[Vec<f64>],
     dim: usize,

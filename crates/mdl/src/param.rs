@@ -6,13 +6,22 @@
 //! increasing reparameterization: the constrained problem becomes unconstrained. The
 //! Jacobian is `db_k / dz_j = delta_j ([j < k] - b_k)`.
 //!
+//! Closed curves: `R(u) = u + sigma + sum_j c_j M_j(u)` on periodic knots. Written on the
+//! lifted periodic basis, `R(u) = sum_k b_k M_k(u)` with `b_{k+m} = b_k + 1`, `R' > 0` holds
+//! when the increments `b_{k+1} - b_k` are positive; they are a softmax of `m` free
+//! variables (they sum to 1 over a period) and the shift `sigma` is one more free variable
+//! ([`ClosedParam`]).
+//!
 //! Surfaces (eq. 33-34): the boundary coefficients stay at the identity's (the boundary of
 //! the square is kept on itself, pointwise) and the interior coefficients `(bu, bv)` are the
 //! free variables; validity (`det J > 0`) is certified for every iterate
 //! (`SurfaceReparam::try_new`), and an invalid step has infinite cost, so the line search
 //! steps back.
 
-use splinessm_geometry::{CurveReparam, KnotVector, ReparamError, SurfaceReparam};
+use splinessm_geometry::{
+    ClosedReparam, CurveReparam, KnotVector, PeriodicError, PeriodicKnots, ReparamError,
+    SurfaceReparam,
+};
 
 /// The softmax map `z -> b` for one curve reparameterization.
 #[derive(Debug, Clone)]
@@ -82,6 +91,125 @@ impl CurveParam {
             tail += grad_b[j + 1];
             out[j] = delta[j] * (tail - weighted);
         }
+        out
+    }
+}
+
+/// The softmax increments `delta` of `z` (they sum to 1).
+fn softmax(z: &[f64]) -> Vec<f64> {
+    let top = z.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let e: Vec<f64> = z.iter().map(|x| (x - top).exp()).collect();
+    let total: f64 = e.iter().sum();
+    e.iter().map(|x| x / total).collect()
+}
+
+/// The free variables of a periodic reparameterization `R(u) = u + sigma + sum_j c_j M_j(u)`
+/// of a closed curve: `m` softmax variables `z` of the increments of the lifted
+/// coefficients and the shift, `x = [z_0, ..., z_{m-1}, sigma]`.
+///
+/// With `xi_k` the Greville abscissae of the periodic knots (`u = sum_k xi_k M_k(u)`,
+/// `xi_{k+m} = xi_k + 1`) and `B_k = delta_0 + ... + delta_{k-1}`, the coefficients are
+/// `c_k = xi_0 - xi_k + B_k` (so `c_0 = 0`): `R(u) = sum_k (xi_0 + sigma + B_k) M_k(u)`,
+/// whose lifted coefficients increase by `delta_k > 0`, so every `x` is a valid,
+/// strictly increasing reparameterization. The identity is `z = 0`, `sigma = 0` on uniform
+/// knots.
+#[derive(Debug, Clone)]
+pub struct ClosedParam {
+    knots: PeriodicKnots,
+    /// `xi_0 - xi_k`, `k = 0..m`.
+    offsets: Vec<f64>,
+}
+
+impl ClosedParam {
+    /// A parameterization on the periodic knots `knots` (degree `d`, `m` coefficients).
+    pub fn new(knots: PeriodicKnots) -> Self {
+        let d = knots.degree();
+        let m = knots.n_basis();
+        let greville = |k: usize| {
+            (1..=d)
+                .map(|j| knots.extended((k + j) as isize))
+                .sum::<f64>()
+                / d as f64
+        };
+        let xi0 = greville(0);
+        let offsets = (0..m).map(|k| xi0 - greville(k)).collect();
+        Self { knots, offsets }
+    }
+
+    /// The knots.
+    pub fn knots(&self) -> &PeriodicKnots {
+        &self.knots
+    }
+
+    /// Number of free variables, `m + 1` (the increments' and the shift).
+    pub fn n_free(&self) -> usize {
+        self.knots.n_basis() + 1
+    }
+
+    /// The coefficients `c`, the increments `delta` and the shift of `x`.
+    pub fn coefficients(&self, x: &[f64]) -> (Vec<f64>, Vec<f64>, f64) {
+        let m = self.knots.n_basis();
+        let delta = softmax(&x[..m]);
+        let mut c = Vec::with_capacity(m);
+        let mut acc = 0.0;
+        for k in 0..m {
+            c.push(self.offsets[k] + acc);
+            acc += delta[k];
+        }
+        (c, delta, x[m])
+    }
+
+    /// The reparameterization of `x`.
+    ///
+    /// # Errors
+    /// [`PeriodicError`] only when an increment underflows to 0 or the shift is not finite.
+    pub fn reparam(&self, x: &[f64]) -> Result<ClosedReparam, PeriodicError> {
+        let (c, _, shift) = self.coefficients(x);
+        ClosedReparam::try_new(self.knots.clone(), c, shift)
+    }
+
+    /// The free variables of a reparameterization on these knots, or `None` when its lifted
+    /// coefficients do not increase (a valid `R` whose `R' > 0` the softmax cannot
+    /// represent). The constant part of `c` moves into the shift (`sum_j M_j = 1`).
+    pub fn free_of(&self, r: &ClosedReparam) -> Option<Vec<f64>> {
+        let m = self.knots.n_basis();
+        let c = r.coefficients();
+        // b_k - (xi_0 + sigma') with sigma' = sigma + c_0: c_k - c_0 - offsets_k.
+        let lifted: Vec<f64> = (0..m).map(|k| c[k] - c[0] - self.offsets[k]).collect();
+        let mut x = Vec::with_capacity(m + 1);
+        for k in 0..m {
+            let next = if k + 1 < m { lifted[k + 1] } else { 1.0 };
+            let delta = next - lifted[k];
+            if !(delta > 0.0) {
+                return None;
+            }
+            x.push(delta.ln());
+        }
+        x.push(r.shift() + c[0]);
+        Some(x)
+    }
+
+    /// Chain rule: the gradient in `x` of a function whose gradient in
+    /// `[c_0, ..., c_{m-1}, sigma]` is `grad` (as [`splinessm_covariance::ClosedFamily`]'s
+    /// pull-back gives it).
+    pub fn pull_back(&self, x: &[f64], grad: &[f64]) -> Vec<f64> {
+        let m = self.knots.n_basis();
+        let delta = softmax(&x[..m]);
+        // c_k = offsets_k + B_k, dB_k/dz_j = delta_j ([j < k] - B_k):
+        // dF/dz_j = delta_j (sum_{k > j} g_k - sum_k g_k B_k).
+        let mut b = 0.0;
+        let mut weighted = 0.0;
+        for k in 0..m {
+            weighted += grad[k] * b;
+            b += delta[k];
+        }
+        let mut out = vec![0.0; m + 1];
+        let mut tail = 0.0;
+        for j in (0..m).rev() {
+            out[j] = delta[j] * (tail - weighted);
+            tail += grad[j];
+        }
+        out[m] = grad[m];
         out
     }
 }
@@ -193,5 +321,52 @@ mod tests {
         }
         let (b, _) = p.coefficients(&z);
         assert!(b.windows(2).all(|w| w[0] < w[1]) && b[0] == 0.0 && b[5] == 1.0);
+    }
+
+    #[test]
+    fn closed_pull_back_matches_finite_differences() {
+        let knots = PeriodicKnots::try_new(2, vec![0.0, 0.1, 0.35, 0.5, 0.8, 1.0]).unwrap();
+        let p = ClosedParam::new(knots);
+        let x = vec![0.3, -0.2, 0.5, 0.0, -1.0, 0.37];
+        let g = vec![0.7, -1.1, 0.4, 2.0, -0.3, 0.9];
+        let f = |x: &[f64]| {
+            let (c, _, s) = p.coefficients(x);
+            c.iter().zip(&g).map(|(c, g)| c * g).sum::<f64>() + s * g[5]
+        };
+        let grad = p.pull_back(&x, &g);
+        for j in 0..x.len() {
+            let h = 1e-6;
+            let (mut a, mut b) = (x.clone(), x.clone());
+            a[j] += h;
+            b[j] -= h;
+            let fd = (f(&a) - f(&b)) / (2.0 * h);
+            assert!((fd - grad[j]).abs() < 1e-8, "j = {j}: {fd} vs {}", grad[j]);
+        }
+    }
+
+    #[test]
+    fn closed_identity_and_round_trip() {
+        let p = ClosedParam::new(PeriodicKnots::uniform(3, 8).unwrap());
+        let (c, delta, s) = p.coefficients(&[0.0; 9]);
+        assert!(c.iter().all(|c| c.abs() < 1e-15) && s == 0.0);
+        assert!(delta.iter().all(|d| (d - 0.125).abs() < 1e-15));
+        let x = vec![0.2, -0.4, 0.1, 0.6, -0.3, 0.0, 0.5, -0.1, 0.25];
+        let r = p.reparam(&x).unwrap();
+        let back = p.free_of(&r).unwrap();
+        let r2 = p.reparam(&back).unwrap();
+        for k in 0..=20 {
+            let u = k as f64 / 20.0;
+            assert!((r.eval(u) - r2.eval(u)).abs() < 1e-14);
+            assert!(r.eval_with_derivative(u).1 > 0.0);
+        }
+        // A shift and constant coefficients are the same R.
+        let moved = ClosedReparam::try_new(
+            p.knots().clone(),
+            r.coefficients().iter().map(|c| c + 0.1).collect(),
+            r.shift() - 0.1,
+        )
+        .unwrap();
+        let again = p.reparam(&p.free_of(&moved).unwrap()).unwrap();
+        assert!((again.eval(0.3) - r.eval(0.3)).abs() < 1e-14);
     }
 }

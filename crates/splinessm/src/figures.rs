@@ -254,26 +254,20 @@ pub fn optimization_figures(
     )?;
     match (population, &result.outcome) {
         (Population::Curves(shapes), Outcome::Curves(o)) => {
-            offsets(dir, o, population.len())?;
-            let curves: Vec<Vec<Vec<f64>>> = shapes
+            offsets(dir, &o.reparams, |r, u| r.eval(u) - u, population.len())?;
+            let curves: Vec<_> = shapes
                 .iter()
-                .map(|s| {
-                    (0..=PLOT_SAMPLES * 2)
-                        .map(|k| s.curve.point(k as f64 / (2 * PLOT_SAMPLES) as f64))
-                        .collect()
-                })
+                .map(|s| polyline(|u| s.curve.point(u)))
                 .collect();
-            let n = result.landmarks_after.first().map_or(0, Vec::len);
-            for (name, landmarks, when) in [
-                ("landmarks.svg", &result.landmarks_after, "optimized"),
-                ("landmarks-initial.svg", &result.landmarks_before, "initial"),
-            ] {
-                let title = format!(
-                    "{n} landmarks at the {when} correspondence, by index ({})",
-                    counted(population.len())
-                );
-                correspondence(&dir.join(name), &title, &curves, landmarks, None, style)?;
-            }
+            curve_landmarks(dir, &curves, result, population.len(), style)?;
+        }
+        (Population::Closed(shapes), Outcome::Closed(o)) => {
+            offsets(dir, &o.reparams, |r, u| r.eval(u) - u, population.len())?;
+            let curves: Vec<_> = shapes
+                .iter()
+                .map(|s| polyline(|u| s.curve.point(u)))
+                .collect();
+            curve_landmarks(dir, &curves, result, population.len(), style)?;
         }
         (Population::Surfaces(_), Outcome::Surfaces(o)) => {
             surface_reparams(dir, o)?;
@@ -298,6 +292,36 @@ pub fn optimization_figures(
         }
     }
     Ok("landmarks.svg, landmarks-initial.svg")
+}
+
+/// A curve drawn at `2 PLOT_SAMPLES + 1` parameters over `[0, 1]`.
+fn polyline(point: impl Fn(f64) -> Vec<f64>) -> Vec<Vec<f64>> {
+    (0..=PLOT_SAMPLES * 2)
+        .map(|k| point(k as f64 / (2 * PLOT_SAMPLES) as f64))
+        .collect()
+}
+
+/// `landmarks.svg` and `landmarks-initial.svg` of curves: the landmarks over the drawn
+/// `curves`, coloured by index.
+fn curve_landmarks(
+    dir: &Path,
+    curves: &[Vec<Vec<f64>>],
+    result: &Optimized,
+    n_shapes: usize,
+    style: &FigureStyle,
+) -> Result<()> {
+    let n = result.landmarks_after.first().map_or(0, Vec::len);
+    for (name, landmarks, when) in [
+        ("landmarks.svg", &result.landmarks_after, "optimized"),
+        ("landmarks-initial.svg", &result.landmarks_before, "initial"),
+    ] {
+        let title = format!(
+            "{n} landmarks at the {when} correspondence, by index ({})",
+            counted(n_shapes)
+        );
+        correspondence(&dir.join(name), &title, curves, landmarks, None, style)?;
+    }
+    Ok(())
 }
 
 /// `"all 40 shapes"`, or `"100 of 6376 shapes"` when the figure draws a choice.
@@ -448,9 +472,13 @@ fn apply(a: &[[f64; 2]; 2], t: &[f64; 2], p: &[f64; 2]) -> [f64; 2] {
 
 /// `reparams.svg` of curves: `R_i(u) - u` of every shape but the first (the reference,
 /// whose parameter is kept).
-fn offsets(dir: &Path, result: &crate::CurveOptimization, n_shapes: usize) -> Result<()> {
-    let fns: Vec<Series> = result
-        .reparams
+fn offsets<R>(
+    dir: &Path,
+    reparams: &[R],
+    offset: impl Fn(&R, f64) -> f64,
+    n_shapes: usize,
+) -> Result<()> {
+    let fns: Vec<Series> = reparams
         .iter()
         .enumerate()
         .skip(1)
@@ -459,7 +487,7 @@ fn offsets(dir: &Path, result: &crate::CurveOptimization, n_shapes: usize) -> Re
                 format!("R_{}(u) - u", i + 1),
                 (0..=200)
                     .map(|k| k as f64 / 200.0)
-                    .map(|u| (u, r.eval(u) - u))
+                    .map(|u| (u, offset(r, u)))
                     .collect(),
             )
         })

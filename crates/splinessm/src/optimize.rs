@@ -7,14 +7,20 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use splinessm_covariance::Formulation;
-use splinessm_geometry::{BSplineCurve, BSplineSurface, CurveReparam, SurfaceReparam};
-use splinessm_mdl::{optimize_curves_from, optimize_surfaces_from, CurveOptions, Stopping};
-pub use splinessm_mdl::{CurveOptimization, Integration, Record, SurfaceOptimization, Termination};
+use splinessm_geometry::{
+    BSplineCurve, BSplineSurface, ClosedCurve, ClosedReparam, CurveReparam, SurfaceReparam,
+};
+use splinessm_mdl::{
+    optimize_closed_from, optimize_curves_from, optimize_surfaces_from, CurveOptions, Stopping,
+};
+pub use splinessm_mdl::{
+    ClosedOptimization, CurveOptimization, Integration, Record, SurfaceOptimization, Termination,
+};
 
 use crate::align::{AlignOptions, Reference, Similarity};
 use crate::error::{Error, Result};
 use crate::evaluate::{quality_of, weighting_name, Quality, QualityOptions, Weighting};
-use crate::population::{CurveShape, PointShape, Population, SurfaceShape};
+use crate::population::{ClosedShape, CurveShape, PointShape, Population, SurfaceShape};
 use splinessm_covariance::PointPopulation;
 
 /// Most landmarks per direction on a surface (`N x N` per shape).
@@ -131,6 +137,8 @@ impl OptimizeOptions {
 pub enum Outcome {
     /// Curves.
     Curves(CurveOptimization),
+    /// Closed curves (periodic reparameterizations with a free shift).
+    Closed(ClosedOptimization),
     /// Surfaces.
     Surfaces(SurfaceOptimization),
 }
@@ -431,6 +439,27 @@ fn curve_landmarks(
         .collect()
 }
 
+/// `N` landmarks `C_i(R_i(u_j) mod 1)`, `u_j = (j + 1/2) / N`, of each closed curve (`R_i`
+/// the identity where `None`).
+fn closed_landmarks(
+    curves: &[ClosedCurve],
+    reparams: &[Option<ClosedReparam>],
+    n: usize,
+) -> Vec<Vec<Vec<f64>>> {
+    curves
+        .iter()
+        .zip(reparams)
+        .map(|(c, r)| {
+            (0..n)
+                .map(|j| {
+                    let u = (j as f64 + 0.5) / n as f64;
+                    c.point(r.as_ref().map_or(u, |r| r.eval(u)).rem_euclid(1.0))
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// `N x N` landmarks of each surface, u-major (`R_i` the identity where `None`).
 fn surface_landmarks(
     surfaces: &[BSplineSurface],
@@ -698,13 +727,61 @@ pub fn optimize(
                     "the optimization needs curves or surfaces: fit the points first".into(),
                 ))
             }
-            Population::Closed(_) => {
-                return Err(Error::Invalid(
-                    "the optimization of closed curves (a free start point per shape) is not \
-                     available: sample them with a common start point and build the model of the \
-                     points"
-                        .into(),
-                ))
+            Population::Closed(shapes) => {
+                if options.align.is_some() {
+                    return Err(Error::Invalid(
+                        "closed curves are optimized without interleaved alignment: align them \
+                         first (splinessm align), then optimize the aligned curves"
+                            .into(),
+                    ));
+                }
+                crate::population::check_samples(n, population)?;
+                let curves: Vec<ClosedCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
+                let p = curves.iter().map(ClosedCurve::degree).max().unwrap_or(1);
+                let curve_options = options.curve_options(p, false);
+                let start: Vec<Option<ClosedReparam>> = if options.warm_start {
+                    shapes.iter().map(|s| s.reparam.clone()).collect()
+                } else {
+                    Vec::new()
+                };
+                let result =
+                    optimize_closed_from(curves.clone(), &start, &curve_options, progress)?;
+                let optimized = Population::Closed(
+                    shapes
+                        .iter()
+                        .zip(&result.reparams)
+                        .map(|(s, r)| ClosedShape {
+                            name: s.name.clone(),
+                            curve: s.curve.clone(),
+                            reparam: Some(r.clone()),
+                        })
+                        .collect(),
+                );
+                // The initial correspondence: every curve from its own start point (the
+                // search for the best start point is part of the optimization).
+                let before = closed_landmarks(&curves, &vec![None; curves.len()], n);
+                let after = closed_landmarks(
+                    &curves,
+                    &result
+                        .reparams
+                        .iter()
+                        .cloned()
+                        .map(Some)
+                        .collect::<Vec<_>>(),
+                    n,
+                );
+                let (d, nb) = (options.reparam_degree, options.reparam_coefficients);
+                let sizes = (json!(d), json!(nb), json!(n));
+                (
+                    optimized,
+                    before,
+                    after,
+                    None,
+                    Outcome::Closed(result),
+                    curve_options,
+                    sizes,
+                    None,
+                )
             }
             Population::Curves(shapes) => {
                 crate::population::check_samples(n, population)?;
@@ -869,6 +946,7 @@ pub fn optimize(
     };
     let run = match &outcome {
         Outcome::Curves(o) => Run::of(o),
+        Outcome::Closed(o) => Run::of(o),
         Outcome::Surfaces(o) => Run::of(o),
     };
     let (history, lambda_cut, initial, last, termination, seconds, n_shapes) = (
