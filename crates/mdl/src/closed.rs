@@ -358,14 +358,22 @@ pub fn optimize_closed_from(
         .iter()
         .flat_map(|r| param.free_of(r).expect("checked by closed_start"))
         .collect();
-    let initial = objective.evaluate(&from, false);
+    // The initial correspondence is that of the shapes as given (every curve from its own
+    // start point, or the warm start); the start-point search is the optimization's first
+    // step.
+    let initial = if start_reparams.iter().any(Option::is_some) {
+        objective.evaluate(&from, false)
+    } else {
+        let identity = ClosedReparam::try_new(param.knots().clone(), vec![0.0; m], 0.0)
+            .map_err(|e| OptimizeError::Options(e.to_string()))?;
+        objective.evaluate(&vec![identity; ns], false)
+    };
     check_start(&initial, lambda_cut)?;
     let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
     let reparams = problem
         .reparams(&result.x)
         .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
     let last = objective.evaluate(&reparams, false);
-    debug_assert_eq!(reparams.len(), ns);
     Ok(Optimization {
         reparams,
         initial,

@@ -3,6 +3,8 @@
 //! population of differing closed shapes gets a more compact, better generalizing and more
 //! specific model.
 
+mod common;
+
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
 use splinessm::{optimize, OptimizeMethod, OptimizeOptions, Population};
@@ -114,4 +116,78 @@ fn shifted_copies_coincide_by_midpoint_landmarks() {
 #[test]
 fn shifted_copies_coincide_by_default() {
     copies_coincide(&OptimizeOptions::default());
+}
+
+/// Five rounded triangles `r = 1 + a cos 3t` as closed cubics on 12 uniform knots, each
+/// from another start point (control points rotated by 0, 1 or 2 places).
+fn triangles() -> Vec<serde_json::Value> {
+    (0..5)
+        .map(|i| {
+            let a = 0.1 + 0.04 * i as f64;
+            let n = 12;
+            let pts: Vec<Vec<f64>> = (0..n)
+                .map(|j| {
+                    let t = std::f64::consts::TAU * ((j + i % 3) % n) as f64 / n as f64;
+                    let r = 1.0 + a * (3.0 * t).cos();
+                    vec![r * t.cos(), r * t.sin()]
+                })
+                .collect();
+            let knots: Vec<f64> = (0..=n).map(|k| k as f64 / n as f64).collect();
+            serde_json::json!({"type": "curve", "name": format!("tri-{i}"), "closed": true,
+                               "degree": 3, "knots": knots, "control_points": pts})
+        })
+        .collect()
+}
+
+#[test]
+fn optimize_writes_shifted_periodic_reparameterizations() {
+    let dir = tempfile::tempdir().unwrap();
+    common::write_population(dir.path(), "tri.json", &triangles());
+    common::splinessm(dir.path())
+        .args([
+            "optimize",
+            "tri.json",
+            "-o",
+            "out",
+            "--landmarks",
+            "32",
+            "--quiet",
+        ])
+        .assert()
+        .success();
+    let out = splinessm::read(&dir.path().join("out/optimized.json")).unwrap();
+    let Population::Closed(shapes) = &out else {
+        panic!("not closed")
+    };
+    // The start points were one or two control points (1/12, 2/12) apart: the shifts find
+    // them (up to the speed the periodic part takes up).
+    for (i, s) in shapes.iter().enumerate() {
+        let r = s.reparam.as_ref().expect("every shape has its R");
+        let expected = [0.0, -1.0 / 12.0, -2.0 / 12.0][i % 3];
+        let moved = (r.eval(0.0) - expected + 0.5).rem_euclid(1.0) - 0.5;
+        assert!(moved.abs() < 0.02, "shape {i}: R(0) = {}", r.eval(0.0));
+    }
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("out/report.json")).unwrap())
+            .unwrap();
+    let (before, after) = (
+        report["initial_description_length"].as_f64().unwrap(),
+        report["final_description_length"].as_f64().unwrap(),
+    );
+    assert!(after < 0.5 * before, "{before} -> {after}");
+    for f in [
+        "landmarks.svg",
+        "reparams.svg",
+        "landmarks.json",
+        "history.csv",
+    ] {
+        assert!(dir.path().join("out").join(f).exists(), "{f}");
+    }
+    // Interleaved alignment is not offered: a clear refusal and no output.
+    common::refused(
+        dir.path(),
+        &["optimize", "tri.json", "-o", "aligned", "--align"],
+        "align them first",
+    );
+    assert!(!dir.path().join("aligned").exists());
 }
