@@ -243,6 +243,68 @@ impl PeriodicKnots {
         self.knots[r as usize] + q as f64
     }
 
+    /// The nonzero periodic basis functions at `u` (taken modulo 1) and their span.
+    ///
+    /// With `u` in span `k` (`t_k <= u < t_{k+1}`, `k` in `0..n`; zero-length spans are
+    /// skipped, as in a clamped knot vector's span search), the result is
+    /// `(k, [N_{k-p}(u), ..., N_k(u)])`: the `p + 1` B-splines of degree `p` on the
+    /// periodically extended knots whose support holds `u` (Cox-de Boor, The NURBS Book
+    /// A2.2). Basis function `j` (possibly negative) belongs to control point
+    /// `j.rem_euclid(n)`, so that `C(u) = sum_r P_{(k-p+r) mod n} N_{k-p+r}(u)`. The values
+    /// are non-negative and sum to 1; a NaN `u` gets span 0 and NaN values.
+    ///
+    /// ```
+    /// use splinessm_geometry::{ClosedCurve, PeriodicKnots};
+    /// let knots = PeriodicKnots::uniform(2, 4).unwrap();
+    /// // u = 1.125 is u = 0.125, in span 0: N_{-2}, N_{-1}, N_0 (control points 2, 3, 0).
+    /// let (span, values) = knots.basis(1.125);
+    /// assert_eq!(span, 0);
+    /// assert!((values.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+    /// let pts = [vec![1.0, 1.0], vec![-1.0, 1.0], vec![-1.0, -1.0], vec![1.0, -1.0]];
+    /// let curve = ClosedCurve::try_new(knots.clone(), &pts).unwrap();
+    /// let n = knots.n_basis() as isize;
+    /// let mut point = [0.0; 2];
+    /// for (r, v) in values.iter().enumerate() {
+    ///     let j = (span as isize - 2 + r as isize).rem_euclid(n) as usize;
+    ///     point[0] += v * pts[j][0];
+    ///     point[1] += v * pts[j][1];
+    /// }
+    /// let c = curve.point(0.125);
+    /// assert!((point[0] - c[0]).abs() < 1e-15 && (point[1] - c[1]).abs() < 1e-15);
+    /// ```
+    pub fn basis(&self, u: f64) -> (usize, Vec<f64>) {
+        let p = self.degree;
+        let n = self.n_basis();
+        let mut u = u.rem_euclid(1.0);
+        // rem_euclid of a tiny negative number rounds up to 1, the start of the next period.
+        if u >= 1.0 {
+            u = 0.0;
+        }
+        // Largest k in 0..n with t_k <= u (t_0 = 0 <= u < 1 = t_n); NaN gets span 0.
+        let k = self.knots[..n]
+            .partition_point(|&t| t <= u)
+            .saturating_sub(1);
+        let t = |i: isize| self.extended(i);
+        let k_i = k as isize;
+        let mut out = vec![0.0; p + 1];
+        let mut left = vec![0.0; p + 1];
+        let mut right = vec![0.0; p + 1];
+        out[0] = 1.0;
+        for j in 1..=p {
+            left[j] = u - t(k_i + 1 - j as isize);
+            right[j] = t(k_i + j as isize) - u;
+            let mut saved = 0.0;
+            for r in 0..j {
+                let den = right[r + 1] + left[j - r];
+                let value = out[r];
+                out[r] = saved + value * (right[r + 1] / den);
+                saved = value * (left[j - r] / den);
+            }
+            out[j] = saved;
+        }
+        (k, out)
+    }
+
     /// The distinct knot values of one period, `0` and `1` included.
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut b = self.knots.clone();

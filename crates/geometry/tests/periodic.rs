@@ -297,3 +297,81 @@ fn a_reparam_is_a_shifted_increasing_map_of_the_circle() {
         Err(PeriodicError::NotFiniteCoefficient { index: 1, .. })
     ));
 }
+
+/// Periodic knots of degree `p` from breakpoints in `(0, 1)` and multiplicities (each
+/// clamped to `1..=p`), with enough intervals for `p + 1` control points.
+fn random_knots(p: usize, breaks: &[(f64, usize)]) -> PeriodicKnots {
+    let mut interior: Vec<(f64, usize)> = breaks
+        .iter()
+        .map(|&(x, m)| ((x * 1e6).round() / 1e6, m.clamp(1, p)))
+        .filter(|&(x, _)| x > 0.0 && x < 1.0)
+        .collect();
+    interior.sort_by(|a, b| a.0.total_cmp(&b.0));
+    interior.dedup_by(|a, b| a.0 == b.0);
+    let mut t = vec![0.0];
+    for &(x, m) in &interior {
+        t.extend(std::iter::repeat_n(x, m));
+    }
+    // Pad with simple knots near 1 until there are p + 1 intervals.
+    let mut extra = 1;
+    while t.len() < p + 2 {
+        let top = *t.last().unwrap();
+        t.push(top + (1.0 - top) * 0.5_f64.powi(extra).min(0.5));
+        extra += 1;
+    }
+    t.push(1.0);
+    PeriodicKnots::try_new(p, t).unwrap()
+}
+
+proptest::proptest! {
+    #[test]
+    fn the_periodic_basis_sums_to_one_and_gives_the_curve(
+        p in 1usize..=5,
+        breaks in proptest::collection::vec((0.0f64..1.0, 1usize..=5), 0..9),
+        seed in 1u64..u64::MAX,
+        us in proptest::collection::vec(-2.0f64..3.0, 1..40),
+    ) {
+        let knots = random_knots(p, &breaks);
+        let n = knots.n_basis();
+        let mut s = Stream(seed);
+        let pts: Vec<Vec<f64>> = (0..n).map(|_| vec![s.next(), s.next()]).collect();
+        let curve = ClosedCurve::try_new(knots.clone(), &pts).unwrap();
+        // Random parameters, every knot, and the seam from both sides.
+        let mut at: Vec<f64> = us;
+        at.extend_from_slice(knots.knots());
+        at.extend([0.0, 1.0, -1e-17, 1.0 - 1e-16, 5.0]);
+        for &u in &at {
+            let (k, values) = knots.basis(u);
+            proptest::prop_assert!(k < n);
+            proptest::prop_assert_eq!(values.len(), p + 1);
+            let sum: f64 = values.iter().sum();
+            proptest::prop_assert!((sum - 1.0).abs() < 1e-13, "u {}: sum {}", u, sum);
+            proptest::prop_assert!(values.iter().all(|&v| v >= -1e-15));
+            let mut point = [0.0; 2];
+            for (r, v) in values.iter().enumerate() {
+                let j = (k as isize - p as isize + r as isize).rem_euclid(n as isize) as usize;
+                point[0] += v * pts[j][0];
+                point[1] += v * pts[j][1];
+            }
+            let want = curve.point(u);
+            proptest::prop_assert!(
+                close(&point, &want, 1e-13),
+                "p {} u {} knots {:?}: {:?} vs {:?}", p, u, knots.knots(), point, want
+            );
+        }
+    }
+}
+
+#[test]
+fn the_periodic_basis_skips_empty_spans_and_handles_nan() {
+    let k = PeriodicKnots::try_new(3, vec![0.0, 0.2, 0.5, 0.5, 0.5, 0.8, 1.0]).unwrap();
+    // At the triple knot 0.5 the span is the last one starting there (t_4 = 0.5 < t_5).
+    let (span, values) = k.basis(0.5);
+    assert_eq!(span, 4);
+    assert!((values[0] - 1.0).abs() < 1e-15, "{values:?}");
+    assert_eq!(k.basis(0.0).0, 0);
+    assert_eq!(k.basis(0.999).0, 5);
+    let (span, values) = k.basis(f64::NAN);
+    assert_eq!(span, 0);
+    assert!(values.iter().all(|v| v.is_nan()));
+}
