@@ -108,19 +108,31 @@ pub struct CurveFit {
 /// Samples per interval `(t_j, t_{j+1})` of [`CurveFit::between`] (interior ones).
 pub const BETWEEN_SAMPLES: usize = 8;
 
-/// [`CurveFit::between`] of `curve` on `points` at `params`.
-fn between(curve: &BSplineCurve, points: &[Vec<f64>], params: &[f64]) -> f64 {
+/// [`CurveFit::between`] of the curve `point` on `points` at `params`: the largest
+/// distance from `point(u)`, `t_j < u < t_{j+1}`, to the segment `Q_j Q_{j+1}`; with
+/// `closing`, also from `point(u)`, `t_{N-1} < u < closing`, to the segment `Q_{N-1} Q_0`.
+pub(crate) fn between(
+    point: impl Fn(f64) -> Vec<f64>,
+    points: &[Vec<f64>],
+    params: &[f64],
+    closing: Option<f64>,
+) -> f64 {
+    let n = points.len();
     let mut worst: f64 = 0.0;
-    for j in 0..points.len().saturating_sub(1) {
-        let (a, b) = (params[j], params[j + 1]);
+    let mut interval = |a: f64, b: f64, qa: &[f64], qb: &[f64]| {
         if b <= a {
-            continue;
+            return;
         }
         for k in 1..BETWEEN_SAMPLES {
             let u = a + (b - a) * k as f64 / BETWEEN_SAMPLES as f64;
-            let d = segment_distance(&curve.point(u), &points[j], &points[j + 1]);
-            worst = worst.max(d);
+            worst = worst.max(segment_distance(&point(u), qa, qb));
         }
+    };
+    for j in 0..n.saturating_sub(1) {
+        interval(params[j], params[j + 1], &points[j], &points[j + 1]);
+    }
+    if let (Some(end), true) = (closing, n > 0) {
+        interval(params[n - 1], end, &points[n - 1], &points[0]);
     }
     worst
 }
@@ -225,7 +237,7 @@ pub fn fit_curve_with(
         .collect();
     let curve = BSplineCurve::from_flat(knots.clone(), dim, control)?;
     let residuals = Residuals::of(points, params.iter().map(|&t| curve.point(t)));
-    let between = between(&curve, points, params);
+    let between = between(|u| curve.point(u), points, params, None);
     Ok(CurveFit {
         between,
         curve,

@@ -1,7 +1,7 @@
 //! Why a fit could not be made. Every variant carries the offending index and values, so
 //! that a caller can name the point (and, one level up, the shape) that is wrong.
 
-use splinessm_geometry::{GeometryError, KnotError};
+use splinessm_geometry::{GeometryError, KnotError, PeriodicError};
 use thiserror::Error;
 
 /// Why a B-spline could not be fitted to a point set.
@@ -91,7 +91,7 @@ pub enum FitError {
     #[error(
         "control point {index} is not determined by the data: no data parameter is left in \
          the support ({shown_start}, {shown_end}) of its basis function (the Schoenberg-Whitney condition \
-         fails; use fewer control points or averaged knots)"
+         fails; use fewer control points, or averaged knots for an open curve)"
     , shown_end = splinessm_geometry::number::Shown(*end), shown_start = splinessm_geometry::number::Shown(*start))]
     Underdetermined {
         /// The control point (basis function).
@@ -160,4 +160,20 @@ pub enum FitError {
     /// The fitted shape could not be built (never expected for valid input).
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// Averaged knots asked for a closed curve.
+    #[error(
+        "averaged knots are for open curves: closed fits use uniform periodic knots (use the \
+         uniform knot placement)"
+    )]
+    ClosedKnots,
+    /// End interpolation asked for a closed curve.
+    #[error(
+        "a closed curve has no ends to interpolate: a closed fit joins the last point to the \
+         first itself (leave end interpolation off)"
+    )]
+    ClosedEnds,
+    /// The periodic knots or the closed curve of a closed fit could not be built (too few
+    /// control points for the degree, for example).
+    #[error(transparent)]
+    Periodic(#[from] PeriodicError),
 }

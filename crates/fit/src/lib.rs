@@ -14,6 +14,7 @@
 //! | data parameters `t_j` | [`parameterize`] | [`Parameterization::Uniform`], [`ChordLength`](Parameterization::ChordLength) (default), [`Centripetal`](Parameterization::Centripetal) |
 //! | knots | [`knots`] | [`KnotPlacement::Uniform`] (default), [`Average`](KnotPlacement::Average) |
 //! | control points | [`curve`], [`surface`] | QR least squares; end points free or interpolated |
+//! | closed outlines | [`closed`] | periodic uniform knots, closing chord in the parameters, QR least squares |
 //!
 //! No smoothing term is added: the defaults solve exactly the textbook problem.
 //!
@@ -33,6 +34,7 @@
 #![allow(clippy::needless_range_loop)]
 #![warn(missing_docs)]
 
+pub mod closed;
 pub mod curve;
 mod data;
 mod error;
@@ -41,6 +43,9 @@ pub mod parameterize;
 mod solve;
 pub mod surface;
 
+pub use closed::{
+    closed_parameters, fit_closed_curve, fit_closed_curve_with, ClosedCurveFit, REPEATED_LAST,
+};
 pub use curve::{fit_curve, fit_curve_with, CurveFit, CurveFitOptions, Residuals, BETWEEN_SAMPLES};
 pub use error::FitError;
 pub use knots::{fit_knots, KnotPlacement};

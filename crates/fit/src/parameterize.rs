@@ -50,7 +50,7 @@ impl Parameterization {
     }
 
     /// `Δ_j` for a chord of length `chord`.
-    fn step(self, chord: f64) -> f64 {
+    pub(crate) fn step(self, chord: f64) -> f64 {
         match self {
             Self::Uniform => 1.0,
             Self::ChordLength => chord,

@@ -184,7 +184,7 @@ pub(crate) fn least_squares(
 }
 
 /// `sigma_max / sigma_min` of `a` (infinite if the SVD fails or `sigma_min` is 0).
-fn condition(a: MatRef<'_, f64>) -> f64 {
+pub(crate) fn condition(a: MatRef<'_, f64>) -> f64 {
     match a.singular_values() {
         Ok(s) if !s.is_empty() => {
             let max = s.iter().copied().fold(0.0, f64::max);
@@ -200,7 +200,7 @@ fn condition(a: MatRef<'_, f64>) -> f64 {
 }
 
 /// Refuses a numerically rank-deficient `R`: `|R_ii| <= eps * rows * max |R_jj|`.
-fn check_rank(r: MatRef<'_, f64>, first: usize, rows: usize) -> Result<(), FitError> {
+pub(crate) fn check_rank(r: MatRef<'_, f64>, first: usize, rows: usize) -> Result<(), FitError> {
     let size = r.nrows().min(r.ncols());
     let diag: Vec<f64> = (0..size).map(|i| r[(i, i)].abs()).collect();
     let largest = diag.iter().copied().fold(0.0, f64::max);
