@@ -1,14 +1,16 @@
 //! Least-squares B-spline fits of point data (Sec. 6.1 of the paper): a curve per point
-//! list, a surface per grid, with every shape's fitting error and a diagnosis of fits that
-//! swing between the points.
+//! list, a surface per grid, or a closed curve per outline ([`fit_closed`]), with every
+//! shape's fitting error and a diagnosis of fits that swing between the points.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use splinessm_fit::{fit_curve, fit_surface, Residuals, SurfaceFitOptions};
+use splinessm_fit::{
+    fit_closed_curve, fit_curve, fit_surface, FitError, Residuals, SurfaceFitOptions,
+};
 pub use splinessm_fit::{CurveFitOptions as FitOptions, KnotPlacement, Parameterization};
 
 use crate::error::{Error, Result};
-use crate::population::{CurveShape, PointShape, Population, ShapeId, SurfaceShape};
+use crate::population::{ClosedShape, CurveShape, PointShape, Population, ShapeId, SurfaceShape};
 
 /// A fit swings between the points when its distance from the data polygon between the
 /// points exceeds this share of the shape's size (the diagonal of the points' bounding
@@ -42,6 +44,10 @@ pub struct ShapeFit {
     /// Condition number of the least-squares matrix of the free control points (`None`
     /// when infinite).
     pub condition: Option<f64>,
+    /// Whether the shape's last point repeated its first and was dropped before a closed
+    /// fit (`points` does not count it). Always false for open curves and surfaces.
+    #[serde(default)]
+    pub dropped_last_point: bool,
 }
 
 /// The shapes with the largest errors and condition number.
@@ -80,6 +86,8 @@ pub struct Fitted {
     pub summary: FitSummary,
     /// The options used.
     pub options: FitOptions,
+    /// Whether the shapes were fitted as closed curves ([`fit_closed`]).
+    pub closed: bool,
 }
 
 /// The diagonal of the bounding box of `points`.
@@ -98,14 +106,23 @@ fn size(points: &[Vec<f64>]) -> f64 {
         .sqrt()
 }
 
-fn shape_fit(
-    index: usize,
-    shape: &PointShape,
+/// What one shape's fit reports, whatever was fitted.
+struct Measured {
     residuals: Residuals,
     worst: serde_json::Value,
     condition: f64,
     between: f64,
-) -> ShapeFit {
+    dropped_last_point: bool,
+}
+
+fn shape_fit(index: usize, shape: &PointShape, m: Measured) -> ShapeFit {
+    let Measured {
+        residuals,
+        worst,
+        condition,
+        between,
+        dropped_last_point,
+    } = m;
     let size = size(&shape.points);
     ShapeFit {
         index,
@@ -118,6 +135,7 @@ fn shape_fit(
         size,
         swings: between > SWING_SHARE * size && between > SWING_OVER_MAX * residuals.max,
         condition: condition.is_finite().then_some(condition),
+        dropped_last_point,
     }
 }
 
@@ -171,6 +189,78 @@ fn summary(fits: &[ShapeFit]) -> FitSummary {
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
+    fit_points(points, options, false)
+}
+
+/// Least-squares fits of closed B-spline curves on periodic uniform knots (no smoothing
+/// term) to every point list of a points population, each an outline gone round once, in
+/// parallel: a [`Population::Closed`] (`splinessm fit --closed`).
+///
+/// The data parameters count the closing chord from the last point back to the first
+/// ([`splinessm_fit::closed_parameters`]); a last point that repeats the first is dropped
+/// and reported ([`ShapeFit::dropped_last_point`]). `options.knots` must be
+/// [`KnotPlacement::Uniform`] and `options.interpolate_ends` false.
+///
+/// # Errors
+/// As [`fit`], and [`Error::Invalid`] for grids (a closed fit makes curves);
+/// [`Error::Fit`] for averaged knots or end interpolation, naming the first shape.
+///
+/// ```
+/// use splinessm::{fit_closed, FitOptions, PointShape, Population};
+/// // Two ellipses of 60 points each.
+/// let outline = |r: f64| -> Vec<Vec<f64>> {
+///     (0..60)
+///         .map(|j| { let a = j as f64 / 60.0 * std::f64::consts::TAU; vec![r * a.cos(), a.sin()] })
+///         .collect()
+/// };
+/// let shape = |name: &str, r: f64| PointShape { name: Some(name.into()), points: outline(r), grid: None };
+/// let points = Population::Points(vec![shape("a", 1.0), shape("b", 1.5)]);
+/// let fitted = fit_closed(&points, &FitOptions { n_control: 12, ..FitOptions::default() })?;
+/// assert!(matches!(fitted.population, Population::Closed(_)) && fitted.closed);
+/// // Within 0.5 % of the shape's size at every point.
+/// assert!(fitted.shapes.iter().all(|s| s.max < 0.005 * s.size), "{:?}", fitted.summary);
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+pub fn fit_closed(points: &Population, options: &FitOptions) -> Result<Fitted> {
+    fit_points(points, options, true)
+}
+
+/// Fits every shape of `shapes` by `fit_one` in parallel; the error is that of the first
+/// shape (in shape order) that fails, every run.
+fn fit_each<T: Send>(
+    shapes: &[PointShape],
+    fit_one: impl Fn(&PointShape) -> Result<T, FitError> + Sync,
+) -> Result<Vec<T>> {
+    let id = |i: usize| ShapeId::new(i, shapes[i].name.as_deref());
+    shapes
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            fit_one(s).map_err(|source| Error::Fit {
+                shape: Box::new(id(i)),
+                source: Box::new(source),
+            })
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect()
+}
+
+/// The reports of `fits` (one per shape) by `measure`.
+fn reports<T>(
+    shapes: &[PointShape],
+    fits: &[T],
+    measure: impl Fn(&PointShape, &T) -> Measured,
+) -> Vec<ShapeFit> {
+    fits.iter()
+        .zip(shapes)
+        .enumerate()
+        .map(|(i, (f, s))| shape_fit(i, s, measure(s, f)))
+        .collect()
+}
+
+/// [`fit`] (`closed` false) and [`fit_closed`].
+fn fit_points(points: &Population, options: &FitOptions, closed: bool) -> Result<Fitted> {
     let Population::Points(shapes) = points else {
         return Err(Error::Invalid(format!(
             "fitting needs point data, but the population holds {}s",
@@ -181,6 +271,14 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
     points.validate()?;
     let id = |i: usize| ShapeId::new(i, shapes[i].name.as_deref());
     let grids = shapes.iter().filter(|s| s.grid.is_some()).count();
+    if closed && grids != 0 {
+        let i = shapes.iter().position(|s| s.grid.is_some()).unwrap_or(0);
+        return Err(Error::Invalid(format!(
+            "{} is a grid: a closed fit makes closed curves of point lists (fit grids \
+             without --closed)",
+            id(i)
+        )));
+    }
     if grids != 0 && grids != shapes.len() {
         let i = shapes.iter().position(|s| s.grid.is_none()).unwrap_or(0);
         let j = shapes.iter().position(|s| s.grid.is_some()).unwrap_or(0);
@@ -191,30 +289,34 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
             id(j)
         )));
     }
-    let fail = |i: usize| {
-        move |source: splinessm_fit::FitError| Error::Fit {
-            shape: Box::new(id(i)),
-            source: Box::new(source),
-        }
-    };
-    let (population, fits) = if grids == 0 {
-        let fits: Vec<_> = shapes
-            .par_iter()
-            .enumerate()
-            .map(|(i, s)| fit_curve(&s.points, options).map_err(fail(i)))
-            .collect::<Vec<_>>()
+    let (population, fits) = if closed {
+        let fits = fit_each(shapes, |s| fit_closed_curve(&s.points, options))?;
+        let report = reports(shapes, &fits, |_, f| Measured {
+            residuals: f.residuals,
+            worst: serde_json::json!(f.residuals.worst),
+            condition: f.condition,
+            between: f.between,
+            dropped_last_point: f.dropped_last,
+        });
+        let curves = fits
             .into_iter()
-            // In shape order, so that the error reported is the first shape's, every run.
-            .collect::<Result<_>>()?;
-        let report: Vec<ShapeFit> = fits
-            .iter()
             .zip(shapes)
-            .enumerate()
-            .map(|(i, (f, s))| {
-                let worst = serde_json::json!(f.residuals.worst);
-                shape_fit(i, s, f.residuals, worst, f.condition, f.between)
+            .map(|(f, s)| ClosedShape {
+                name: s.name.clone(),
+                curve: f.curve,
+                reparam: None,
             })
             .collect();
+        (Population::Closed(curves), report)
+    } else if grids == 0 {
+        let fits = fit_each(shapes, |s| fit_curve(&s.points, options))?;
+        let report = reports(shapes, &fits, |_, f| Measured {
+            residuals: f.residuals,
+            worst: serde_json::json!(f.residuals.worst),
+            condition: f.condition,
+            between: f.between,
+            dropped_last_point: false,
+        });
         let curves = fits
             .into_iter()
             .zip(shapes)
@@ -223,27 +325,21 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
         (Population::Curves(curves), report)
     } else {
         let surface_options = SurfaceFitOptions::from(*options);
-        let fits: Vec<_> = shapes
-            .par_iter()
-            .enumerate()
-            .map(|(i, s)| {
-                let (nu, nv) = s.grid.expect("all shapes are grids");
-                fit_surface(&s.points, nu, nv, &surface_options).map_err(fail(i))
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .collect::<Result<_>>()?;
-        let report: Vec<ShapeFit> = fits
-            .iter()
-            .zip(shapes)
-            .enumerate()
-            .map(|(i, (f, s))| {
-                let nv = s.grid.map_or(1, |g| g.1);
-                let k = f.residuals.worst;
-                let worst = serde_json::json!([k / nv, k % nv]);
-                shape_fit(i, s, f.residuals, worst, f.condition, f.between)
-            })
-            .collect();
+        let fits = fit_each(shapes, |s| {
+            let (nu, nv) = s.grid.expect("all shapes are grids");
+            fit_surface(&s.points, nu, nv, &surface_options)
+        })?;
+        let report = reports(shapes, &fits, |s, f| {
+            let nv = s.grid.map_or(1, |g| g.1);
+            let k = f.residuals.worst;
+            Measured {
+                residuals: f.residuals,
+                worst: serde_json::json!([k / nv, k % nv]),
+                condition: f.condition,
+                between: f.between,
+                dropped_last_point: false,
+            }
+        });
         let surfaces = fits
             .into_iter()
             .zip(shapes)
@@ -256,6 +352,7 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
         population,
         shapes: fits,
         options: *options,
+        closed,
     })
 }
 
@@ -265,14 +362,15 @@ impl Fitted {
     pub fn report_json(&self) -> serde_json::Value {
         let o = &self.options;
         serde_json::json!({
-            "kind": match self.population { Population::Surfaces(_) => "surfaces", _ => "curves" },
+            "kind": self.kind(),
+            "closed": self.closed,
             "degree": o.degree,
             "control_points": o.n_control,
             "parameterization": o.parameterization.name(),
             "knots": o.knots.name(),
             "interpolate_ends": o.interpolate_ends,
             "error": "distance |Q_j - S(t_j)| at the data parameters, in the data's units",
-            "between": "largest distance from the fit, between consecutive points, to the data polygon (bilinear cells for grids)",
+            "between": "largest distance from the fit, between consecutive points, to the data polygon (bilinear cells for grids; the closing segment from the last point to the first included for closed curves)",
             "size": "diagonal of the bounding box of the shape's points",
             "condition": "sigma_max / sigma_min of the least-squares matrix of the free control points",
             "summary": self.summary,
@@ -280,13 +378,29 @@ impl Fitted {
         })
     }
 
+    /// `"curves"`, `"surfaces"` or `"closed"`.
+    fn kind(&self) -> &'static str {
+        match self.population {
+            Population::Surfaces(_) => "surfaces",
+            Population::Closed(_) => "closed",
+            _ => "curves",
+        }
+    }
+
     /// One line on what was fitted.
     pub fn description(&self) -> String {
         let o = &self.options;
-        let kind = match self.population {
-            Population::Surfaces(_) => "surfaces",
-            _ => "curves",
-        };
+        if self.closed {
+            return format!(
+                "fitted {} closed curves: degree {}, {} control points, {} parameterization \
+                 (the closing chord included), periodic uniform knots",
+                self.population.len(),
+                o.degree,
+                o.n_control,
+                o.parameterization.name(),
+            );
+        }
+        let kind = self.kind();
         let per = if kind == "surfaces" {
             " per direction"
         } else {

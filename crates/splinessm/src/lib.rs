@@ -81,8 +81,8 @@ pub use evaluate::{
 pub use examples::{example_population, ExampleName, SamplingScheme};
 pub use figures::{model_figure, optimization_figures, quality_figure, FigureStyle};
 pub use fitting::{
-    fit, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit, SWING_OVER_MAX,
-    SWING_SHARE,
+    fit, fit_closed, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit,
+    SWING_OVER_MAX, SWING_SHARE,
 };
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use moments::{Moments, MOMENTS_MAGIC, MOMENTS_VERSION};

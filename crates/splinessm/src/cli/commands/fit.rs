@@ -6,6 +6,11 @@
 //! defaults (`--parameterization chord --knots uniform`, free ends) solve exactly the
 //! textbook problem `min sum_j |Q_j - S(t_j)|^2`, with no smoothing term.
 //!
+//! With `--closed` every point list is an outline gone round once and gets a closed
+//! B-spline on periodic uniform knots (a closed-curve population): the data parameters
+//! count the closing chord from the last point back to the first, and a last point that
+//! repeats the first is dropped, with a note.
+//!
 //! The fitting error of every shape (RMS and maximum of `|Q_j - S(t_j)|`, in the data's
 //! units) goes to standard error as a table, or as a summary for more than
 //! [`TABLE_UP_TO`] shapes; `--report FILE.json` writes all of it.
@@ -16,7 +21,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use splinessm::{
-    fit, FitOptions, Fitted, Format, KnotPlacement, MeshOptions, Parameterization, ShapeId,
+    fit, fit_closed, FitOptions, Fitted, Format, KnotPlacement, MeshOptions, Parameterization,
+    ShapeId,
 };
 
 use crate::convert::ThreadsArgs;
@@ -53,6 +59,12 @@ pub struct Args {
     /// grid).
     #[arg(long)]
     interpolate_ends: bool,
+    /// Fit closed curves: every point list is an outline gone round once, fitted by a
+    /// periodic B-spline on uniform knots (smooth where the last point joins the first). A
+    /// last point that repeats the first is dropped. Not for grids, --knots average or
+    /// --interpolate-ends.
+    #[arg(long)]
+    closed: bool,
     /// Also write every shape's fitting error (RMS, max, worst point) to this JSON file.
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
@@ -123,7 +135,13 @@ pub fn run(args: Args) -> Result<()> {
         interpolate_ends: args.interpolate_ends,
     };
     let points = input::load_points(&args.points, &args.layout)?;
-    let fitted = fit(&points, &options).map_err(|e| e.in_file(&args.points))?;
+    let fitted = if args.closed {
+        fit_closed(&points, &options)
+    } else {
+        fit(&points, &options)
+    }
+    .map_err(|e| e.in_file(&args.points))?;
+    print_dropped(&fitted);
     print_errors(&fitted);
     // Both files are staged and moved into place together: a failure leaves neither.
     let mut staged = Staged::new();
@@ -142,6 +160,32 @@ pub fn run(args: Args) -> Result<()> {
         Ok(splinessm::write_to(&fitted.population, out, format, &mesh)?)
     })?;
     staged.commit()
+}
+
+/// A note on standard error for every shape whose repeated last point a closed fit
+/// dropped (one line for more than [`TABLE_UP_TO`] of them).
+fn print_dropped(fitted: &Fitted) {
+    let fits = &fitted.shapes;
+    let dropped: Vec<usize> = (0..fits.len())
+        .filter(|&i| fits[i].dropped_last_point)
+        .collect();
+    let id = |i: usize| ShapeId::new(i, fits[i].name.as_deref());
+    if dropped.len() <= TABLE_UP_TO {
+        for &i in &dropped {
+            eprintln!(
+                "note: {}: its last point repeats the first; dropped (a closed fit joins the \
+                 ends itself)",
+                id(i)
+            );
+        }
+    } else {
+        eprintln!(
+            "note: {} shapes, the first {}, have a last point that repeats the first; dropped \
+             (a closed fit joins the ends itself)",
+            dropped.len(),
+            id(dropped[0])
+        );
+    }
 }
 
 /// The shape's label in the table: its name, or `#index`.
