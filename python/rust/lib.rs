@@ -481,8 +481,10 @@ fn points(
     Ok(PyPopulation::new(pop))
 }
 
-/// Least-squares B-spline fits of point sets.
+/// Least-squares B-spline fits of point sets (closed curves on periodic uniform knots
+/// with `closed`).
 #[pyfunction]
+#[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
     points: &PyPopulation,
@@ -491,6 +493,7 @@ fn fit(
     parameterization: &str,
     knots: &str,
     interpolate_ends: bool,
+    closed: bool,
 ) -> PyResult<PyPopulation> {
     let parameterization = match parameterization {
         "uniform" => Parameterization::Uniform,
@@ -519,7 +522,13 @@ fn fit(
         interpolate_ends,
     };
     let pop = points.inner.clone();
-    let fitted = run(py, move || splinessm::fit(&pop, &options))?;
+    let fitted = run(py, move || {
+        if closed {
+            splinessm::fit_closed(&pop, &options)
+        } else {
+            splinessm::fit(&pop, &options)
+        }
+    })?;
     Ok(PyPopulation {
         report: Some(fitted.report_json()),
         inner: fitted.population,

@@ -264,3 +264,16 @@ def test_curves_from_arrays_equal_the_file(line_bump):
     mixed = ssm.curves([np.zeros((3, 2)), np.ones((4, 2))], [[0, 0, 0.5, 1, 1],
                        [0, 0, 0, 0.5, 1, 1, 1]], [1, 2])
     assert len(mixed) == 2 and mixed.degrees() == [1, 2]
+
+
+def test_closed_fit_makes_closed_curves():
+    angles = np.linspace(0.0, 2.0 * np.pi, 61)  # the first point repeated at the end
+    outlines = np.stack([np.stack([r * np.cos(angles), np.sin(angles)], axis=-1) for r in (1.0, 1.5)])
+    fitted = ssm.fit(ssm.points(outlines), degree=3, control_points=12, closed=True)
+    assert fitted.kind == "closed" and len(fitted) == 2
+    report = fitted.fit_report
+    assert report["kind"] == "closed" and report["closed"] is True
+    assert all(s["dropped_last_point"] for s in report["shapes"])
+    assert report["summary"]["max"] < 1e-3
+    with pytest.raises(ssm.Error, match="uniform periodic knots"):
+        ssm.fit(ssm.points(outlines), control_points=12, knots="average", closed=True)

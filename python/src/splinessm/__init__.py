@@ -164,10 +164,14 @@ def fit(
     parameterization: str = "chord",
     knots: str = "uniform",
     interpolate_ends: bool = False,
+    closed: bool = False,
 ) -> Population:
     """Least-squares B-spline fits (no smoothing) of point sets: a curve per point list, a
     surface per grid. ``parameterization`` is ``"uniform"``, ``"chord"`` or
-    ``"centripetal"``; ``knots`` is ``"uniform"`` or ``"average"``. The fit report (RMS and
+    ``"centripetal"``; ``knots`` is ``"uniform"`` or ``"average"``. With ``closed=True``
+    every point list is a closed outline, fitted by a closed B-spline on periodic uniform
+    knots (as ``splinessm fit --closed``: a last point that repeats the first is dropped;
+    not for grids, ``knots="average"`` or ``interpolate_ends``). The fit report (RMS and
     maximum error per shape, as ``splinessm fit --report``) is ``result.fit_report``."""
     if not isinstance(points, Population):
         points = globals()["points"](points)
@@ -178,6 +182,7 @@ def fit(
         parameterization,
         knots,
         bool(interpolate_ends),
+        bool(closed),
     )
 
 

@@ -19,7 +19,7 @@ class Population:
     def __len__(self) -> int: ...
     @property
     def kind(self) -> str:
-        """``"curves"``, ``"surfaces"`` or ``"points"``."""
+        """``"curves"``, ``"surfaces"``, ``"closed"`` (closed curves) or ``"points"``."""
     @property
     def names(self) -> List[Optional[str]]: ...
     @property
@@ -55,6 +55,7 @@ def fit(
     parameterization: str = ...,
     knots: str = ...,
     interpolate_ends: bool = ...,
+    closed: bool = ...,
 ) -> Population: ...
 
 class Covariance:
