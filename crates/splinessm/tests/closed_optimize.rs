@@ -191,3 +191,32 @@ fn optimize_writes_shifted_periodic_reparameterizations() {
     );
     assert!(!dir.path().join("aligned").exists());
 }
+
+#[test]
+fn differing_closed_outlines_get_a_better_model() {
+    // The shipped synthetic outlines: twelve bumped superellipses traced from random start
+    // points at varying speeds, fitted by `fit --closed --control-points 24`.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/outlines/bumped-superellipses.bspline.json");
+    let pop = splinessm::read(&path).unwrap();
+    assert!(pop.is_closed() && pop.len() == 12);
+    let options = OptimizeOptions {
+        method: Some(OptimizeMethod::Midpoint),
+        landmarks: 128,
+        ..OptimizeOptions::default()
+    };
+    let done = optimize(&pop, &options, &mut |_| {}).unwrap();
+    let r = &done.report;
+    assert!(r.final_description_length < 0.5 * r.initial_description_length);
+    for (name, measure) in [
+        ("compactness", &r.compactness),
+        ("generalization", &r.generalization),
+        ("specificity", &r.specificity),
+    ] {
+        for m in [1, 3, 5] {
+            let at = |v: &[splinessm::Measure]| v.iter().find(|x| x.modes == m).unwrap().value;
+            let (before, after) = (at(&measure.before), at(&measure.after));
+            assert!(after < 0.1 * before, "{name} at {m} modes: {before} -> {after}");
+        }
+    }
+}
