@@ -53,7 +53,7 @@ fn main() {
     let curves = splinessm_paper::line_bump(4).unwrap();
     let default = default_cut(&curves, Integration::Gauss(4));
     println!("line-bump: default lambda_cut {default:.3e}");
-    for integration in [Integration::Gauss(4), Integration::Midpoint(50)] {
+    for integration in [Integration::Gauss(4), Integration::Midpoint(64)] {
         for f in FACTORS {
             let out = optimize_curves(
                 curves.clone(),
@@ -108,8 +108,11 @@ fn main() {
             / n as f64
     };
     let identity = vec![splinessm_geometry::CurveReparam::identity(2, 16).unwrap(); curves.len()];
-    println!("hands: manual-landmark spread at the fits' own parameters {:.4}", spread(&identity));
-    let integration = Integration::Midpoint(128);
+    println!(
+        "hands: manual-landmark spread at the fits' own parameters {:.4}",
+        spread(&identity)
+    );
+    let integration = Integration::Midpoint(126);
     let first = default_cut(&curves, integration);
     for f in FACTORS {
         let out = optimize_curves(

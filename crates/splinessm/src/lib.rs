@@ -87,9 +87,10 @@ pub use fitting::{
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use moments::{Moments, MOMENTS_MAGIC, MOMENTS_VERSION};
 pub use optimize::{
-    optimize, AlignmentReport, BeforeAfter, CurveOptimization, Integration, OptimizationReport,
-    OptimizeMethod, OptimizeOptions, Optimized, Outcome, Record, SurfaceOptimization, Termination,
-    ALIGN_ROUND_ITERATIONS, MAX_SURFACE_LANDMARKS,
+    default_rule_landmarks, optimize, AlignmentReport, BeforeAfter, ClosedOptimization,
+    CurveOptimization, Integration, OptimizationReport, OptimizeMethod, OptimizeOptions, Optimized,
+    Outcome, Record, SurfaceOptimization, Termination, ALIGN_ROUND_ITERATIONS, LANDMARKS_PER_SPAN,
+    MAX_DEFAULT_RULE_LANDMARKS, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
     check_population, example, names, read, read_with, sample, write, write_to, ClosedShape,

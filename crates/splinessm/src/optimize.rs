@@ -41,9 +41,12 @@ pub enum OptimizeMethod {
 pub struct OptimizeOptions {
     /// The formulation (default II, eq. 12, which resists the collapse of landmarks).
     pub formulation: Formulation,
-    /// The rule; `None` for Gauss on curves, mid-point landmarks on surfaces.
+    /// The rule; `None` for mid-point landmarks scaled to the knots on curves
+    /// ([`default_rule_landmarks`]), `landmarks x landmarks` on surfaces (Gauss when
+    /// `points` is given).
     pub method: Option<OptimizeMethod>,
-    /// Gauss points per span; `None` for `p d + 1` (exact for formulation I, Table 2).
+    /// Gauss points per span; `None` for `p d + 1` (exact for formulation I, Table 2). A
+    /// count without a `method` means Gauss.
     pub points: Option<usize>,
     /// Landmarks per shape: the mid-point rule's `nP` and the landmarks reported (an
     /// `N x N` grid for surfaces, `N` at most [`MAX_SURFACE_LANDMARKS`]). Default 64.
@@ -98,23 +101,50 @@ impl Default for OptimizeOptions {
     }
 }
 
+/// Mid-point landmarks per knot span of the finest shape in the default rule of curves.
+pub const LANDMARKS_PER_SPAN: usize = 6;
+
+/// Most landmarks the default rule of curves takes (for populations of very fine curves;
+/// `--landmarks` or `--method` choose more).
+pub const MAX_DEFAULT_RULE_LANDMARKS: usize = 1024;
+
+/// The landmarks of the default rule of curves whose finest shape has `spans` knot spans:
+/// [`LANDMARKS_PER_SPAN`] per span, at least `landmarks` and at most
+/// [`MAX_DEFAULT_RULE_LANDMARKS`] (unless `landmarks` is more).
+///
+/// ```
+/// // The hands fitted with 24 cubic control points have 21 spans.
+/// assert_eq!(splinessm::default_rule_landmarks(21, 64), 126);
+/// assert_eq!(splinessm::default_rule_landmarks(9, 64), 64);
+/// ```
+pub fn default_rule_landmarks(spans: usize, landmarks: usize) -> usize {
+    LANDMARKS_PER_SPAN
+        .saturating_mul(spans)
+        .min(MAX_DEFAULT_RULE_LANDMARKS)
+        .max(landmarks)
+}
+
 impl OptimizeOptions {
-    /// The optimizer's options for shapes of degree `p` (surfaces: `surfaces`).
-    fn curve_options(&self, p: usize, surfaces: bool) -> CurveOptions {
-        let method = self.method.unwrap_or(if surfaces {
-            OptimizeMethod::Midpoint
-        } else {
-            OptimizeMethod::Gauss
-        });
+    /// The optimizer's options for shapes of degree `p` whose finest has `spans` knot
+    /// spans (surfaces: `surfaces`). Without a method, curves take mid-point landmarks
+    /// scaled to the spans ([`default_rule_landmarks`]): the correspondence of the Gauss
+    /// rule on the union of the inverse-mapped knots at the cost of a fixed rule, whose
+    /// samples do not grow with the number of shapes. Surfaces take `landmarks x
+    /// landmarks`.
+    fn curve_options(&self, p: usize, surfaces: bool, spans: usize) -> CurveOptions {
+        // A Gauss count without a method asks for Gauss.
+        let method = self.method.or(self.points.map(|_| OptimizeMethod::Gauss));
         let integration = match method {
             // The default is kept in 1..=64; a count given outside is refused by the
             // optimizer.
-            OptimizeMethod::Gauss => Integration::Gauss(self.points.unwrap_or_else(|| {
+            Some(OptimizeMethod::Gauss) => Integration::Gauss(self.points.unwrap_or_else(|| {
                 p.saturating_mul(self.reparam_degree)
                     .saturating_add(1)
                     .clamp(1, splinessm_geometry::quadrature::MAX_GAUSS_POINTS)
             })),
-            OptimizeMethod::Midpoint => Integration::Midpoint(self.landmarks),
+            Some(OptimizeMethod::Midpoint) => Integration::Midpoint(self.landmarks),
+            None if surfaces => Integration::Midpoint(self.landmarks),
+            None => Integration::Midpoint(default_rule_landmarks(spans, self.landmarks)),
         };
         CurveOptions {
             formulation: self.formulation,
@@ -130,6 +160,54 @@ impl OptimizeOptions {
             memory: 10,
         }
     }
+
+    /// What the report says of the rule `integration` (see [`Self::curve_options`]).
+    fn rule_description(&self, integration: Integration, surfaces: bool) -> String {
+        match (integration, self.method) {
+            (Integration::Gauss(k), _) => format!(
+                "Gauss, {k} points per span of the union of the shapes' inverse-mapped knots (eq. 45)"
+            ),
+            (Integration::Midpoint(n), None) if !surfaces => format!(
+                "{n} mid-point landmarks per shape (the default for curves: {LANDMARKS_PER_SPAN} per knot span of the finest shape, at least --landmarks, at most {MAX_DEFAULT_RULE_LANDMARKS})"
+            ),
+            (Integration::Midpoint(n), _) if surfaces => {
+                format!("{n} x {n} mid-point landmarks per shape")
+            }
+            (Integration::Midpoint(n), _) => format!("{n} mid-point landmarks per shape"),
+            (Integration::Adaptive { .. }, _) => "error-controlled Gauss".into(),
+        }
+    }
+}
+
+/// The search strategy of an optimization of `population` with `options`, in words.
+fn strategy(population: &Population, options: &OptimizeOptions) -> String {
+    let start = match (options.warm_start, population) {
+        (true, _) => "from the population's reparameterizations (warm start)",
+        (false, Population::Closed(_)) => {
+            "from the start-point search (each closed curve's shift that matches it best to \
+             the first curve, of 128)"
+        }
+        (false, _) => "from the identity",
+    };
+    let rounds = if options.align.is_some() {
+        format!(", aligned every {ALIGN_ROUND_ITERATIONS} iterations")
+    } else {
+        String::new()
+    };
+    format!(
+        "one L-BFGS run {start}{rounds}, at one lambda_cut, until the description length \
+         decreases by less than 1e-5 (1 + DL) over 25 iterations, the gradient vanishes, or \
+         {} iterations",
+        options.max_iterations
+    )
+}
+
+/// The most knot spans of any curve (distinct breakpoints of `[0, 1]` less one).
+fn finest_spans(breakpoints: impl Iterator<Item = Vec<f64>>) -> usize {
+    breakpoints
+        .map(|b| b.len().saturating_sub(1))
+        .max()
+        .unwrap_or(1)
 }
 
 /// The optimizer's own outcome, by kind of shape.
@@ -205,6 +283,16 @@ pub struct OptimizationReport {
     /// The interleaved alignment, if one was asked for.
     #[serde(default)]
     pub alignment: Option<AlignmentReport>,
+    /// The rule of the covariance's integral, in words (which one the defaults chose).
+    #[serde(default)]
+    pub rule: String,
+    /// How the minimum was searched for, in words: the start (identity, warm start, the
+    /// start-point search of closed curves), the optimizer and its stopping rule.
+    #[serde(default)]
+    pub strategy: String,
+    /// How `lambda_cut` was set: given, or the default `(0.002 s)^2`.
+    #[serde(default)]
+    pub lambda_cut_rule: String,
 }
 
 impl OptimizationReport {
@@ -738,7 +826,8 @@ pub fn optimize(
                 crate::population::check_samples(n, population)?;
                 let curves: Vec<ClosedCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
                 let p = curves.iter().map(ClosedCurve::degree).max().unwrap_or(1);
-                let curve_options = options.curve_options(p, false);
+                let spans = finest_spans(curves.iter().map(|c| c.knots().breakpoints()));
+                let curve_options = options.curve_options(p, false, spans);
                 let start: Vec<Option<ClosedReparam>> = if options.warm_start {
                     shapes.iter().map(|s| s.reparam.clone()).collect()
                 } else {
@@ -796,7 +885,8 @@ pub fn optimize(
                 )?;
                 let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
                 let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
-                let curve_options = options.curve_options(p, false);
+                let spans = finest_spans(curves.iter().map(|c| c.knots().breakpoints()));
+                let curve_options = options.curve_options(p, false, spans);
                 let start: Vec<Option<CurveReparam>> = if options.warm_start {
                     shapes.iter().map(|s| s.reparam.clone()).collect()
                 } else {
@@ -868,7 +958,7 @@ pub fn optimize(
                     .map(|s| s.degree().0.max(s.degree().1))
                     .max()
                     .unwrap_or(1);
-                let curve_options = options.curve_options(p, true);
+                let curve_options = options.curve_options(p, true, 0);
                 let start: Vec<Option<SurfaceReparam>> = if options.warm_start {
                     shapes.iter().map(|s| s.reparam.clone()).collect()
                 } else {
@@ -996,6 +1086,15 @@ pub fn optimize(
         },
         warm_start: options.warm_start,
         max_seconds: options.max_seconds,
+        rule: options.rule_description(curve_options.integration, grid.is_some()),
+        strategy: strategy(population, options),
+        lambda_cut_rule: match options.lambda_cut {
+            Some(_) => "given (--lambda-cut)".into(),
+            None => format!(
+                "default (0.002 s)^2 = {}, s the RMS radius of the initial mean shape",
+                splinessm_geometry::number::Shown(lambda_cut)
+            ),
+        },
         alignment,
     };
     Ok(Optimized {

@@ -118,6 +118,14 @@ fn shifted_copies_coincide_by_default() {
     copies_coincide(&OptimizeOptions::default());
 }
 
+#[test]
+fn shifted_copies_coincide_by_gauss() {
+    copies_coincide(&OptimizeOptions {
+        method: Some(OptimizeMethod::Gauss),
+        ..OptimizeOptions::default()
+    });
+}
+
 /// Five rounded triangles `r = 1 + a cos 3t` as closed cubics on 12 uniform knots, each
 /// from another start point (control points rotated by 0, 1 or 2 places).
 fn triangles() -> Vec<serde_json::Value> {
@@ -216,7 +224,10 @@ fn differing_closed_outlines_get_a_better_model() {
         for m in [1, 3, 5] {
             let at = |v: &[splinessm::Measure]| v.iter().find(|x| x.modes == m).unwrap().value;
             let (before, after) = (at(&measure.before), at(&measure.after));
-            assert!(after < 0.1 * before, "{name} at {m} modes: {before} -> {after}");
+            assert!(
+                after < 0.1 * before,
+                "{name} at {m} modes: {before} -> {after}"
+            );
         }
     }
 }

@@ -239,7 +239,16 @@ fn optimize_reports_what_it_did_through_the_callback() {
     let done = optimize(&pop, &options, &mut |_| seen += 1).unwrap();
     assert!(seen >= 1);
     assert_eq!(done.history.len(), done.report.iterations + 1);
-    assert_eq!(done.report.method, "gauss");
+    // The default rule of curves: mid-point landmarks scaled to the knots (10 spans: 60,
+    // at least the 19 asked for).
+    assert_eq!(done.report.method, "midpoint");
+    assert_eq!(done.report.points, 60);
+    assert!(
+        done.report.rule.contains("6 per knot span"),
+        "{}",
+        done.report.rule
+    );
+    assert!(done.report.strategy.contains("from the identity"));
     assert_eq!(done.report.formulation, "II");
     let Population::Curves(shapes) = &done.population else {
         unreachable!()

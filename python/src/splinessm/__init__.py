@@ -512,7 +512,9 @@ def optimize(
 ) -> OptimizeResult:
     """Correspondence optimization by minimum description length (eq. 47), as
     ``splinessm optimize``: every shape but the first is reparameterized. ``method`` is
-    ``"gauss"`` (the default for curves) or ``"midpoint"`` (for surfaces); ``progress``
+    ``"gauss"`` or ``"midpoint"``; by default curves take mid-point landmarks scaled to
+    their knots (6 per span of the finest shape, at least ``landmarks``) and surfaces
+    ``landmarks x landmarks``; ``result.report["rule"]`` says which; ``progress``
     shows the iterations on standard error. Ctrl-C stops it cleanly between iterations and
     raises ``KeyboardInterrupt``."""
     _population(pop)

@@ -72,11 +72,15 @@ pub struct Args {
     /// Formulation of the covariance (II, eq. 12, resists the collapse of landmarks).
     #[arg(long, value_enum, default_value = "II")]
     formulation: FormulationArg,
-    /// How the covariance's integral is evaluated. Default: gauss for curves, midpoint
-    /// (the landmarks of --landmarks, as the paper's Sec. 6.4) for surfaces.
+    /// How the covariance's integral is evaluated: gauss (on the union of the shapes'
+    /// inverse-mapped knots, eq. 45) or midpoint (the landmarks of --landmarks, as the
+    /// paper's Sec. 6.4). Default: for curves mid-point landmarks scaled to the knots, 6
+    /// per span of the finest shape (at least --landmarks, at most 1024); for surfaces the
+    /// N x N landmarks of --landmarks.
     #[arg(long, value_enum)]
     method: Option<OptMethod>,
-    /// Gauss points per span (default p d + 1, exact for formulation I by Table 2).
+    /// Gauss points per span (default p d + 1, exact for formulation I by Table 2); given
+    /// without --method, it asks for gauss.
     #[arg(long, value_name = "N")]
     points: Option<usize>,
     /// Landmarks per shape: the mid-point rule's nP, and the landmarks written (for
@@ -326,6 +330,7 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
         r.termination,
         r.wall_seconds
     )?;
+    writeln!(out, "rule: {}", r.rule)?;
     if let Some(a) = &r.alignment {
         writeln!(
             out,
