@@ -20,11 +20,11 @@ use splinessm_geometry::{ClosedCurve, ClosedReparam, PeriodicKnots};
 use splinessm_stats::{mean_of_shapes, Road};
 
 use crate::curve_objective::{Evaluation, Integration, ObjectiveError};
-use crate::lbfgs::{minimize, Objective, Record};
+use crate::lbfgs::{Objective, Record};
 use crate::objective::default_lambda_cut;
 use crate::optimize::{
-    check_size, check_start, checked_lambda_cut, checked_mean_radius, union_spans, CurveOptions,
-    Optimization, OptimizeError,
+    check_size, check_start, checked_lambda_cut, checked_mean_radius, run, union_spans,
+    CurveOptions, Optimization, OptimizeError,
 };
 use crate::param::ClosedParam;
 
@@ -369,20 +369,15 @@ pub fn optimize_closed_from(
         objective.evaluate(&vec![identity; ns], false)
     };
     check_start(&initial, lambda_cut)?;
-    let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
-    let reparams = problem
-        .reparams(&result.x)
-        .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
-    let last = objective.evaluate(&reparams, false);
-    Ok(Optimization {
-        reparams,
-        initial,
-        last,
-        history: result.history,
-        termination: result.termination,
-        lambda_cut,
-        seconds: start.elapsed().as_secs_f64(),
-    })
+    run(
+        &problem,
+        x0,
+        options,
+        progress,
+        |x| problem.reparams(x),
+        |r| objective.evaluate(r, false),
+        (initial, lambda_cut, start),
+    )
 }
 
 #[cfg(test)]

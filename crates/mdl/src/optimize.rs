@@ -218,6 +218,34 @@ pub(crate) fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), O
     )))
 }
 
+/// Minimizes `problem` from `x0` and assembles the outcome: the reparameterizations of the
+/// last iterate (`reparams`), the objective there (`evaluate`), and `initial`,
+/// `lambda_cut` and the clock of the run (`begun`).
+pub(crate) fn run<R>(
+    problem: &dyn Objective,
+    x0: Vec<f64>,
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+    reparams: impl Fn(&[f64]) -> Option<Vec<R>>,
+    evaluate: impl Fn(&[R]) -> Evaluation,
+    begun: (Evaluation, f64, Instant),
+) -> Result<Optimization<R>, OptimizeError> {
+    let (initial, lambda_cut, start) = begun;
+    let result = minimize(problem, x0, &options.stopping, options.memory, progress);
+    let reparams = reparams(&result.x)
+        .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
+    let last = evaluate(&reparams);
+    Ok(Optimization {
+        reparams,
+        initial,
+        last,
+        history: result.history,
+        termination: result.termination,
+        lambda_cut,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
 /// Why an optimization could not start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OptimizeError {
@@ -463,20 +491,15 @@ pub fn optimize_curves_from(
     let x0: Vec<f64> = from[1..].iter().flat_map(|r| param.free_of(r)).collect();
     let initial = objective.evaluate(&from, false);
     check_start(&initial, lambda_cut)?;
-    let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
-    let reparams = problem
-        .reparams(&result.x)
-        .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
-    let last = objective.evaluate(&reparams, false);
-    Ok(Optimization {
-        reparams,
-        initial,
-        last,
-        history: result.history,
-        termination: result.termination,
-        lambda_cut,
-        seconds: start.elapsed().as_secs_f64(),
-    })
+    run(
+        &problem,
+        x0,
+        options,
+        progress,
+        |x| problem.reparams(x),
+        |r| objective.evaluate(r, false),
+        (initial, lambda_cut, start),
+    )
 }
 
 struct SurfaceProblem<'a> {
@@ -656,18 +679,13 @@ pub fn optimize_surfaces_from(
     let x0: Vec<f64> = from[1..].iter().flat_map(|r| param.free_of(r)).collect();
     let initial = objective.evaluate(&from, false);
     check_start(&initial, lambda_cut)?;
-    let result = minimize(&problem, x0, &options.stopping, options.memory, progress);
-    let reparams = problem
-        .reparams(&result.x)
-        .ok_or_else(|| OptimizeError::Options("the optimizer left the valid region".into()))?;
-    let last = objective.evaluate(&reparams, false);
-    Ok(Optimization {
-        reparams,
-        initial,
-        last,
-        history: result.history,
-        termination: result.termination,
-        lambda_cut,
-        seconds: start.elapsed().as_secs_f64(),
-    })
+    run(
+        &problem,
+        x0,
+        options,
+        progress,
+        |x| problem.reparams(x),
+        |r| objective.evaluate(r, false),
+        (initial, lambda_cut, start),
+    )
 }

@@ -16,8 +16,8 @@ fn defaults(c: &mut Criterion) {
     group.bench_function("line-bump (4 curves)", |b| {
         b.iter(|| optimize(&line_bump, &options, &mut |_| {}).unwrap())
     });
-    let hands = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/hands/hands.points.json");
+    let hands =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/hands/hands.points.json");
     if let Ok(points) = splinessm::read(&hands) {
         let fitted = fit(
             &points,
