@@ -152,9 +152,9 @@ impl ClosedParam {
         let delta = softmax(&x[..m]);
         let mut c = Vec::with_capacity(m);
         let mut acc = 0.0;
-        for k in 0..m {
-            c.push(self.offsets[k] + acc);
-            acc += delta[k];
+        for (offset, d) in self.offsets.iter().zip(&delta) {
+            c.push(offset + acc);
+            acc += d;
         }
         (c, delta, x[m])
     }
@@ -180,7 +180,7 @@ impl ClosedParam {
         for k in 0..m {
             let next = if k + 1 < m { lifted[k + 1] } else { 1.0 };
             let delta = next - lifted[k];
-            if !(delta > 0.0) {
+            if delta.is_nan() || delta <= 0.0 {
                 return None;
             }
             x.push(delta.ln());

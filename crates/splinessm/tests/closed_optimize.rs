@@ -163,7 +163,7 @@ fn optimize_writes_shifted_periodic_reparameterizations() {
         ])
         .assert()
         .success();
-    let out = splinessm::read(&dir.path().join("out/optimized.json")).unwrap();
+    let out = splinessm::read(dir.path().join("out/optimized.json")).unwrap();
     let Population::Closed(shapes) = &out else {
         panic!("not closed")
     };
