@@ -179,6 +179,20 @@ impl OptimizeOptions {
     }
 }
 
+/// Refuses `n` landmarks per curve that the samples or `landmarks.json` could not hold.
+fn check_curve_landmarks(n: usize, population: &Population) -> Result<()> {
+    crate::population::check_samples(n, population)?;
+    let per_landmark = population.len() * population.dim();
+    crate::population::check_output(
+        n.saturating_mul(per_landmark),
+        &format!("{n} landmarks per shape: landmarks.json"),
+        &format!(
+            "choose at most {} landmarks",
+            crate::population::output_numbers_fit() / per_landmark.max(1)
+        ),
+    )
+}
+
 /// The search strategy of an optimization of `population` with `options`, in words.
 fn strategy(population: &Population, options: &OptimizeOptions) -> String {
     let start = match (options.warm_start, population) {
@@ -823,7 +837,7 @@ pub fn optimize(
                             .into(),
                     ));
                 }
-                crate::population::check_samples(n, population)?;
+                check_curve_landmarks(n, population)?;
                 let curves: Vec<ClosedCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
                 let p = curves.iter().map(ClosedCurve::degree).max().unwrap_or(1);
                 let spans = finest_spans(curves.iter().map(|c| c.knots().breakpoints()));
@@ -873,16 +887,7 @@ pub fn optimize(
                 )
             }
             Population::Curves(shapes) => {
-                crate::population::check_samples(n, population)?;
-                let per_landmark = population.len() * population.dim();
-                crate::population::check_output(
-                    n.saturating_mul(per_landmark),
-                    &format!("{n} landmarks per shape: landmarks.json"),
-                    &format!(
-                        "choose at most {} landmarks",
-                        crate::population::output_numbers_fit() / per_landmark.max(1)
-                    ),
-                )?;
+                check_curve_landmarks(n, population)?;
                 let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
                 let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
                 let spans = finest_spans(curves.iter().map(|c| c.knots().breakpoints()));

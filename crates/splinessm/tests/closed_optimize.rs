@@ -198,6 +198,20 @@ fn optimize_writes_shifted_periodic_reparameterizations() {
         "align them first",
     );
     assert!(!dir.path().join("aligned").exists());
+    // Landmarks that no file could hold are refused before any work.
+    common::refused(
+        dir.path(),
+        &[
+            "optimize",
+            "tri.json",
+            "-o",
+            "big",
+            "--landmarks",
+            "100000000",
+        ],
+        "choose fewer points",
+    );
+    assert!(!dir.path().join("big").exists());
 }
 
 #[test]
