@@ -23,8 +23,8 @@ use crate::curve_objective::{Evaluation, Integration, ObjectiveError};
 use crate::lbfgs::{Objective, Record};
 use crate::objective::default_lambda_cut;
 use crate::optimize::{
-    check_size, check_start, checked_lambda_cut, checked_mean_radius, run, union_spans,
-    CurveOptions, Optimization, OptimizeError,
+    check_shape_count, check_size, check_start, checked_lambda_cut, checked_mean_radius, run,
+    union_spans, CurveOptions, Optimization, OptimizeError,
 };
 use crate::param::ClosedParam;
 
@@ -293,12 +293,7 @@ pub fn optimize_closed_from(
     progress: &mut dyn FnMut(&Record),
 ) -> Result<ClosedOptimization, OptimizeError> {
     let start = Instant::now();
-    if curves.len() < 2 {
-        return Err(OptimizeError::Options(format!(
-            "optimization needs at least 2 shapes, got {}",
-            curves.len()
-        )));
-    }
+    check_shape_count(curves.len())?;
     let (d, m) = (options.reparam_degree, options.reparam_coefficients);
     if m < d.saturating_add(1) || d == 0 {
         return Err(OptimizeError::Options(format!(

@@ -202,6 +202,16 @@ pub(crate) fn union_spans(curves: &[BSplineCurve], reparam_breaks: usize) -> usi
         .fold(1 + reparam_breaks, usize::saturating_add)
 }
 
+/// Refuses fewer than two shapes: a population's correspondence needs at least two.
+pub(crate) fn check_shape_count(ns: usize) -> Result<(), OptimizeError> {
+    if ns < 2 {
+        return Err(OptimizeError::Options(format!(
+            "optimization needs at least 2 shapes, got {ns}"
+        )));
+    }
+    Ok(())
+}
+
 /// Refuses a start where the description length is not finite (a `lambda_cut` so small
 /// that `lambda / lambda_cut` overflows).
 pub(crate) fn check_start(initial: &Evaluation, lambda_cut: f64) -> Result<(), OptimizeError> {
@@ -418,12 +428,7 @@ pub fn optimize_curves_from(
     progress: &mut dyn FnMut(&Record),
 ) -> Result<CurveOptimization, OptimizeError> {
     let start = Instant::now();
-    if curves.len() < 2 {
-        return Err(OptimizeError::Options(format!(
-            "optimization needs at least 2 shapes, got {}",
-            curves.len()
-        )));
-    }
+    check_shape_count(curves.len())?;
     if options.reparam_coefficients < options.reparam_degree.saturating_add(1)
         || options.reparam_degree == 0
     {
@@ -620,12 +625,7 @@ pub fn optimize_surfaces_from(
     progress: &mut dyn FnMut(&Record),
 ) -> Result<SurfaceOptimization, OptimizeError> {
     let start = Instant::now();
-    if surfaces.len() < 2 {
-        return Err(OptimizeError::Options(format!(
-            "optimization needs at least 2 shapes, got {}",
-            surfaces.len()
-        )));
-    }
+    check_shape_count(surfaces.len())?;
     let (d, n) = (options.reparam_degree, options.reparam_coefficients);
     if n < d.saturating_add(2) || d == 0 {
         return Err(OptimizeError::Options(format!("a surface reparameterization of degree {d} needs at least {} coefficients per direction (free interior ones), got {n}", d.saturating_add(2))));

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use splinessm_covariance::Formulation;
+use splinessm_geometry::number::Shown;
 use splinessm_geometry::{
     BSplineCurve, BSplineSurface, ClosedCurve, ClosedReparam, CurveReparam, SurfaceReparam,
 };
@@ -194,14 +195,15 @@ fn check_curve_landmarks(n: usize, population: &Population) -> Result<()> {
 }
 
 /// The search strategy of an optimization of `population` with `options`, in words.
-fn strategy(population: &Population, options: &OptimizeOptions) -> String {
+fn strategy(population: &Population, options: &OptimizeOptions, stop: &Stopping) -> String {
     let start = match (options.warm_start, population) {
-        (true, _) => "from the population's reparameterizations (warm start)",
-        (false, Population::Closed(_)) => {
-            "from the start-point search (each closed curve's shift that matches it best to \
-             the first curve, of 128)"
-        }
-        (false, _) => "from the identity",
+        (true, _) => "from the population's reparameterizations (warm start)".to_string(),
+        (false, Population::Closed(_)) => format!(
+            "from the start-point search (each closed curve's shift, of {}, that matches it \
+             best to the first curve)",
+            splinessm_mdl::closed::SHIFT_CANDIDATES
+        ),
+        (false, _) => "from the identity".to_string(),
     };
     let rounds = if options.align.is_some() {
         format!(", aligned every {ALIGN_ROUND_ITERATIONS} iterations")
@@ -210,9 +212,12 @@ fn strategy(population: &Population, options: &OptimizeOptions) -> String {
     };
     format!(
         "one L-BFGS run {start}{rounds}, at one lambda_cut, until the description length \
-         decreases by less than 1e-5 (1 + DL) over 25 iterations, the gradient vanishes, or \
-         {} iterations",
-        options.max_iterations
+         decreases by less than {} (1 + DL) over {} iterations, its largest gradient component falls \
+         below {}, or {} iterations",
+        Shown(stop.value_tolerance),
+        stop.patience,
+        Shown(stop.gradient_tolerance),
+        stop.max_iterations
     )
 }
 
@@ -1092,12 +1097,12 @@ pub fn optimize(
         warm_start: options.warm_start,
         max_seconds: options.max_seconds,
         rule: options.rule_description(curve_options.integration, grid.is_some()),
-        strategy: strategy(population, options),
+        strategy: strategy(population, options, &curve_options.stopping),
         lambda_cut_rule: match options.lambda_cut {
             Some(_) => "given (--lambda-cut)".into(),
             None => format!(
                 "default (0.002 s)^2 = {}, s the RMS radius of the initial mean shape",
-                splinessm_geometry::number::Shown(lambda_cut)
+                Shown(lambda_cut)
             ),
         },
         alignment,
