@@ -23,6 +23,10 @@ use splinessm_geometry::{
     SurfaceReparam,
 };
 
+/// The smallest increment `b_{k+1} - b_k` a warm start is given (see
+/// [`CurveParam::free_of`]): a few units in the last place of coefficients near 1.
+pub const MIN_INCREMENT: f64 = 1e-15;
+
 /// The softmax map `z -> b` for one curve reparameterization.
 #[derive(Debug, Clone)]
 pub struct CurveParam {
@@ -72,11 +76,15 @@ impl CurveParam {
     }
 
     /// Free variables of a given strictly increasing reparameterization on these knots:
-    /// `z_k = log(b_{k+1} - b_k)`.
+    /// `z_k = log(max(b_{k+1} - b_k, MIN_INCREMENT))`. The floor keeps every increment
+    /// above rounding of the cumulative sums that rebuild `b`: an optimized
+    /// reparameterization may have increments of one unit in the last place, which the
+    /// softmax's sums would merge (and `b` would no longer increase strictly). It moves a
+    /// coefficient by at most `n MIN_INCREMENT`.
     pub fn free_of(&self, r: &CurveReparam) -> Vec<f64> {
         r.coefficients()
             .windows(2)
-            .map(|w| (w[1] - w[0]).ln())
+            .map(|w| (w[1] - w[0]).max(MIN_INCREMENT).ln())
             .collect()
     }
 
@@ -296,6 +304,32 @@ impl SurfaceParam {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn increments_below_rounding_still_give_a_valid_reparameterization() {
+        // A last increment of half a unit in the last place at b = 1 is valid as given,
+        // but the sums that rebuild b from the softmax may merge it.
+        let knots = KnotVector::uniform(2, 16).unwrap();
+        let p = CurveParam::new(knots.clone());
+        for seed in 0..200u32 {
+            let mut b: Vec<f64> = (0..15)
+                .map(|k| {
+                    let x = ((k as u32 * 7919 + seed * 104_729) % 1000) as f64 / 1000.0;
+                    k as f64 + 0.9 * x
+                })
+                .collect();
+            let top = b[14];
+            b.iter_mut().for_each(|x| *x /= top + 1.0);
+            b[0] = 0.0;
+            b[14] = 1.0 - f64::EPSILON / 2.0;
+            b.push(1.0);
+            let r = CurveReparam::try_new(knots.clone(), b).unwrap();
+            let back = p.reparam(&p.free_of(&r)).unwrap();
+            for (a, b) in back.coefficients().iter().zip(r.coefficients()) {
+                assert!((a - b).abs() < 1e-13, "seed {seed}: {a} against {b}");
+            }
+        }
+    }
 
     #[test]
     fn softmax_pull_back_matches_finite_differences() {

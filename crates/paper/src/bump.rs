@@ -114,13 +114,54 @@ impl LineBumpDesign {
                 self.top, self.first, self.travel, self.n_control
             )));
         }
-        crate::check_size(n_shapes, 2 * self.n_control, "shapes")?;
+        let starts: Vec<f64> = (0..n_shapes)
+            .map(|k| self.first as f64 + offset(k, n_shapes, self.travel))
+            .collect();
+        self.build_at(&starts)
+    }
+
+    /// One curve per entry of `starts`: the shape whose first raised control point sits at
+    /// `starts[k]` (a fractional start ramps the two edge control points linearly, see
+    /// [`LineBumpDesign::travel`]); `first` and `travel` are not used. A start of 1 puts
+    /// the bump's rising ramp on the first control point (the bump touches the start of
+    /// the line), `n_control - 1 - top` its falling ramp on the last one.
+    ///
+    /// ```
+    /// use splinessm_paper::LineBumpDesign;
+    /// let d = LineBumpDesign::PAPER;
+    /// let c = d.build_at(&[1.0, 8.0]).unwrap();
+    /// assert_eq!(c[0].control_point(1)[1], 14.0);
+    /// assert_eq!(c[1].control_point(10)[1], 14.0);
+    /// assert!(d.build_at(&[0.5]).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`ExampleError::NoShapes`] for no starts, [`ExampleError::Design`] for a start
+    /// outside `[1, n_control - 1 - top]` (or not finite), or a degree that does not fit
+    /// the control point count.
+    pub fn build_at(&self, starts: &[f64]) -> Result<Vec<BSplineCurve>, ExampleError> {
+        if starts.is_empty() {
+            return Err(ExampleError::NoShapes);
+        }
+        let last = self.n_control as f64 - 1.0 - self.top as f64;
+        if let Some((k, s)) = starts
+            .iter()
+            .enumerate()
+            .find(|(_, s)| !(1.0..=last).contains(*s))
+        {
+            return Err(ExampleError::Design(format!(
+                "shape {k}: a bump of {} control points starting at {s} does not fit {} \
+                 control points with flat ends (starts run from 1 to {last})",
+                self.top, self.n_control
+            )));
+        }
+        crate::check_size(starts.len(), 2 * self.n_control, "shapes")?;
         let knots = KnotVector::uniform(self.degree, self.n_control)
             .map_err(|e| ExampleError::Design(e.to_string()))?;
         let xs = greville(&knots);
-        (0..n_shapes)
-            .map(|k| {
-                let s = self.first as f64 + offset(k, n_shapes, self.travel);
+        starts
+            .iter()
+            .map(|&s| {
                 let pts: Vec<Vec<f64>> = xs
                     .iter()
                     .enumerate()

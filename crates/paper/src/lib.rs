@@ -31,12 +31,14 @@ use splinessm_geometry::GeometryError;
 use thiserror::Error;
 
 mod bump;
+mod bump_family;
 mod quarter;
 mod surface_reparams;
 
 pub use bump::{
     line_bump, line_bump_reparams, plane_bump, LineBumpDesign, LineBumpReparams, PlaneBumpDesign,
 };
+pub use bump_family::{bump_centre, LineBumpFamily, FAMILY_START_RANGE};
 pub use quarter::{
     quarter_circle_curves, quarter_circle_derivatives, quarter_circle_functions,
     quarter_circle_parameters, quarter_circle_points_population, quarter_circles, PlaneCurveFn,

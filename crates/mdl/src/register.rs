@@ -1,0 +1,308 @@
+//! Elastic starts for the correspondence of open curves: every shape is registered to the
+//! first one by dynamic programming, and the warp is written on the optimizer's
+//! reparameterization knots.
+//!
+//! The description length (eq. 47a) has many local minima when features lie far apart along
+//! the shapes (a bump near the start of one curve and near the end of another): a local
+//! optimizer started at the identity stops in the nearest. An elastic registration finds
+//! the globally best warp of one curve onto another for a cost that matches features
+//! wherever they lie, and the optimizer can start from it
+//! ([`crate::optimize_curves_from`]). It is not the optimizer's default: on the far-apart
+//! line-bump family (`splinessm_paper::LineBumpFamily`, the study in
+//! `docs/optimization.md`) it lowers the description length reached on some members and
+//! raises it on others, and costs about 0.1 s per shape of the IMM hands.
+//!
+//! # The registration
+//!
+//! Two costs ([`ElasticCost`]) of a warp `gamma` of shape `i` onto the first:
+//!
+//! - the square-root velocity functions `q(t) = S'(t) / sqrt(|S'(t)|)` (Srivastava et al.,
+//!   *Shape analysis of elastic curves in Euclidean spaces*, IEEE TPAMI 2011; the road of
+//!   fdasrsf): `int |q_0(u) - q_i(gamma(u)) sqrt(gamma'(u))|^2 du`;
+//! - the unit tangents `T = S' / |S'|` against the arc length of both shapes:
+//!   `int |T_0(u) - T_i(gamma(u))|^2 (|S_0'(u)| + |S_i'(gamma(u))| gamma'(u)) du`.
+//!
+//! Either is minimized over increasing piecewise-linear `gamma` with `gamma(0) = 0`,
+//! `gamma(1) = 1` and vertices on a [`GRID`] x [`GRID`] grid of the domain, by dynamic
+//! programming. A piece steps by `(da, db)` grid cells, `da, db` coprime in `1..=MAX_STEP`,
+//! or one cell in one direction and up to [`MAX_STEEP`] in the other. Each piece's cost is
+//! the mid-point sum at `2 max(da, db)` points, with the functions interpolated linearly
+//! from tables at `TABLE_PER_CELL` points per grid cell.
+//!
+//! # On the optimizer's knots
+//!
+//! The warp is written as the reparameterization whose coefficients are its values at the
+//! Greville abscissae of the optimizer's knots, `b_k = gamma(xi_k)` (Schoenberg's
+//! variation-diminishing spline): increasing because `gamma` is, with `b_0 = 0` and
+//! `b_n = 1`, and within `O(h^2)` of `gamma` where it is smooth.
+
+use rayon::prelude::*;
+use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector, ReparamError};
+
+/// Grid cells per direction of the registration.
+pub const GRID: usize = 64;
+
+/// The largest step in both directions of one piece of the warp, in grid cells.
+pub const MAX_STEP: usize = 6;
+
+/// The largest step in one direction of a piece that steps one cell in the other (slopes
+/// from `1 / MAX_STEEP` to `MAX_STEEP`): a feature at the start of one shape and near the
+/// end of another needs a steep warp.
+pub const MAX_STEEP: usize = 32;
+
+/// What the registration compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ElasticCost {
+    /// The square-root velocity functions, `int |q_0 - (q_i o gamma) sqrt(gamma')|^2`: a
+    /// distance between the shapes that also charges stretching.
+    SquareRootVelocity,
+    /// The unit tangents against arc length, `int |T_0 - T_i o gamma|^2 (|S_0'| +
+    /// |S_i' o gamma| gamma') du`: matches turning features and lets straight parts
+    /// stretch freely.
+    Tangent,
+}
+
+/// Points of the `q` table per grid cell.
+const TABLE_PER_CELL: usize = 8;
+
+/// The square-root velocity function of `curve` at `n + 1` evenly spaced parameters of
+/// its domain, flat (`dim` numbers per point).
+fn srvf_table(curve: &BSplineCurve, n: usize) -> Vec<f64> {
+    let (a, b) = curve.knots().domain();
+    let dim = curve.dim();
+    let mut out = Vec::with_capacity((n + 1) * dim);
+    for j in 0..=n {
+        let u = a + (b - a) * j as f64 / n as f64;
+        let d = &curve.derivatives(u, 1)[1];
+        let speed = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let scale = if speed > 0.0 {
+            // The velocity per unit of the normalized parameter in [0, 1].
+            ((b - a) / speed).sqrt()
+        } else {
+            0.0
+        };
+        out.extend(d.iter().map(|x| x * scale));
+    }
+    out
+}
+
+/// The unit tangent and the speed (per unit of the normalized parameter) of `curve` at
+/// `n + 1` evenly spaced parameters, flat (`dim + 1` numbers per point).
+fn tangent_table(curve: &BSplineCurve, n: usize) -> Vec<f64> {
+    let (a, b) = curve.knots().domain();
+    let mut out = Vec::new();
+    for j in 0..=n {
+        let u = a + (b - a) * j as f64 / n as f64;
+        let d = &curve.derivatives(u, 1)[1];
+        let speed = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        out.extend(d.iter().map(|x| if speed > 0.0 { x / speed } else { 0.0 }));
+        out.push(speed * (b - a));
+    }
+    out
+}
+
+/// `q` at `t` in `[0, 1]`, interpolated linearly from a table of `n + 1` points.
+#[inline]
+fn lookup(table: &[f64], dim: usize, n: usize, t: f64, out: &mut [f64]) {
+    let x = (t * n as f64).clamp(0.0, n as f64);
+    let j = (x.floor() as usize).min(n - 1);
+    let f = x - j as f64;
+    for (c, o) in out.iter_mut().enumerate() {
+        *o = (1.0 - f) * table[j * dim + c] + f * table[(j + 1) * dim + c];
+    }
+}
+
+/// The steps `(da, db)` of the warp's pieces: coprime pairs in `1..=MAX_STEP`.
+fn steps() -> Vec<(usize, usize)> {
+    fn gcd(a: usize, b: usize) -> usize {
+        if b == 0 {
+            a
+        } else {
+            gcd(b, a % b)
+        }
+    }
+    let mut out = Vec::new();
+    for da in 1..=MAX_STEP {
+        for db in 1..=MAX_STEP {
+            if gcd(da, db) == 1 {
+                out.push((da, db));
+            }
+        }
+    }
+    for k in MAX_STEP + 1..=MAX_STEEP {
+        out.push((1, k));
+        out.push((k, 1));
+    }
+    out
+}
+
+/// The vertices `(u, gamma(u))` of the piecewise-linear warp, from `(0, 0)` to `(1, 1)`,
+/// that registers the shape with `q` table `moving` onto the reference with table
+/// `reference` (both of `n + 1` points, `n = GRID TABLE_PER_CELL`).
+fn warp(reference: &[f64], moving: &[f64], dim: usize, tangent: bool) -> Vec<(f64, f64)> {
+    let n = GRID * TABLE_PER_CELL;
+    let h = 1.0 / GRID as f64;
+    let steps = steps();
+    let side = GRID + 1;
+    let mut cost = vec![f64::INFINITY; side * side];
+    let mut from = vec![usize::MAX; side * side];
+    cost[0] = 0.0;
+    let (mut q0, mut qi) = (vec![0.0; dim], vec![0.0; dim]);
+    for a in 1..=GRID {
+        for b in 1..=GRID {
+            let mut best = (f64::INFINITY, usize::MAX);
+            for &(da, db) in &steps {
+                if da > a || db > b {
+                    continue;
+                }
+                let prev = (a - da) * side + (b - db);
+                if !cost[prev].is_finite() {
+                    continue;
+                }
+                let slope = db as f64 / da as f64;
+                let root = slope.sqrt();
+                let samples = 2 * da.max(db);
+                let du = da as f64 * h / samples as f64;
+                let (u0, t0) = ((a - da) as f64 * h, (b - db) as f64 * h);
+                let mut e = 0.0;
+                for k in 0..samples {
+                    let s = (k as f64 + 0.5) * du;
+                    lookup(reference, dim, n, u0 + s, &mut q0);
+                    lookup(moving, dim, n, t0 + slope * s, &mut qi);
+                    if tangent {
+                        let l = dim - 1;
+                        let w = q0[l] + qi[l] * slope;
+                        e += w * q0[..l]
+                            .iter()
+                            .zip(&qi[..l])
+                            .map(|(x, y)| (x - y) * (x - y))
+                            .sum::<f64>();
+                    } else {
+                        e += q0
+                            .iter()
+                            .zip(&qi)
+                            .map(|(x, y)| (x - root * y) * (x - root * y))
+                            .sum::<f64>();
+                    }
+                }
+                let total = cost[prev] + e * du;
+                if total < best.0 {
+                    best = (total, prev);
+                }
+            }
+            cost[a * side + b] = best.0;
+            from[a * side + b] = best.1;
+        }
+    }
+    let mut path = vec![(1.0, 1.0)];
+    let mut at = GRID * side + GRID;
+    while at != 0 {
+        at = from[at];
+        path.push(((at / side) as f64 * h, (at % side) as f64 * h));
+    }
+    path.reverse();
+    path
+}
+
+/// The piecewise-linear function through `path` (increasing in both coordinates) at `u`.
+fn eval_path(path: &[(f64, f64)], u: f64) -> f64 {
+    let k = path.partition_point(|p| p.0 <= u).clamp(1, path.len() - 1);
+    let ((u0, t0), (u1, t1)) = (path[k - 1], path[k]);
+    t0 + (t1 - t0) * (u - u0) / (u1 - u0)
+}
+
+/// The elastic start of every shape on the reparameterization `knots`: the identity for
+/// the first shape, and for each other one the warp that registers it onto the first (see
+/// the module's documentation), shapes in parallel.
+///
+/// ```
+/// use splinessm_geometry::KnotVector;
+/// use splinessm_mdl::register::{elastic_start, ElasticCost};
+/// let curves = splinessm_paper::LineBumpDesign::PAPER.build_at(&[2.0, 6.0]).unwrap();
+/// let knots = KnotVector::uniform(2, 16).unwrap();
+/// let start = elastic_start(&curves, &knots, ElasticCost::SquareRootVelocity).unwrap();
+/// // The second bump (centred at u = 0.65) is brought to the first's (u = 0.25).
+/// assert!((start[1].eval(0.25) - 0.65).abs() < 0.03);
+/// ```
+///
+/// # Errors
+/// [`ReparamError`] only if the warp's coefficients are not increasing (they are by
+/// construction).
+pub fn elastic_start(
+    curves: &[BSplineCurve],
+    knots: &KnotVector,
+    cost: ElasticCost,
+) -> Result<Vec<CurveReparam>, ReparamError> {
+    let n = GRID * TABLE_PER_CELL;
+    let Some(first) = curves.first() else {
+        return Ok(Vec::new());
+    };
+    let tangent = cost == ElasticCost::Tangent;
+    let table = |c: &BSplineCurve| {
+        if tangent {
+            tangent_table(c, n)
+        } else {
+            srvf_table(c, n)
+        }
+    };
+    let dim = first.dim() + usize::from(tangent);
+    let reference = table(first);
+    let d = knots.degree();
+    let k = knots.knots();
+    let greville: Vec<f64> = (0..knots.n_basis())
+        .map(|j| k[j + 1..j + 1 + d].iter().sum::<f64>() / d as f64)
+        .collect();
+    curves
+        .par_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            if i == 0 {
+                return CurveReparam::identity(d, knots.n_basis());
+            }
+            let path = warp(&reference, &table(c), dim, tangent);
+            let mut b: Vec<f64> = greville.iter().map(|&g| eval_path(&path, g)).collect();
+            b[0] = 0.0;
+            *b.last_mut().expect("coefficients") = 1.0;
+            CurveReparam::try_new(knots.clone(), b)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_curve_registers_onto_itself_by_the_identity() {
+        let curves = splinessm_paper::line_bump(2).unwrap();
+        let same = vec![curves[0].clone(), curves[0].clone()];
+        let knots = KnotVector::uniform(2, 16).unwrap();
+        for cost in [ElasticCost::SquareRootVelocity, ElasticCost::Tangent] {
+            let start = elastic_start(&same, &knots, cost).unwrap();
+            for j in 0..=20 {
+                let u = j as f64 / 20.0;
+                assert!((start[1].eval(u) - u).abs() < 1e-12, "at {u}");
+            }
+        }
+    }
+
+    #[test]
+    fn path_runs_corner_to_corner_and_increases() {
+        let curves = splinessm_paper::LineBumpDesign::PAPER
+            .build_at(&[1.0, 8.0])
+            .unwrap();
+        let n = GRID * TABLE_PER_CELL;
+        let path = warp(
+            &srvf_table(&curves[0], n),
+            &srvf_table(&curves[1], n),
+            2,
+            false,
+        );
+        assert_eq!(path.first(), Some(&(0.0, 0.0)));
+        assert_eq!(path.last(), Some(&(1.0, 1.0)));
+        assert!(path.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1));
+        // The bump touching the start (centre 0.15) is matched with the one touching the
+        // end (centre 0.85).
+        assert!((eval_path(&path, 0.15) - 0.85).abs() < 0.03);
+    }
+}

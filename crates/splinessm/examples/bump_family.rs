@@ -1,0 +1,229 @@
+//! The optimizer's default search against an expensive one on the far-apart line-bump family
+//! ([`splinessm_paper::LineBumpFamily`]): for each member, the description length of the
+//! default `optimize` and the best found from many starts (the identity, seeded random
+//! warps, the two elastic registrations of `splinessm_mdl::register` and a bump-to-bump
+//! map built from the known bump centres), each under four `lambda_cut` schedules
+//! (continuation from up to 10^4 times the default's down to it), all at the same final
+//! `lambda_cut` and rule; and the spread of the bump centres in parameter.
+//!
+//! `cargo run --release -p splinessm --example bump_family -- [members] [restarts]`
+//! (default 15 members, 8 restarts).
+//!
+//! The bump centre of a shape is the parameter at which the optimized shape reaches the
+//! x-centre of its bump's area: `R_i^{-1}(t_c)`, with `t_c` the centre on the shape as given
+//! ([`splinessm_paper::bump_centre`]). The spread is the largest centre less the smallest.
+
+use std::time::Instant;
+
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use splinessm::{optimize, CurveShape, OptimizeOptions, Outcome, Population};
+use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
+use splinessm_mdl::register::{self, ElasticCost};
+use splinessm_mdl::{optimize_curves_from, CurveOptimization, CurveOptions, Stopping};
+
+/// The `lambda_cut` schedules of the search, as multiples of the final one.
+const SCHEDULES: [&[f64]; 4] = [
+    &[1.0],
+    &[100.0, 1.0],
+    &[1e4, 1e2, 1.0],
+    &[1e4, 1e3, 1e2, 1e1, 1.0],
+];
+
+/// A random increasing reparameterization on `knots` (log-increments of spread `sigma`).
+fn random_reparam(rng: &mut ChaCha8Rng, knots: &KnotVector, sigma: f64) -> CurveReparam {
+    let n = knots.n_basis();
+    let mut normal = || {
+        // Box-Muller from two uniform numbers in (0, 1].
+        let u1 = ((rng.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64;
+        let u2 = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    };
+    let inc: Vec<f64> = (1..n).map(|_| (sigma * normal()).exp()).collect();
+    let total: f64 = inc.iter().sum();
+    let mut b = vec![0.0];
+    for d in &inc {
+        b.push(b.last().unwrap() + d / total);
+    }
+    *b.last_mut().unwrap() = 1.0;
+    CurveReparam::try_new(knots.clone(), b).expect("increasing")
+}
+
+/// One run under `schedule` from `start`, at `lambda_cut` times each factor in turn.
+fn run_schedule(
+    curves: &[BSplineCurve],
+    start: Vec<Option<CurveReparam>>,
+    base: &CurveOptions,
+    lambda_cut: f64,
+    schedule: &[f64],
+) -> Option<CurveOptimization> {
+    let mut from = start;
+    let mut last = None;
+    for &f in schedule {
+        let options = CurveOptions {
+            lambda_cut: Some(lambda_cut * f),
+            ..base.clone()
+        };
+        let out = optimize_curves_from(curves.to_vec(), &from, &options, &mut |_| {}).ok()?;
+        from = out.reparams.iter().cloned().map(Some).collect();
+        last = Some(out);
+    }
+    last
+}
+
+/// The bump-to-bump start: `R_i` maps the first shape's centre `c0` onto shape `i`'s
+/// `ci`, linearly on either side (its coefficients at the Greville abscissae of `knots`,
+/// which keeps it increasing).
+fn bump_to_bump(knots: &KnotVector, c0: f64, ci: f64) -> CurveReparam {
+    let n = knots.n_basis();
+    let d = knots.degree();
+    let k = knots.knots();
+    let b: Vec<f64> = (0..n)
+        .map(|j| {
+            let g = k[j + 1..j + 1 + d].iter().sum::<f64>() / d as f64;
+            if g <= c0 {
+                g / c0 * ci
+            } else {
+                ci + (g - c0) / (1.0 - c0) * (1.0 - ci)
+            }
+        })
+        .collect();
+    CurveReparam::try_new(knots.clone(), b).expect("increasing")
+}
+
+fn spread(centres: &[f64], reparams: &[CurveReparam]) -> f64 {
+    let u: Vec<f64> = centres
+        .iter()
+        .zip(reparams)
+        .map(|(t, r)| r.inverse(*t))
+        .collect();
+    u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min)
+}
+
+/// The lowest description length of `runs`, if any.
+fn lowest(runs: impl IntoIterator<Item = CurveOptimization>) -> Option<CurveOptimization> {
+    runs.into_iter().min_by(|a, b| {
+        a.last
+            .description_length
+            .total_cmp(&b.last.description_length)
+    })
+}
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("a count"))
+        .collect();
+    let members = args.first().copied().unwrap_or(15);
+    let restarts = args.get(1).copied().unwrap_or(8);
+    println!(
+        "| member | nS | touches an end | default | best found | default / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: default | best | bump to bump | default s | search s |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut worst: f64 = 0.0;
+    for m in 0..members as u64 {
+        let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
+        let centres = family.bump_centres();
+        let population = Population::Curves(
+            family
+                .curves
+                .iter()
+                .map(|c| CurveShape::new(None, c.clone(), None).unwrap())
+                .collect(),
+        );
+        let begun = Instant::now();
+        let done = optimize(&population, &OptimizeOptions::default(), &mut |_| {}).unwrap();
+        let default_seconds = begun.elapsed().as_secs_f64();
+        let Outcome::Curves(run) = done.outcome else {
+            unreachable!("curves")
+        };
+        let lambda_cut = run.lambda_cut;
+        // The search: the default's own rule and knots, at its lambda_cut.
+        let rule = splinessm_mdl::Integration::Midpoint(splinessm::default_rule_landmarks(
+            family.curves[0].knots().breakpoints().len() - 1,
+            64,
+        ));
+        let base = CurveOptions {
+            integration: rule,
+            stopping: Stopping {
+                max_iterations: 5000,
+                ..Stopping::default()
+            },
+            ..CurveOptions::default()
+        };
+        let knots = KnotVector::uniform(base.reparam_degree, base.reparam_coefficients).unwrap();
+        let ns = family.curves.len();
+        let begun = Instant::now();
+        let mut failed = 0;
+        let mut search = |start: Vec<Option<CurveReparam>>| {
+            let runs: Vec<CurveOptimization> = SCHEDULES
+                .iter()
+                .filter_map(|schedule| {
+                    let out =
+                        run_schedule(&family.curves, start.clone(), &base, lambda_cut, schedule);
+                    failed += usize::from(out.is_none());
+                    out
+                })
+                .collect();
+            lowest(runs)
+        };
+        // Structured starts: the elastic registrations and the bump-to-bump map.
+        let elastic = |cost| {
+            register::elastic_start(&family.curves, &knots, cost)
+                .unwrap()
+                .into_iter()
+                .map(Some)
+                .collect()
+        };
+        let srv = search(elastic(ElasticCost::SquareRootVelocity));
+        let tangent = search(elastic(ElasticCost::Tangent));
+        let b2b = search(
+            (0..ns)
+                .map(|i| Some(bump_to_bump(&knots, centres[0], centres[i])))
+                .collect(),
+        );
+        // Seeded restarts: the identity and random warps.
+        let mut rng = ChaCha8Rng::seed_from_u64(1000 + m);
+        let mut random = Vec::new();
+        for r in 0..=restarts {
+            let start = (0..ns)
+                .map(|i| (r > 0 && i > 0).then(|| random_reparam(&mut rng, &knots, 0.6)))
+                .collect();
+            random.extend(search(start));
+        }
+        let search_seconds = begun.elapsed().as_secs_f64();
+        let dl = |o: &Option<CurveOptimization>| {
+            o.as_ref().map_or(f64::NAN, |o| o.last.description_length)
+        };
+        let (srv_dl, tangent_dl, b2b_dl) = (dl(&srv), dl(&tangent), dl(&b2b));
+        let b2b_spread = b2b
+            .as_ref()
+            .map_or(f64::NAN, |o| spread(&centres, &o.reparams));
+        let best = lowest(
+            random
+                .into_iter()
+                .chain(srv)
+                .chain(tangent)
+                .chain(b2b)
+                .chain(std::iter::once(run.clone())),
+        )
+        .unwrap();
+        let default_dl = run.last.description_length;
+        let ratio = default_dl / best.last.description_length - 1.0;
+        worst = worst.max(ratio);
+        println!(
+            "| {m} | {ns} | {} | {default_dl:.3} | {:.3} | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {default_seconds:.2} | {search_seconds:.0} |",
+            if family.touches_an_end() { "yes" } else { "no" },
+            best.last.description_length,
+            100.0 * ratio,
+            spread(&centres, &run.reparams),
+            spread(&centres, &best.reparams),
+        );
+        if failed > 0 {
+            println!(
+                "(member {m}: {failed} runs of the search stopped at a stage that could not start)"
+            );
+        }
+    }
+    println!("worst default / best - 1: {:.1} %", 100.0 * worst);
+}
