@@ -29,6 +29,7 @@ fn main() {
             ..Stopping::default()
         },
         memory: 10,
+        search: splinessm_mdl::Search::Local,
     };
     let out = optimize_surfaces(surfaces, &options, &mut |r| {
         if r.iteration % 20 == 0 {

@@ -38,6 +38,7 @@ mod parallel;
 pub mod param;
 pub mod register;
 mod sampled;
+pub mod search;
 pub mod surface_objective;
 
 pub use closed::{
@@ -53,3 +54,4 @@ pub use optimize::{
     CurveOptimization, CurveOptions, Optimization, OptimizeError, SurfaceOptimization,
 };
 pub use param::{ClosedParam, CurveParam, SurfaceParam};
+pub use search::Search;

@@ -19,6 +19,7 @@ use crate::curve_objective::{CurveObjective, Evaluation, Integration};
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
 use crate::param::{CurveParam, SurfaceParam};
+use crate::search::{global_curves, Search};
 use crate::surface_objective::SurfaceObjective;
 use splinessm_stats::mean_of_shapes;
 
@@ -40,6 +41,8 @@ pub struct CurveOptions {
     pub stopping: Stopping,
     /// L-BFGS memory.
     pub memory: usize,
+    /// One run or the global search of several starts ([`Search`]; open curves only).
+    pub search: Search,
 }
 
 impl Default for CurveOptions {
@@ -52,6 +55,7 @@ impl Default for CurveOptions {
             lambda_cut: None,
             stopping: Stopping::default(),
             memory: 10,
+            search: Search::Local,
         }
     }
 }
@@ -73,6 +77,8 @@ pub struct Optimization<R> {
     pub lambda_cut: f64,
     /// Wall time in seconds.
     pub seconds: f64,
+    /// The start that won a global search ([`Search::Global`]); `None` for one run.
+    pub start: Option<String>,
 }
 
 /// The outcome of a curve optimization.
@@ -253,6 +259,7 @@ pub(crate) fn run<R>(
         termination: result.termination,
         lambda_cut,
         seconds: start.elapsed().as_secs_f64(),
+        start: None,
     })
 }
 
@@ -429,6 +436,16 @@ pub fn optimize_curves_from(
 ) -> Result<CurveOptimization, OptimizeError> {
     let start = Instant::now();
     check_shape_count(curves.len())?;
+    if let Search::Global { restarts } = options.search {
+        if start_reparams.iter().any(Option::is_some) {
+            return Err(OptimizeError::Options(
+                "the global search starts from the identity and its own starts; a warm start \
+                 continues one run (choose the local search)"
+                    .into(),
+            ));
+        }
+        return global_curves(curves, options, restarts, progress);
+    }
     if options.reparam_coefficients < options.reparam_degree.saturating_add(1)
         || options.reparam_degree == 0
     {

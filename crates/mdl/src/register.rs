@@ -287,22 +287,37 @@ mod tests {
     }
 
     #[test]
-    fn path_runs_corner_to_corner_and_increases() {
-        let curves = splinessm_paper::LineBumpDesign::PAPER
-            .build_at(&[1.0, 8.0])
-            .unwrap();
+    fn paths_run_corner_to_corner_increase_and_match_bumps() {
         let n = GRID * TABLE_PER_CELL;
-        let path = warp(
-            &srvf_table(&curves[0], n),
-            &srvf_table(&curves[1], n),
-            2,
-            false,
-        );
-        assert_eq!(path.first(), Some(&(0.0, 0.0)));
-        assert_eq!(path.last(), Some(&(1.0, 1.0)));
-        assert!(path.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1));
-        // The bump touching the start (centre 0.15) is matched with the one touching the
-        // end (centre 0.85).
-        assert!((eval_path(&path, 0.15) - 0.85).abs() < 0.03);
+        let paths = |starts: &[f64]| {
+            let curves = splinessm_paper::LineBumpDesign::PAPER
+                .build_at(starts)
+                .unwrap();
+            [
+                warp(
+                    &srvf_table(&curves[0], n),
+                    &srvf_table(&curves[1], n),
+                    2,
+                    false,
+                ),
+                warp(
+                    &tangent_table(&curves[0], n),
+                    &tangent_table(&curves[1], n),
+                    3,
+                    true,
+                ),
+            ]
+        };
+        for starts in [[1.0, 8.0], [2.0, 6.0]] {
+            for path in paths(&starts) {
+                assert_eq!(path.first(), Some(&(0.0, 0.0)));
+                assert_eq!(path.last(), Some(&(1.0, 1.0)));
+                assert!(path.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1));
+            }
+        }
+        // Bumps centred at 0.25 and 0.65 are matched by both costs.
+        for path in paths(&[2.0, 6.0]) {
+            assert!((eval_path(&path, 0.25) - 0.65).abs() < 0.03, "{path:?}");
+        }
     }
 }

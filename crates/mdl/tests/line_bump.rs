@@ -28,6 +28,7 @@ fn formulation_ii_makes_the_bumps_correspond() {
             ..Stopping::default()
         },
         memory: 10,
+        search: splinessm_mdl::Search::Local,
     };
     let out = optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap();
     assert!(
@@ -52,4 +53,56 @@ fn formulation_ii_makes_the_bumps_correspond() {
         out.seconds
     );
     assert!(spread < 0.03, "apex parameters {apexes:?} spread {spread}");
+}
+
+/// A member of the far-apart family whose bumps lie inside the line: one run from the
+/// identity stops with the bumps spread over 0.48 of the parameter; the global search
+/// brings them together and lowers the description length.
+#[test]
+fn the_global_search_brings_far_apart_bumps_together() {
+    let family = splinessm_paper::LineBumpFamily::member(5).unwrap();
+    assert!(!family.touches_an_end());
+    let options = |search| CurveOptions {
+        integration: Integration::Midpoint(64),
+        search,
+        ..CurveOptions::default()
+    };
+    let local = optimize_curves(
+        family.curves.clone(),
+        &options(splinessm_mdl::Search::Local),
+        &mut |_| {},
+    )
+    .unwrap();
+    let global = optimize_curves(
+        family.curves.clone(),
+        &options(splinessm_mdl::Search::Global { restarts: 0 }),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(global.lambda_cut, local.lambda_cut);
+    assert_eq!(
+        global.initial.description_length,
+        local.initial.description_length
+    );
+    let (l, g) = (
+        local.last.description_length,
+        global.last.description_length,
+    );
+    assert!(g < 0.95 * l, "global {g} against local {l}");
+    assert!(global.start.is_some() && local.start.is_none());
+    let spread = |reparams: &[splinessm_geometry::CurveReparam]| {
+        let u: Vec<f64> = family
+            .bump_centres()
+            .iter()
+            .zip(reparams)
+            .map(|(t, r)| r.inverse(*t))
+            .collect();
+        u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    assert!(spread(&local.reparams) > 0.3, "{}", spread(&local.reparams));
+    assert!(
+        spread(&global.reparams) < 0.05,
+        "{}",
+        spread(&global.reparams)
+    );
 }

@@ -117,10 +117,10 @@ fn main() {
     let members = args.first().copied().unwrap_or(15);
     let restarts = args.get(1).copied().unwrap_or(8);
     println!(
-        "| member | nS | touches an end | default | best found | default / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: default | best | bump to bump | default s | search s |"
+        "| member | nS | touches an end | default | --search global | best found | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: default | global | best | bump to bump | default s | global s | search s |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let mut worst: f64 = 0.0;
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let (mut worst, mut worst_global): (f64, f64) = (0.0, 0.0);
     for m in 0..members as u64 {
         let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
         let centres = family.bump_centres();
@@ -135,6 +135,16 @@ fn main() {
         let done = optimize(&population, &OptimizeOptions::default(), &mut |_| {}).unwrap();
         let default_seconds = begun.elapsed().as_secs_f64();
         let Outcome::Curves(run) = done.outcome else {
+            unreachable!("curves")
+        };
+        let begun = Instant::now();
+        let global_options = OptimizeOptions {
+            search: splinessm::Search::Global { restarts: 2 },
+            ..OptimizeOptions::default()
+        };
+        let done = optimize(&population, &global_options, &mut |_| {}).unwrap();
+        let global_seconds = begun.elapsed().as_secs_f64();
+        let Outcome::Curves(global) = done.outcome else {
             unreachable!("curves")
         };
         let lambda_cut = run.lambda_cut;
@@ -205,18 +215,23 @@ fn main() {
                 .chain(srv)
                 .chain(tangent)
                 .chain(b2b)
-                .chain(std::iter::once(run.clone())),
+                .chain([run.clone(), global.clone()]),
         )
         .unwrap();
         let default_dl = run.last.description_length;
+        let global_dl = global.last.description_length;
         let ratio = default_dl / best.last.description_length - 1.0;
+        let global_ratio = global_dl / best.last.description_length - 1.0;
         worst = worst.max(ratio);
+        worst_global = worst_global.max(global_ratio);
         println!(
-            "| {m} | {ns} | {} | {default_dl:.3} | {:.3} | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {default_seconds:.2} | {search_seconds:.0} |",
+            "| {m} | {ns} | {} | {default_dl:.3} | {global_dl:.3} | {:.3} | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} |",
             if family.touches_an_end() { "yes" } else { "no" },
             best.last.description_length,
             100.0 * ratio,
+            100.0 * global_ratio,
             spread(&centres, &run.reparams),
+            spread(&centres, &global.reparams),
             spread(&centres, &best.reparams),
         );
         if failed > 0 {
@@ -225,5 +240,9 @@ fn main() {
             );
         }
     }
-    println!("worst default / best - 1: {:.1} %", 100.0 * worst);
+    println!(
+        "worst default / best - 1: {:.1} %; worst global / best - 1: {:.1} %",
+        100.0 * worst,
+        100.0 * worst_global
+    );
 }

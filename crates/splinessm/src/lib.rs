@@ -89,8 +89,8 @@ pub use moments::{Moments, MOMENTS_MAGIC, MOMENTS_VERSION};
 pub use optimize::{
     default_rule_landmarks, optimize, AlignmentReport, BeforeAfter, ClosedOptimization,
     CurveOptimization, Integration, OptimizationReport, OptimizeMethod, OptimizeOptions, Optimized,
-    Outcome, Record, SurfaceOptimization, Termination, ALIGN_ROUND_ITERATIONS, LANDMARKS_PER_SPAN,
-    MAX_DEFAULT_RULE_LANDMARKS, MAX_SURFACE_LANDMARKS,
+    Outcome, Record, Search, SurfaceOptimization, Termination, ALIGN_ROUND_ITERATIONS,
+    LANDMARKS_PER_SPAN, MAX_DEFAULT_RULE_LANDMARKS, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
     check_population, example, names, read, read_with, sample, write, write_to, ClosedShape,

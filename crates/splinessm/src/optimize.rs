@@ -15,7 +15,8 @@ use splinessm_mdl::{
     optimize_closed_from, optimize_curves_from, optimize_surfaces_from, CurveOptions, Stopping,
 };
 pub use splinessm_mdl::{
-    ClosedOptimization, CurveOptimization, Integration, Record, SurfaceOptimization, Termination,
+    ClosedOptimization, CurveOptimization, Integration, Record, Search, SurfaceOptimization,
+    Termination,
 };
 
 use crate::align::{AlignOptions, Reference, Similarity};
@@ -79,6 +80,10 @@ pub struct OptimizeOptions {
     /// a last alignment under the final `R_i` follows, and the final description length is
     /// that of the shapes as returned. One `lambda_cut` serves all rounds. Default none.
     pub align: Option<AlignOptions>,
+    /// One L-BFGS run (the default) or the global search of several starts
+    /// ([`Search::Global`]: open curves from the identity, without `align`; see
+    /// `splinessm_mdl::search`), which costs about ten runs.
+    pub search: Search,
 }
 
 /// Iterations of the optimizer between two alignments of [`OptimizeOptions::align`].
@@ -98,6 +103,7 @@ impl Default for OptimizeOptions {
             warm_start: false,
             max_seconds: None,
             align: None,
+            search: Search::Local,
         }
     }
 }
@@ -159,6 +165,7 @@ impl OptimizeOptions {
                 ..Stopping::default()
             },
             memory: 10,
+            search: self.search,
         }
     }
 
@@ -178,6 +185,24 @@ impl OptimizeOptions {
             (Integration::Adaptive { .. }, _) => "error-controlled Gauss".into(),
         }
     }
+}
+
+/// Refuses the global search ([`Search::Global`]) where it does not apply: shapes other
+/// than open curves, interleaved alignment and warm starts.
+fn check_global(population: &Population, options: &OptimizeOptions) -> Result<()> {
+    let why = if !matches!(population, Population::Curves(_)) {
+        "is for open curves (closed curves start from their start-point search, surfaces from \
+         the identity): choose the local search"
+    } else if options.align.is_some() {
+        "runs without interleaved alignment: align the shapes first (splinessm align), then \
+         optimize the aligned shapes"
+    } else if options.warm_start {
+        "starts from the identity and its own starts; a warm start continues one run: choose \
+         the local search"
+    } else {
+        return Ok(());
+    };
+    Err(Error::Invalid(format!("the global search {why}")))
 }
 
 /// Refuses `n` landmarks per curve that the samples or `landmarks.json` could not hold.
@@ -210,15 +235,24 @@ fn strategy(population: &Population, options: &OptimizeOptions, stop: &Stopping)
     } else {
         String::new()
     };
-    format!(
-        "one L-BFGS run {start}{rounds}, at one lambda_cut, until the description length \
-         decreases by less than {} (1 + DL) over {} iterations, its largest gradient component falls \
-         below {}, or {} iterations",
+    let until = format!(
+        "until the description length decreases by less than {} (1 + DL) over {} iterations, \
+         its largest gradient component falls below {}, or {} iterations",
         Shown(stop.value_tolerance),
         stop.patience,
         Shown(stop.gradient_tolerance),
         stop.max_iterations
-    )
+    );
+    match options.search {
+        Search::Local => format!("one L-BFGS run {start}{rounds}, at one lambda_cut, {until}"),
+        Search::Global { restarts } => format!(
+            "global search: L-BFGS runs from the identity, the elastic registrations onto the \
+             first shape by square-root velocity and by tangent, and {restarts} seeded random \
+             warps, each at lambda_cut and after a continuation from {} lambda_cut, each \
+             {until}; the lowest description length is kept",
+            splinessm_mdl::search::CONTINUATION_FACTOR
+        ),
+    }
 }
 
 /// The most knot spans of any curve (distinct breakpoints of `[0, 1]` less one).
@@ -312,6 +346,9 @@ pub struct OptimizationReport {
     /// How `lambda_cut` was set: given, or the default `(0.002 s)^2`.
     #[serde(default)]
     pub lambda_cut_rule: String,
+    /// The start and schedule of the run a global search kept (`null` for one run).
+    #[serde(default)]
+    pub search_winner: Option<String>,
 }
 
 impl OptimizationReport {
@@ -824,6 +861,9 @@ pub fn optimize(
             )));
         }
     }
+    if let Search::Global { .. } = options.search {
+        check_global(population, options)?;
+    }
     crate::population::check(population)?;
     crate::population::check_range(population)?;
     let n = options.landmarks;
@@ -1098,6 +1138,10 @@ pub fn optimize(
         max_seconds: options.max_seconds,
         rule: options.rule_description(curve_options.integration, grid.is_some()),
         strategy: strategy(population, options, &curve_options.stopping),
+        search_winner: match &outcome {
+            Outcome::Curves(run) => run.start.clone(),
+            _ => None,
+        },
         lambda_cut_rule: match options.lambda_cut {
             Some(_) => "given (--lambda-cut)".into(),
             None => format!(

@@ -222,3 +222,91 @@ fn the_thread_count_does_not_change_the_result() {
         .code(1)
         .stderr(predicate::str::contains("--threads must be at least 1"));
 }
+
+#[test]
+fn the_global_search_keeps_the_lowest_run_and_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    let run = |search: &str, out: &str| {
+        splinessm(dir.path())
+            .args([
+                "optimize",
+                "lb.json",
+                "--search",
+                search,
+                "--restarts",
+                "1",
+                "--max-iterations",
+                "40",
+                "-o",
+                out,
+            ])
+            .assert()
+            .success()
+    };
+    run("local", "local");
+    run("global", "global").stdout(predicate::str::contains(
+        "global search: the lowest description length came from",
+    ));
+    let report = |out: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(out).join("report.json")).unwrap(),
+        )
+        .unwrap()
+    };
+    let (local, global) = (report("local"), report("global"));
+    // The identity at lambda_cut is one of the global search's runs, with the same
+    // options: the global result is at most the local one.
+    let dl = |r: &serde_json::Value| r["final_description_length"].as_f64().unwrap();
+    assert!(
+        dl(&global) <= dl(&local),
+        "{} > {}",
+        dl(&global),
+        dl(&local)
+    );
+    assert_eq!(
+        global["initial_description_length"],
+        local["initial_description_length"]
+    );
+    assert!(global["strategy"]
+        .as_str()
+        .unwrap()
+        .starts_with("global search"));
+    assert!(global["search_winner"].is_string());
+    assert!(local["search_winner"].is_null());
+}
+
+#[test]
+fn the_global_search_refuses_what_it_does_not_do() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    common::refused(
+        dir.path(),
+        &[
+            "optimize", "lb.json", "--search", "global", "--align", "-o", "a",
+        ],
+        "the global search runs without interleaved alignment",
+    );
+    common::refused(
+        dir.path(),
+        &[
+            "optimize",
+            "lb.json",
+            "--search",
+            "global",
+            "--warm-start",
+            "-o",
+            "b",
+        ],
+        "a warm start continues one run",
+    );
+    splinessm(dir.path())
+        .args(["example", "plane-bump", "-o", "pb.json"])
+        .assert()
+        .success();
+    common::refused(
+        dir.path(),
+        &["optimize", "pb.json", "--search", "global", "-o", "c"],
+        "the global search is for open curves",
+    );
+}

@@ -42,6 +42,15 @@ pub enum OptMethod {
     Midpoint,
 }
 
+/// `--search` of the optimization.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SearchArg {
+    /// One L-BFGS run.
+    Local,
+    /// Several starts and two lambda_cut schedules, the lowest description length kept.
+    Global,
+}
+
 /// `--mesh`: a 3-D format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum MeshArg {
@@ -109,6 +118,17 @@ pub struct Args {
     /// so far (the summary and report.json say so).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     max_seconds: Option<f64>,
+    /// How the minimum is searched for: local (one L-BFGS run from the identity or the
+    /// warm start) or global (open curves: runs from the identity, two elastic
+    /// registrations onto the first shape and --restarts random warps, each at lambda_cut
+    /// and after a continuation from 100 lambda_cut, the lowest description length kept;
+    /// about ten times the work of one run).
+    #[arg(long, value_enum, default_value = "local")]
+    search: SearchArg,
+    /// Seeded random starts of --search global, besides the identity and the two elastic
+    /// ones.
+    #[arg(long, default_value_t = 2, value_name = "K")]
+    restarts: usize,
     /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
     /// before the optimization and again every 25 iterations as the R_i change; the shapes
     /// in optimized.json are the aligned ones.
@@ -154,6 +174,8 @@ impl Args {
             max_iterations: 3000,
             warm_start: false,
             max_seconds: None,
+            search: SearchArg::Local,
+            restarts: 2,
             align: false,
             scale: false,
             dir,
@@ -190,6 +212,12 @@ impl Args {
                 scale: self.scale,
                 ..splinessm::AlignOptions::default()
             }),
+            search: match self.search {
+                SearchArg::Local => splinessm::Search::Local,
+                SearchArg::Global => splinessm::Search::Global {
+                    restarts: self.restarts,
+                },
+            },
         }
     }
 }
@@ -331,6 +359,12 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
         r.wall_seconds
     )?;
     writeln!(out, "rule: {}", r.rule)?;
+    if let Some(w) = &r.search_winner {
+        writeln!(
+            out,
+            "global search: the lowest description length came from {w}"
+        )?;
+    }
     if let Some(a) = &r.alignment {
         writeln!(
             out,
