@@ -985,38 +985,48 @@ impl ShapeFamily for SurfaceFamily {
         let mut tan = vec![0.0; if jac { ng * 2 * dim } else { 0 }];
         let mut second = vec![0.0; if with_second { ng * 3 * dim } else { 0 }];
         let mut rjac = vec![0.0; if jac { ng * 4 } else { 0 }];
+        // Partials into flat buffers with reused scratch: no allocation per point.
+        let mut work = splinessm_geometry::SurfaceWork::default();
+        let map_order = usize::from(jac);
+        let mut rp = vec![0.0; (map_order + 1) * (map_order + 1) * 2];
+        let side = order + 1;
+        let mut p = vec![0.0; side * side * dim];
         for (a, &u) in us.iter().enumerate() {
             for (b, &v) in vs.iter().enumerate() {
                 let (rx, ry, [xu, yu, xv, yv]) = match &map {
                     Some(map) => {
-                        let rp = map.partials(u, v, usize::from(jac));
+                        map.partials_into(u, v, map_order, &mut work, &mut rp);
+                        // rp[(k (map_order + 1) + l) 2 + c] = d^(k+l) R_c / du^k dv^l.
                         let d = if jac {
-                            [rp[1][0][0], rp[1][0][1], rp[0][1][0], rp[0][1][1]]
+                            [rp[4], rp[5], rp[2], rp[3]]
                         } else {
                             [1.0, 0.0, 0.0, 1.0]
                         };
-                        (rp[0][0][0], rp[0][0][1], d)
+                        (rp[0], rp[1], d)
                     }
                     None => (u, v, [1.0, 0.0, 0.0, 1.0]),
                 };
-                let p = self.surfaces[i].partials(rx, ry, order);
+                self.surfaces[i].partials_into(rx, ry, order, &mut work, &mut p);
+                let at = |k: usize, l: usize| &p[(k * side + l) * dim..(k * side + l + 1) * dim];
                 let g = a * nv + b;
-                x[g * dim..(g + 1) * dim].copy_from_slice(&p[0][0]);
+                x[g * dim..(g + 1) * dim].copy_from_slice(at(0, 0));
                 if order >= 1 {
-                    sx[g * dim..(g + 1) * dim].copy_from_slice(&p[1][0]);
-                    sy[g * dim..(g + 1) * dim].copy_from_slice(&p[0][1]);
+                    sx[g * dim..(g + 1) * dim].copy_from_slice(at(1, 0));
+                    sy[g * dim..(g + 1) * dim].copy_from_slice(at(0, 1));
                 }
                 if jac {
                     rjac[g * 4..g * 4 + 4].copy_from_slice(&[xu, yu, xv, yv]);
+                    let (pu, pv) = (at(1, 0), at(0, 1));
                     for c in 0..dim {
-                        tan[g * 2 * dim + c] = p[1][0][c] * xu + p[0][1][c] * yu;
-                        tan[g * 2 * dim + dim + c] = p[1][0][c] * xv + p[0][1][c] * yv;
+                        tan[g * 2 * dim + c] = pu[c] * xu + pv[c] * yu;
+                        tan[g * 2 * dim + dim + c] = pu[c] * xv + pv[c] * yv;
                     }
                     if with_second {
+                        let (puu, puv, pvv) = (at(2, 0), at(1, 1), at(0, 2));
                         for c in 0..dim {
-                            second[g * 3 * dim + c] = p[2][0][c];
-                            second[g * 3 * dim + dim + c] = p[1][1][c];
-                            second[g * 3 * dim + 2 * dim + c] = p[0][2][c];
+                            second[g * 3 * dim + c] = puu[c];
+                            second[g * 3 * dim + dim + c] = puv[c];
+                            second[g * 3 * dim + 2 * dim + c] = pvv[c];
                         }
                     }
                 }

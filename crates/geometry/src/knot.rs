@@ -13,6 +13,15 @@
 
 use crate::error::KnotError;
 
+/// Scratch space of [`KnotVector::basis_derivatives_into`], reused between calls.
+#[derive(Debug, Clone, Default)]
+pub struct BasisWork {
+    ndu: Vec<f64>,
+    left: Vec<f64>,
+    right: Vec<f64>,
+    a: Vec<f64>,
+}
+
 /// A clamped, non-decreasing knot vector of a given degree, with every invariant checked.
 ///
 /// Invariants: `degree >= 1`; every knot finite; knots non-decreasing; no interior value
@@ -267,40 +276,74 @@ impl KnotVector {
     /// `N^(k)_{span-p,p}(u), ..., N^(k)_{span,p}(u)`; rows past `p` are zero.
     pub fn basis_derivatives(&self, span: usize, u: f64, order: usize) -> Vec<Vec<f64>> {
         let p = self.degree;
-        let mut ndu = vec![vec![0.0; p + 1]; p + 1];
-        let mut left = vec![0.0; p + 1];
-        let mut right = vec![0.0; p + 1];
-        ndu[0][0] = 1.0;
+        let mut flat = vec![0.0; (order + 1) * (p + 1)];
+        let mut work = BasisWork::default();
+        self.basis_derivatives_into(span, u, order, &mut work, &mut flat);
+        flat.chunks(p + 1).map(<[f64]>::to_vec).collect()
+    }
+
+    /// [`KnotVector::basis_derivatives`] written into `out` (`(order + 1) (p + 1)` numbers,
+    /// row `k` at `k (p + 1)`), with the scratch space `work` (grown once, then reused):
+    /// no allocation in a loop over many points.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `(order + 1) (p + 1)`.
+    pub fn basis_derivatives_into(
+        &self,
+        span: usize,
+        u: f64,
+        order: usize,
+        work: &mut BasisWork,
+        out: &mut [f64],
+    ) {
+        let p = self.degree;
+        let w = p + 1;
+        work.ndu.clear();
+        work.ndu.resize(w * w, 0.0);
+        work.left.clear();
+        work.left.resize(w, 0.0);
+        work.right.clear();
+        work.right.resize(w, 0.0);
+        work.a.clear();
+        work.a.resize(2 * w, 0.0);
+        let BasisWork {
+            ndu,
+            left,
+            right,
+            a,
+        } = work;
+        let at = |i: usize, j: usize| i * w + j;
+        ndu[0] = 1.0;
         for j in 1..=p {
             left[j] = u - self.knots[span + 1 - j];
             right[j] = self.knots[span + j] - u;
             let mut saved = 0.0;
             for r in 0..j {
                 // Lower triangle: knot differences; upper triangle: basis functions.
-                ndu[j][r] = right[r + 1] + left[j - r];
+                ndu[at(j, r)] = right[r + 1] + left[j - r];
                 // As in `basis_into`: ratios first, exact at knots.
-                let value = ndu[r][j - 1];
-                ndu[r][j] = saved + value * (right[r + 1] / ndu[j][r]);
-                saved = value * (left[j - r] / ndu[j][r]);
+                let value = ndu[at(r, j - 1)];
+                ndu[at(r, j)] = saved + value * (right[r + 1] / ndu[at(j, r)]);
+                saved = value * (left[j - r] / ndu[at(j, r)]);
             }
-            ndu[j][j] = saved;
+            ndu[at(j, j)] = saved;
         }
-        let mut ders = vec![vec![0.0; p + 1]; order + 1];
+        let ders = &mut out[..(order + 1) * w];
+        ders.iter_mut().for_each(|x| *x = 0.0);
         for j in 0..=p {
-            ders[0][j] = ndu[j][p];
+            ders[j] = ndu[at(j, p)];
         }
         let top = order.min(p);
-        let mut a = [vec![0.0; p + 1], vec![0.0; p + 1]];
         for r in 0..=p {
-            let (mut s1, mut s2) = (0usize, 1usize);
-            a[0][0] = 1.0;
+            let (mut s1, mut s2) = (0usize, w);
+            a[0] = 1.0;
             for k in 1..=top {
                 let mut d = 0.0;
                 let rk = r as isize - k as isize;
                 let pk = p - k;
                 if r >= k {
-                    a[s2][0] = a[s1][0] / ndu[pk + 1][rk as usize];
-                    d = a[s2][0] * ndu[rk as usize][pk];
+                    a[s2] = a[s1] / ndu[at(pk + 1, rk as usize)];
+                    d = a[s2] * ndu[at(rk as usize, pk)];
                 }
                 let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
                 let j2 = if (r as isize - 1) <= pk as isize {
@@ -310,24 +353,23 @@ impl KnotVector {
                 };
                 for j in j1..=j2 {
                     let idx = (rk + j as isize) as usize;
-                    a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][idx];
-                    d += a[s2][j] * ndu[idx][pk];
+                    a[s2 + j] = (a[s1 + j] - a[s1 + j - 1]) / ndu[at(pk + 1, idx)];
+                    d += a[s2 + j] * ndu[at(idx, pk)];
                 }
                 if r <= pk {
-                    a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
-                    d += a[s2][k] * ndu[r][pk];
+                    a[s2 + k] = -a[s1 + k - 1] / ndu[at(pk + 1, r)];
+                    d += a[s2 + k] * ndu[at(r, pk)];
                 }
-                ders[k][r] = d;
+                ders[k * w + r] = d;
                 std::mem::swap(&mut s1, &mut s2);
             }
         }
         let mut factor = p as f64;
         for k in 1..=top {
-            for value in ders[k].iter_mut() {
+            for value in ders[k * w..(k + 1) * w].iter_mut() {
                 *value *= factor;
             }
             factor *= (p - k) as f64;
         }
-        ders
     }
 }

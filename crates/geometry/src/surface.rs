@@ -6,6 +6,15 @@ use crate::error::GeometryError;
 use crate::knot::KnotVector;
 use crate::net;
 
+/// Scratch space of [`BSplineSurface::partials_into`], reused between calls.
+#[derive(Debug, Clone, Default)]
+pub struct SurfaceWork {
+    basis: crate::knot::BasisWork,
+    nu: Vec<f64>,
+    nv: Vec<f64>,
+    temp: Vec<f64>,
+}
+
 /// A clamped tensor-product B-spline surface of degree `(p, q)` with `nu x nv` control
 /// points in `R^dim`.
 ///
@@ -166,22 +175,59 @@ impl BSplineSurface {
     /// Partial derivatives `d^(k+l) S / du^k dv^l` for `k + l <= order`
     /// (The NURBS Book, A3.6): `out[k][l]`, zero where `k + l > order`.
     pub fn partials(&self, u: f64, v: f64, order: usize) -> Vec<Vec<Vec<f64>>> {
+        let dim = self.dim;
+        let mut flat = vec![0.0; (order + 1) * (order + 1) * dim];
+        self.partials_into(u, v, order, &mut SurfaceWork::default(), &mut flat);
+        flat.chunks(dim)
+            .collect::<Vec<_>>()
+            .chunks(order + 1)
+            .map(|row| row.iter().map(|p| p.to_vec()).collect())
+            .collect()
+    }
+
+    /// [`BSplineSurface::partials`] written into `out`: `d^(k+l) S / du^k dv^l` at
+    /// `((k (order + 1) + l) dim ..)`, `(order + 1)^2 dim` numbers, zero where
+    /// `k + l > order`; `work` is scratch space, grown once and then reused, so that a loop
+    /// over many points does not allocate.
+    ///
+    /// # Panics
+    /// If `out` is shorter than `(order + 1)^2 dim`.
+    pub fn partials_into(
+        &self,
+        u: f64,
+        v: f64,
+        order: usize,
+        work: &mut SurfaceWork,
+        out: &mut [f64],
+    ) {
         let (p, q) = self.degree();
         let (ua, ub) = self.knots_u.domain();
         let (va, vb) = self.knots_v.domain();
         let (u, v) = (u.clamp(ua, ub), v.clamp(va, vb));
         let su = self.knots_u.find_span(u);
         let sv = self.knots_v.find_span(v);
-        let nu_d = self.knots_u.basis_derivatives(su, u, order);
-        let nv_d = self.knots_v.basis_derivatives(sv, v, order);
         let dim = self.dim;
-        let mut out = vec![vec![vec![0.0; dim]; order + 1]; order + 1];
-        let mut temp = vec![vec![0.0; dim]; q + 1];
+        work.nu.resize((order + 1) * (p + 1), 0.0);
+        work.nv.resize((order + 1) * (q + 1), 0.0);
+        work.temp.resize((q + 1) * dim, 0.0);
+        let SurfaceWork {
+            basis,
+            nu: nu_d,
+            nv: nv_d,
+            temp,
+        } = work;
+        self.knots_u
+            .basis_derivatives_into(su, u, order, basis, nu_d);
+        self.knots_v
+            .basis_derivatives_into(sv, v, order, basis, nv_d);
+        let side = order + 1;
+        let out = &mut out[..side * side * dim];
+        out.iter_mut().for_each(|x| *x = 0.0);
         for k in 0..=order {
-            for (s, t) in temp.iter_mut().enumerate() {
-                t.iter_mut().for_each(|x| *x = 0.0);
+            temp.iter_mut().for_each(|x| *x = 0.0);
+            for (s, t) in temp.chunks_mut(dim).enumerate() {
                 for r in 0..=p {
-                    let w = nu_d[k][r];
+                    let w = nu_d[k * (p + 1) + r];
                     let pt = self.control_point(su - p + r, sv - q + s);
                     for (o, &c) in t.iter_mut().zip(pt) {
                         *o += w * c;
@@ -189,15 +235,15 @@ impl BSplineSurface {
                 }
             }
             for l in 0..=(order - k) {
-                for (s, t) in temp.iter().enumerate() {
-                    let w = nv_d[l][s];
-                    for (o, &c) in out[k][l].iter_mut().zip(t) {
+                let o = &mut out[(k * side + l) * dim..(k * side + l + 1) * dim];
+                for (s, t) in temp.chunks(dim).enumerate() {
+                    let w = nv_d[l * (q + 1) + s];
+                    for (o, &c) in o.iter_mut().zip(t) {
                         *o += w * c;
                     }
                 }
             }
         }
-        out
     }
 
     /// The (unnormalized) normal `S_u x S_v` at `(u, v)`; its length is the area element
