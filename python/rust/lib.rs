@@ -814,7 +814,7 @@ impl PyMoments {
 
 /// The correspondence optimization by minimum description length.
 #[pyfunction]
-#[pyo3(signature = (population, formulation, method, points, landmarks, reparam_coefficients, reparam_degree, lambda_cut, max_iterations, progress))]
+#[pyo3(signature = (population, formulation, method, points, landmarks, reparam_coefficients, reparam_degree, lambda_cut, max_iterations, progress, search, restarts))]
 #[allow(clippy::too_many_arguments)]
 fn optimize(
     py: Python<'_>,
@@ -828,8 +828,19 @@ fn optimize(
     lambda_cut: Option<f64>,
     max_iterations: Option<usize>,
     progress: bool,
+    search: &str,
+    restarts: usize,
 ) -> PyResult<PyObject> {
     let defaults = OptimizeOptions::default();
+    let search = match search {
+        "local" => splinessm::Search::Local,
+        "global" => splinessm::Search::Global { restarts },
+        s => {
+            return Err(PyValueError::new_err(format!(
+                "search {s:?}: expected \"local\" or \"global\""
+            )))
+        }
+    };
     let options = OptimizeOptions {
         formulation: self::formulation(formulation)?,
         method: match method {
@@ -848,6 +859,7 @@ fn optimize(
         reparam_degree,
         lambda_cut,
         max_iterations: max_iterations.unwrap_or(defaults.max_iterations),
+        search,
         ..defaults
     };
     let pop = population.inner.clone();

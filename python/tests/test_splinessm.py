@@ -188,6 +188,21 @@ def test_optimize_equals_the_command_line(line_bump, cli):
     assert h["description_length"][-1] == pytest.approx(r["final_description_length"])
 
 
+def test_global_search_equals_the_command_line(line_bump, cli):
+    d, pop = line_bump
+    cli("optimize", "line-bump.json", "--landmarks", "19", "--max-iterations", "8",
+        "--search", "global", "--restarts", "1", "-o", "opt", cwd=d)
+    expected = json.loads((d / "opt" / "report.json").read_text())
+    result = ssm.optimize(pop, max_iterations=8, landmarks=19, progress=False,
+                          search="global", restarts=1)
+    r = result.report
+    assert r["final_description_length"] == pytest.approx(
+        expected["final_description_length"], rel=1e-14, abs=0)
+    assert r["search_winner"] == expected["search_winner"]
+    with pytest.raises(ValueError, match="search"):
+        ssm.optimize(pop, max_iterations=1, progress=False, search="everywhere")
+
+
 def test_ctrl_c_stops_optimize_between_iterations(hands):
     _, pop = hands
     # A run far longer than the signal's delay: with 1024 landmarks and 48 coefficients

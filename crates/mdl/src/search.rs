@@ -52,8 +52,9 @@ pub const CONTINUATION_FACTOR: f64 = 100.0;
 /// The seed of the random starts.
 const SEED: u64 = 0x5eed;
 
-/// A random increasing reparameterization on `knots` (log-increments of spread `sigma`).
-fn random_reparam(rng: &mut ChaCha8Rng, knots: &KnotVector, sigma: f64) -> CurveReparam {
+/// A random increasing reparameterization on `knots`: increments `exp(sigma N(0, 1))`,
+/// normalized, from `rng`.
+pub fn random_reparam(rng: &mut ChaCha8Rng, knots: &KnotVector, sigma: f64) -> CurveReparam {
     let mut normal = || {
         // Box-Muller from two uniform numbers in (0, 1] and [0, 1).
         let u1 = ((rng.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64;

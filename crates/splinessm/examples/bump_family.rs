@@ -15,7 +15,7 @@
 
 use std::time::Instant;
 
-use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use splinessm::{optimize, CurveShape, OptimizeOptions, Outcome, Population};
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
@@ -29,25 +29,6 @@ const SCHEDULES: [&[f64]; 4] = [
     &[1e4, 1e2, 1.0],
     &[1e4, 1e3, 1e2, 1e1, 1.0],
 ];
-
-/// A random increasing reparameterization on `knots` (log-increments of spread `sigma`).
-fn random_reparam(rng: &mut ChaCha8Rng, knots: &KnotVector, sigma: f64) -> CurveReparam {
-    let n = knots.n_basis();
-    let mut normal = || {
-        // Box-Muller from two uniform numbers in (0, 1].
-        let u1 = ((rng.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64;
-        let u2 = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    };
-    let inc: Vec<f64> = (1..n).map(|_| (sigma * normal()).exp()).collect();
-    let total: f64 = inc.iter().sum();
-    let mut b = vec![0.0];
-    for d in &inc {
-        b.push(b.last().unwrap() + d / total);
-    }
-    *b.last_mut().unwrap() = 1.0;
-    CurveReparam::try_new(knots.clone(), b).expect("increasing")
-}
 
 /// One run under `schedule` from `start`, at `lambda_cut` times each factor in turn.
 fn run_schedule(
@@ -117,9 +98,9 @@ fn main() {
     let members = args.first().copied().unwrap_or(15);
     let restarts = args.get(1).copied().unwrap_or(8);
     println!(
-        "| member | nS | touches an end | default | --search global | best found | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: default | global | best | bump to bump | default s | global s | search s |"
+        "| member | nS | touches an end | default | --search global | best found | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: default | global | best | bump to bump | default s | global s | search s | global kept |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut worst, mut worst_global): (f64, f64) = (0.0, 0.0);
     for m in 0..members as u64 {
         let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
@@ -197,7 +178,10 @@ fn main() {
         let mut random = Vec::new();
         for r in 0..=restarts {
             let start = (0..ns)
-                .map(|i| (r > 0 && i > 0).then(|| random_reparam(&mut rng, &knots, 0.6)))
+                .map(|i| {
+                    (r > 0 && i > 0)
+                        .then(|| splinessm_mdl::search::random_reparam(&mut rng, &knots, 0.6))
+                })
                 .collect();
             random.extend(search(start));
         }
@@ -225,7 +209,7 @@ fn main() {
         worst = worst.max(ratio);
         worst_global = worst_global.max(global_ratio);
         println!(
-            "| {m} | {ns} | {} | {default_dl:.3} | {global_dl:.3} | {:.3} | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} |",
+            "| {m} | {ns} | {} | {default_dl:.3} | {global_dl:.3} | {:.3} | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} |",
             if family.touches_an_end() { "yes" } else { "no" },
             best.last.description_length,
             100.0 * ratio,
@@ -233,6 +217,7 @@ fn main() {
             spread(&centres, &run.reparams),
             spread(&centres, &global.reparams),
             spread(&centres, &best.reparams),
+            global.start.as_deref().unwrap_or(""),
         );
         if failed > 0 {
             println!(

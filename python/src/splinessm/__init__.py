@@ -509,6 +509,8 @@ def optimize(
     landmarks: Optional[int] = None,
     reparam_degree: int = 2,
     lambda_cut: Optional[float] = None,
+    search: str = "local",
+    restarts: int = 2,
 ) -> OptimizeResult:
     """Correspondence optimization by minimum description length (eq. 47), as
     ``splinessm optimize``: every shape but the first is reparameterized. ``method`` is
@@ -516,7 +518,11 @@ def optimize(
     their knots (6 per span of the finest shape, at least ``landmarks``) and surfaces
     ``landmarks x landmarks``; ``result.report["rule"]`` says which; ``progress``
     shows the iterations on standard error. Ctrl-C stops it cleanly between iterations and
-    raises ``KeyboardInterrupt``."""
+    raises ``KeyboardInterrupt``. ``search="global"`` (open curves) runs from the identity,
+    two elastic registrations onto the first shape and ``restarts`` seeded random warps,
+    each at lambda_cut and after a continuation from 100 lambda_cut, and keeps the lowest
+    description length (``result.report["search_winner"]`` names it); its runs go in
+    parallel, and the progress and Ctrl-C see them only at the end."""
     _population(pop)
     if lambda_cut is not None and not (isinstance(lambda_cut, (int, float)) and lambda_cut > 0):
         raise ValueError(f"lambda_cut: expected a positive number, got {lambda_cut!r}")
@@ -531,6 +537,8 @@ def optimize(
         None if lambda_cut is None else float(lambda_cut),
         _count(max_iterations, "max_iterations", 0, optional=True),
         bool(progress),
+        search,
+        _count(restarts, "restarts", 0),
     )
     return OptimizeResult(raw)
 

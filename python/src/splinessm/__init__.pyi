@@ -154,6 +154,8 @@ def optimize(
     landmarks: Optional[int] = ...,
     reparam_degree: int = ...,
     lambda_cut: Optional[float] = ...,
+    search: str = ...,
+    restarts: int = ...,
 ) -> OptimizeResult: ...
 def evaluate(
     pop: Population,
