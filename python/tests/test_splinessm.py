@@ -191,8 +191,8 @@ def test_optimize_equals_the_command_line(line_bump, cli):
 def test_global_search_equals_the_command_line(line_bump, cli):
     d, pop = line_bump
     cli("optimize", "line-bump.json", "--landmarks", "19", "--max-iterations", "8",
-        "--search", "global", "--restarts", "1", "-o", "opt", cwd=d)
-    expected = json.loads((d / "opt" / "report.json").read_text())
+        "--search", "global", "--restarts", "1", "-o", "opt-global", cwd=d)
+    expected = json.loads((d / "opt-global" / "report.json").read_text())
     result = ssm.optimize(pop, max_iterations=8, landmarks=19, progress=False,
                           search="global", restarts=1)
     r = result.report
