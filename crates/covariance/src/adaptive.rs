@@ -218,33 +218,8 @@ impl Context<'_> {
         out
     }
 
-    /// `|dM~ G|`-norm: `sqrt(tr(dM~ G dM~ G))`, the Frobenius norm of `c dM~ c^T`.
     fn frobenius(&self, dm: &[f64], gram: &[f64]) -> f64 {
-        let (m, dim) = (self.m, self.dim);
-        let k = m * dim;
-        // H[(a, c), q] = sum_b dM[a][b] G[(b, c), q].
-        let mut h = vec![0.0; k * k];
-        for a in 0..m {
-            for b in 0..m {
-                let x = dm[a * m + b];
-                if x == 0.0 {
-                    continue;
-                }
-                for c in 0..dim {
-                    let (row, src) = ((a * dim + c) * k, (b * dim + c) * k);
-                    for q in 0..k {
-                        h[row + q] += x * gram[src + q];
-                    }
-                }
-            }
-        }
-        let mut tr = 0.0;
-        for p in 0..k {
-            for q in 0..k {
-                tr += h[p * k + q] * h[q * k + p];
-            }
-        }
-        tr.max(0.0).sqrt()
+        frobenius_of(self.m, self.dim, dm, gram)
     }
 
     fn judge(&self, p: Piece) -> Verdict {
@@ -259,6 +234,36 @@ impl Context<'_> {
             high,
         }
     }
+}
+
+/// `sqrt(tr(dM~ G dM~ G))`, the Frobenius norm of `c dM~ c^T` for coefficients `c` of
+/// `m` functions in `dim` coordinates with Gram `G = c^T c` (`k x k`, index `a dim + c`,
+/// `k = m dim`) and the difference `dM` of two rules' moments (`m x m`), `dM~ = dM (x) I_dim`.
+pub(crate) fn frobenius_of(m: usize, dim: usize, dm: &[f64], gram: &[f64]) -> f64 {
+    let k = m * dim;
+    // H[(a, c), q] = sum_b dM[a][b] G[(b, c), q].
+    let mut h = vec![0.0; k * k];
+    for a in 0..m {
+        for b in 0..m {
+            let x = dm[a * m + b];
+            if x == 0.0 {
+                continue;
+            }
+            for c in 0..dim {
+                let (row, src) = ((a * dim + c) * k, (b * dim + c) * k);
+                for q in 0..k {
+                    h[row + q] += x * gram[src + q];
+                }
+            }
+        }
+    }
+    let mut tr = 0.0;
+    for p in 0..k {
+        for q in 0..k {
+            tr += h[p * k + q] * h[q * k + p];
+        }
+    }
+    tr.max(0.0).sqrt()
 }
 
 /// `|C|_F` of `C = sum_s c_s M~_s c_s^T` for both weightings from the coefficient matrix

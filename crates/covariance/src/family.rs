@@ -32,6 +32,7 @@ use splinessm_geometry::{
 use rayon::prelude::*;
 
 use crate::adaptive::{adaptive_rule, QuadratureEstimate};
+use crate::adaptive_surface::surface_adaptive_rule;
 use crate::error::CovarianceError;
 use crate::options::Formulation;
 use crate::rule::{gauss_on_breaks, midpoint_on_domain, union_breaks, TensorRule};
@@ -54,7 +55,8 @@ pub enum Integration {
     /// The error-controlled Gauss rule of [`crate::adaptive`] on the same spans as
     /// [`Integration::Gauss`]: pieces bisected until the estimated relative error of the
     /// covariance, in formulation I and in formulation II, is below `tolerance`
-    /// (in `(0, 1)`; [`crate::adaptive::DEFAULT_TOLERANCE`] by default). Curves only.
+    /// (in `(0, 1)`; [`crate::adaptive::DEFAULT_TOLERANCE`] by default). For surfaces the
+    /// tensor counterpart of [`crate::adaptive_surface`], without reparameterizations.
     Adaptive {
         /// The relative tolerance on the covariance (Frobenius norm).
         tolerance: f64,
@@ -786,6 +788,9 @@ type DirectionBasis = Vec<(usize, Vec<f64>, Vec<f64>)>;
 pub struct SurfaceRule {
     /// The tensor rule (point `a * nv + b` is `(u_a, v_b)`).
     pub quadrature: TensorRule,
+    /// What the error-controlled rule achieved ([`Integration::Adaptive`]; `None` for the
+    /// other rules).
+    pub estimate: Option<QuadratureEstimate>,
     basis: Option<((KnotVector, KnotVector), DirectionBasis, DirectionBasis)>,
 }
 
@@ -863,6 +868,7 @@ impl SurfaceFamily {
         let bv = direction_basis(&knots.1, &quadrature.v.nodes);
         Ok(SurfaceRule {
             quadrature,
+            estimate: None,
             basis: Some((knots.clone(), bu, bv)),
         })
     }
@@ -878,7 +884,9 @@ impl SurfaceFamily {
 
 /// The tensor rule of `integration` for surfaces on their common domain, with the knots of
 /// their reparameterizations: Gauss per span of the union of the surfaces' and the
-/// reparameterizations' breakpoints in each direction, or `n x n` mid-points.
+/// reparameterizations' breakpoints in each direction, `n x n` mid-points, or the
+/// error-controlled rule of [`crate::adaptive_surface`] (without its estimate; surfaces
+/// without reparameterizations only).
 ///
 /// # Errors
 /// [`CovarianceError`] for differing domains or a count [`Integration::check`] refuses.
@@ -889,13 +897,19 @@ pub fn surface_rule_of<'a>(
 ) -> Result<TensorRule, CovarianceError> {
     integration.check()?;
     let ((u0, u1), (v0, v1)) = surface_domain(surfaces)?;
+    let reparam_knots: Vec<_> = reparam_knots.collect();
     Ok(match integration {
-        Integration::Adaptive { .. } => {
-            return Err(CovarianceError::Unsupported(
-                "the error-controlled rule is for curves; surfaces take Gauss with a count of \
-                 points per span or the mid-point rule"
-                    .into(),
-            ))
+        Integration::Adaptive { tolerance } => {
+            if !reparam_knots.is_empty() {
+                return Err(CovarianceError::Unsupported(
+                    "the error-controlled rule of surfaces is for surfaces without \
+                     reparameterizations (under one the image of a knot line is not a knot \
+                     line, Sec. 4.2.1); reparameterized surfaces take Gauss with a count of \
+                     points per span or the mid-point rule"
+                        .into(),
+                ));
+            }
+            surface_adaptive_rule(surfaces, tolerance)?.0
         }
         Integration::Midpoint(n) => TensorRule {
             u: midpoint_on_domain(n, (u0, u1))?,
@@ -939,6 +953,17 @@ impl ShapeFamily for SurfaceFamily {
         integration: Integration,
         reparams: &[Option<&SurfaceReparam>],
     ) -> Result<SurfaceRule, CovarianceError> {
+        if let (Integration::Adaptive { tolerance }, true) =
+            (integration, reparams.iter().all(Option::is_none))
+        {
+            integration.check()?;
+            let (quadrature, estimate) = surface_adaptive_rule(&self.surfaces, tolerance)?;
+            return Ok(SurfaceRule {
+                quadrature,
+                estimate: Some(estimate),
+                basis: None,
+            });
+        }
         let quadrature = self.tensor_rule(
             integration,
             reparams
@@ -948,8 +973,13 @@ impl ShapeFamily for SurfaceFamily {
         )?;
         Ok(SurfaceRule {
             quadrature,
+            estimate: None,
             basis: None,
         })
+    }
+
+    fn estimate(rule: &SurfaceRule) -> Option<QuadratureEstimate> {
+        rule.estimate
     }
 
     fn n_points(&self, rule: &SurfaceRule) -> usize {

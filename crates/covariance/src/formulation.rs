@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
 use crate::adaptive::QuadratureEstimate;
+use crate::adaptive_surface::{surface_adaptive_fits, surface_adaptive_rule};
 use crate::banded::SymmetricBand;
 use crate::error::CovarianceError;
 use crate::family::{
@@ -364,7 +365,16 @@ fn surface_coefficient_road(
     let dim = pop.dim();
     let (ku, kv) = (common[0].knots_u().clone(), common[0].knots_v().clone());
     let (nu, nv) = common[0].n_control();
-    let rule = surface_rule_of(pop.surfaces(), std::iter::empty(), integration)?;
+    let (rule, estimate) = match integration {
+        Integration::Adaptive { tolerance } => {
+            let (rule, estimate) = surface_adaptive_rule(pop.surfaces(), tolerance)?;
+            (rule, Some(estimate))
+        }
+        _ => (
+            surface_rule_of(pop.surfaces(), std::iter::empty(), integration)?,
+            None,
+        ),
+    };
     coefficient::check_surface_plan(
         (nu, nv),
         (ku.degree(), kv.degree()),
@@ -377,7 +387,7 @@ fn surface_coefficient_road(
     let weights = surface_rule_weights(&mean, &rule, weighting, size_of(&rows, dim))?;
     let m = coefficient::weighted_mass_surface(&ku, &kv, &rule, &weights);
     let features = coefficient::features(&rows, dim, &coefficient::factor(&m)?, par);
-    Ok((features, None))
+    Ok((features, estimate))
 }
 
 /// The features of the weighted Gram of the samples `S_i(R_i(u_g))` at the points of a
@@ -471,8 +481,10 @@ trait Roads {
     fn degrees(&self) -> (usize, usize);
     /// Analytic formulation I (eq. 20, 22; eq. 44 under reparameterization).
     fn analytic(&self, par: Par) -> Result<Features, CovarianceError>;
-    /// Whether the family has the error-controlled rule ([`Integration::Adaptive`]).
-    const ADAPTIVE: bool;
+    /// Whether the error-controlled rule ([`Integration::Adaptive`]) is offered for this
+    /// population: always for curves; for surfaces without reparameterizations whose cell
+    /// Gram fits ([`surface_adaptive_fits`]).
+    fn adaptive(&self) -> bool;
     /// The rule folded into a weighted mass matrix (shapes without reparameterization).
     fn coefficient_road(
         &self,
@@ -535,7 +547,7 @@ fn covariance<D: Roads>(
         options.points,
         pop.degrees(),
         options.tolerance,
-        D::ADAPTIVE,
+        pop.adaptive(),
     );
     let (features, points, quadrature) = match integration {
         None => {
@@ -572,7 +584,10 @@ fn covariance<D: Roads>(
 
 impl Roads for CurvePopulation {
     type Family = CurveFamily;
-    const ADAPTIVE: bool = true;
+
+    fn adaptive(&self) -> bool {
+        true
+    }
 
     fn is_reparameterized(&self) -> bool {
         CurvePopulation::is_reparameterized(self)
@@ -625,7 +640,13 @@ impl Roads for CurvePopulation {
 
 impl Roads for SurfacePopulation {
     type Family = SurfaceFamily;
-    const ADAPTIVE: bool = false;
+
+    fn adaptive(&self) -> bool {
+        let degrees = self.surfaces().iter().fold((1, 1), |(p, q), s| {
+            (p.max(s.degree().0), q.max(s.degree().1))
+        });
+        !SurfacePopulation::is_reparameterized(self) && surface_adaptive_fits(degrees, self.dim())
+    }
 
     fn is_reparameterized(&self) -> bool {
         SurfacePopulation::is_reparameterized(self)

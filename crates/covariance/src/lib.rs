@@ -53,6 +53,7 @@
 #![warn(missing_docs)]
 
 pub mod adaptive;
+pub mod adaptive_surface;
 pub mod align;
 pub mod analytic;
 pub mod banded;
