@@ -388,8 +388,8 @@ impl Context<'_> {
                 .collect();
             let mut sum = [Mat::<f64>::zeros(ns, ns), Mat::<f64>::zeros(ns, ns)];
             for part in parts {
-                for w in 0..2 {
-                    sum[w] += &part[w];
+                for (total, x) in sum.iter_mut().zip(&part) {
+                    *total += x;
                 }
             }
             return (

@@ -503,9 +503,10 @@ trait Roads {
 /// The [`Integration`] of a method with an optional count: Gauss by default with the
 /// exact count of Table 2 for formulation I while it is at most
 /// [`MAX_GAUSS_POINTS`], and otherwise (formulation II, or formulation I above 64 points)
-/// the error-controlled rule with `tolerance` where the family has it (`adaptive`: curves)
-/// or [`default_gauss_points_ii`] points; mid-point with [`DEFAULT_MIDPOINT_POINTS`]. A
-/// count fixes the rule. `None` for the analytic method.
+/// the error-controlled rule with `tolerance` where the population has it (`adaptive`:
+/// curves, surfaces without reparameterizations) or [`default_gauss_points_ii`] points;
+/// mid-point with [`DEFAULT_MIDPOINT_POINTS`]. A count fixes the rule. `None` for the
+/// analytic method.
 pub fn integration_of(
     formulation: Formulation,
     method: Method,

@@ -8,7 +8,7 @@
 //! | I | analytic | 20, 22 (summed over Bezier pieces), 44 under reparameterization |
 //! | I | Gauss | 10, exact with Table 2's counts (error-controlled where they are not exact, [`adaptive`]) |
 //! | I | mid-point | 26-27 |
-//! | II | Gauss | 12-14, error-controlled by default for curves ([`adaptive`]) |
+//! | II | Gauss | 12-14, error-controlled by default for curves ([`adaptive`]) and surfaces without reparameterizations ([`adaptive_surface`]) |
 //! | II | mid-point | 28-30 |
 //! | discrete (points) | plain / weighted | 7a, 26-27 / 28-30 |
 //!

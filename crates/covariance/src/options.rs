@@ -23,7 +23,8 @@ pub enum Method {
     /// for formulation I the exact count of the paper's Table 2 (`p + 1`, or `p d + 1`
     /// under a reparameterization of degree `d`) while it is at most 64, for formulation II
     /// (and formulation I above 64) the error-controlled rule of [`crate::adaptive`] for
-    /// curves and [`default_gauss_points_ii`] for surfaces.
+    /// curves and of [`crate::adaptive_surface`] for surfaces without reparameterizations,
+    /// [`default_gauss_points_ii`] for reparameterized surfaces.
     #[default]
     Gauss,
     /// The mid-point rule with `n` points on `[0, 1]` (per direction for surfaces), eq. 26
@@ -62,8 +63,9 @@ pub struct CovarianceOptions {
     /// ([`Method::default_for`]): analytic for formulation I, Gauss for formulation II.
     pub method: Option<Method>,
     /// Gauss points per span (Gauss) or points per direction (mid-point); `None` for the
-    /// default. A Gauss count fixes the rule; without one, curves use the error-controlled
-    /// rule ([`crate::adaptive`]) for formulation II and wherever Table 2's count is not
+    /// default. A Gauss count fixes the rule; without one, curves and surfaces without
+    /// reparameterizations use the error-controlled rule ([`crate::adaptive`],
+    /// [`crate::adaptive_surface`]) for formulation II and wherever Table 2's count is not
     /// exact.
     pub points: Option<usize>,
     /// The relative tolerance on the covariance of the error-controlled rule

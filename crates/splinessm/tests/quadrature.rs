@@ -226,3 +226,68 @@ fn counts_above_64_points_are_composite_not_refused() {
         "1 to 4096 points per span",
     );
 }
+
+#[test]
+fn surface_models_carry_the_estimate_of_their_error_controlled_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    splinessm(dir.path())
+        .args(["example", "plane-bump", "-o", "pb.json"])
+        .assert()
+        .success();
+    let (v, stderr) = json(
+        dir.path(),
+        &["covariance", "pb.json", "--formulation", "II", "--json"],
+    );
+    let e = v["quadrature_error_estimate"].as_f64().unwrap();
+    assert!(e > 0.0 && e <= 1e-10, "{v}");
+    assert_eq!(v["quadrature_tolerance"].as_f64(), Some(1e-10));
+    assert!(v["quadrature_pieces"].as_u64().unwrap() >= 81, "{v}");
+    assert_eq!(v["points"], Value::Null);
+    assert!(stderr.is_empty(), "{stderr}");
+    // --points fixes the rule: no estimate.
+    let (fixed, _) = json(
+        dir.path(),
+        &[
+            "covariance",
+            "pb.json",
+            "--formulation",
+            "II",
+            "--points",
+            "10",
+            "--json",
+        ],
+    );
+    assert_eq!(fixed["quadrature_error_estimate"], Value::Null);
+    assert_eq!(fixed["points"], 10);
+    // The model file and its summary.
+    let out = splinessm(dir.path())
+        .args(["model", "pb.json", "--formulation", "II", "-o", "m.json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert!(summary.contains("estimated relative error"), "{summary}");
+    let m: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("m.json")).unwrap()).unwrap();
+    let e = m["quadrature_error_estimate"].as_f64().unwrap();
+    assert!(e > 0.0 && e <= 1e-10, "{m}");
+    // A tolerance below rounding is a warning, on stderr and in the output.
+    let (v, stderr) = json(
+        dir.path(),
+        &[
+            "covariance",
+            "pb.json",
+            "--formulation",
+            "II",
+            "--json",
+            "--tolerance",
+            "1e-17",
+        ],
+    );
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 1, "{v}");
+    assert!(stderr.contains("not met"), "{stderr}");
+}

@@ -63,12 +63,14 @@ pub struct ComputeArgs {
     pub method: Option<MethodArg>,
     /// Gauss points per knot span (gauss) or points per direction (midpoint); counts
     /// above 64 are served as pieces of 64 points. Default: the exact count of Table 2 for
-    /// I (up to 64), and otherwise the error-controlled rule for curves (--tolerance),
-    /// 2(pd+1)+4 for surfaces; 100 for midpoint.
+    /// I (up to 64), and otherwise the error-controlled rule (--tolerance) for curves and
+    /// for surfaces without reparameterizations, 2(pd+1)+4 for reparameterized surfaces;
+    /// 100 for midpoint.
     #[arg(long, value_name = "N")]
     pub points: Option<usize>,
-    /// Relative tolerance on the covariance of the error-controlled Gauss rule (curves,
-    /// formulation II or formulation I beyond Table 2's 64 points, without --points).
+    /// Relative tolerance on the covariance of the error-controlled Gauss rule (curves and
+    /// surfaces without reparameterizations, formulation II or formulation I beyond Table
+    /// 2's 64 points, without --points).
     #[arg(long, value_name = "TOL", default_value = "1e-10")]
     pub tolerance: f64,
     /// Threads for the matrix products and sampling (default: all cores; at most 1024).
