@@ -235,10 +235,10 @@ impl Context<'_> {
                 let (aa, bb, ab) = (dot(tu, tu), dot(tv, tv), dot(tu, tv));
                 // As crate::weights::surface_jacobian, without its allocation.
                 let j = (aa * bb - ab * ab).max(0.0).sqrt();
-                for a in 0..m {
-                    let wa = w * phi[a];
-                    for b in 0..=a {
-                        let x = wa * phi[b];
+                for (a, &pa) in phi.iter().enumerate() {
+                    let wa = w * pa;
+                    for (b, &pb) in phi[..=a].iter().enumerate() {
+                        let x = wa * pb;
                         out.plain[a * m + b] += x;
                         out.jacobian[a * m + b] += x * j;
                     }
