@@ -210,10 +210,8 @@ fn a_mean_that_nearly_stops_is_integrated_to_the_tolerance() {
         assert!(min_j <= 1e-3 * (1.0 + 1e-9), "min |J| {min_j}");
         // |J| of the mean depends on u only: many pieces along u; along v the integrand is
         // a polynomial of degree 4. The reference and its own convergence.
-        let t = std::time::Instant::now();
         let fine = reference(&surfaces, Formulation::II, (256, 1), (24, 6));
         let finer = reference(&surfaces, Formulation::II, (512, 1), (24, 6));
-        eprintln!("references {:?}", t.elapsed());
         let m = faer::Mat::from_fn(5, 5, |i, j| finer[i][j]);
         assert!(
             relative(&m, &fine) < 1e-12,
@@ -221,10 +219,8 @@ fn a_mean_that_nearly_stops_is_integrated_to_the_tolerance() {
             relative(&m, &fine)
         );
 
-        let t = std::time::Instant::now();
         let cov =
             surface_covariance(&pop, &options(Formulation::II, None, DEFAULT_TOLERANCE)).unwrap();
-        eprintln!("adaptive {:?}", t.elapsed());
         let estimate = cov
             .quadrature
             .expect("formulation II of surfaces is error-controlled by default");
