@@ -114,6 +114,8 @@ impl LineBumpDesign {
                 self.top, self.first, self.travel, self.n_control
             )));
         }
+        // Sized before the starts are allocated.
+        crate::check_size(n_shapes, 2 * self.n_control, "shapes")?;
         let starts: Vec<f64> = (0..n_shapes)
             .map(|k| self.first as f64 + offset(k, n_shapes, self.travel))
             .collect();
