@@ -180,6 +180,14 @@ pub fn surface_metric(
     points: Option<usize>,
 ) -> Result<ModelMetric, CovarianceError> {
     let (p, q) = mean.degree();
+    // A model by the error-controlled rule (Gauss without a count) gets the metric of the
+    // fixed count of formulation II, `2 (p + 1) + 4` per span (docs/covariance.md: 1e-10 on
+    // the paper's surfaces): the metric weights the mean alone, and the error-controlled
+    // rule measures its error on a population.
+    let points = match (method, points) {
+        (Method::Gauss, None) => Some(crate::options::default_gauss_points_ii(p.max(q), 1)),
+        _ => points,
+    };
     let integration = integration(formulation, method, points, p.max(q))?;
     let rule = surface_rule_of(std::slice::from_ref(mean), std::iter::empty(), integration)?;
     let size = size_of(&[mean.control_flat()], mean.dim());
