@@ -42,14 +42,23 @@ pub(crate) fn array<'a>(
 
 /// `value` as an array of numbers.
 pub(crate) fn numbers(value: &Value, at: &str) -> Result<Vec<f64>, ShapeProblem> {
-    array(value, at, "an array of numbers")?
-        .iter()
-        .enumerate()
-        .map(|(i, x)| {
-            x.as_f64()
-                .ok_or_else(|| wrong(format!("{at}[{i}]"), "a number", x))
-        })
-        .collect()
+    numbers_at(value, || at.to_owned())
+}
+
+/// [`numbers`] with the place written only for an error (`at` of a point is built from its
+/// index, and there are many points).
+fn numbers_at(value: &Value, at: impl Fn() -> String) -> Result<Vec<f64>, ShapeProblem> {
+    let Some(entries) = value.as_array() else {
+        return Err(wrong(at(), "an array of numbers", value));
+    };
+    let mut out = Vec::with_capacity(entries.len());
+    for (i, x) in entries.iter().enumerate() {
+        match x.as_f64() {
+            Some(x) => out.push(x),
+            None => return Err(wrong(format!("{}[{i}]", at()), "a number", x)),
+        }
+    }
+    Ok(out)
 }
 
 /// `value` as an array of points, each an array of numbers (any lengths: the caller checks
@@ -59,7 +68,7 @@ pub(crate) fn points(value: &Value, at: &str) -> Result<Vec<Vec<f64>>, ShapeProb
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let point = numbers(p, &format!("{at}[{i}]"))?;
+            let point = numbers_at(p, || format!("{at}[{i}]"))?;
             match point.iter().position(|x| x.abs() > crate::MAX_COORDINATE) {
                 Some(c) => Err(ShapeProblem::TooLarge {
                     at: format!("{at}[{i}][{c}]"),

@@ -1,6 +1,7 @@
 //! Reading a population file: JSON text to a checked [`Population`].
 //!
-//! The document is parsed once into a `serde_json::Value`; each shape is then read from it
+//! The document is parsed once into a `serde_json::Value` (a key given twice in one object
+//! is noticed in the same pass, [`crate::duplicates`]); each shape is then read from it
 //! on its own, so that every error can name the shape (index and name) and the field. Knots
 //! on a range other than `[0, 1]` are mapped affinely onto `[0, 1]` ([`unit_knots`]).
 
@@ -77,8 +78,9 @@ pub fn read_population(path: impl AsRef<Path>) -> Result<Population, PopulationE
 /// ```
 pub fn parse_population(text: &str) -> Result<Population, PopulationError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let document: Value = serde_json::from_str(text).map_err(|e| locate::syntax_error(text, &e))?;
-    if let Some((path, key)) = duplicates::first_duplicate(text) {
+    let (document, duplicate) =
+        duplicates::parse(text).map_err(|e| locate::syntax_error(text, &e))?;
+    if let Some((path, key)) = duplicate {
         return Err(duplicate_key(&document, &path, key));
     }
     population_from_json(&document)
