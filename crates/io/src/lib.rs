@@ -50,6 +50,7 @@ mod locate;
 mod mesh;
 mod npy;
 mod npz;
+mod parallel;
 mod points;
 mod population;
 mod read;

@@ -18,6 +18,7 @@ use crate::duplicates::{self, Step};
 use crate::error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 use crate::json;
 use crate::locate;
+use crate::parallel;
 use crate::population::{
     unit_knots, CurveShape, DimensionCheck, PointShape, Population, SurfaceShape,
 };
@@ -62,6 +63,10 @@ pub fn read_population(path: impl AsRef<Path>) -> Result<Population, PopulationE
 
 /// Parses and checks a population file's text. A leading byte-order mark is skipped.
 ///
+/// A valid file of many shapes is read in parallel, shape by shape ([`crate::parallel`]);
+/// any other text, and every error, takes the road of one parse of the whole document,
+/// whose errors name the shape and the field. Both give the same population.
+///
 /// # Errors
 /// [`PopulationError::Syntax`] or [`PopulationError::NotFiniteNumber`] when the text is not
 /// JSON, and every error of [`population_from_json`].
@@ -78,6 +83,9 @@ pub fn read_population(path: impl AsRef<Path>) -> Result<Population, PopulationE
 /// ```
 pub fn parse_population(text: &str) -> Result<Population, PopulationError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if let Some(population) = parallel::population(text) {
+        return Ok(population);
+    }
     let (document, duplicate) =
         duplicates::parse(text).map_err(|e| locate::syntax_error(text, &e))?;
     if let Some((path, key)) = duplicate {
@@ -215,6 +223,33 @@ pub fn population_from_json(document: &Value) -> Result<Population, PopulationEr
         dims.check(fields.id, field, dim)?;
     }
     population.ok_or(PopulationError::Empty)
+}
+
+/// One entry of `"shapes"`, read on its own: its kind is its own.
+pub(crate) enum OneShape {
+    Curve(CurveShape),
+    Closed(ClosedShape),
+    Surface(SurfaceShape),
+    Points(PointShape),
+}
+
+/// Entry `index` of `"shapes"` read as [`population_from_json`] reads a shape of its own
+/// kind (the checks against the other shapes are the caller's).
+pub(crate) fn one_shape(index: usize, entry: &Value) -> Result<OneShape, PopulationError> {
+    let fields = Fields::open(index, entry)?;
+    Ok(match fields.kind()? {
+        ShapeKind::Curve => {
+            let is_closed = closed::is_closed(fields.optional("closed"))
+                .map_err(|p| fields.error("closed", p))?;
+            if is_closed {
+                OneShape::Closed(closed_curve(&fields)?)
+            } else {
+                OneShape::Curve(curve(&fields)?)
+            }
+        }
+        ShapeKind::Surface => OneShape::Surface(surface(&fields)?),
+        ShapeKind::Points => OneShape::Points(points(&fields)?),
+    })
 }
 
 /// The fields of one shape (or of its `"reparam"`), with the shape's id for errors.

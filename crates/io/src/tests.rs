@@ -711,6 +711,20 @@ fn shipped_data_sets_read() {
     assert_eq!(again, worms);
 }
 
+/// The 6376 worms (4.4 MB) are read in pieces in parallel, into the population that one
+/// parse of the whole document gives.
+#[test]
+fn the_worms_read_in_parallel_are_the_worms_read_whole() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/worms/worms-6376.bspline.json");
+    let text = std::fs::read_to_string(path).unwrap();
+    let fast = crate::parallel::population(&text).expect("a valid file takes the parallel road");
+    let whole = population_from_json(&serde_json::from_str(&text).unwrap()).unwrap();
+    assert_eq!(fast.len(), 6376);
+    assert_eq!(fast, whole);
+    assert_eq!(parse_population(&text).unwrap(), whole);
+}
+
 #[test]
 fn duplicate_keys_are_refused_naming_the_shape_and_the_key() {
     let good = curve("a").to_string();

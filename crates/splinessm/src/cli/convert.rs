@@ -79,6 +79,12 @@ pub struct ComputeArgs {
 }
 
 impl ComputeArgs {
+    /// Sets up the thread pool of `--threads` before the first parallel work (reading a
+    /// large population is); a count [`ComputeArgs::options`] refuses sets up nothing here.
+    pub fn pool(&self) {
+        let _ = set_threads(self.threads);
+    }
+
     /// The covariance options, after setting up the thread pool.
     pub fn options(&self, is_points: bool) -> Result<CovarianceOptions> {
         let formulation = match self.formulation {

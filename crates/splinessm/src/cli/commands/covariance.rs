@@ -79,6 +79,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(OutputArgs::to(p.clone(), args.output.force()).open()?),
         None => None,
     };
+    args.compute.pool();
     let pop = input::load_population(&args.population, &args.layout)?;
     if (json || npy.is_some() || format == Format::Npy) && pop.len() > MATRIX_UP_TO {
         bail!(

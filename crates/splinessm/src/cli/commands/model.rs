@@ -200,6 +200,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         Ok(())
     };
+    args.compute.pool();
     let (model, source) = if args.moments.is_empty() {
         let Some(path) = &args.population else {
             bail!("give a population file or --moments");
