@@ -303,8 +303,8 @@ fn norms(y: &Mat<f64>, moments: &[&Moments], ctx: &Context<'_>) -> (f64, f64) {
         };
         return (tr(&z(0)), tr(&z(1)));
     }
-    let norm = |zm: Mat<f64>| -> f64 {
-        if by_shapes <= by_coefficients {
+    if by_shapes <= by_coefficients {
+        let norm = |zm: Mat<f64>| -> f64 {
             let mut c = Mat::<f64>::zeros(ns, ns);
             matmul(
                 c.as_mut(),
@@ -315,27 +315,42 @@ fn norms(y: &Mat<f64>, moments: &[&Moments], ctx: &Context<'_>) -> (f64, f64) {
                 Par::rayon(0),
             );
             c.norm_l2()
-        } else {
-            // |Y B Y^T|_F^2 = tr(B K B K), K = Y^T Y; with P = Z^T Y = B K: tr(P P).
-            let mut p = Mat::<f64>::zeros(cols, cols);
-            matmul(
-                p.as_mut(),
-                Accum::Replace,
-                zm.transpose(),
-                y.as_ref(),
-                1.0,
-                Par::rayon(0),
-            );
-            let mut tr = 0.0;
-            for i in 0..cols {
-                for j in 0..cols {
-                    tr += p[(i, j)] * p[(j, i)];
-                }
+        };
+        return (norm(z(0)), norm(z(1)));
+    }
+    // |Y B Y^T|_F^2 = tr(B K B K) with the Gram K = Y^T Y of the coefficients, one product
+    // for both weightings; P = B K is block by block (B is block diagonal): tr(P P).
+    let mut gram = Mat::<f64>::zeros(cols, cols);
+    matmul(
+        gram.as_mut(),
+        Accum::Replace,
+        y.transpose(),
+        y.as_ref(),
+        1.0,
+        Par::rayon(0),
+    );
+    let norm = |which: usize| -> f64 {
+        let p = Mat::from_fn(cols, cols, |row, q| -> f64 {
+            let (s, r) = (row / k, row % k);
+            let (a, c) = (r / dim, r % dim);
+            let mm = if which == 0 {
+                &moments[s].plain
+            } else {
+                &moments[s].jacobian
+            };
+            (0..m)
+                .map(|b| mm[a * m + b] * gram[(s * k + b * dim + c, q)])
+                .sum()
+        });
+        let mut tr = 0.0;
+        for i in 0..cols {
+            for j in 0..cols {
+                tr += p[(i, j)] * p[(j, i)];
             }
-            tr.max(0.0).sqrt()
         }
+        tr.max(0.0).sqrt()
     };
-    (norm(z(0)), norm(z(1)))
+    (norm(0), norm(1))
 }
 
 /// The error-controlled rule on the spans between `breaks` for a population whose shapes

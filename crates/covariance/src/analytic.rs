@@ -8,7 +8,7 @@
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 use rayon::prelude::*;
-use splinessm_geometry::{common_basis_curves, common_basis_surfaces};
+use splinessm_geometry::common_basis_surfaces;
 use splinessm_stats::Features;
 
 use crate::error::CovarianceError;
@@ -27,7 +27,7 @@ pub(crate) fn centered(rows: &[&[f64]]) -> (Vec<f64>, Vec<Vec<f64>>) {
 /// [`CovarianceError::Size`] when the mass matrix of a high degree needs a dense factor
 /// beyond the library's limit.
 pub fn curve_features(pop: &CurvePopulation, par: Par) -> Result<Features, CovarianceError> {
-    let common = common_basis_curves(pop.curves())?;
+    let common = crate::formulation::on_common_basis(pop.curves())?;
     let l = mass_factor(common[0].knots())?;
     let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     Ok(crate::coefficient::features(&rows, pop.dim(), &l, par))

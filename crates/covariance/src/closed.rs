@@ -583,8 +583,8 @@ pub fn closed_model(
     let pop = ClosedPopulation::try_new(common, Vec::new())?;
     let cov = closed_covariance(&pop, &opts.covariance)?;
     let controls: Vec<&[f64]> = pop.curves().iter().map(ClosedCurve::control_flat).collect();
-    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
     let spectrum = cov.spectrum(opts.covariance.par)?;
+    let (mean, modes, scores) = modes_and_scores(&spectrum, &controls, opts)?;
     let to_curve = |c: Vec<f64>| {
         ClosedCurve::from_flat(knots.clone(), dim, c)
             .map_err(|e| CovarianceError::Unsupported(format!("closed curves: {e}")))

@@ -3,11 +3,13 @@
 //! populations). The sampled roads run on the engine of [`crate::family`]: the family's rule,
 //! samples and weights, then the weighted Gram of `splinessm-stats`.
 
+use std::borrow::Cow;
+
 use faer::{Mat, Par};
 use rayon::prelude::*;
 use splinessm_stats::{frobenius_norm, mean_of_shapes, Features, Spectrum, WeightedSamples};
 
-use crate::adaptive::QuadratureEstimate;
+use crate::adaptive::{adaptive_rule, QuadratureEstimate};
 use crate::adaptive_surface::{surface_adaptive_fits, surface_adaptive_rule};
 use crate::banded::SymmetricBand;
 use crate::error::CovarianceError;
@@ -24,8 +26,8 @@ use crate::weights::{grid_area_weights, polyline_weights, surface_jacobian_on_gr
 use crate::{analytic, coefficient};
 use splinessm_geometry::quadrature::MAX_GAUSS_POINTS;
 use splinessm_geometry::{
-    common_basis_curves, common_basis_surfaces, BSplineCurve, BSplineSurface, CurveReparam,
-    SurfaceReparam,
+    common_basis_curves, common_basis_surfaces, curves_share_basis, BSplineCurve, BSplineSurface,
+    CurveReparam, KnotVector, SurfaceReparam,
 };
 
 /// The covariance of a population in factored form, with what produced it.
@@ -336,22 +338,78 @@ fn curve_coefficient_road(
     weighting: Weighting,
     par: Par,
 ) -> Result<(Features, Option<QuadratureEstimate>), CovarianceError> {
-    let common = common_basis_curves(pop.curves())?;
+    let common = on_common_basis(pop.curves())?;
     let dim = pop.dim();
     let knots = common[0].knots().clone();
+    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let (rule, estimate) = match integration {
-        Integration::Adaptive { .. } => {
-            let rule = CurveFamily::new(pop.curves().to_vec())?.rule(integration, &[])?;
-            (rule.quadrature, rule.estimate)
+        Integration::Adaptive { tolerance } => {
+            // The rule of the curves' family (`CurveFamily::rule`), whose samples are here
+            // those of the curves on the common basis: no evaluator per curve is built.
+            // The breaks of the curves are those of the common basis, whose knots hold every
+            // knot value of every curve.
+            let breaks = curve_breaks_of(&common[..1], &[], knots.domain());
+            let degree = pop.curves().iter().map(BSplineCurve::degree).max();
+            let (rule, estimate) =
+                adaptive_rule(&breaks, degree.unwrap_or(1), dim, tolerance, |nodes| {
+                    Ok(samples_on_basis(&knots, &rows, dim, nodes))
+                })?;
+            (rule, Some(estimate))
         }
         _ => (curve_rule_of(pop.curves(), &[], integration)?, None),
     };
-    let rows: Vec<&[f64]> = common.iter().map(|c| c.control_flat()).collect();
     let mean = BSplineCurve::from_flat(knots.clone(), dim, mean_of_shapes(&rows))?;
     let weights = curve_rule_weights(&mean, &rule, weighting, size_of(&rows, dim))?;
     let m = coefficient::weighted_mass_curve(&knots, &rule.nodes, &weights);
     let features = coefficient::features(&rows, dim, &coefficient::factor(&m)?, par);
     Ok((features, estimate))
+}
+
+/// The curves on their common basis ([`common_basis_curves`]): the curves themselves,
+/// borrowed, when they are on one knot vector already.
+///
+/// # Errors
+/// As [`common_basis_curves`].
+pub(crate) fn on_common_basis(
+    curves: &[BSplineCurve],
+) -> Result<Cow<'_, [BSplineCurve]>, CovarianceError> {
+    Ok(if curves_share_basis(curves) {
+        Cow::Borrowed(curves)
+    } else {
+        Cow::Owned(common_basis_curves(curves)?)
+    })
+}
+
+/// The points at `nodes` of the curves of control points `rows` (`dim` numbers per point)
+/// on `knots`: per curve, `dim` numbers per node.
+fn samples_on_basis(
+    knots: &KnotVector,
+    rows: &[&[f64]],
+    dim: usize,
+    nodes: &[f64],
+) -> Vec<Vec<f64>> {
+    let (a, b) = knots.domain();
+    let basis: Vec<(usize, Vec<f64>)> = nodes
+        .iter()
+        .map(|&u| {
+            let (span, n) = knots.basis(u.clamp(a, b));
+            (span - knots.degree(), n)
+        })
+        .collect();
+    rows.par_iter()
+        .map(|row| {
+            let mut out = vec![0.0; nodes.len() * dim];
+            for (point, (first, n)) in out.chunks_exact_mut(dim).zip(&basis) {
+                for (k, &nk) in n.iter().enumerate() {
+                    let p = &row[(first + k) * dim..(first + k + 1) * dim];
+                    for (x, &pc) in point.iter_mut().zip(p) {
+                        *x += nk * pc;
+                    }
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 /// Features of surfaces on one basis by a tensor rule, in coefficient space.

@@ -10,9 +10,10 @@
 
 use splinessm_geometry::limits::MAX_COORDINATES;
 use splinessm_geometry::{
-    common_basis_curves, common_basis_surfaces, compose_curve, compose_surface, BSplineCurve,
-    BSplineSurface, ClosedCurve,
+    common_basis_curves, common_basis_surfaces, compose_curve, compose_surface, curves_share_basis,
+    BSplineCurve, BSplineSurface, ClosedCurve,
 };
+use splinessm_stats::Spectrum;
 
 use crate::align::{align, AlignOptions, Metric, Similarity};
 use crate::error::CovarianceError;
@@ -142,12 +143,10 @@ pub(crate) type ModesAndScores = (Vec<f64>, Vec<Vec<f64>>, Vec<Vec<f64>>);
 
 /// Modes `phi_m = Xc^T v_m / sqrt((nS - 1) lambda_m)` and scores from the covariance.
 pub(crate) fn modes_and_scores(
-    cov: &Covariance,
+    spectrum: &Spectrum,
     controls: &[&[f64]],
     opts: &ModelOptions,
 ) -> Result<ModesAndScores, CovarianceError> {
-    let par = opts.covariance.par;
-    let spectrum = cov.spectrum(par)?;
     let ns = controls.len();
     let width = controls[0].len();
     let mean = splinessm_stats::mean_of_shapes(controls);
@@ -412,7 +411,13 @@ pub fn curve_model(
     opts: &ModelOptions,
 ) -> Result<ShapeModel, CovarianceError> {
     let dim = pop.dim();
-    let mut common = common_basis_curves(&composed_curves(pop)?)?;
+    let composed = composed_curves(pop)?;
+    // Curves on one knot vector are their own common basis (no copy of them).
+    let mut common = if curves_share_basis(&composed) {
+        composed
+    } else {
+        common_basis_curves(&composed)?
+    };
     let knots = common[0].knots().clone();
     let mut align_iterations = None;
     if let Some(a) = &opts.align {
@@ -423,8 +428,8 @@ pub fn curve_model(
     let pop = CurvePopulation::try_new(common, vec![])?;
     let cov = curve_covariance(&pop, &opts.covariance)?;
     let controls: Vec<&[f64]> = pop.curves().iter().map(|c| c.control_flat()).collect();
-    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
     let spectrum = cov.spectrum(opts.covariance.par)?;
+    let (mean, modes, scores) = modes_and_scores(&spectrum, &controls, opts)?;
     let to_curve = |c: Vec<f64>| BSplineCurve::from_flat(knots.clone(), dim, c);
     Ok(ShapeModel {
         explained_variance: explained(&spectrum.eigenvalues),
@@ -461,8 +466,8 @@ pub fn surface_model(
     let pop = SurfacePopulation::try_new(common, vec![])?;
     let cov = surface_covariance(&pop, &opts.covariance)?;
     let controls: Vec<&[f64]> = pop.surfaces().iter().map(|c| c.control_flat()).collect();
-    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
     let spectrum = cov.spectrum(opts.covariance.par)?;
+    let (mean, modes, scores) = modes_and_scores(&spectrum, &controls, opts)?;
     let to_surface =
         |c: Vec<f64>| BSplineSurface::from_flat(ku.clone(), kv.clone(), dim, nu, nv, c);
     Ok(ShapeModel {
@@ -499,8 +504,8 @@ pub fn point_model(
     }
     let cov = point_covariance(&pop, opts.covariance.formulation)?;
     let controls: Vec<&[f64]> = pop.shapes().iter().map(Vec::as_slice).collect();
-    let (mean, modes, scores) = modes_and_scores(&cov, &controls, opts)?;
     let spectrum = cov.spectrum(opts.covariance.par)?;
+    let (mean, modes, scores) = modes_and_scores(&spectrum, &controls, opts)?;
     Ok(ShapeModel {
         explained_variance: explained(&spectrum.eigenvalues),
         eigenvalues: spectrum.eigenvalues,

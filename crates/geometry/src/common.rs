@@ -68,6 +68,11 @@ pub fn common_basis_curves(curves: &[BSplineCurve]) -> Result<Vec<BSplineCurve>,
             });
         }
     }
+    // Curves on one knot vector are their own common basis: what the elevation and the
+    // refinement below would return, copies of them, without the work.
+    if curves_share_basis(curves) {
+        return Ok(curves.to_vec());
+    }
     let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
     let elevated: Vec<BSplineCurve> = curves.iter().map(|c| c.elevate(p - c.degree())).collect();
     let target = union(&elevated.iter().map(BSplineCurve::knots).collect::<Vec<_>>());
@@ -75,6 +80,24 @@ pub fn common_basis_curves(curves: &[BSplineCurve]) -> Result<Vec<BSplineCurve>,
         .iter()
         .map(|c| c.refine(&missing(c.knots().knots(), &target)))
         .collect()
+}
+
+/// Whether the curves are on one knot vector (one degree and the same knots): then they are
+/// their own common basis, and [`common_basis_curves`] returns copies of them.
+///
+/// ```
+/// use splinessm_geometry::{common_basis_curves, curves_share_basis, BSplineCurve, KnotVector};
+/// let line = |k: KnotVector| BSplineCurve::try_new(k, &[vec![0.0], vec![1.0]]).unwrap();
+/// let (a, b) = (line(KnotVector::uniform(1, 2).unwrap()), line(KnotVector::uniform(1, 2).unwrap()));
+/// assert!(curves_share_basis(&[a.clone(), b.clone()]));
+/// assert_eq!(common_basis_curves(&[a.clone(), b.clone()]).unwrap(), vec![a.clone(), b]);
+/// let quad = BSplineCurve::try_new(KnotVector::uniform(2, 3).unwrap(), &[vec![0.0], vec![1.0], vec![2.0]]).unwrap();
+/// assert!(!curves_share_basis(&[a, quad]));
+/// ```
+pub fn curves_share_basis(curves: &[BSplineCurve]) -> bool {
+    curves
+        .first()
+        .is_none_or(|first| curves.iter().all(|c| c.knots() == first.knots()))
 }
 
 /// Writes every surface in one basis (per direction, as [`common_basis_curves`]).
@@ -98,6 +121,13 @@ pub fn common_basis_surfaces(
                 });
             }
         }
+    }
+    // As for curves: surfaces on one pair of knot vectors are their own common basis.
+    if surfaces
+        .iter()
+        .all(|s| s.knots_u() == first.knots_u() && s.knots_v() == first.knots_v())
+    {
+        return Ok(surfaces.to_vec());
     }
     let p = surfaces.iter().map(|s| s.degree().0).max().unwrap_or(1);
     let q = surfaces.iter().map(|s| s.degree().1).max().unwrap_or(1);

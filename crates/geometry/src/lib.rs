@@ -40,7 +40,7 @@ mod reparam;
 mod surface;
 
 pub use bezier::{BezierCurve, BezierSurface};
-pub use common::{common_basis_curves, common_basis_surfaces};
+pub use common::{common_basis_curves, common_basis_surfaces, curves_share_basis};
 pub use compose::{compose_curve, compose_surface, composed_breaks, union_breaks, ComposeError};
 pub use curve::BSplineCurve;
 pub use error::{GeometryError, KnotError};
