@@ -63,6 +63,7 @@ mod model;
 mod moments;
 mod optimize;
 mod population;
+mod pretty;
 pub mod progress;
 mod projection;
 pub mod studies;

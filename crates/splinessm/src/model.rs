@@ -339,6 +339,11 @@ impl ShapeModel {
     /// # Errors
     /// [`Error::Population`] should a shape not be writable (not for a fitted model).
     pub fn to_json(&self) -> Result<Value> {
+        self.file_json(self.scores.clone())
+    }
+
+    /// The model file's JSON with `scores` in place of the model's.
+    fn file_json(&self, scores: Vec<Vec<f64>>) -> Result<Value> {
         let shape_json = |pop: &Population| -> Result<Vec<Value>> {
             let text = splinessm_io::write_population(pop)?;
             let mut v: Value = serde_json::from_str(&text)?;
@@ -359,7 +364,7 @@ impl ShapeModel {
             explained_variance: self.explained_variance.clone(),
             mean: mean.unwrap_or(Value::Null),
             modes,
-            scores: self.scores.clone(),
+            scores,
             synthesis: SYNTHESIS.into(),
         };
         Ok(serde_json::to_value(file)?)
@@ -546,8 +551,14 @@ impl ShapeModel {
     /// # Errors
     /// [`Error::Io`] or [`Error::Json`] when writing fails.
     pub fn write_to(&self, mut out: impl Write) -> Result<()> {
-        serde_json::to_writer_pretty(&mut out, &self.to_json()?)?;
-        writeln!(out)?;
+        // The JSON of `to_json`, written with the scores (most of the file) taken from the
+        // model as they are, not copied into a JSON value first.
+        let file = self.file_json(Vec::new())?;
+        let Value::Object(entries) = &file else {
+            unreachable!("the model file is an object");
+        };
+        let scores = &self.scores;
+        crate::pretty::write(&mut out, &WithScores { entries, scores }, b"\n")?;
         Ok(())
     }
 
@@ -606,6 +617,30 @@ struct ModelFile {
     synthesis: String,
 }
 
+/// The entries of a model file's JSON in their order, `"scores"` written from `scores`.
+struct WithScores<'a> {
+    entries: &'a serde_json::Map<String, Value>,
+    scores: &'a [Vec<f64>],
+}
+
+impl Serialize for WithScores<'_> {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.entries.len()))?;
+        for (key, value) in self.entries {
+            if key == "scores" {
+                map.serialize_entry(key, self.scores)?;
+            } else {
+                map.serialize_entry(key, value)?;
+            }
+        }
+        map.end()
+    }
+}
+
 /// One population of the shapes of several one-shape populations of one kind.
 pub(crate) fn merge(parts: Vec<Population>) -> Population {
     let mut it = parts.into_iter();
@@ -622,4 +657,20 @@ pub(crate) fn merge(parts: Vec<Population>) -> Population {
         }
     }
     first
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_model_file_is_the_pretty_json_of_to_json() {
+        let pop = crate::example("line-bump", None).unwrap();
+        let model = ShapeModel::fit(&pop, &ModelOptions::default()).unwrap();
+        assert!(!model.scores.is_empty());
+        let mut written = Vec::new();
+        model.write_to(&mut written).unwrap();
+        let expected = serde_json::to_string_pretty(&model.to_json().unwrap()).unwrap() + "\n";
+        assert_eq!(String::from_utf8(written).unwrap(), expected);
+    }
 }
