@@ -834,10 +834,11 @@ fn optimize(
     let defaults = OptimizeOptions::default();
     let search = match search {
         "local" => splinessm::Search::Local,
+        "elastic" => splinessm::Search::Elastic,
         "global" => splinessm::Search::Global { restarts },
         s => {
             return Err(PyValueError::new_err(format!(
-                "search {s:?}: expected \"local\" or \"global\""
+                "search {s:?}: expected \"elastic\", \"local\" or \"global\""
             )))
         }
     };

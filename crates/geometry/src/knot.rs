@@ -167,6 +167,30 @@ impl KnotVector {
         self.knots.len() - self.degree - 1
     }
 
+    /// The Greville abscissae `xi_i = (u_{i+1} + ... + u_{i+p}) / p`, one per basis function:
+    /// the coefficients of the identity (`sum_i xi_i N_{i,p}(u) = u`), and the points where
+    /// Schoenberg's variation-diminishing spline samples a function. For degree 0, the
+    /// midpoints of the spans.
+    ///
+    /// ```
+    /// use splinessm_geometry::KnotVector;
+    /// let k = KnotVector::uniform(2, 4).unwrap(); // 0 0 0 0.5 1 1 1
+    /// assert_eq!(k.greville(), vec![0.0, 0.25, 0.75, 1.0]);
+    /// ```
+    pub fn greville(&self) -> Vec<f64> {
+        let p = self.degree;
+        let k = &self.knots;
+        (0..self.n_basis())
+            .map(|i| {
+                if p == 0 {
+                    0.5 * (k[i] + k[i + 1])
+                } else {
+                    k[i + 1..=i + p].iter().sum::<f64>() / p as f64
+                }
+            })
+            .collect()
+    }
+
     /// The parameter domain `[u_p, u_{n+1}]`, which is `[u_0, u_last]` for clamped knots.
     pub fn domain(&self) -> (f64, f64) {
         (self.knots[0], self.knots[self.knots.len() - 1])

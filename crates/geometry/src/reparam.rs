@@ -138,10 +138,7 @@ impl CurveReparam {
             direction: "",
             source,
         })?;
-        let k = knots.knots();
-        let coefficients = (0..n)
-            .map(|i| k[i + 1..=i + degree].iter().sum::<f64>() / degree as f64)
-            .collect();
+        let coefficients = knots.greville();
         Self::try_new(knots, coefficients)
     }
 

@@ -19,7 +19,7 @@ use crate::curve_objective::{CurveObjective, Evaluation, Integration};
 use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
 use crate::param::{CurveParam, SurfaceParam};
-use crate::search::{global_curves, Search};
+use crate::search::{elastic_curves, global_curves, Search};
 use crate::surface_objective::SurfaceObjective;
 use splinessm_stats::mean_of_shapes;
 
@@ -41,7 +41,8 @@ pub struct CurveOptions {
     pub stopping: Stopping,
     /// L-BFGS memory.
     pub memory: usize,
-    /// One run or the global search of several starts ([`Search`]; open curves only).
+    /// One run (the default of this engine) or a search of several starts ([`Search`]; open
+    /// curves only).
     pub search: Search,
 }
 
@@ -77,7 +78,8 @@ pub struct Optimization<R> {
     pub lambda_cut: f64,
     /// Wall time in seconds.
     pub seconds: f64,
-    /// The start that won a global search ([`Search::Global`]); `None` for one run.
+    /// The start that won a search of several starts ([`Search::Elastic`],
+    /// [`Search::Global`]); `None` for one run.
     pub start: Option<String>,
 }
 
@@ -436,15 +438,18 @@ pub fn optimize_curves_from(
 ) -> Result<CurveOptimization, OptimizeError> {
     let start = Instant::now();
     check_shape_count(curves.len())?;
-    if let Search::Global { restarts } = options.search {
+    if options.search != Search::Local {
         if start_reparams.iter().any(Option::is_some) {
             return Err(OptimizeError::Options(
-                "the global search starts from the identity and its own starts; a warm start \
-                 continues one run (choose the local search)"
+                "a search of several starts starts from the identity and its own starts; a \
+                 warm start continues one run (choose the local search)"
                     .into(),
             ));
         }
-        return global_curves(curves, options, restarts, progress);
+        return match options.search {
+            Search::Global { restarts } => global_curves(curves, options, restarts, progress),
+            _ => elastic_curves(curves, options, progress),
+        };
     }
     if options.reparam_coefficients < options.reparam_degree.saturating_add(1)
         || options.reparam_degree == 0

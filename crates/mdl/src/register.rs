@@ -1,5 +1,6 @@
-//! Elastic starts for the correspondence of open curves: every shape is registered to the
-//! first one by dynamic programming, and the warp is written on the optimizer's
+//! Elastic starts for the correspondence of open curves: every shape is registered onto a
+//! reference shape of the population by dynamic programming, the warps are composed so
+//! that the first shape keeps its parameterization, and written on the optimizer's
 //! reparameterization knots.
 //!
 //! The description length (eq. 47a) has many local minima when features lie far apart along
@@ -7,40 +8,56 @@
 //! optimizer started at the identity stops in the nearest. An elastic registration finds
 //! the globally best warp of one curve onto another for a cost that matches features
 //! wherever they lie, and the optimizer can start from it
-//! ([`crate::optimize_curves_from`]). It is not the optimizer's default: on the far-apart
-//! line-bump family (`splinessm_paper::LineBumpFamily`, the study in
-//! `docs/optimization.md`) it lowers the description length reached on some members and
-//! raises it on others, and costs about 0.1 s per shape of the IMM hands.
+//! ([`crate::optimize_curves_from`]), as the global search does ([`crate::search`]).
 //!
 //! # The registration
 //!
-//! Two costs ([`ElasticCost`]) of a warp `gamma` of shape `i` onto the first:
+//! Two costs ([`ElasticCost`]) of a warp `gamma` of shape `i` onto the reference `r`:
 //!
 //! - the square-root velocity functions `q(t) = S'(t) / sqrt(|S'(t)|)` (Srivastava et al.,
 //!   *Shape analysis of elastic curves in Euclidean spaces*, IEEE TPAMI 2011; the road of
-//!   fdasrsf): `int |q_0(u) - q_i(gamma(u)) sqrt(gamma'(u))|^2 du`;
+//!   fdasrsf): `int |q_r(u) - q_i(gamma(u)) sqrt(gamma'(u))|^2 du`;
 //! - the unit tangents `T = S' / |S'|` against the arc length of both shapes:
-//!   `int |T_0(u) - T_i(gamma(u))|^2 (|S_0'(u)| + |S_i'(gamma(u))| gamma'(u)) du`.
+//!   `int |T_r(u) - T_i(gamma(u))|^2 (|S_r'(u)| + |S_i'(gamma(u))| gamma'(u)) du`.
 //!
 //! Either is minimized over increasing piecewise-linear `gamma` with `gamma(0) = 0`,
 //! `gamma(1) = 1` and vertices on a [`GRID`] x [`GRID`] grid of the domain, by dynamic
 //! programming. A piece steps by `(da, db)` grid cells, `da, db` coprime in `1..=MAX_STEP`,
-//! or one cell in one direction and up to [`MAX_STEEP`] in the other. Each piece's cost is
-//! the mid-point sum at `2 max(da, db)` points, with the functions interpolated linearly
-//! from tables at `TABLE_PER_CELL` points per grid cell.
+//! or one cell in one direction and up to [`MAX_STEEP`] in the other (on the coarse grid
+//! of the reference's choice, 3 and 8). Each piece's cost is the mid-point sum at
+//! `2 max(da, db)` points, with the functions interpolated linearly from tables at
+//! `TABLE_PER_CELL` points per grid cell. The grid is coarse for a registration (32 cells
+//! against fdasrsf's hundreds): the start only has to put each feature in the right valley
+//! of the description length, which the optimizer then descends; on the far-apart
+//! line-bump family, 64 cells brought as many members within 1 % of the best found, at
+//! eight times the cost.
+//!
+//! # The reference
+//!
+//! The reference is the medoid of the population for the same cost: the shape whose
+//! registrations onto it cost least in all, on a coarse grid ([`COARSE_GRID`] cells; at
+//! most [`REFERENCE_CANDIDATES`] evenly spaced shapes are tried). A shape whose feature is
+//! cut by an end of the curve (a bump that starts at the first point) registers badly onto
+//! a shape whose feature is cut by the other end, and well onto one whose feature lies
+//! inside: registering everything onto the first shape fails where that one is such a
+//! shape.
+//!
+//! With `gamma_i` the warp of shape `i` onto the reference (`u` of the reference to the
+//! parameter of shape `i`), the start is `R_i = gamma_i o gamma_0^{-1}`: the identity for
+//! the first shape, and for the others the correspondence the reference induces.
 //!
 //! # On the optimizer's knots
 //!
-//! The warp is written as the reparameterization whose coefficients are its values at the
-//! Greville abscissae of the optimizer's knots, `b_k = gamma(xi_k)` (Schoenberg's
-//! variation-diminishing spline): increasing because `gamma` is, with `b_0 = 0` and
-//! `b_n = 1`, and within `O(h^2)` of `gamma` where it is smooth.
+//! `R_i` is written as the reparameterization whose coefficients are its values at the
+//! Greville abscissae of the optimizer's knots, `b_k = R_i(xi_k)` (Schoenberg's
+//! variation-diminishing spline): increasing because `R_i` is, with `b_0 = 0` and
+//! `b_n = 1`, and within `O(h^2)` of `R_i` where it is smooth.
 
 use rayon::prelude::*;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector, ReparamError};
 
 /// Grid cells per direction of the registration.
-pub const GRID: usize = 64;
+pub const GRID: usize = 32;
 
 /// The largest step in both directions of one piece of the warp, in grid cells.
 pub const MAX_STEP: usize = 6;
@@ -48,7 +65,42 @@ pub const MAX_STEP: usize = 6;
 /// The largest step in one direction of a piece that steps one cell in the other (slopes
 /// from `1 / MAX_STEEP` to `MAX_STEEP`): a feature at the start of one shape and near the
 /// end of another needs a steep warp.
-pub const MAX_STEEP: usize = 32;
+pub const MAX_STEEP: usize = 16;
+
+/// Grid cells per direction when the reference is chosen.
+pub const COARSE_GRID: usize = 16;
+
+/// The most shapes tried as the reference (evenly spaced through the population).
+pub const REFERENCE_CANDIDATES: usize = 8;
+
+/// The grid of one registration: cells per direction and the pieces' largest steps.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    cells: usize,
+    max_step: usize,
+    max_steep: usize,
+}
+
+impl Grid {
+    /// Points of the function tables.
+    fn table_points(self) -> usize {
+        self.cells * TABLE_PER_CELL
+    }
+}
+
+/// The registration's grid.
+const FINE: Grid = Grid {
+    cells: GRID,
+    max_step: MAX_STEP,
+    max_steep: MAX_STEEP,
+};
+
+/// The grid of the reference's choice.
+const COARSE: Grid = Grid {
+    cells: COARSE_GRID,
+    max_step: 3,
+    max_steep: 8,
+};
 
 /// What the registration compares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -112,8 +164,9 @@ fn lookup(table: &[f64], dim: usize, n: usize, t: f64, out: &mut [f64]) {
     }
 }
 
-/// The steps `(da, db)` of the warp's pieces: coprime pairs in `1..=MAX_STEP`.
-fn steps() -> Vec<(usize, usize)> {
+/// The steps `(da, db)` of the warp's pieces: coprime pairs in `1..=max_step`, then one
+/// cell against up to `max_steep`.
+fn steps(grid: Grid) -> Vec<(usize, usize)> {
     fn gcd(a: usize, b: usize) -> usize {
         if b == 0 {
             a
@@ -122,14 +175,14 @@ fn steps() -> Vec<(usize, usize)> {
         }
     }
     let mut out = Vec::new();
-    for da in 1..=MAX_STEP {
-        for db in 1..=MAX_STEP {
+    for da in 1..=grid.max_step {
+        for db in 1..=grid.max_step {
             if gcd(da, db) == 1 {
                 out.push((da, db));
             }
         }
     }
-    for k in MAX_STEP + 1..=MAX_STEEP {
+    for k in grid.max_step + 1..=grid.max_steep {
         out.push((1, k));
         out.push((k, 1));
     }
@@ -138,18 +191,25 @@ fn steps() -> Vec<(usize, usize)> {
 
 /// The vertices `(u, gamma(u))` of the piecewise-linear warp, from `(0, 0)` to `(1, 1)`,
 /// that registers the shape with `q` table `moving` onto the reference with table
-/// `reference` (both of `n + 1` points, `n = GRID TABLE_PER_CELL`).
-fn warp(reference: &[f64], moving: &[f64], dim: usize, tangent: bool) -> Vec<(f64, f64)> {
-    let n = GRID * TABLE_PER_CELL;
-    let h = 1.0 / GRID as f64;
-    let steps = steps();
-    let side = GRID + 1;
+/// `reference` (both of `grid.table_points() + 1` points), and its cost.
+fn warp(
+    reference: &[f64],
+    moving: &[f64],
+    dim: usize,
+    tangent: bool,
+    grid: Grid,
+) -> (Vec<(f64, f64)>, f64) {
+    let cells = grid.cells;
+    let n = grid.table_points();
+    let h = 1.0 / cells as f64;
+    let steps = steps(grid);
+    let side = cells + 1;
     let mut cost = vec![f64::INFINITY; side * side];
     let mut from = vec![usize::MAX; side * side];
     cost[0] = 0.0;
     let (mut q0, mut qi) = (vec![0.0; dim], vec![0.0; dim]);
-    for a in 1..=GRID {
-        for b in 1..=GRID {
+    for a in 1..=cells {
+        for b in 1..=cells {
             let mut best = (f64::INFINITY, usize::MAX);
             for &(da, db) in &steps {
                 if da > a || db > b {
@@ -195,13 +255,14 @@ fn warp(reference: &[f64], moving: &[f64], dim: usize, tangent: bool) -> Vec<(f6
         }
     }
     let mut path = vec![(1.0, 1.0)];
-    let mut at = GRID * side + GRID;
+    let mut at = cells * side + cells;
+    let total = cost[at];
     while at != 0 {
         at = from[at];
         path.push(((at / side) as f64 * h, (at % side) as f64 * h));
     }
     path.reverse();
-    path
+    (path, total)
 }
 
 /// The piecewise-linear function through `path` (increasing in both coordinates) at `u`.
@@ -211,9 +272,61 @@ fn eval_path(path: &[(f64, f64)], u: f64) -> f64 {
     t0 + (t1 - t0) * (u - u0) / (u1 - u0)
 }
 
-/// The elastic start of every shape on the reparameterization `knots`: the identity for
-/// the first shape, and for each other one the warp that registers it onto the first (see
-/// the module's documentation), shapes in parallel.
+/// The table of `curve` for `cost` at `n + 1` points, and the number of values per point.
+fn table(curve: &BSplineCurve, cost: ElasticCost, n: usize) -> (Vec<f64>, usize) {
+    match cost {
+        ElasticCost::SquareRootVelocity => (srvf_table(curve, n), curve.dim()),
+        ElasticCost::Tangent => (tangent_table(curve, n), curve.dim() + 1),
+    }
+}
+
+/// The reference of the registrations for `cost`: among at most [`REFERENCE_CANDIDATES`]
+/// evenly spaced shapes, the one whose registrations of all the others onto it cost least
+/// in all, on the coarse grid (the first of equal ones; 0 for fewer than three shapes).
+///
+/// ```
+/// use splinessm_mdl::register::{reference_shape, ElasticCost};
+/// // Bumps that start at the first point, in the middle, and run into the last point.
+/// let curves = splinessm_paper::LineBumpDesign::PAPER.build_at(&[1.0, 4.5, 8.0]).unwrap();
+/// assert_eq!(reference_shape(&curves, ElasticCost::SquareRootVelocity), 1);
+/// ```
+pub fn reference_shape(curves: &[BSplineCurve], cost: ElasticCost) -> usize {
+    let ns = curves.len();
+    if ns < 3 {
+        return 0;
+    }
+    let n = COARSE.table_points();
+    let tables: Vec<(Vec<f64>, usize)> = curves.par_iter().map(|c| table(c, cost, n)).collect();
+    let tangent = cost == ElasticCost::Tangent;
+    let candidates: Vec<usize> = if ns <= REFERENCE_CANDIDATES {
+        (0..ns).collect()
+    } else {
+        (0..REFERENCE_CANDIDATES)
+            .map(|k| k * ns / REFERENCE_CANDIDATES)
+            .collect()
+    };
+    let pairs: Vec<(usize, usize)> = candidates
+        .iter()
+        .flat_map(|&r| (0..ns).filter(move |&i| i != r).map(move |i| (r, i)))
+        .collect();
+    let costs: Vec<f64> = pairs
+        .par_iter()
+        .map(|&(r, i)| warp(&tables[r].0, &tables[i].0, tables[r].1, tangent, COARSE).1)
+        .collect();
+    let mut totals = vec![0.0; ns];
+    for (&(r, _), c) in pairs.iter().zip(&costs) {
+        totals[r] += c;
+    }
+    candidates
+        .into_iter()
+        .min_by(|&a, &b| totals[a].total_cmp(&totals[b]))
+        .unwrap_or(0)
+}
+
+/// The elastic start of every shape on the reparameterization `knots`, through the
+/// reference shape [`reference_shape`]: `R_i = gamma_i o gamma_0^{-1}`, with `gamma_i` the
+/// warp that registers shape `i` onto the reference (see the module's documentation);
+/// the identity for the first shape. Registrations run in parallel.
 ///
 /// ```
 /// use splinessm_geometry::KnotVector;
@@ -233,34 +346,54 @@ pub fn elastic_start(
     knots: &KnotVector,
     cost: ElasticCost,
 ) -> Result<Vec<CurveReparam>, ReparamError> {
-    let n = GRID * TABLE_PER_CELL;
-    let Some(first) = curves.first() else {
+    let reference = reference_shape(curves, cost);
+    elastic_start_onto(curves, knots, cost, reference)
+}
+
+/// [`elastic_start`] through the given reference shape (`reference < curves.len()`).
+///
+/// # Errors
+/// As [`elastic_start`].
+pub fn elastic_start_onto(
+    curves: &[BSplineCurve],
+    knots: &KnotVector,
+    cost: ElasticCost,
+    reference: usize,
+) -> Result<Vec<CurveReparam>, ReparamError> {
+    if curves.is_empty() {
         return Ok(Vec::new());
-    };
+    }
+    let n = FINE.table_points();
     let tangent = cost == ElasticCost::Tangent;
-    let table = |c: &BSplineCurve| {
-        if tangent {
-            tangent_table(c, n)
-        } else {
-            srvf_table(c, n)
-        }
-    };
-    let dim = first.dim() + usize::from(tangent);
-    let reference = table(first);
-    let d = knots.degree();
-    let k = knots.knots();
-    let greville: Vec<f64> = (0..knots.n_basis())
-        .map(|j| k[j + 1..j + 1 + d].iter().sum::<f64>() / d as f64)
-        .collect();
-    curves
+    let (target, dim) = table(&curves[reference], cost, n);
+    // gamma_i as paths (u of the reference, parameter of shape i).
+    let paths: Vec<Vec<(f64, f64)>> = curves
         .par_iter()
         .enumerate()
         .map(|(i, c)| {
-            if i == 0 {
-                return CurveReparam::identity(d, knots.n_basis());
+            if i == reference {
+                vec![(0.0, 0.0), (1.0, 1.0)]
+            } else {
+                warp(&target, &table(c, cost, n).0, dim, tangent, FINE).0
             }
-            let path = warp(&reference, &table(c), dim, tangent);
-            let mut b: Vec<f64> = greville.iter().map(|&g| eval_path(&path, g)).collect();
+        })
+        .collect();
+    let d = knots.degree();
+    let identity = CurveReparam::identity(d, knots.n_basis())?;
+    let greville = knots.greville();
+    // gamma_0^{-1}: the first shape's path with its coordinates swapped.
+    let inverse: Vec<(f64, f64)> = paths[0].iter().map(|&(u, t)| (t, u)).collect();
+    paths
+        .iter()
+        .enumerate()
+        .map(|(i, path)| {
+            if i == 0 {
+                return Ok(identity.clone());
+            }
+            let mut b: Vec<f64> = greville
+                .iter()
+                .map(|&g| eval_path(path, eval_path(&inverse, g)))
+                .collect();
             b[0] = 0.0;
             *b.last_mut().expect("coefficients") = 1.0;
             CurveReparam::try_new(knots.clone(), b)
@@ -288,7 +421,7 @@ mod tests {
 
     #[test]
     fn paths_run_corner_to_corner_increase_and_match_bumps() {
-        let n = GRID * TABLE_PER_CELL;
+        let n = FINE.table_points();
         let paths = |starts: &[f64]| {
             let curves = splinessm_paper::LineBumpDesign::PAPER
                 .build_at(starts)
@@ -299,13 +432,17 @@ mod tests {
                     &srvf_table(&curves[1], n),
                     2,
                     false,
-                ),
+                    FINE,
+                )
+                .0,
                 warp(
                     &tangent_table(&curves[0], n),
                     &tangent_table(&curves[1], n),
                     3,
                     true,
-                ),
+                    FINE,
+                )
+                .0,
             ]
         };
         for starts in [[1.0, 8.0], [2.0, 6.0]] {

@@ -1,24 +1,31 @@
-//! The global search of the correspondence of open curves: several starts, each optimized
-//! to convergence, and the lowest description length kept.
+//! Searches of the correspondence of open curves from several starts, each optimized to
+//! convergence, the lowest description length kept.
 //!
 //! The description length (eq. 47a) of curves whose features lie far apart along the
-//! parameter has many local minima, and one L-BFGS run from the identity stops in the
-//! nearest ([`Search::Local`], the default). [`Search::Global`] runs, in parallel:
+//! parameter has many local minima, and one L-BFGS run from the identity
+//! ([`Search::Local`]) stops in the nearest. An elastic registration of the shapes onto
+//! their medoid ([`crate::register`]) puts matching features side by side wherever they
+//! lie, and a run from there finds the valley the identity's run misses.
 //!
-//! - from the identity, from the two elastic registrations onto the first shape
-//!   ([`crate::register`], by square-root velocity and by tangent), and from `restarts`
-//!   seeded random warps (log-increments of spread [`RESTART_SPREAD`]);
-//! - each at `lambda_cut`, and after a continuation from `100 lambda_cut` (one run at the
-//!   larger value, then one at `lambda_cut` from its end);
+//! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
+//!   square-root velocity, both at `lambda_cut`: twice the work of one run, the wall time
+//!   of about one on two cores.
+//! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
+//!   (square-root velocity and tangent) and from `restarts` seeded random warps
+//!   (log-increments of spread [`RESTART_SPREAD`]), each at `lambda_cut` and after a
+//!   continuation from `100 lambda_cut` (one run at the larger value, then one at
+//!   `lambda_cut` from its end): about ten times the work of one run.
 //!
-//! and keeps the run of lowest description length at `lambda_cut` (the first of equal
+//! Both keep the run of lowest description length at `lambda_cut` (the first of equal
 //! ones). Every run has the options' stopping rules. The outcome's `initial` is the
 //! objective at the identity, its history that of the winning run's last stage, and
 //! [`crate::Optimization::start`] names the winning start.
 //!
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
-//! `docs/optimization.md`) this lowers the description length reached on most members, at
-//! about ten times the work of one run.
+//! `docs/optimization.md`) either lowers the description length reached on most members.
+
+use std::panic::{self, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -27,7 +34,7 @@ use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
 use crate::lbfgs::{Record, Stopping};
 use crate::optimize::{optimize_curves_from, CurveOptimization, CurveOptions, OptimizeError};
-use crate::register::{elastic_start, ElasticCost};
+use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
 
 /// How the optimizer searches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -35,6 +42,10 @@ pub enum Search {
     /// One L-BFGS run from the start (the identity or a warm start).
     #[default]
     Local,
+    /// Two runs, from the identity and from the elastic registration by square-root
+    /// velocity onto the medoid, the lower description length kept (open curves from the
+    /// identity; see [`crate::search`]).
+    Elastic,
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
     Global {
@@ -48,6 +59,10 @@ pub const RESTART_SPREAD: f64 = 0.6;
 
 /// The factor of the continuation's first `lambda_cut` in [`Search::Global`].
 pub const CONTINUATION_FACTOR: f64 = 100.0;
+
+/// The unwinding payload that stops the elastic run of [`Search::Elastic`] when the
+/// identity's run was interrupted.
+struct Cancelled;
 
 /// The seed of the random starts.
 const SEED: u64 = 0x5eed;
@@ -97,6 +112,125 @@ fn run_schedule(
     optimize_curves_from(curves.to_vec(), &from, &at(lambda_cut), &mut |_| {})
 }
 
+/// The objective at the identity and the `lambda_cut` every run of a search shares: a run
+/// of no iteration.
+fn probe(
+    curves: &[BSplineCurve],
+    local: &CurveOptions,
+) -> Result<CurveOptimization, OptimizeError> {
+    optimize_curves_from(
+        curves.to_vec(),
+        &[],
+        &CurveOptions {
+            stopping: Stopping {
+                max_iterations: 0,
+                ..local.stopping
+            },
+            ..local.clone()
+        },
+        &mut |_| {},
+    )
+}
+
+/// The elastic start of `curves` by `cost` onto their medoid, and its name.
+fn elastic(
+    curves: &[BSplineCurve],
+    knots: &KnotVector,
+    cost: ElasticCost,
+) -> Result<(String, Vec<Option<CurveReparam>>), OptimizeError> {
+    let reference = reference_shape(curves, cost);
+    let start = elastic_start_onto(curves, knots, cost, reference)?;
+    let by = match cost {
+        ElasticCost::SquareRootVelocity => "square-root velocity",
+        ElasticCost::Tangent => "tangent",
+    };
+    Ok((
+        format!("the elastic registration by {by} onto shape {reference}"),
+        start.into_iter().map(Some).collect(),
+    ))
+}
+
+/// The options' reparameterization knots.
+fn reparam_knots(options: &CurveOptions) -> Result<KnotVector, OptimizeError> {
+    KnotVector::uniform(options.reparam_degree, options.reparam_coefficients)
+        .map_err(|e| OptimizeError::Options(e.to_string()))
+}
+
+/// The options of one run of a search.
+fn local_options(options: &CurveOptions) -> CurveOptions {
+    CurveOptions {
+        search: Search::Local,
+        ..options.clone()
+    }
+}
+
+/// The lower description length of `a` and `b` (`a` when equal, `b` when only `b`'s is a
+/// number).
+fn lower(a: CurveOptimization, b: CurveOptimization) -> CurveOptimization {
+    let (da, db) = (a.last.description_length, b.last.description_length);
+    if db.is_finite() && (db < da || da.is_nan()) {
+        b
+    } else {
+        a
+    }
+}
+
+/// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]): the identity's
+/// run on this thread, with `progress`, and the elastic one beside it on the thread pool.
+pub(crate) fn elastic_curves(
+    curves: Vec<BSplineCurve>,
+    options: &CurveOptions,
+    progress: &mut dyn FnMut(&Record),
+) -> Result<CurveOptimization, OptimizeError> {
+    let begun = std::time::Instant::now();
+    let local = local_options(options);
+    let probe = probe(&curves, &local)?;
+    let at = CurveOptions {
+        lambda_cut: Some(probe.lambda_cut),
+        ..local
+    };
+    let knots = reparam_knots(options)?;
+    // A panic of `progress` (an interrupt) stops the identity's run; the flag then stops
+    // the elastic one at its next iteration, so that the panic propagates without waiting
+    // for it.
+    let cancel = AtomicBool::new(false);
+    let mut registered = None;
+    let identity = rayon::in_place_scope(|scope| {
+        scope.spawn(|_| {
+            let mut watch = |_: &Record| {
+                if cancel.load(Ordering::Relaxed) {
+                    panic::resume_unwind(Box::new(Cancelled));
+                }
+            };
+            registered = Some(panic::catch_unwind(AssertUnwindSafe(|| {
+                let (name, start) = elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?;
+                optimize_curves_from(curves.clone(), &start, &at, &mut watch).map(|run| (name, run))
+            })));
+        });
+        let mut forward = |r: &Record| {
+            if let Err(payload) = panic::catch_unwind(AssertUnwindSafe(|| progress(r))) {
+                cancel.store(true, Ordering::Relaxed);
+                panic::resume_unwind(payload);
+            }
+        };
+        optimize_curves_from(curves.clone(), &[], &at, &mut forward)
+    });
+    let mut identity = identity?;
+    identity.start = Some("the identity".into());
+    let (name, elastic) = match registered.expect("the scope ran its task") {
+        Ok(run) => run?,
+        Err(payload) => panic::resume_unwind(payload),
+    };
+    let elastic = CurveOptimization {
+        start: Some(name),
+        ..elastic
+    };
+    let mut best = lower(identity, elastic);
+    best.initial = probe.initial;
+    best.seconds = begun.elapsed().as_secs_f64();
+    Ok(best)
+}
+
 /// [`Search::Global`] of `curves` from the identity (see [`crate::search`]); `progress`
 /// gets the winning run's history at the end.
 pub(crate) fn global_curves(
@@ -106,42 +240,14 @@ pub(crate) fn global_curves(
     progress: &mut dyn FnMut(&Record),
 ) -> Result<CurveOptimization, OptimizeError> {
     let begun = std::time::Instant::now();
-    let local = CurveOptions {
-        search: Search::Local,
-        ..options.clone()
-    };
-    // The objective at the identity and the lambda_cut every run shares.
-    let probe = optimize_curves_from(
-        curves.clone(),
-        &[],
-        &CurveOptions {
-            stopping: Stopping {
-                max_iterations: 0,
-                ..options.stopping
-            },
-            ..local.clone()
-        },
-        &mut |_| {},
-    )?;
+    let local = local_options(options);
+    let probe = probe(&curves, &local)?;
     let lambda_cut = probe.lambda_cut;
-    let knots = KnotVector::uniform(options.reparam_degree, options.reparam_coefficients)
-        .map_err(|e| OptimizeError::Options(e.to_string()))?;
-    let elastic = |cost| -> Result<Vec<Option<CurveReparam>>, OptimizeError> {
-        Ok(elastic_start(&curves, &knots, cost)?
-            .into_iter()
-            .map(Some)
-            .collect())
-    };
+    let knots = reparam_knots(options)?;
     let mut starts: Vec<(String, Vec<Option<CurveReparam>>)> = vec![
         ("the identity".into(), vec![None; curves.len()]),
-        (
-            "the elastic registration by square-root velocity".into(),
-            elastic(ElasticCost::SquareRootVelocity)?,
-        ),
-        (
-            "the elastic registration by tangent".into(),
-            elastic(ElasticCost::Tangent)?,
-        ),
+        elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?,
+        elastic(&curves, &knots, ElasticCost::Tangent)?,
     ];
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     for r in 0..restarts {

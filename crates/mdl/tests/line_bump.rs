@@ -106,3 +106,90 @@ fn the_global_search_brings_far_apart_bumps_together() {
         spread(&global.reparams)
     );
 }
+
+/// A member whose first bump starts at the line's first point and whose last runs into its
+/// last point: one run from the identity stops about 14 % higher than the run from the
+/// elastic registration onto the medoid, which the default search keeps. Registering onto
+/// the first shape instead (whose bump the start of the line cuts) does not align the last
+/// bump.
+#[test]
+fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
+    use splinessm_mdl::register::{elastic_start_onto, reference_shape, ElasticCost};
+    let family = splinessm_paper::LineBumpFamily::member(3).unwrap();
+    let ns = family.curves.len();
+    let options = |search| CurveOptions {
+        integration: Integration::Midpoint(64),
+        search,
+        ..CurveOptions::default()
+    };
+    let local = optimize_curves(
+        family.curves.clone(),
+        &options(splinessm_mdl::Search::Local),
+        &mut |_| {},
+    )
+    .unwrap();
+    let mut records = 0;
+    let elastic = optimize_curves(
+        family.curves.clone(),
+        &options(splinessm_mdl::Search::Elastic),
+        &mut |_| records += 1,
+    )
+    .unwrap();
+    // The identity's run is one of the two, with the same lambda_cut, and its progress is
+    // the one shown.
+    assert_eq!(elastic.lambda_cut, local.lambda_cut);
+    assert_eq!(records, local.history.len());
+    let (l, e) = (
+        local.last.description_length,
+        elastic.last.description_length,
+    );
+    assert!(e < 0.9 * l, "elastic {e} against local {l}");
+    let winner = elastic.start.clone().unwrap();
+    assert!(
+        winner.starts_with("the elastic registration by square-root velocity onto shape"),
+        "{winner}"
+    );
+    let reference = reference_shape(&family.curves, ElasticCost::SquareRootVelocity);
+    assert!(reference != 0 && reference != ns - 1, "{reference}");
+    // The bump centres of the start onto the medoid agree; onto the first shape they do not.
+    let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
+    let spread = |reparams: &[splinessm_geometry::CurveReparam]| {
+        let u: Vec<f64> = family
+            .bump_centres()
+            .iter()
+            .zip(reparams)
+            .map(|(t, r)| r.inverse(*t))
+            .collect();
+        u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let onto =
+        |r| elastic_start_onto(&family.curves, &knots, ElasticCost::SquareRootVelocity, r).unwrap();
+    assert!(
+        spread(&onto(reference)) < 0.06,
+        "{}",
+        spread(&onto(reference))
+    );
+    assert!(spread(&onto(0)) > 0.3, "{}", spread(&onto(0)));
+}
+
+/// A panic of the progress callback (an interrupt) stops the elastic search: it propagates
+/// with its own payload, after the elastic run has stopped too.
+#[test]
+fn an_interrupt_stops_both_runs_of_the_elastic_search() {
+    struct Interrupt;
+    let family = splinessm_paper::LineBumpFamily::member(3).unwrap();
+    let options = CurveOptions {
+        integration: Integration::Midpoint(64),
+        search: splinessm_mdl::Search::Elastic,
+        ..CurveOptions::default()
+    };
+    let outcome = std::panic::catch_unwind(|| {
+        optimize_curves(family.curves.clone(), &options, &mut |r| {
+            if r.iteration == 5 {
+                std::panic::resume_unwind(Box::new(Interrupt));
+            }
+        })
+    });
+    let payload = outcome.expect_err("the interrupt propagates");
+    assert!(payload.downcast_ref::<Interrupt>().is_some());
+}

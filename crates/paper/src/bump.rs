@@ -22,8 +22,6 @@ fn box_profile(t: f64, top: usize) -> f64 {
     (t + 1.0).min(top as f64 - t).clamp(0.0, 1.0)
 }
 
-use crate::surface_reparams::greville;
-
 /// The bump offset (in control points) of shape `k` of `n`: `0, ..., travel` evenly, or
 /// the middle of the travel for a single shape.
 fn offset(k: usize, n: usize, travel: f64) -> f64 {
@@ -160,7 +158,7 @@ impl LineBumpDesign {
         crate::check_size(starts.len(), 2 * self.n_control, "shapes")?;
         let knots = KnotVector::uniform(self.degree, self.n_control)
             .map_err(|e| ExampleError::Design(e.to_string()))?;
-        let xs = greville(&knots);
+        let xs = knots.greville();
         starts
             .iter()
             .map(|&s| {
@@ -328,7 +326,7 @@ impl PlaneBumpDesign {
         crate::check_size(n_shapes, 3 * self.n_control * self.n_control, "shapes")?;
         let knots = KnotVector::uniform(self.degree, self.n_control)
             .map_err(|e| ExampleError::Design(e.to_string()))?;
-        let g = greville(&knots);
+        let g = knots.greville();
         (0..n_shapes)
             .map(|k| {
                 let s = self.first_u as f64 + offset(k, n_shapes, self.travel);

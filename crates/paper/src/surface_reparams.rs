@@ -15,15 +15,6 @@ use std::f64::consts::PI;
 
 use splinessm_geometry::{KnotVector, ReparamError, SurfaceReparam};
 
-/// Greville abscissae of a knot vector (the identity's coefficients).
-pub(crate) fn greville(knots: &KnotVector) -> Vec<f64> {
-    let p = knots.degree();
-    let k = knots.knots();
-    (0..knots.n_basis())
-        .map(|i| k[i + 1..=i + p].iter().sum::<f64>() / p as f64)
-        .collect()
-}
-
 /// Direction `(cos, sin)` of shape `k`'s perturbation among `n`.
 fn direction(k: usize, n: usize) -> (f64, f64) {
     let theta = 2.0 * PI * k as f64 / n as f64 + 0.3;
@@ -49,7 +40,7 @@ fn direction(k: usize, n: usize) -> (f64, f64) {
 /// [`ReparamError`] when `amp` is too large for `det J > 0` to be certified.
 pub fn smooth_reparam(k: usize, n: usize, amp: f64) -> Result<SurfaceReparam, ReparamError> {
     let knots = KnotVector::uniform(2, 6).expect("6 > 2");
-    let g = greville(&knots);
+    let g = knots.greville();
     let (c, s) = direction(k, n);
     let coefficients: Vec<Vec<[f64; 2]>> = g
         .iter()
@@ -91,7 +82,7 @@ pub fn cellwise_reparam(
     n: usize,
     amp: f64,
 ) -> Result<SurfaceReparam, ReparamError> {
-    let g = greville(knots);
+    let g = knots.greville();
     let m = g.len();
     let f: Vec<f64> = (0..m)
         .map(|i| {

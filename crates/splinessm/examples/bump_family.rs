@@ -1,10 +1,12 @@
-//! The optimizer's default search against an expensive one on the far-apart line-bump family
-//! ([`splinessm_paper::LineBumpFamily`]): for each member, the description length of the
-//! default `optimize` and the best found from many starts (the identity, seeded random
-//! warps, the two elastic registrations of `splinessm_mdl::register` and a bump-to-bump
-//! map built from the known bump centres), each under four `lambda_cut` schedules
-//! (continuation from up to 10^4 times the default's down to it), all at the same final
-//! `lambda_cut` and rule; and the spread of the bump centres in parameter.
+//! The optimizer's searches against an expensive one on the far-apart line-bump family
+//! ([`splinessm_paper::LineBumpFamily`]): for each member, the description length of one
+//! run (`--search local`), of the default `optimize` (`--search elastic`), of
+//! `--search global`, and the best found from many starts (the identity, seeded random
+//! warps, the two elastic registrations of `splinessm_mdl::register` onto the medoid and
+//! onto the first shape, and a bump-to-bump map built from the known bump centres), each
+//! under four `lambda_cut` schedules (continuation from up to 10^4 times the default's down
+//! to it), all at the same final `lambda_cut` and rule; and the spread of the bump centres
+//! in parameter.
 //!
 //! `cargo run --release -p splinessm --example bump_family -- [members] [restarts]`
 //! (default 15 members, 8 restarts).
@@ -17,7 +19,7 @@ use std::time::Instant;
 
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use splinessm::{optimize, CurveShape, OptimizeOptions, Outcome, Population};
+use splinessm::{optimize, CurveShape, OptimizeOptions, Outcome, Population, Search};
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 use splinessm_mdl::register::{self, ElasticCost};
 use splinessm_mdl::{optimize_curves_from, CurveOptimization, CurveOptions, Stopping};
@@ -56,12 +58,10 @@ fn run_schedule(
 /// `ci`, linearly on either side (its coefficients at the Greville abscissae of `knots`,
 /// which keeps it increasing).
 fn bump_to_bump(knots: &KnotVector, c0: f64, ci: f64) -> CurveReparam {
-    let n = knots.n_basis();
-    let d = knots.degree();
-    let k = knots.knots();
-    let b: Vec<f64> = (0..n)
-        .map(|j| {
-            let g = k[j + 1..j + 1 + d].iter().sum::<f64>() / d as f64;
+    let b: Vec<f64> = knots
+        .greville()
+        .into_iter()
+        .map(|g| {
             if g <= c0 {
                 g / c0 * ci
             } else {
@@ -98,10 +98,11 @@ fn main() {
     let members = args.first().copied().unwrap_or(15);
     let restarts = args.get(1).copied().unwrap_or(8);
     println!(
-        "| member | nS | touches an end | default | --search global | best found | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: default | global | best | bump to bump | default s | global s | search s | global kept |"
+        "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: one run | default | global | best | bump to bump | one run s | default s | global s | search s | default kept | global kept |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let (mut worst, mut worst_global): (f64, f64) = (0.0, 0.0);
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let (mut worst, mut worst_default, mut worst_global): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let (mut within, mut within_default, mut within_global) = (0, 0, 0);
     for m in 0..members as u64 {
         let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
         let centres = family.bump_centres();
@@ -112,22 +113,21 @@ fn main() {
                 .map(|c| CurveShape::new(None, c.clone(), None).unwrap())
                 .collect(),
         );
-        let begun = Instant::now();
-        let done = optimize(&population, &OptimizeOptions::default(), &mut |_| {}).unwrap();
-        let default_seconds = begun.elapsed().as_secs_f64();
-        let Outcome::Curves(run) = done.outcome else {
-            unreachable!("curves")
+        let search = |search: Search| {
+            let begun = Instant::now();
+            let options = OptimizeOptions {
+                search,
+                ..OptimizeOptions::default()
+            };
+            let done = optimize(&population, &options, &mut |_| {}).unwrap();
+            let Outcome::Curves(run) = done.outcome else {
+                unreachable!("curves")
+            };
+            (run, begun.elapsed().as_secs_f64())
         };
-        let begun = Instant::now();
-        let global_options = OptimizeOptions {
-            search: splinessm::Search::Global { restarts: 2 },
-            ..OptimizeOptions::default()
-        };
-        let done = optimize(&population, &global_options, &mut |_| {}).unwrap();
-        let global_seconds = begun.elapsed().as_secs_f64();
-        let Outcome::Curves(global) = done.outcome else {
-            unreachable!("curves")
-        };
+        let (run, local_seconds) = search(Search::Local);
+        let (default, default_seconds) = search(OptimizeOptions::default().search);
+        let (global, global_seconds) = search(Search::Global { restarts: 2 });
         let lambda_cut = run.lambda_cut;
         // The search: the default's own rule and knots, at its lambda_cut.
         let rule = splinessm_mdl::Integration::Midpoint(splinessm::default_rule_landmarks(
@@ -158,16 +158,19 @@ fn main() {
                 .collect();
             lowest(runs)
         };
-        // Structured starts: the elastic registrations and the bump-to-bump map.
-        let elastic = |cost| {
-            register::elastic_start(&family.curves, &knots, cost)
-                .unwrap()
-                .into_iter()
-                .map(Some)
-                .collect()
+        // Structured starts: the elastic registrations (onto the medoid and onto the first
+        // shape) and the bump-to-bump map.
+        let mut elastic = |cost| {
+            let medoid = register::elastic_start(&family.curves, &knots, cost).unwrap();
+            let first = register::elastic_start_onto(&family.curves, &knots, cost, 0).unwrap();
+            lowest(
+                [medoid, first]
+                    .into_iter()
+                    .filter_map(|start| search(start.into_iter().map(Some).collect())),
+            )
         };
-        let srv = search(elastic(ElasticCost::SquareRootVelocity));
-        let tangent = search(elastic(ElasticCost::Tangent));
+        let srv = elastic(ElasticCost::SquareRootVelocity);
+        let tangent = elastic(ElasticCost::Tangent);
         let b2b = search(
             (0..ns)
                 .map(|i| Some(bump_to_bump(&knots, centres[0], centres[i])))
@@ -199,24 +202,37 @@ fn main() {
                 .chain(srv)
                 .chain(tangent)
                 .chain(b2b)
-                .chain([run.clone(), global.clone()]),
+                .chain([run.clone(), default.clone(), global.clone()]),
         )
         .unwrap();
-        let default_dl = run.last.description_length;
-        let global_dl = global.last.description_length;
-        let ratio = default_dl / best.last.description_length - 1.0;
-        let global_ratio = global_dl / best.last.description_length - 1.0;
+        let best_dl = best.last.description_length;
+        let (local_dl, default_dl, global_dl) = (
+            run.last.description_length,
+            default.last.description_length,
+            global.last.description_length,
+        );
+        let (ratio, default_ratio, global_ratio) = (
+            local_dl / best_dl - 1.0,
+            default_dl / best_dl - 1.0,
+            global_dl / best_dl - 1.0,
+        );
         worst = worst.max(ratio);
+        worst_default = worst_default.max(default_ratio);
         worst_global = worst_global.max(global_ratio);
+        within += usize::from(ratio <= 0.01);
+        within_default += usize::from(default_ratio <= 0.01);
+        within_global += usize::from(global_ratio <= 0.01);
         println!(
-            "| {m} | {ns} | {} | {default_dl:.3} | {global_dl:.3} | {:.3} | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} |",
+            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {:.1} % | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} | {} |",
             if family.touches_an_end() { "yes" } else { "no" },
-            best.last.description_length,
             100.0 * ratio,
+            100.0 * default_ratio,
             100.0 * global_ratio,
             spread(&centres, &run.reparams),
+            spread(&centres, &default.reparams),
             spread(&centres, &global.reparams),
             spread(&centres, &best.reparams),
+            default.start.as_deref().unwrap_or(""),
             global.start.as_deref().unwrap_or(""),
         );
         if failed > 0 {
@@ -226,8 +242,9 @@ fn main() {
         }
     }
     println!(
-        "worst default / best - 1: {:.1} %; worst global / best - 1: {:.1} %",
+        "within 1 % of the best: one run {within}, default {within_default}, global {within_global} of {members}; worst: one run {:.1} %, default {:.1} %, global {:.1} %",
         100.0 * worst,
+        100.0 * worst_default,
         100.0 * worst_global
     );
 }

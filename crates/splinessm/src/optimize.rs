@@ -80,9 +80,14 @@ pub struct OptimizeOptions {
     /// a last alignment under the final `R_i` follows, and the final description length is
     /// that of the shapes as returned. One `lambda_cut` serves all rounds. Default none.
     pub align: Option<AlignOptions>,
-    /// One L-BFGS run (the default) or the global search of several starts
-    /// ([`Search::Global`]: open curves from the identity, without `align`; see
-    /// `splinessm_mdl::search`), which costs about ten runs.
+    /// How the minimum is searched for (see `splinessm_mdl::search`):
+    /// [`Search::Elastic`] (the default) runs from the identity and from the elastic
+    /// registration onto the medoid, in parallel, and keeps the lower description length
+    /// (twice the work of one run); [`Search::Global`] runs from several starts and two
+    /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
+    /// several starts apply to open curves from the identity without `align`: the default
+    /// runs once elsewhere (closed curves, surfaces, warm starts, `align`), and
+    /// [`Search::Global`] is refused there.
     pub search: Search,
 }
 
@@ -103,7 +108,7 @@ impl Default for OptimizeOptions {
             warm_start: false,
             max_seconds: None,
             align: None,
-            search: Search::Local,
+            search: Search::Elastic,
         }
     }
 }
@@ -187,6 +192,20 @@ impl OptimizeOptions {
     }
 }
 
+impl OptimizeOptions {
+    /// The search that runs on `population`: the options' one, except that the default
+    /// [`Search::Elastic`] is one run ([`Search::Local`]) where a search of several starts
+    /// does not apply (closed curves, surfaces, warm starts, `align`).
+    pub fn search_for(&self, population: &Population) -> Search {
+        let applies =
+            matches!(population, Population::Curves(_)) && self.align.is_none() && !self.warm_start;
+        match self.search {
+            Search::Elastic if !applies => Search::Local,
+            search => search,
+        }
+    }
+}
+
 /// Refuses the global search ([`Search::Global`]) where it does not apply: shapes other
 /// than open curves, interleaved alignment and warm starts.
 fn check_global(population: &Population, options: &OptimizeOptions) -> Result<()> {
@@ -243,11 +262,16 @@ fn strategy(population: &Population, options: &OptimizeOptions, stop: &Stopping)
         Shown(stop.gradient_tolerance),
         stop.max_iterations
     );
-    match options.search {
+    match options.search_for(population) {
         Search::Local => format!("one L-BFGS run {start}{rounds}, at one lambda_cut, {until}"),
+        Search::Elastic => format!(
+            "elastic search: two L-BFGS runs, from the identity and from the elastic \
+             registration by square-root velocity onto the medoid shape, at one lambda_cut, \
+             each {until}; the lower description length is kept"
+        ),
         Search::Global { restarts } => format!(
             "global search: L-BFGS runs from the identity, the elastic registrations onto the \
-             first shape by square-root velocity and by tangent, and {restarts} seeded random \
+             medoid shape by square-root velocity and by tangent, and {restarts} seeded random \
              warps, each at lambda_cut and after a continuation from {} lambda_cut, each \
              {until}; the lowest description length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR
@@ -936,7 +960,10 @@ pub fn optimize(
                 let curves: Vec<BSplineCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
                 let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
                 let spans = finest_spans(curves.iter().map(|c| c.knots().breakpoints()));
-                let curve_options = options.curve_options(p, false, spans);
+                let curve_options = CurveOptions {
+                    search: options.search_for(population),
+                    ..options.curve_options(p, false, spans)
+                };
                 let start: Vec<Option<CurveReparam>> = if options.warm_start {
                     shapes.iter().map(|s| s.reparam.clone()).collect()
                 } else {

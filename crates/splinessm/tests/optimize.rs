@@ -246,7 +246,10 @@ fn the_global_search_keeps_the_lowest_run_and_names_it() {
     };
     run("local", "local");
     run("global", "global").stdout(predicate::str::contains(
-        "global search: the lowest description length came from",
+        "search: the lowest description length came from",
+    ));
+    run("elastic", "elastic").stdout(predicate::str::contains(
+        "search: the lowest description length came from",
     ));
     let report = |out: &str| -> serde_json::Value {
         serde_json::from_str(
@@ -254,26 +257,66 @@ fn the_global_search_keeps_the_lowest_run_and_names_it() {
         )
         .unwrap()
     };
-    let (local, global) = (report("local"), report("global"));
-    // The identity at lambda_cut is one of the global search's runs, with the same
-    // options: the global result is at most the local one.
+    let (local, global, elastic) = (report("local"), report("global"), report("elastic"));
+    // The identity at lambda_cut is one of the searches' runs, with the same options: their
+    // results are at most the local one.
     let dl = |r: &serde_json::Value| r["final_description_length"].as_f64().unwrap();
-    assert!(
-        dl(&global) <= dl(&local),
-        "{} > {}",
-        dl(&global),
-        dl(&local)
-    );
-    assert_eq!(
-        global["initial_description_length"],
-        local["initial_description_length"]
-    );
-    assert!(global["strategy"]
+    for (name, search) in [("global", &global), ("elastic", &elastic)] {
+        assert!(
+            dl(search) <= dl(&local),
+            "{name}: {} > {}",
+            dl(search),
+            dl(&local)
+        );
+        assert_eq!(
+            search["initial_description_length"],
+            local["initial_description_length"]
+        );
+        assert!(search["strategy"]
+            .as_str()
+            .unwrap()
+            .starts_with(&format!("{name} search")));
+        assert!(search["search_winner"].is_string());
+    }
+    assert!(local["search_winner"].is_null());
+}
+
+#[test]
+fn the_default_search_is_one_run_where_several_starts_do_not_apply() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    let strategy = |args: &[&str], out: &str| -> serde_json::Value {
+        splinessm(dir.path())
+            .args(["optimize", "lb.json", "--max-iterations", "5", "-o", out])
+            .args(args)
+            .assert()
+            .success();
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(out).join("report.json")).unwrap(),
+        )
+        .unwrap()
+    };
+    let default = strategy(&[], "default");
+    assert!(default["strategy"]
         .as_str()
         .unwrap()
-        .starts_with("global search"));
-    assert!(global["search_winner"].is_string());
-    assert!(local["search_winner"].is_null());
+        .starts_with("elastic search"));
+    assert!(default["search_winner"].is_string());
+    for (args, out) in [
+        (&["--align"][..], "aligned"),
+        (&["--warm-start"][..], "warm"),
+    ] {
+        let report = strategy(args, out);
+        assert!(
+            report["strategy"]
+                .as_str()
+                .unwrap()
+                .starts_with("one L-BFGS run"),
+            "{args:?}: {}",
+            report["strategy"]
+        );
+        assert!(report["search_winner"].is_null());
+    }
 }
 
 #[test]

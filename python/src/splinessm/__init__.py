@@ -509,7 +509,7 @@ def optimize(
     landmarks: Optional[int] = None,
     reparam_degree: int = 2,
     lambda_cut: Optional[float] = None,
-    search: str = "local",
+    search: str = "elastic",
     restarts: int = 2,
 ) -> OptimizeResult:
     """Correspondence optimization by minimum description length (eq. 47), as
@@ -518,11 +518,15 @@ def optimize(
     their knots (6 per span of the finest shape, at least ``landmarks``) and surfaces
     ``landmarks x landmarks``; ``result.report["rule"]`` says which; ``progress``
     shows the iterations on standard error. Ctrl-C stops it cleanly between iterations and
-    raises ``KeyboardInterrupt``. ``search="global"`` (open curves) runs from the identity,
-    two elastic registrations onto the first shape and ``restarts`` seeded random warps,
-    each at lambda_cut and after a continuation from 100 lambda_cut, and keeps the lowest
-    description length (``result.report["search_winner"]`` names it); its runs go in
-    parallel, and the progress and Ctrl-C see them only at the end."""
+    raises ``KeyboardInterrupt``. ``search`` is ``"elastic"`` (the default: open curves
+    from the identity run twice in parallel, from the identity and from the elastic
+    registration by square-root velocity onto the medoid shape, and the lower description
+    length is kept; the progress shows the identity's run; elsewhere one run),
+    ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
+    elastic registrations onto the medoid and ``restarts`` seeded random warps, each at
+    lambda_cut and after a continuation from 100 lambda_cut, the lowest description length
+    kept; its runs go in parallel, and the progress and Ctrl-C see them only at the end).
+    ``result.report["search_winner"]`` names the run that was kept."""
     _population(pop)
     if lambda_cut is not None and not (isinstance(lambda_cut, (int, float)) and lambda_cut > 0):
         raise ValueError(f"lambda_cut: expected a positive number, got {lambda_cut!r}")

@@ -47,6 +47,9 @@ pub enum OptMethod {
 pub enum SearchArg {
     /// One L-BFGS run.
     Local,
+    /// Two runs, from the identity and from the elastic registration onto the medoid, the
+    /// lower description length kept.
+    Elastic,
     /// Several starts and two lambda_cut schedules, the lowest description length kept.
     Global,
 }
@@ -118,12 +121,15 @@ pub struct Args {
     /// so far (the summary and report.json say so).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     max_seconds: Option<f64>,
-    /// How the minimum is searched for: local (one L-BFGS run from the identity or the
-    /// warm start) or global (open curves: runs from the identity, two elastic
-    /// registrations onto the first shape and --restarts random warps, each at lambda_cut
-    /// and after a continuation from 100 lambda_cut, the lowest description length kept;
-    /// about ten times the work of one run).
-    #[arg(long, value_enum, default_value = "local")]
+    /// How the minimum is searched for: elastic (open curves from the identity: two runs in
+    /// parallel, from the identity and from the elastic registration by square-root
+    /// velocity onto the medoid shape, the lower description length kept; one run
+    /// elsewhere), local (one L-BFGS run from the identity or the warm start) or global
+    /// (open curves: runs from the identity, both elastic registrations onto the medoid
+    /// and --restarts random warps, each at lambda_cut and after a continuation from 100
+    /// lambda_cut, the lowest description length kept; about ten times the work of one
+    /// run).
+    #[arg(long, value_enum, default_value = "elastic")]
     search: SearchArg,
     /// Seeded random starts of --search global, besides the identity and the two elastic
     /// ones.
@@ -174,7 +180,7 @@ impl Args {
             max_iterations: 3000,
             warm_start: false,
             max_seconds: None,
-            search: SearchArg::Local,
+            search: SearchArg::Elastic,
             restarts: 2,
             align: false,
             scale: false,
@@ -214,6 +220,7 @@ impl Args {
             }),
             search: match self.search {
                 SearchArg::Local => splinessm::Search::Local,
+                SearchArg::Elastic => splinessm::Search::Elastic,
                 SearchArg::Global => splinessm::Search::Global {
                     restarts: self.restarts,
                 },
@@ -360,10 +367,7 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
     )?;
     writeln!(out, "rule: {}", r.rule)?;
     if let Some(w) = &r.search_winner {
-        writeln!(
-            out,
-            "global search: the lowest description length came from {w}"
-        )?;
+        writeln!(out, "search: the lowest description length came from {w}")?;
     }
     if let Some(a) = &r.alignment {
         writeln!(
