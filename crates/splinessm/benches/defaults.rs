@@ -1,20 +1,28 @@
 //! `splinessm::optimize` with the library's defaults, as `splinessm optimize POP -o DIR`
 //! runs it (the optimization and the quality of the landmark models before and after):
 //! line-bump (target < 0.2 s), the 40 IMM hands fitted with 24 cubic control points
-//! (< 2 s) and six 20 x 20 bi-quadratic plane-bumps (< 2 s).
+//! (< 2 s) and six 20 x 20 bi-quadratic plane-bumps (< 2 s); and, for comparison, the
+//! curves with one run (`--search local`) instead of the default elastic search.
 //! `cargo bench -p splinessm --bench defaults`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use splinessm::{fit, optimize, FitOptions, OptimizeOptions, Population, SurfaceShape};
+use splinessm::{fit, optimize, FitOptions, OptimizeOptions, Population, Search, SurfaceShape};
 use splinessm_paper::PlaneBumpDesign;
 
 fn defaults(c: &mut Criterion) {
     let mut group = c.benchmark_group("optimize with defaults");
     group.sample_size(10);
     let options = OptimizeOptions::default();
+    let one_run = OptimizeOptions {
+        search: Search::Local,
+        ..OptimizeOptions::default()
+    };
     let line_bump = splinessm::example("line-bump", None).unwrap();
     group.bench_function("line-bump (4 curves)", |b| {
         b.iter(|| optimize(&line_bump, &options, &mut |_| {}).unwrap())
+    });
+    group.bench_function("line-bump (4 curves), one run", |b| {
+        b.iter(|| optimize(&line_bump, &one_run, &mut |_| {}).unwrap())
     });
     let hands =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/hands/hands.points.json");
@@ -31,6 +39,9 @@ fn defaults(c: &mut Criterion) {
         .population;
         group.bench_function("hands (40 cubics, 24 control points)", |b| {
             b.iter(|| optimize(&fitted, &options, &mut |_| {}).unwrap())
+        });
+        group.bench_function("hands (40 cubics, 24 control points), one run", |b| {
+            b.iter(|| optimize(&fitted, &one_run, &mut |_| {}).unwrap())
         });
     }
     let design = PlaneBumpDesign {
