@@ -525,7 +525,7 @@ fn formulation_ii_default_reaches_1e_10() {
         let e = fii_curve_error(pop, None);
         let m = least(&|k| fii_curve_error(pop, Some(k)));
         println!(
-            "FII default ({n} points/span) vs 40, {name}: {e:.2e}; 1e-10 from {m} points ({:.2e})",
+            "FII default rule (the fixed one has {n} points/span) vs 40, {name}: {e:.2e}; 1e-10 from {m} fixed points ({:.2e})",
             fii_curve_error(pop, Some(m))
         );
         worst = worst.max(e);
@@ -535,7 +535,7 @@ fn formulation_ii_default_reaches_1e_10() {
     let e = fii_surface_error(&pop, None);
     let m = least(&|k| fii_surface_error(&pop, Some(k)));
     println!(
-        "FII default ({n} points/span) vs 40, plane-bump: {e:.2e}; 1e-10 from {m} points ({:.2e})",
+        "FII default rule (the fixed one has {n} points/span) vs 40, plane-bump: {e:.2e}; 1e-10 from {m} fixed points ({:.2e})",
         fii_surface_error(&pop, Some(m))
     );
     worst = worst.max(e);
