@@ -105,10 +105,10 @@ const COARSE: Grid = Grid {
 /// What the registration compares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ElasticCost {
-    /// The square-root velocity functions, `int |q_0 - (q_i o gamma) sqrt(gamma')|^2`: a
+    /// The square-root velocity functions, `int |q_r - (q_i o gamma) sqrt(gamma')|^2`: a
     /// distance between the shapes that also charges stretching.
     SquareRootVelocity,
-    /// The unit tangents against arc length, `int |T_0 - T_i o gamma|^2 (|S_0'| +
+    /// The unit tangents against arc length, `int |T_r - T_i o gamma|^2 (|S_r'| +
     /// |S_i' o gamma| gamma') du`: matches turning features and lets straight parts
     /// stretch freely.
     Tangent,
@@ -254,9 +254,14 @@ fn warp(
             from[a * side + b] = best.1;
         }
     }
-    let mut path = vec![(1.0, 1.0)];
     let mut at = cells * side + cells;
     let total = cost[at];
+    if !total.is_finite() {
+        // Tables that are not numbers (a curve of infinite speed): no warp is better than
+        // another, and the identity stands.
+        return (vec![(0.0, 0.0), (1.0, 1.0)], f64::INFINITY);
+    }
+    let mut path = vec![(1.0, 1.0)];
     while at != 0 {
         at = from[at];
         path.push(((at / side) as f64 * h, (at % side) as f64 * h));
@@ -350,10 +355,14 @@ pub fn elastic_start(
     elastic_start_onto(curves, knots, cost, reference)
 }
 
-/// [`elastic_start`] through the given reference shape (`reference < curves.len()`).
+/// [`elastic_start`] through the given reference shape.
 ///
 /// # Errors
 /// As [`elastic_start`].
+///
+/// # Panics
+/// When `reference` is not the index of a shape (`reference >= curves.len()` for a
+/// population that is not empty).
 pub fn elastic_start_onto(
     curves: &[BSplineCurve],
     knots: &KnotVector,
@@ -416,6 +425,25 @@ mod tests {
                 let u = j as f64 / 20.0;
                 assert!((start[1].eval(u) - u).abs() < 1e-12, "at {u}");
             }
+        }
+    }
+
+    #[test]
+    fn warps_compose_through_a_reference_other_than_the_first_shape() {
+        // Shape 2 is a copy of shape 0: through reference 1 its warp composes with the
+        // inverse of shape 0's into the identity.
+        let curves = splinessm_paper::LineBumpDesign::PAPER
+            .build_at(&[2.0, 5.0])
+            .unwrap();
+        let three = vec![curves[0].clone(), curves[1].clone(), curves[0].clone()];
+        let knots = KnotVector::uniform(2, 16).unwrap();
+        for cost in [ElasticCost::SquareRootVelocity, ElasticCost::Tangent] {
+            let start = elastic_start_onto(&three, &knots, cost, 1).unwrap();
+            for (b, g) in start[2].coefficients().iter().zip(knots.greville()) {
+                assert!((b - g).abs() < 1e-12, "{cost:?}: {b} against {g}");
+            }
+            // Shape 1 (the reference) maps shape 0's bump onto its own (centres 0.25, 0.55).
+            assert!((start[1].eval(0.25) - 0.55).abs() < 0.04, "{cost:?}");
         }
     }
 

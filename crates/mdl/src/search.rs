@@ -8,8 +8,10 @@
 //! lie, and a run from there finds the valley the identity's run misses.
 //!
 //! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
-//!   square-root velocity, both at `lambda_cut`: twice the work of one run, the wall time
-//!   of about one on two cores.
+//!   square-root velocity, both at `lambda_cut`: twice the work of one run, 1 to 2.5 times
+//!   its wall time on two cores. The progress callback sees the identity's run as it goes
+//!   (on one thread, both runs one after the other), so its records need not be the
+//!   returned history when the registration's run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
 //!   (square-root velocity and tangent) and from `restarts` seeded random warps
 //!   (log-increments of spread [`RESTART_SPREAD`]), each at `lambda_cut` and after a
@@ -17,7 +19,8 @@
 //!   `lambda_cut` from its end): about ten times the work of one run.
 //!
 //! Both keep the run of lowest description length at `lambda_cut` (the first of equal
-//! ones). Every run has the options' stopping rules. The outcome's `initial` is the
+//! ones). Every run has the options' stopping rules. [`Search::Global`] gives the progress
+//! callback the winning run's history at the end. The outcome's `initial` is the
 //! objective at the identity, its history that of the winning run's last stage, and
 //! [`crate::Optimization::start`] names the winning start.
 //!
@@ -36,7 +39,9 @@ use crate::lbfgs::{Record, Stopping};
 use crate::optimize::{optimize_curves_from, CurveOptimization, CurveOptions, OptimizeError};
 use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
 
-/// How the optimizer searches.
+/// How the optimizer searches. `Search::default()` is [`Search::Local`], this engine's
+/// default; the library facade (`splinessm::OptimizeOptions`) and the command line default
+/// to [`Search::Elastic`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Search {
     /// One L-BFGS run from the start (the identity or a warm start).
@@ -175,8 +180,29 @@ fn lower(a: CurveOptimization, b: CurveOptimization) -> CurveOptimization {
     }
 }
 
-/// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]): the identity's
-/// run on this thread, with `progress`, and the elastic one beside it on the thread pool.
+/// Sets the flag when dropped armed: the identity's run of [`Search::Elastic`] ended by an
+/// error or a panic (an interrupt of `progress`), and the elastic run should stop too.
+struct CancelOnExit<'a> {
+    flag: &'a AtomicBool,
+    armed: bool,
+}
+
+impl Drop for CancelOnExit<'_> {
+    fn drop(&mut self) {
+        if self.armed {
+            self.flag.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]).
+///
+/// With two threads or more, the identity's run goes on this thread with `progress`, and
+/// the registration and its run beside it on the thread pool; when the identity's run ends
+/// by an error or a panic (an interrupt raised by `progress`), the other stops at its next
+/// step. On one thread the two run one after the other, both seen by `progress`. Either
+/// way the outcome is the same. When the registration's branch fails, the identity's run
+/// is kept and its name says why.
 pub(crate) fn elastic_curves(
     curves: Vec<BSplineCurve>,
     options: &CurveOptions,
@@ -190,42 +216,70 @@ pub(crate) fn elastic_curves(
         ..local
     };
     let knots = reparam_knots(options)?;
-    // A panic of `progress` (an interrupt) stops the identity's run; the flag then stops
-    // the elastic one at its next iteration, so that the panic propagates without waiting
-    // for it.
     let cancel = AtomicBool::new(false);
-    let mut registered = None;
-    let identity = rayon::in_place_scope(|scope| {
-        scope.spawn(|_| {
-            let mut watch = |_: &Record| {
-                if cancel.load(Ordering::Relaxed) {
-                    panic::resume_unwind(Box::new(Cancelled));
-                }
-            };
-            registered = Some(panic::catch_unwind(AssertUnwindSafe(|| {
-                let (name, start) = elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?;
-                optimize_curves_from(curves.clone(), &start, &at, &mut watch).map(|run| (name, run))
-            })));
-        });
-        let mut forward = |r: &Record| {
-            if let Err(payload) = panic::catch_unwind(AssertUnwindSafe(|| progress(r))) {
-                cancel.store(true, Ordering::Relaxed);
-                panic::resume_unwind(payload);
-            }
+    let stop_if_cancelled = || {
+        if cancel.load(Ordering::Relaxed) {
+            panic::resume_unwind(Box::new(Cancelled));
+        }
+    };
+    // The registration and its run, within what is left of the time limit.
+    let branch = |report: &mut dyn FnMut(&Record)| {
+        stop_if_cancelled();
+        let (name, start) = elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?;
+        stop_if_cancelled();
+        let left = CurveOptions {
+            stopping: Stopping {
+                max_seconds: at
+                    .stopping
+                    .max_seconds
+                    .map(|t| (t - begun.elapsed().as_secs_f64()).max(0.0)),
+                ..at.stopping
+            },
+            ..at.clone()
         };
-        optimize_curves_from(curves.clone(), &[], &at, &mut forward)
-    });
-    let mut identity = identity?;
-    identity.start = Some("the identity".into());
-    let (name, elastic) = match registered.expect("the scope ran its task") {
-        Ok(run) => run?,
+        optimize_curves_from(curves.clone(), &start, &left, report).map(|run| (name, run))
+    };
+    let (identity, registered) = if rayon::current_num_threads() < 2 {
+        let identity = optimize_curves_from(curves.clone(), &[], &at, progress)?;
+        let registered = panic::catch_unwind(AssertUnwindSafe(|| branch(progress)));
+        (identity, registered)
+    } else {
+        let mut registered = None;
+        let identity = rayon::in_place_scope(|scope| {
+            scope.spawn(|_| {
+                let mut watch = |_: &Record| stop_if_cancelled();
+                registered = Some(panic::catch_unwind(AssertUnwindSafe(|| branch(&mut watch))));
+            });
+            let mut guard = CancelOnExit {
+                flag: &cancel,
+                armed: true,
+            };
+            let run = optimize_curves_from(curves.clone(), &[], &at, progress);
+            guard.armed = run.is_err();
+            run
+        });
+        (identity?, registered.expect("the scope ran its task"))
+    };
+    let mut identity = CurveOptimization {
+        start: Some("the identity".into()),
+        ..identity
+    };
+    let mut best = match registered {
+        Ok(Ok((name, run))) => lower(
+            identity,
+            CurveOptimization {
+                start: Some(name),
+                ..run
+            },
+        ),
+        Ok(Err(e)) => {
+            identity.start = Some(format!(
+                "the identity (the run from the elastic registration could not be made: {e})"
+            ));
+            identity
+        }
         Err(payload) => panic::resume_unwind(payload),
     };
-    let elastic = CurveOptimization {
-        start: Some(name),
-        ..elastic
-    };
-    let mut best = lower(identity, elastic);
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
     Ok(best)

@@ -172,24 +172,109 @@ fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
     assert!(spread(&onto(0)) > 0.3, "{}", spread(&onto(0)));
 }
 
-/// A panic of the progress callback (an interrupt) stops the elastic search: it propagates
-/// with its own payload, after the elastic run has stopped too.
+/// The identity's run inside the elastic search is the local run, bit for bit (its
+/// progress records are one run's), and the search keeps at most its description length;
+/// on a pool of one thread, where the two runs go one after the other, the outcome is the
+/// same bits as on two.
 #[test]
-fn an_interrupt_stops_both_runs_of_the_elastic_search() {
-    struct Interrupt;
-    let family = splinessm_paper::LineBumpFamily::member(3).unwrap();
-    let options = CurveOptions {
+fn the_elastic_search_contains_one_run_and_does_not_depend_on_the_threads() {
+    let curves = splinessm_paper::line_bump(4).unwrap();
+    let options = |search| CurveOptions {
         integration: Integration::Midpoint(64),
-        search: splinessm_mdl::Search::Elastic,
+        search,
         ..CurveOptions::default()
     };
+    let local = optimize_curves(
+        curves.clone(),
+        &options(splinessm_mdl::Search::Local),
+        &mut |_| {},
+    )
+    .unwrap();
+    let on = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut values = Vec::new();
+                let run = optimize_curves(
+                    curves.clone(),
+                    &options(splinessm_mdl::Search::Elastic),
+                    &mut |r| values.push((r.iteration, r.value)),
+                )
+                .unwrap();
+                (run, values)
+            })
+    };
+    let (one, one_values) = on(1);
+    let (two, two_values) = on(2);
+    let local_values: Vec<_> = local
+        .history
+        .iter()
+        .map(|r| (r.iteration, r.value))
+        .collect();
+    // Two threads: the identity's run is shown; one thread: both runs, the identity's first.
+    assert_eq!(two_values, local_values);
+    assert_eq!(one_values[..local_values.len()], local_values[..]);
+    assert!(two.last.description_length <= local.last.description_length);
+    assert_eq!(one.last.description_length, two.last.description_length);
+    assert_eq!(one.reparams, two.reparams);
+    assert_eq!(one.start, two.start);
+}
+
+/// An interrupt stops the elastic run too, and does not wait for it: with stopping rules
+/// that keep the elastic run going for seconds, the search returns within a fraction of
+/// that.
+#[test]
+fn an_interrupt_does_not_wait_for_the_elastic_run() {
+    use splinessm_mdl::register::{elastic_start, ElasticCost};
+    struct Interrupt;
+    let family = splinessm_paper::LineBumpFamily::member(3).unwrap();
+    let options = |search| CurveOptions {
+        integration: Integration::Midpoint(64),
+        stopping: splinessm_mdl::Stopping {
+            max_iterations: 1_000_000,
+            gradient_tolerance: 0.0,
+            value_tolerance: 0.0,
+            patience: 1_000_000,
+            max_seconds: Some(3.0),
+        },
+        search,
+        ..CurveOptions::default()
+    };
+    // How long the elastic run alone takes under these rules.
+    let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
+    let start: Vec<_> = elastic_start(&family.curves, &knots, ElasticCost::SquareRootVelocity)
+        .unwrap()
+        .into_iter()
+        .map(Some)
+        .collect();
+    let begun = std::time::Instant::now();
+    splinessm_mdl::optimize_curves_from(
+        family.curves.clone(),
+        &start,
+        &options(splinessm_mdl::Search::Local),
+        &mut |_| {},
+    )
+    .unwrap();
+    let alone = begun.elapsed().as_secs_f64();
+    let begun = std::time::Instant::now();
     let outcome = std::panic::catch_unwind(|| {
-        optimize_curves(family.curves.clone(), &options, &mut |r| {
-            if r.iteration == 5 {
-                std::panic::resume_unwind(Box::new(Interrupt));
-            }
-        })
+        optimize_curves(
+            family.curves.clone(),
+            &options(splinessm_mdl::Search::Elastic),
+            &mut |r| {
+                if r.iteration == 5 {
+                    std::panic::resume_unwind(Box::new(Interrupt));
+                }
+            },
+        )
     });
+    let interrupted = begun.elapsed().as_secs_f64();
     let payload = outcome.expect_err("the interrupt propagates");
     assert!(payload.downcast_ref::<Interrupt>().is_some());
+    assert!(
+        interrupted < 0.3 * alone,
+        "interrupted after {interrupted} s, the elastic run alone takes {alone} s"
+    );
 }

@@ -370,7 +370,8 @@ pub struct OptimizationReport {
     /// How `lambda_cut` was set: given, or the default `(0.002 s)^2`.
     #[serde(default)]
     pub lambda_cut_rule: String,
-    /// The start and schedule of the run a global search kept (`null` for one run).
+    /// The start (and, for the global search, the schedule) of the run that a search of
+    /// several starts kept, elastic or global (`null` for one run).
     #[serde(default)]
     pub search_winner: Option<String>,
 }

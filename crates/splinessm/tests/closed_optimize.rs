@@ -102,6 +102,15 @@ fn copies_coincide(options: &OptimizeOptions) {
         .iter()
         .all(|&l| l < report.lambda_cut));
     assert!(report.final_description_length < 1.0);
+    // Closed curves have their own start-point search: the default search is one run.
+    assert!(
+        report
+            .strategy
+            .starts_with("one L-BFGS run from the start-point search"),
+        "{}",
+        report.strategy
+    );
+    assert_eq!(report.search_winner, None);
 }
 
 #[test]

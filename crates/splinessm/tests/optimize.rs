@@ -285,9 +285,18 @@ fn the_global_search_keeps_the_lowest_run_and_names_it() {
 fn the_default_search_is_one_run_where_several_starts_do_not_apply() {
     let dir = tempfile::tempdir().unwrap();
     line_bump(dir.path());
+    splinessm(dir.path())
+        .args(["example", "plane-bump", "-o", "pb.json"])
+        .assert()
+        .success();
     let strategy = |args: &[&str], out: &str| -> serde_json::Value {
+        let input = if out == "surfaces" {
+            "pb.json"
+        } else {
+            "lb.json"
+        };
         splinessm(dir.path())
-            .args(["optimize", "lb.json", "--max-iterations", "5", "-o", out])
+            .args(["optimize", input, "--max-iterations", "2", "-o", out])
             .args(args)
             .assert()
             .success();
@@ -305,6 +314,7 @@ fn the_default_search_is_one_run_where_several_starts_do_not_apply() {
     for (args, out) in [
         (&["--align"][..], "aligned"),
         (&["--warm-start"][..], "warm"),
+        (&["--landmarks", "8"][..], "surfaces"),
     ] {
         let report = strategy(args, out);
         assert!(
