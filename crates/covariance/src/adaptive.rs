@@ -274,16 +274,20 @@ fn norms(y: &Mat<f64>, moments: &[&Moments], ctx: &Context<'_>) -> (f64, f64) {
     let (m, dim) = (ctx.m, ctx.dim);
     let k = m * dim;
     let (ns, cols) = (y.nrows(), y.ncols());
+    // Span s's moments of the plain (0) or the Jacobian (1) weighting.
+    let moment = |s: usize, which: usize| {
+        if which == 0 {
+            &moments[s].plain
+        } else {
+            &moments[s].jacobian
+        }
+    };
     // Z = Y B, B = blockdiag(M~_s).
     let z = |which: usize| {
         Mat::from_fn(ns, cols, |i, col| {
             let (s, r) = (col / k, col % k);
             let (a, c) = (r / dim, r % dim);
-            let mm = if which == 0 {
-                &moments[s].plain
-            } else {
-                &moments[s].jacobian
-            };
+            let mm = moment(s, which);
             (0..m)
                 .map(|b| mm[a * m + b] * y[(i, s * k + b * dim + c)])
                 .sum()
@@ -333,11 +337,7 @@ fn norms(y: &Mat<f64>, moments: &[&Moments], ctx: &Context<'_>) -> (f64, f64) {
         let p = Mat::from_fn(cols, cols, |row, q| -> f64 {
             let (s, r) = (row / k, row % k);
             let (a, c) = (r / dim, r % dim);
-            let mm = if which == 0 {
-                &moments[s].plain
-            } else {
-                &moments[s].jacobian
-            };
+            let mm = moment(s, which);
             (0..m)
                 .map(|b| mm[a * m + b] * gram[(s * k + b * dim + c, q)])
                 .sum()

@@ -6,6 +6,30 @@ use splinessm_covariance::Formulation;
 use splinessm_mdl::{optimize_curves, CurveOptions, Integration, Stopping};
 
 /// Parameter of the highest point of a curve (y is the bump's height), by dense search.
+/// The options of the search tests: 64 mid-point landmarks, `search`.
+fn with_search(search: splinessm_mdl::Search) -> CurveOptions {
+    CurveOptions {
+        integration: Integration::Midpoint(64),
+        search,
+        ..CurveOptions::default()
+    }
+}
+
+/// The largest bump centre of `family` less the smallest, in the parameter the
+/// reparameterizations give (`R_i^{-1}` of each shape's own centre).
+fn centre_spread(
+    family: &splinessm_paper::LineBumpFamily,
+    reparams: &[splinessm_geometry::CurveReparam],
+) -> f64 {
+    let u: Vec<f64> = family
+        .bump_centres()
+        .iter()
+        .zip(reparams)
+        .map(|(t, r)| r.inverse(*t))
+        .collect();
+    u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min)
+}
+
 fn apex(curve: &splinessm_geometry::BSplineCurve) -> f64 {
     let n = 20000;
     (0..=n)
@@ -62,11 +86,7 @@ fn formulation_ii_makes_the_bumps_correspond() {
 fn the_global_search_brings_far_apart_bumps_together() {
     let family = splinessm_paper::LineBumpFamily::member(5).unwrap();
     assert!(!family.touches_an_end());
-    let options = |search| CurveOptions {
-        integration: Integration::Midpoint(64),
-        search,
-        ..CurveOptions::default()
-    };
+    let options = with_search;
     let local = optimize_curves(
         family.curves.clone(),
         &options(splinessm_mdl::Search::Local),
@@ -90,15 +110,7 @@ fn the_global_search_brings_far_apart_bumps_together() {
     );
     assert!(g < 0.95 * l, "global {g} against local {l}");
     assert!(global.start.is_some() && local.start.is_none());
-    let spread = |reparams: &[splinessm_geometry::CurveReparam]| {
-        let u: Vec<f64> = family
-            .bump_centres()
-            .iter()
-            .zip(reparams)
-            .map(|(t, r)| r.inverse(*t))
-            .collect();
-        u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min)
-    };
+    let spread = |reparams: &[splinessm_geometry::CurveReparam]| centre_spread(&family, reparams);
     assert!(spread(&local.reparams) > 0.3, "{}", spread(&local.reparams));
     assert!(
         spread(&global.reparams) < 0.05,
@@ -117,11 +129,7 @@ fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
     use splinessm_mdl::register::{elastic_start_onto, reference_shape, ElasticCost};
     let family = splinessm_paper::LineBumpFamily::member(3).unwrap();
     let ns = family.curves.len();
-    let options = |search| CurveOptions {
-        integration: Integration::Midpoint(64),
-        search,
-        ..CurveOptions::default()
-    };
+    let options = with_search;
     let local = optimize_curves(
         family.curves.clone(),
         &options(splinessm_mdl::Search::Local),
@@ -153,15 +161,7 @@ fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
     assert!(reference != 0 && reference != ns - 1, "{reference}");
     // The bump centres of the start onto the medoid agree; onto the first shape they do not.
     let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
-    let spread = |reparams: &[splinessm_geometry::CurveReparam]| {
-        let u: Vec<f64> = family
-            .bump_centres()
-            .iter()
-            .zip(reparams)
-            .map(|(t, r)| r.inverse(*t))
-            .collect();
-        u.iter().cloned().fold(f64::MIN, f64::max) - u.iter().cloned().fold(f64::MAX, f64::min)
-    };
+    let spread = |reparams: &[splinessm_geometry::CurveReparam]| centre_spread(&family, reparams);
     let onto =
         |r| elastic_start_onto(&family.curves, &knots, ElasticCost::SquareRootVelocity, r).unwrap();
     assert!(
@@ -179,11 +179,7 @@ fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
 #[test]
 fn the_elastic_search_contains_one_run_and_does_not_depend_on_the_threads() {
     let curves = splinessm_paper::line_bump(4).unwrap();
-    let options = |search| CurveOptions {
-        integration: Integration::Midpoint(64),
-        search,
-        ..CurveOptions::default()
-    };
+    let options = with_search;
     let local = optimize_curves(
         curves.clone(),
         &options(splinessm_mdl::Search::Local),
