@@ -8,12 +8,13 @@
 //! lie, and a run from there finds the valley the identity's run misses.
 //!
 //! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
-//!   square-root velocity, both at `lambda_cut`: twice the work of one run, 1 to 2.5 times
+//!   square-root velocity, both at `lambda_cut`: twice the work of one run, 1 to 3 times
 //!   its wall time on two cores. The progress callback sees the identity's run as it goes
 //!   (on one thread, both runs one after the other), so its records need not be the
 //!   returned history when the registration's run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
-//!   (square-root velocity and tangent) and from `restarts` seeded random warps
+//!   onto the medoid (square-root velocity and tangent), from the tangent registration
+//!   onto the first shape, and from `restarts` seeded random warps
 //!   (log-increments of spread [`RESTART_SPREAD`]), each at `lambda_cut` and after a
 //!   continuation from `100 lambda_cut` (one run at the larger value, then one at
 //!   `lambda_cut` from its end): about ten times the work of one run.
@@ -54,7 +55,7 @@ pub enum Search {
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
     Global {
-        /// Seeded random starts besides the identity and the two elastic ones.
+        /// Seeded random starts besides the identity and the elastic ones.
         restarts: usize,
     },
 }
@@ -143,7 +144,16 @@ fn elastic(
     knots: &KnotVector,
     cost: ElasticCost,
 ) -> Result<(String, Vec<Option<CurveReparam>>), OptimizeError> {
-    let reference = reference_shape(curves, cost);
+    elastic_onto(curves, knots, cost, reference_shape(curves, cost))
+}
+
+/// The elastic start of `curves` by `cost` onto shape `reference`, and its name.
+fn elastic_onto(
+    curves: &[BSplineCurve],
+    knots: &KnotVector,
+    cost: ElasticCost,
+    reference: usize,
+) -> Result<(String, Vec<Option<CurveReparam>>), OptimizeError> {
     let start = elastic_start_onto(curves, knots, cost, reference)?;
     let by = match cost {
         ElasticCost::SquareRootVelocity => "square-root velocity",
@@ -301,8 +311,19 @@ pub(crate) fn global_curves(
     let mut starts: Vec<(String, Vec<Option<CurveReparam>>)> = vec![
         ("the identity".into(), vec![None; curves.len()]),
         elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?,
-        elastic(&curves, &knots, ElasticCost::Tangent)?,
     ];
+    // The tangent registration onto the medoid and, where that is another shape, onto
+    // the first: each is kept on some member of the far-apart family.
+    let tangent_reference = reference_shape(&curves, ElasticCost::Tangent);
+    starts.push(elastic_onto(
+        &curves,
+        &knots,
+        ElasticCost::Tangent,
+        tangent_reference,
+    )?);
+    if tangent_reference != 0 {
+        starts.push(elastic_onto(&curves, &knots, ElasticCost::Tangent, 0)?);
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(SEED);
     for r in 0..restarts {
         let start = (0..curves.len())

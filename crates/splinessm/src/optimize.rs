@@ -271,9 +271,10 @@ fn strategy(population: &Population, options: &OptimizeOptions, stop: &Stopping)
         ),
         Search::Global { restarts } => format!(
             "global search: L-BFGS runs from the identity, the elastic registrations onto the \
-             medoid shape by square-root velocity and by tangent, and {restarts} seeded random \
-             warps, each at lambda_cut and after a continuation from {} lambda_cut, each \
-             {until}; the lowest description length is kept",
+             medoid shape by square-root velocity and by tangent, the registration by tangent \
+             onto the first shape, and {restarts} seeded random warps, each at lambda_cut and \
+             after a continuation from {} lambda_cut, each {until}; the lowest description \
+             length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR
         ),
     }

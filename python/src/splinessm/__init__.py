@@ -523,7 +523,8 @@ def optimize(
     registration by square-root velocity onto the medoid shape, and the lower description
     length is kept; the progress shows the identity's run; elsewhere one run),
     ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
-    elastic registrations onto the medoid and ``restarts`` seeded random warps, each at
+    elastic registrations onto the medoid, the tangent registration onto the first shape
+    and ``restarts`` seeded random warps, each at
     lambda_cut and after a continuation from 100 lambda_cut, the lowest description length
     kept; its runs go in parallel, and the progress and Ctrl-C see them only at the end).
     ``result.report["search_winner"]`` names the run that was kept."""

@@ -125,13 +125,13 @@ pub struct Args {
     /// parallel, from the identity and from the elastic registration by square-root
     /// velocity onto the medoid shape, the lower description length kept; one run
     /// elsewhere), local (one L-BFGS run from the identity or the warm start) or global
-    /// (open curves: runs from the identity, both elastic registrations onto the medoid
-    /// and --restarts random warps, each at lambda_cut and after a continuation from 100
-    /// lambda_cut, the lowest description length kept; about ten times the work of one
-    /// run).
+    /// (open curves: runs from the identity, both elastic registrations onto the medoid,
+    /// the tangent registration onto the first shape and --restarts random warps, each at
+    /// lambda_cut and after a continuation from 100 lambda_cut, the lowest description
+    /// length kept; about ten to fifteen times the work of one run).
     #[arg(long, value_enum, default_value = "elastic")]
     search: SearchArg,
-    /// Seeded random starts of --search global, besides the identity and the two elastic
+    /// Seeded random starts of --search global, besides the identity and the elastic
     /// ones.
     #[arg(long, default_value_t = 2, value_name = "K")]
     restarts: usize,
