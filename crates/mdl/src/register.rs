@@ -36,7 +36,8 @@
 //!
 //! The reference is the medoid of the population for the same cost: the shape whose
 //! registrations onto it cost least in all, on a coarse grid ([`COARSE_GRID`] cells; at
-//! most [`REFERENCE_CANDIDATES`] evenly spaced shapes are tried). A shape whose feature is
+//! most [`REFERENCE_CANDIDATES`] evenly spaced shapes are tried, each against at most
+//! [`REFERENCE_SAMPLE`] others). A shape whose feature is
 //! cut by an end of the curve (a bump that starts at the first point) registers badly onto
 //! a shape whose feature is cut by the other end, and well onto one whose feature lies
 //! inside: registering everything onto the first shape fails where that one is such a
@@ -72,6 +73,11 @@ pub const COARSE_GRID: usize = 16;
 
 /// The most shapes tried as the reference (evenly spaced through the population).
 pub const REFERENCE_CANDIDATES: usize = 8;
+
+/// The most shapes each candidate reference is registered against (evenly spaced through
+/// a larger population), so that the choice costs at most
+/// `REFERENCE_CANDIDATES x REFERENCE_SAMPLE` coarse registrations.
+pub const REFERENCE_SAMPLE: usize = 64;
 
 /// The grid of one registration: cells per direction and the pieces' largest steps.
 #[derive(Debug, Clone, Copy)]
@@ -286,8 +292,9 @@ fn table(curve: &BSplineCurve, cost: ElasticCost, n: usize) -> (Vec<f64>, usize)
 }
 
 /// The reference of the registrations for `cost`: among at most [`REFERENCE_CANDIDATES`]
-/// evenly spaced shapes, the one whose registrations of all the others onto it cost least
-/// in all, on the coarse grid (the first of equal ones; 0 for fewer than three shapes).
+/// evenly spaced shapes, the one whose registrations of the others (at most
+/// [`REFERENCE_SAMPLE`] of them, evenly spaced) onto it cost least in all, on the coarse
+/// grid (the first of equal ones; 0 for fewer than three shapes).
 ///
 /// ```
 /// use splinessm_mdl::register::{reference_shape, ElasticCost};
@@ -301,7 +308,6 @@ pub fn reference_shape(curves: &[BSplineCurve], cost: ElasticCost) -> usize {
         return 0;
     }
     let n = COARSE.table_points();
-    let tables: Vec<(Vec<f64>, usize)> = curves.par_iter().map(|c| table(c, cost, n)).collect();
     let tangent = cost == ElasticCost::Tangent;
     let candidates: Vec<usize> = if ns <= REFERENCE_CANDIDATES {
         (0..ns).collect()
@@ -310,13 +316,39 @@ pub fn reference_shape(curves: &[BSplineCurve], cost: ElasticCost) -> usize {
             .map(|k| k * ns / REFERENCE_CANDIDATES)
             .collect()
     };
+    // Each candidate against every shape, or against REFERENCE_SAMPLE evenly spaced ones
+    // in a large population.
+    let others: Vec<usize> = if ns <= REFERENCE_SAMPLE {
+        (0..ns).collect()
+    } else {
+        (0..REFERENCE_SAMPLE)
+            .map(|k| k * ns / REFERENCE_SAMPLE)
+            .collect()
+    };
     let pairs: Vec<(usize, usize)> = candidates
         .iter()
-        .flat_map(|&r| (0..ns).filter(move |&i| i != r).map(move |i| (r, i)))
+        .flat_map(|&r| {
+            others
+                .iter()
+                .copied()
+                .filter(move |&i| i != r)
+                .map(move |i| (r, i))
+        })
         .collect();
+    // The tables of the shapes the choice compares, only.
+    let mut needed = vec![false; ns];
+    for &i in candidates.iter().chain(&others) {
+        needed[i] = true;
+    }
+    let tables: Vec<Option<(Vec<f64>, usize)>> = curves
+        .par_iter()
+        .zip(&needed)
+        .map(|(c, &keep)| keep.then(|| table(c, cost, n)))
+        .collect();
+    let of = |i: usize| tables[i].as_ref().expect("a compared shape's table");
     let costs: Vec<f64> = pairs
         .par_iter()
-        .map(|&(r, i)| warp(&tables[r].0, &tables[i].0, tables[r].1, tangent, COARSE).1)
+        .map(|&(r, i)| warp(&of(r).0, &of(i).0, of(r).1, tangent, COARSE).1)
         .collect();
     let mut totals = vec![0.0; ns];
     for (&(r, _), c) in pairs.iter().zip(&costs) {
@@ -375,33 +407,30 @@ pub fn elastic_start_onto(
     let n = FINE.table_points();
     let tangent = cost == ElasticCost::Tangent;
     let (target, dim) = table(&curves[reference], cost, n);
-    // gamma_i as paths (u of the reference, parameter of shape i).
-    let paths: Vec<Vec<(f64, f64)>> = curves
-        .par_iter()
-        .enumerate()
-        .map(|(i, c)| {
-            if i == reference {
-                vec![(0.0, 0.0), (1.0, 1.0)]
-            } else {
-                warp(&target, &table(c, cost, n).0, dim, tangent, FINE).0
-            }
-        })
-        .collect();
+    // gamma_i as a path (u of the reference, parameter of shape i).
+    let path_of = |i: usize| {
+        if i == reference {
+            vec![(0.0, 0.0), (1.0, 1.0)]
+        } else {
+            warp(&target, &table(&curves[i], cost, n).0, dim, tangent, FINE).0
+        }
+    };
     let d = knots.degree();
     let identity = CurveReparam::identity(d, knots.n_basis())?;
     let greville = knots.greville();
-    // gamma_0^{-1}: the first shape's path with its coordinates swapped.
-    let inverse: Vec<(f64, f64)> = paths[0].iter().map(|&(u, t)| (t, u)).collect();
-    paths
-        .iter()
-        .enumerate()
-        .map(|(i, path)| {
+    // gamma_0^{-1}: the first shape's path with its coordinates swapped. Each other shape's
+    // path is made, used and dropped in turn: memory stays one path per thread.
+    let inverse: Vec<(f64, f64)> = path_of(0).iter().map(|&(u, t)| (t, u)).collect();
+    (0..curves.len())
+        .into_par_iter()
+        .map(|i| {
             if i == 0 {
                 return Ok(identity.clone());
             }
+            let path = path_of(i);
             let mut b: Vec<f64> = greville
                 .iter()
-                .map(|&g| eval_path(path, eval_path(&inverse, g)))
+                .map(|&g| eval_path(&path, eval_path(&inverse, g)))
                 .collect();
             b[0] = 0.0;
             *b.last_mut().expect("coefficients") = 1.0;
@@ -426,6 +455,22 @@ mod tests {
                 assert!((start[1].eval(u) - u).abs() < 1e-12, "at {u}");
             }
         }
+    }
+
+    #[test]
+    fn a_large_population_chooses_its_reference_among_evenly_spaced_candidates() {
+        // 100 bumps whose first raised control point runs from 1 to 8: the candidates are
+        // shapes 0, 12, 25, ..., 87, and the medoid among them has its bump in the middle.
+        let starts: Vec<f64> = (0..100).map(|i| 1.0 + 7.0 * i as f64 / 99.0).collect();
+        let curves = splinessm_paper::LineBumpDesign::PAPER
+            .build_at(&starts)
+            .unwrap();
+        let r = reference_shape(&curves, ElasticCost::SquareRootVelocity);
+        let candidates: Vec<usize> = (0..REFERENCE_CANDIDATES)
+            .map(|k| k * 100 / REFERENCE_CANDIDATES)
+            .collect();
+        assert!(candidates.contains(&r), "{r}");
+        assert!((25..=75).contains(&r), "{r}");
     }
 
     #[test]
