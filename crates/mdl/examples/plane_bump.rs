@@ -4,7 +4,7 @@
 //! `cargo run --release -p splinessm-mdl --example plane_bump`
 
 use splinessm_covariance::Formulation;
-use splinessm_mdl::{optimize_surfaces, CurveOptions, Integration, Stopping};
+use splinessm_mdl::{optimize_surfaces, CurveOptions, Integration, Memory, Stopping};
 use splinessm_paper::PlaneBumpDesign;
 
 fn main() {
@@ -28,7 +28,7 @@ fn main() {
             max_iterations: 300,
             ..Stopping::default()
         },
-        memory: 10,
+        memory: Memory::default(),
         search: splinessm_mdl::Search::Local,
     };
     let out = optimize_surfaces(surfaces, &options, &mut |r| {

@@ -1,4 +1,11 @@
-//! A limited-memory BFGS minimizer whose line search never leaves the valid region.
+//! A BFGS minimizer whose line search never leaves the valid region: the full inverse
+//! Hessian for problems of up to [`DENSE_VARIABLES`] variables, limited memory above.
+//!
+//! Why the full matrix where it fits: the description length is far from quadratic (its
+//! eigenvalues cross `lambda_cut` and each other), and ten pairs of limited memory forget
+//! its curvature; on the far-apart line-bump family the full update takes two to three
+//! times fewer iterations to a description length as low or lower, and its `n^2` numbers
+//! cost less than one evaluation of the objective up to a few hundred variables.
 //!
 //! Why not a crate's: the objective is infinite where a surface reparameterization is not
 //! certified bijective (eq. 34), and the optimizer must step back from such points instead
@@ -103,16 +110,152 @@ pub struct Minimum {
     pub termination: Termination,
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+/// The most variables for which [`Memory::Auto`] keeps the full inverse Hessian (`n^2`
+/// numbers, 8 MB at this size); above, the last pairs (L-BFGS).
+pub const DENSE_VARIABLES: usize = 1000;
+
+/// What [`minimize`] keeps of the curvature.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Memory {
+    /// The full inverse Hessian (BFGS) up to [`DENSE_VARIABLES`] variables, the last
+    /// `pairs` steps (L-BFGS) above: the default, with 10 pairs.
+    Auto {
+        /// Pairs of L-BFGS above [`DENSE_VARIABLES`] variables.
+        pairs: usize,
+    },
+    /// The last `pairs` steps (L-BFGS) whatever the number of variables.
+    Limited {
+        /// Pairs of the two-loop recursion.
+        pairs: usize,
+    },
 }
 
-/// Minimizes `f` from `x0` with memory `m`; `progress` sees every record.
+impl Default for Memory {
+    fn default() -> Self {
+        Memory::Auto { pairs: 10 }
+    }
+}
+
+/// `a . b`, with four partial sums (which the compiler can vectorize).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// The approximation `H` of the inverse Hessian that gives the search direction `-H g`.
+enum InverseHessian {
+    /// The full `n x n` matrix (row-major), `None` before the first update (then
+    /// `H = I / |g|`, a unit first step).
+    Dense { n: usize, h: Option<Vec<f64>> },
+    /// The last `memory` pairs `(s, y)` of the two-loop recursion.
+    Limited {
+        memory: usize,
+        pairs: std::collections::VecDeque<(Vec<f64>, Vec<f64>)>,
+    },
+}
+
+impl InverseHessian {
+    fn new(n: usize, memory: Memory) -> Self {
+        match memory {
+            Memory::Auto { .. } if n <= DENSE_VARIABLES => InverseHessian::Dense { n, h: None },
+            Memory::Auto { pairs } | Memory::Limited { pairs } => InverseHessian::Limited {
+                memory: pairs.max(1),
+                pairs: Default::default(),
+            },
+        }
+    }
+
+    /// Forgets the curvature (after a direction that does not descend).
+    fn reset(&mut self) {
+        match self {
+            InverseHessian::Dense { h, .. } => *h = None,
+            InverseHessian::Limited { pairs, .. } => pairs.clear(),
+        }
+    }
+
+    /// `-H g`.
+    fn direction(&self, g: &[f64]) -> Vec<f64> {
+        let unit = || {
+            let scale = 1.0 / dot(g, g).sqrt().max(1e-300);
+            g.iter().map(|v| -v * scale).collect()
+        };
+        match self {
+            InverseHessian::Dense { h: None, .. } => unit(),
+            InverseHessian::Dense { n, h: Some(h) } => {
+                h.chunks_exact(*n).map(|row| -dot(row, g)).collect()
+            }
+            InverseHessian::Limited { pairs, .. } if pairs.is_empty() => unit(),
+            InverseHessian::Limited { pairs, .. } => {
+                // Two-loop recursion.
+                let mut q = g.to_vec();
+                let mut alpha = vec![0.0; pairs.len()];
+                for (k, (s, y)) in pairs.iter().enumerate().rev() {
+                    alpha[k] = dot(s, &q) / dot(y, s);
+                    q.iter_mut().zip(y).for_each(|(a, y)| *a -= alpha[k] * y);
+                }
+                let (s, y) = pairs.back().expect("not empty");
+                let gamma = dot(s, y) / dot(y, y);
+                q.iter_mut().for_each(|a| *a *= gamma);
+                for (k, (s, y)) in pairs.iter().enumerate() {
+                    let beta = dot(y, &q) / dot(y, s);
+                    q.iter_mut()
+                        .zip(s)
+                        .for_each(|(a, s)| *a += (alpha[k] - beta) * s);
+                }
+                q.iter().map(|v| -v).collect()
+            }
+        }
+    }
+
+    /// The BFGS update with the step `s` and the change of gradient `y` (`s . y > 0`).
+    fn update(&mut self, s: Vec<f64>, y: Vec<f64>) {
+        match self {
+            InverseHessian::Dense { n, h } => {
+                let n = *n;
+                let sy = dot(&s, &y);
+                // The first update starts from H = (s.y / y.y) I (Nocedal & Wright 6.20).
+                let h = h.get_or_insert_with(|| {
+                    let gamma = sy / dot(&y, &y);
+                    let mut h = vec![0.0; n * n];
+                    h.iter_mut().step_by(n + 1).for_each(|d| *d = gamma);
+                    h
+                });
+                // H+ = H - rho (H y s^T + s y^T H) + (rho + rho^2 y^T H y) s s^T (H symmetric).
+                let rho = 1.0 / sy;
+                let hy: Vec<f64> = h.chunks_exact(n).map(|row| dot(row, &y)).collect();
+                let c = rho + rho * rho * dot(&y, &hy);
+                for (row, (&hyi, &si)) in h.chunks_exact_mut(n).zip(hy.iter().zip(&s)) {
+                    let (a, b) = (c * si - rho * hyi, -rho * si);
+                    for ((r, &sj), &hyj) in row.iter_mut().zip(&s).zip(&hy) {
+                        *r += a * sj + b * hyj;
+                    }
+                }
+            }
+            InverseHessian::Limited { memory, pairs } => {
+                pairs.push_back((s, y));
+                if pairs.len() > *memory {
+                    pairs.pop_front();
+                }
+            }
+        }
+    }
+}
+
+/// Minimizes `f` from `x0`, keeping the curvature as `memory` says; `progress` sees every
+/// record.
 pub fn minimize(
     f: &dyn Objective,
     x0: Vec<f64>,
     stopping: &Stopping,
-    m: usize,
+    m: Memory,
     progress: &mut dyn FnMut(&Record),
 ) -> Minimum {
     let start = Instant::now();
@@ -134,8 +277,7 @@ pub fn minimize(
     let first = record(0, fx, &g);
     progress(&first);
     let mut history = vec![first];
-    let mut s_mem: Vec<Vec<f64>> = Vec::new();
-    let mut y_mem: Vec<Vec<f64>> = Vec::new();
+    let mut inverse = InverseHessian::new(x.len(), m);
     let mut termination = Termination::MaxIterations;
     for iteration in 1..=stopping.max_iterations {
         if stopping
@@ -149,33 +291,11 @@ pub fn minimize(
             termination = Termination::Gradient;
             break;
         }
-        // Two-loop recursion: d = -H g.
-        let mut q = g.clone();
-        let mut alpha = vec![0.0; s_mem.len()];
-        for k in (0..s_mem.len()).rev() {
-            alpha[k] = dot(&s_mem[k], &q) / dot(&y_mem[k], &s_mem[k]);
-            q.iter_mut()
-                .zip(&y_mem[k])
-                .for_each(|(a, y)| *a -= alpha[k] * y);
-        }
-        let gamma = match (s_mem.last(), y_mem.last()) {
-            (Some(s), Some(y)) => dot(s, y) / dot(y, y),
-            _ => 1.0 / dot(&g, &g).sqrt().max(1e-300),
-        };
-        q.iter_mut().for_each(|a| *a *= gamma);
-        for k in 0..s_mem.len() {
-            let beta = dot(&y_mem[k], &q) / dot(&y_mem[k], &s_mem[k]);
-            q.iter_mut()
-                .zip(&s_mem[k])
-                .for_each(|(a, s)| *a += (alpha[k] - beta) * s);
-        }
-        let mut d: Vec<f64> = q.iter().map(|v| -v).collect();
+        let mut d = inverse.direction(&g);
         let mut slope = dot(&g, &d);
-        if slope >= 0.0 {
-            s_mem.clear();
-            y_mem.clear();
-            let scale = 1.0 / dot(&g, &g).sqrt().max(1e-300);
-            d = g.iter().map(|v| -v * scale).collect();
+        if slope.is_nan() || slope >= 0.0 {
+            inverse.reset();
+            d = inverse.direction(&g);
             slope = dot(&g, &d);
         }
         // Backtracking line search that stays in the valid region.
@@ -198,12 +318,7 @@ pub fn minimize(
         let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
         let y: Vec<f64> = gn.iter().zip(&g).map(|(a, b)| a - b).collect();
         if dot(&s, &y) > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() {
-            s_mem.push(s);
-            y_mem.push(y);
-            if s_mem.len() > m {
-                s_mem.remove(0);
-                y_mem.remove(0);
-            }
+            inverse.update(s, y);
         }
         x = xn;
         fx = fnew;
@@ -257,7 +372,13 @@ mod tests {
             gradient_tolerance: 1e-10,
             ..Stopping::default()
         };
-        let r = minimize(&Rosenbrock, vec![-1.2, 1.0], &stop, 7, &mut |_| {});
+        let r = minimize(
+            &Rosenbrock,
+            vec![-1.2, 1.0],
+            &stop,
+            Memory::Limited { pairs: 7 },
+            &mut |_| {},
+        );
         assert!(
             (r.x[0] - 1.0).abs() < 1e-6 && (r.x[1] - 1.0).abs() < 1e-6,
             "{:?} {:?}",
@@ -265,6 +386,71 @@ mod tests {
             r.termination
         );
         assert!(r.history.windows(2).all(|w| w[1].value <= w[0].value));
+    }
+
+    /// `f(x) = 1/2 sum_k c_k (x_k - 1)^2` with curvatures from 1 to 10^4.
+    struct Quadratic(usize);
+    impl Objective for Quadratic {
+        fn value_gradient(&self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
+            let c = |k: usize| 10f64.powf(4.0 * k as f64 / (self.0 - 1) as f64);
+            let f = x
+                .iter()
+                .enumerate()
+                .map(|(k, v)| 0.5 * c(k) * (v - 1.0).powi(2));
+            let g = x.iter().enumerate().map(|(k, v)| c(k) * (v - 1.0));
+            Some((f.sum(), g.collect()))
+        }
+    }
+
+    #[test]
+    fn the_full_inverse_hessian_learns_an_ill_conditioned_quadratic() {
+        let n = 30;
+        let stop = Stopping {
+            max_iterations: 2000,
+            gradient_tolerance: 1e-8,
+            value_tolerance: 0.0,
+            ..Stopping::default()
+        };
+        let dense = minimize(
+            &Quadratic(n),
+            vec![0.0; n],
+            &stop,
+            Memory::default(),
+            &mut |_| {},
+        );
+        let limited = minimize(
+            &Quadratic(n),
+            vec![0.0; n],
+            &stop,
+            Memory::Limited { pairs: 3 },
+            &mut |_| {},
+        );
+        for r in [&dense, &limited] {
+            assert_eq!(r.termination, Termination::Gradient);
+            assert!(r.x.iter().all(|v| (v - 1.0).abs() < 1e-8), "{:?}", r.x);
+        }
+        // BFGS with unit steps needs some times n iterations here (204 for n = 30); three
+        // pairs of L-BFGS several times more (1327).
+        let (d, l) = (dense.history.len(), limited.history.len());
+        assert!(d <= 10 * n && l > 3 * d, "dense {d}, limited {l}");
+    }
+
+    #[test]
+    fn dense_and_limited_memory_find_the_rosenbrock_minimum() {
+        let stop = Stopping {
+            max_iterations: 500,
+            gradient_tolerance: 1e-10,
+            ..Stopping::default()
+        };
+        for memory in [Memory::default(), Memory::Limited { pairs: 7 }] {
+            let r = minimize(&Rosenbrock, vec![-1.2, 1.0], &stop, memory, &mut |_| {});
+            assert!(
+                (r.x[0] - 1.0).abs() < 1e-6 && (r.x[1] - 1.0).abs() < 1e-6,
+                "{memory:?}: {:?} {:?}",
+                r.x,
+                r.termination
+            );
+        }
     }
 
     #[test]
@@ -275,7 +461,13 @@ mod tests {
             max_seconds: Some(0.0),
             ..Stopping::default()
         };
-        let r = minimize(&Rosenbrock, vec![-1.2, 1.0], &stop, 7, &mut |_| {});
+        let r = minimize(
+            &Rosenbrock,
+            vec![-1.2, 1.0],
+            &stop,
+            Memory::Limited { pairs: 7 },
+            &mut |_| {},
+        );
         assert_eq!(r.termination, Termination::TimeLimit);
         assert_eq!((r.history.len(), r.x.clone()), (1, vec![-1.2, 1.0]));
         assert_eq!(r.value, r.history[0].value);
@@ -287,7 +479,7 @@ mod tests {
             &Rosenbrock,
             vec![5.0, 5.0],
             &Stopping::default(),
-            5,
+            Memory::default(),
             &mut |_| {},
         );
         assert_eq!(r.termination, Termination::InvalidStart);

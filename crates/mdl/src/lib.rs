@@ -45,7 +45,7 @@ pub use closed::{
     best_shift, optimize_closed, optimize_closed_from, ClosedObjective, ClosedOptimization,
 };
 pub use curve_objective::{CurveObjective, Evaluation, Integration, ObjectiveError, Road};
-pub use lbfgs::{Record, Stopping, Termination};
+pub use lbfgs::{Memory, Record, Stopping, Termination, DENSE_VARIABLES};
 pub use objective::{
     default_lambda_cut, description_length, description_length_derivative, DEFAULT_RELATIVE_NOISE,
 };

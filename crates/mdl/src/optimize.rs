@@ -16,7 +16,7 @@ use splinessm_geometry::{
 const END_TOLERANCE: f64 = 1e-12;
 
 use crate::curve_objective::{CurveObjective, Evaluation, Integration};
-use crate::lbfgs::{minimize, Objective, Record, Stopping, Termination};
+use crate::lbfgs::{minimize, Memory, Objective, Record, Stopping, Termination};
 use crate::objective::default_lambda_cut;
 use crate::param::{CurveParam, SurfaceParam};
 use crate::search::{elastic_curves, global_curves, Search};
@@ -39,8 +39,9 @@ pub struct CurveOptions {
     pub lambda_cut: Option<f64>,
     /// Stopping rules.
     pub stopping: Stopping,
-    /// L-BFGS memory.
-    pub memory: usize,
+    /// What the minimizer keeps of the curvature (default: the full inverse Hessian up to
+    /// [`crate::DENSE_VARIABLES`] variables, 10 pairs of L-BFGS above).
+    pub memory: Memory,
     /// One run (the default of this engine) or a search of several starts ([`Search`]; open
     /// curves only).
     pub search: Search,
@@ -55,7 +56,7 @@ impl Default for CurveOptions {
             reparam_coefficients: 16,
             lambda_cut: None,
             stopping: Stopping::default(),
-            memory: 10,
+            memory: Memory::default(),
             search: Search::Local,
         }
     }

@@ -3,7 +3,7 @@
 //! its reparameterization, agrees across shapes to 0.03.
 
 use splinessm_covariance::Formulation;
-use splinessm_mdl::{optimize_curves, CurveOptions, Integration, Stopping};
+use splinessm_mdl::{optimize_curves, CurveOptions, Integration, Memory, Stopping};
 
 /// Parameter of the highest point of a curve (y is the bump's height), by dense search.
 /// The options of the search tests: 64 mid-point landmarks, `search`.
@@ -51,7 +51,7 @@ fn formulation_ii_makes_the_bumps_correspond() {
             max_iterations: 4000,
             ..Stopping::default()
         },
-        memory: 10,
+        memory: Memory::default(),
         search: splinessm_mdl::Search::Local,
     };
     let out = optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap();

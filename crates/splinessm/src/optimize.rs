@@ -12,7 +12,8 @@ use splinessm_geometry::{
     BSplineCurve, BSplineSurface, ClosedCurve, ClosedReparam, CurveReparam, SurfaceReparam,
 };
 use splinessm_mdl::{
-    optimize_closed_from, optimize_curves_from, optimize_surfaces_from, CurveOptions, Stopping,
+    optimize_closed_from, optimize_curves_from, optimize_surfaces_from, CurveOptions, Memory,
+    Stopping,
 };
 pub use splinessm_mdl::{
     ClosedOptimization, CurveOptimization, Integration, Record, Search, SurfaceOptimization,
@@ -169,7 +170,7 @@ impl OptimizeOptions {
                 max_seconds: self.max_seconds,
                 ..Stopping::default()
             },
-            memory: 10,
+            memory: Memory::default(),
             search: self.search,
         }
     }
