@@ -210,14 +210,40 @@ fn warp(
     let h = 1.0 / cells as f64;
     let steps = steps(grid);
     let side = cells + 1;
+    // A piece of step (da, db) from the vertex (a0, b0) samples the reference at
+    // a0 h + (k + 1/2) da h / m and the moving shape at b0 h + (k + 1/2) db h / m,
+    // m = 2 max(da, db): both depend on one end only, so each is looked up once per step
+    // and start, not once per piece.
+    let sampled = |table: &[f64], d: usize, m: usize| -> Vec<f64> {
+        let mut out = vec![0.0; (cells + 1 - d) * m * dim];
+        let width = d as f64 * h / m as f64;
+        for (start, block) in out.chunks_exact_mut(m * dim).enumerate() {
+            for (k, point) in block.chunks_exact_mut(dim).enumerate() {
+                lookup(
+                    table,
+                    dim,
+                    n,
+                    start as f64 * h + (k as f64 + 0.5) * width,
+                    point,
+                );
+            }
+        }
+        out
+    };
+    let samples: Vec<(Vec<f64>, Vec<f64>)> = steps
+        .iter()
+        .map(|&(da, db)| {
+            let m = 2 * da.max(db);
+            (sampled(reference, da, m), sampled(moving, db, m))
+        })
+        .collect();
     let mut cost = vec![f64::INFINITY; side * side];
     let mut from = vec![usize::MAX; side * side];
     cost[0] = 0.0;
-    let (mut q0, mut qi) = (vec![0.0; dim], vec![0.0; dim]);
     for a in 1..=cells {
         for b in 1..=cells {
             let mut best = (f64::INFINITY, usize::MAX);
-            for &(da, db) in &steps {
+            for (&(da, db), (along_reference, along_moving)) in steps.iter().zip(&samples) {
                 if da > a || db > b {
                     continue;
                 }
@@ -227,14 +253,12 @@ fn warp(
                 }
                 let slope = db as f64 / da as f64;
                 let root = slope.sqrt();
-                let samples = 2 * da.max(db);
-                let du = da as f64 * h / samples as f64;
-                let (u0, t0) = ((a - da) as f64 * h, (b - db) as f64 * h);
+                let m = 2 * da.max(db);
+                let du = da as f64 * h / m as f64;
+                let q0s = &along_reference[(a - da) * m * dim..][..m * dim];
+                let qis = &along_moving[(b - db) * m * dim..][..m * dim];
                 let mut e = 0.0;
-                for k in 0..samples {
-                    let s = (k as f64 + 0.5) * du;
-                    lookup(reference, dim, n, u0 + s, &mut q0);
-                    lookup(moving, dim, n, t0 + slope * s, &mut qi);
+                for (q0, qi) in q0s.chunks_exact(dim).zip(qis.chunks_exact(dim)) {
                     if tangent {
                         let l = dim - 1;
                         let w = q0[l] + qi[l] * slope;
@@ -246,7 +270,7 @@ fn warp(
                     } else {
                         e += q0
                             .iter()
-                            .zip(&qi)
+                            .zip(qi)
                             .map(|(x, y)| (x - root * y) * (x - root * y))
                             .sum::<f64>();
                     }
