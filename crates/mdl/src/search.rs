@@ -2,16 +2,19 @@
 //! convergence, the lowest description length kept.
 //!
 //! The description length (eq. 47a) of curves whose features lie far apart along the
-//! parameter has many local minima, and one L-BFGS run from the identity
+//! parameter has many local minima, and one BFGS run from the identity
 //! ([`Search::Local`]) stops in the nearest. An elastic registration of the shapes onto
 //! their medoid ([`crate::register`]) puts matching features side by side wherever they
 //! lie, and a run from there finds the valley the identity's run misses.
 //!
 //! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
-//!   square-root velocity, both at `lambda_cut`: twice the work of one run, 1 to 3 times
-//!   its wall time on two cores. The progress callback sees the identity's run as it goes
-//!   (on one thread, both runs one after the other), so its records need not be the
-//!   returned history when the registration's run is kept.
+//!   square-root velocity, both at `lambda_cut`. Where the population is small
+//!   ([`searches_wide`]: one evaluation samples at most [`WIDE_SAMPLES`] coordinates), it
+//!   also runs from the tangent registration, and from both registrations after a
+//!   continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: seven runs in all instead of
+//!   two. The progress callback sees the identity's run as it goes (on one thread, all runs
+//!   one after the other), so its records need not be the returned history when another
+//!   run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
 //!   onto the medoid (square-root velocity and tangent), from the tangent registration
 //!   onto the first shape, and from `restarts` seeded random warps
@@ -26,7 +29,8 @@
 //! [`crate::Optimization::start`] names the winning start.
 //!
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
-//! `docs/optimization.md`) either lowers the description length reached on most members.
+//! `docs/optimization.md`) either lowers the description length reached on most members;
+//! the wide default comes within 1 % of the best found on 13 of its 15 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -36,6 +40,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
+use crate::curve_objective::Integration;
 use crate::lbfgs::{Record, Stopping};
 use crate::optimize::{optimize_curves_from, CurveOptimization, CurveOptions, OptimizeError};
 use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
@@ -45,12 +50,13 @@ use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
 /// to [`Search::Elastic`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Search {
-    /// One L-BFGS run from the start (the identity or a warm start).
+    /// One BFGS run from the start (the identity or a warm start).
     #[default]
     Local,
-    /// Two runs, from the identity and from the elastic registration by square-root
-    /// velocity onto the medoid, the lower description length kept (open curves from the
-    /// identity; see [`crate::search`]).
+    /// Runs from the identity and from the elastic registration by square-root velocity
+    /// onto the medoid and, for small populations ([`searches_wide`]), from the tangent
+    /// registration and after continuations; the lowest description length kept (open
+    /// curves from the identity; see [`crate::search`]).
     Elastic,
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
@@ -63,8 +69,17 @@ pub enum Search {
 /// The spread of the log-increments of the random starts of [`Search::Global`].
 pub const RESTART_SPREAD: f64 = 0.6;
 
-/// The factor of the continuation's first `lambda_cut` in [`Search::Global`].
+/// The factor of the continuation's first `lambda_cut` in [`Search::Global`] and
+/// [`Search::Elastic`].
 pub const CONTINUATION_FACTOR: f64 = 100.0;
+
+/// The most sample coordinates of one evaluation (shapes x landmarks x dimension) for
+/// which [`Search::Elastic`] runs wide ([`searches_wide`]; 32 planar curves of 64
+/// landmarks). On the hands (40 curves of 126 landmarks, 10080 coordinates) a run from the
+/// identity takes 514 iterations, from the tangent registration 2679 and after a
+/// continuation about 3600: the wide search would take three times the hands' budget of
+/// 2 s, for a description length 0.002 % lower.
+pub const WIDE_SAMPLES: usize = 4096;
 
 /// The unwinding payload that stops the elastic run of [`Search::Elastic`] when the
 /// identity's run was interrupted.
@@ -98,13 +113,14 @@ pub fn random_reparam(rng: &mut ChaCha8Rng, knots: &KnotVector, sigma: f64) -> C
 }
 
 /// One run from `start` at `lambda_cut`, after a first run at `factor lambda_cut` when a
-/// factor is given.
+/// factor is given; `report` sees the records of both.
 fn run_schedule(
     curves: &[BSplineCurve],
     start: &[Option<CurveReparam>],
     local: &CurveOptions,
     lambda_cut: f64,
     factor: Option<f64>,
+    report: &mut dyn FnMut(&Record),
 ) -> Result<CurveOptimization, OptimizeError> {
     let at = |l: f64| CurveOptions {
         lambda_cut: Some(l),
@@ -112,10 +128,18 @@ fn run_schedule(
     };
     let mut from = start.to_vec();
     if let Some(f) = factor {
-        let first = optimize_curves_from(curves.to_vec(), &from, &at(f * lambda_cut), &mut |_| {})?;
+        let first = optimize_curves_from(curves.to_vec(), &from, &at(f * lambda_cut), report)?;
         from = first.reparams.into_iter().map(Some).collect();
     }
-    optimize_curves_from(curves.to_vec(), &from, &at(lambda_cut), &mut |_| {})
+    optimize_curves_from(curves.to_vec(), &from, &at(lambda_cut), report)
+}
+
+/// The name of a run of a search from the start named `start` under `factor`.
+fn scheduled(start: &str, factor: Option<f64>) -> String {
+    match factor {
+        None => format!("{start}, at lambda_cut"),
+        Some(f) => format!("{start}, after {f} lambda_cut"),
+    }
 }
 
 /// The objective at the identity and the `lambda_cut` every run of a search shares: a run
@@ -205,14 +229,70 @@ impl Drop for CancelOnExit<'_> {
     }
 }
 
+/// Whether [`Search::Elastic`] runs wide (also from the tangent registration, and both
+/// registrations after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`): where one
+/// evaluation samples at most [`WIDE_SAMPLES`] coordinates in all (mid-point rules only).
+pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> bool {
+    match integration {
+        Integration::Midpoint(n) => n_shapes
+            .checked_mul(n)
+            .and_then(|v| v.checked_mul(dim))
+            .is_some_and(|v| v <= WIDE_SAMPLES),
+        Integration::Gauss(_) | Integration::Adaptive { .. } => false,
+    }
+}
+
+/// A named start of a search, or why it could not be made.
+type Start = Result<(String, Vec<Option<CurveReparam>>), OptimizeError>;
+
+/// The registrations [`Search::Elastic`] starts from besides the identity: by square-root
+/// velocity onto the medoid and, when `wide`, by tangent onto the medoid and onto the
+/// first shape (where the medoid is another); the registrations run in parallel.
+fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Vec<Start> {
+    let srv = || elastic(curves, knots, ElasticCost::SquareRootVelocity);
+    if !wide {
+        return vec![srv()];
+    }
+    let tangent = || {
+        let reference = reference_shape(curves, ElasticCost::Tangent);
+        let onto = |r| elastic_onto(curves, knots, ElasticCost::Tangent, r);
+        if reference == 0 {
+            vec![onto(0)]
+        } else {
+            let (medoid, first) = rayon::join(|| onto(reference), || onto(0));
+            vec![medoid, first]
+        }
+    };
+    let (first, mut rest) = rayon::join(srv, tangent);
+    rest.insert(0, first);
+    rest
+}
+
+/// The runs of [`Search::Elastic`] besides the identity's, as (start, continuation
+/// factor): the first start at `lambda_cut` and, with more starts (wide), the first two
+/// also after a continuation, and the third at `lambda_cut`.
+fn elastic_tasks(starts: usize) -> Vec<(usize, Option<f64>)> {
+    let continued = Some(CONTINUATION_FACTOR);
+    [
+        (0, None),
+        (0, continued),
+        (1, None),
+        (1, continued),
+        (2, None),
+    ]
+    .into_iter()
+    .filter(|&(s, f)| s < starts && (starts > 1 || f.is_none()))
+    .collect()
+}
+
 /// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]).
 ///
 /// With two threads or more, the identity's run goes on this thread with `progress`, and
-/// the registration and its run beside it on the thread pool; when the identity's run ends
-/// by an error or a panic (an interrupt raised by `progress`), the other stops at its next
-/// step. On one thread the two run one after the other, both seen by `progress`. Either
-/// way the outcome is the same. When the registration's branch fails, the identity's run
-/// is kept and its name says why.
+/// the registrations and their runs beside it on the thread pool; when the identity's run
+/// ends by an error or a panic (an interrupt raised by `progress`), the others stop at
+/// their next step. On one thread they run one after the other, all seen by `progress`.
+/// Either way the outcome is the same. When a registration's runs fail, the others' are
+/// compared, and where the identity's run is kept its name says why.
 pub(crate) fn elastic_curves(
     curves: Vec<BSplineCurve>,
     options: &CurveOptions,
@@ -221,44 +301,66 @@ pub(crate) fn elastic_curves(
     let begun = std::time::Instant::now();
     let local = local_options(options);
     let probe = probe(&curves, &local)?;
+    let lambda_cut = probe.lambda_cut;
     let at = CurveOptions {
-        lambda_cut: Some(probe.lambda_cut),
+        lambda_cut: Some(lambda_cut),
         ..local
     };
     let knots = reparam_knots(options)?;
+    let dim = curves.first().map_or(1, BSplineCurve::dim);
+    let wide = searches_wide(curves.len(), dim, options.integration);
     let cancel = AtomicBool::new(false);
     let stop_if_cancelled = || {
         if cancel.load(Ordering::Relaxed) {
             panic::resume_unwind(Box::new(Cancelled));
         }
     };
-    // The registration and its run, within what is left of the time limit.
-    let branch = |report: &mut dyn FnMut(&Record)| {
-        stop_if_cancelled();
-        let (name, start) = elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?;
-        stop_if_cancelled();
-        let left = CurveOptions {
-            stopping: Stopping {
-                max_seconds: at
-                    .stopping
-                    .max_seconds
-                    .map(|t| (t - begun.elapsed().as_secs_f64()).max(0.0)),
-                ..at.stopping
-            },
-            ..at.clone()
-        };
-        optimize_curves_from(curves.clone(), &start, &left, report).map(|run| (name, run))
+    // What is left of the time limit.
+    let left = || CurveOptions {
+        stopping: Stopping {
+            max_seconds: at
+                .stopping
+                .max_seconds
+                .map(|t| (t - begun.elapsed().as_secs_f64()).max(0.0)),
+            ..at.stopping
+        },
+        ..at.clone()
     };
-    let (identity, registered) = if rayon::current_num_threads() < 2 {
+    let registered = || {
+        stop_if_cancelled();
+        let starts = elastic_starts(&curves, &knots, wide);
+        let tasks = elastic_tasks(starts.len());
+        (starts, tasks)
+    };
+    let run_task =
+        |starts: &[Start], (s, factor): (usize, Option<f64>), report: &mut dyn FnMut(&Record)| {
+            stop_if_cancelled();
+            let (name, start) = starts[s].as_ref().map_err(Clone::clone)?;
+            run_schedule(&curves, start, &left(), lambda_cut, factor, report)
+                .map(|run| (scheduled(name, factor), run))
+        };
+    type Runs = Vec<Result<(String, CurveOptimization), OptimizeError>>;
+    let (identity, others): (_, std::thread::Result<Runs>) = if rayon::current_num_threads() < 2 {
         let identity = optimize_curves_from(curves.clone(), &[], &at, progress)?;
-        let registered = panic::catch_unwind(AssertUnwindSafe(|| branch(progress)));
-        (identity, registered)
+        let others = panic::catch_unwind(AssertUnwindSafe(|| {
+            let (starts, tasks) = registered();
+            tasks
+                .into_iter()
+                .map(|task| run_task(&starts, task, progress))
+                .collect()
+        }));
+        (identity, others)
     } else {
-        let mut registered = None;
+        let mut others = None;
         let identity = rayon::in_place_scope(|scope| {
             scope.spawn(|_| {
-                let mut watch = |_: &Record| stop_if_cancelled();
-                registered = Some(panic::catch_unwind(AssertUnwindSafe(|| branch(&mut watch))));
+                others = Some(panic::catch_unwind(AssertUnwindSafe(|| {
+                    let (starts, tasks) = registered();
+                    tasks
+                        .into_par_iter()
+                        .map(|task| run_task(&starts, task, &mut |_| stop_if_cancelled()))
+                        .collect()
+                })));
             });
             let mut guard = CancelOnExit {
                 flag: &cancel,
@@ -268,28 +370,37 @@ pub(crate) fn elastic_curves(
             guard.armed = run.is_err();
             run
         });
-        (identity?, registered.expect("the scope ran its task"))
+        (identity?, others.expect("the scope ran its task"))
     };
-    let mut identity = CurveOptimization {
+    let mut best = CurveOptimization {
         start: Some("the identity".into()),
         ..identity
     };
-    let mut best = match registered {
-        Ok(Ok((name, run))) => lower(
-            identity,
-            CurveOptimization {
-                start: Some(name),
-                ..run
-            },
-        ),
-        Ok(Err(e)) => {
-            identity.start = Some(format!(
-                "the identity (the run from the elastic registration could not be made: {e})"
-            ));
-            identity
+    let mut failure = None;
+    match others {
+        Ok(runs) => {
+            for run in runs {
+                match run {
+                    Ok((name, run)) => {
+                        best = lower(
+                            best,
+                            CurveOptimization {
+                                start: Some(name),
+                                ..run
+                            },
+                        )
+                    }
+                    Err(e) => failure = failure.or(Some(e)),
+                }
+            }
         }
         Err(payload) => panic::resume_unwind(payload),
-    };
+    }
+    if let (Some(e), Some("the identity")) = (&failure, best.start.as_deref()) {
+        best.start = Some(format!(
+            "the identity (a run from an elastic registration could not be made: {e})"
+        ));
+    }
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
     Ok(best)
@@ -336,7 +447,16 @@ pub(crate) fn global_curves(
         .collect();
     let runs: Vec<Result<CurveOptimization, OptimizeError>> = tasks
         .par_iter()
-        .map(|&(s, factor)| run_schedule(&curves, &starts[s].1, &local, lambda_cut, factor))
+        .map(|&(s, factor)| {
+            run_schedule(
+                &curves,
+                &starts[s].1,
+                &local,
+                lambda_cut,
+                factor,
+                &mut |_| {},
+            )
+        })
         .collect();
     let mut best: Option<(usize, CurveOptimization)> = None;
     let mut error = None;
@@ -359,14 +479,29 @@ pub(crate) fn global_curves(
         }));
     };
     let (s, factor) = tasks[k];
-    best.start = Some(match factor {
-        None => format!("{}, at lambda_cut", starts[s].0),
-        Some(f) => format!("{}, after {f} lambda_cut", starts[s].0),
-    });
+    best.start = Some(scheduled(&starts[s].0, factor));
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
     for record in &best.history {
         progress(record);
     }
     Ok(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_search_is_wide_up_to_its_sample_count_by_mid_points_only() {
+        // 32 planar curves of 64 landmarks: 4096 coordinates.
+        assert!(searches_wide(32, 2, Integration::Midpoint(64)));
+        assert!(!searches_wide(33, 2, Integration::Midpoint(64)));
+        assert!(!searches_wide(4, 2, Integration::Gauss(4)));
+        assert!(!searches_wide(usize::MAX, 2, Integration::Midpoint(64)));
+        assert_eq!(elastic_tasks(1), vec![(0, None)]);
+        let c = Some(CONTINUATION_FACTOR);
+        assert_eq!(elastic_tasks(2), vec![(0, None), (0, c), (1, None), (1, c)]);
+        assert_eq!(elastic_tasks(3).len(), 5);
+    }
 }

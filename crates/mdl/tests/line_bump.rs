@@ -274,3 +274,56 @@ fn an_interrupt_does_not_wait_for_the_elastic_run() {
         "interrupted after {interrupted} s, the elastic run alone takes {alone} s"
     );
 }
+
+/// On a small population the default also runs from the tangent registration and after
+/// continuations from 100 lambda_cut: on member 10 of the far-apart family (4 shapes,
+/// bumps touching both ends) the run it keeps comes after a continuation, and is lower
+/// than both runs at lambda_cut of the two-run search (from the identity and from the
+/// registration by square-root velocity) by more than 1 %.
+#[test]
+fn the_wide_default_continues_the_registrations_of_a_small_population() {
+    use splinessm_mdl::register::{elastic_start, ElasticCost};
+    let family = splinessm_paper::LineBumpFamily::member(10).unwrap();
+    let curves = family.curves.clone();
+    assert!(splinessm_mdl::search::searches_wide(
+        curves.len(),
+        2,
+        Integration::Midpoint(64)
+    ));
+    let elastic = optimize_curves(
+        curves.clone(),
+        &with_search(splinessm_mdl::Search::Elastic),
+        &mut |_| {},
+    )
+    .unwrap();
+    let local = optimize_curves(
+        curves.clone(),
+        &with_search(splinessm_mdl::Search::Local),
+        &mut |_| {},
+    )
+    .unwrap();
+    let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
+    let start: Vec<_> = elastic_start(&curves, &knots, ElasticCost::SquareRootVelocity)
+        .unwrap()
+        .into_iter()
+        .map(Some)
+        .collect();
+    let registered = splinessm_mdl::optimize_curves_from(
+        curves,
+        &start,
+        &CurveOptions {
+            lambda_cut: Some(local.lambda_cut),
+            ..with_search(splinessm_mdl::Search::Local)
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let two = local
+        .last
+        .description_length
+        .min(registered.last.description_length);
+    let wide = elastic.last.description_length;
+    assert!(wide < 0.99 * two, "wide {wide} against two runs {two}");
+    let winner = elastic.start.unwrap();
+    assert!(winner.ends_with("after 100 lambda_cut"), "{winner}");
+}

@@ -22,7 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use splinessm::{optimize, CurveShape, OptimizeOptions, Outcome, Population, Search};
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 use splinessm_mdl::register::{self, ElasticCost};
-use splinessm_mdl::{optimize_curves_from, CurveOptimization, CurveOptions, Stopping};
+use splinessm_mdl::{optimize_curves_from, CurveOptimization, CurveOptions, Memory, Stopping};
 
 /// The `lambda_cut` schedules of the search, as multiples of the final one.
 const SCHEDULES: [&[f64]; 4] = [
@@ -146,12 +146,19 @@ fn main() {
         let ns = family.curves.len();
         let begun = Instant::now();
         let mut failed = 0;
+        // Each schedule with both memories of the minimizer: they descend into different
+        // valleys from the same start.
+        let limited = CurveOptions {
+            memory: Memory::Limited { pairs: 10 },
+            ..base.clone()
+        };
         let mut search = |start: Vec<Option<CurveReparam>>| {
             let runs: Vec<CurveOptimization> = SCHEDULES
                 .iter()
-                .filter_map(|schedule| {
+                .flat_map(|schedule| [(schedule, &base), (schedule, &limited)])
+                .filter_map(|(schedule, options)| {
                     let out =
-                        run_schedule(&family.curves, start.clone(), &base, lambda_cut, schedule);
+                        run_schedule(&family.curves, start.clone(), options, lambda_cut, schedule);
                     failed += usize::from(out.is_none());
                     out
                 })

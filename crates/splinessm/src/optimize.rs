@@ -83,8 +83,10 @@ pub struct OptimizeOptions {
     pub align: Option<AlignOptions>,
     /// How the minimum is searched for (see `splinessm_mdl::search`):
     /// [`Search::Elastic`] (the default) runs from the identity and from the elastic
-    /// registration onto the medoid, in parallel, and keeps the lower description length
-    /// (twice the work of one run); [`Search::Global`] runs from several starts and two
+    /// registration onto the medoid, in parallel, and for small populations
+    /// (`splinessm_mdl::search::searches_wide`) also from the tangent registration and
+    /// after continuations, and keeps the lowest description length (two or seven runs);
+    /// [`Search::Global`] runs from several starts and two
     /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
     /// runs once elsewhere (closed curves, surfaces, warm starts, `align`), and
@@ -240,7 +242,10 @@ fn check_curve_landmarks(n: usize, population: &Population) -> Result<()> {
 }
 
 /// The search strategy of an optimization of `population` with `options`, in words.
-fn strategy(population: &Population, options: &OptimizeOptions, stop: &Stopping) -> String {
+fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptions) -> String {
+    let stop = &run.stopping;
+    let wide =
+        splinessm_mdl::search::searches_wide(population.len(), population.dim(), run.integration);
     let start = match (options.warm_start, population) {
         (true, _) => "from the population's reparameterizations (warm start)".to_string(),
         (false, Population::Closed(_)) => format!(
@@ -264,14 +269,21 @@ fn strategy(population: &Population, options: &OptimizeOptions, stop: &Stopping)
         stop.max_iterations
     );
     match options.search_for(population) {
-        Search::Local => format!("one L-BFGS run {start}{rounds}, at one lambda_cut, {until}"),
+        Search::Local => format!("one BFGS run {start}{rounds}, at one lambda_cut, {until}"),
+        Search::Elastic if wide => format!(
+            "elastic search: BFGS runs from the identity and from the elastic registrations \
+             onto the medoid shape by square-root velocity and by tangent, each registration \
+             at lambda_cut and after a continuation from {} lambda_cut, each {until}; the \
+             lowest description length is kept",
+            splinessm_mdl::search::CONTINUATION_FACTOR
+        ),
         Search::Elastic => format!(
-            "elastic search: two L-BFGS runs, from the identity and from the elastic \
+            "elastic search: two BFGS runs, from the identity and from the elastic \
              registration by square-root velocity onto the medoid shape, at one lambda_cut, \
              each {until}; the lower description length is kept"
         ),
         Search::Global { restarts } => format!(
-            "global search: L-BFGS runs from the identity, the elastic registrations onto the \
+            "global search: BFGS runs from the identity, the elastic registrations onto the \
              medoid shape by square-root velocity and by tangent, the registration by tangent \
              onto the first shape, and {restarts} seeded random warps, each at lambda_cut and \
              after a continuation from {} lambda_cut, each {until}; the lowest description \
@@ -1167,7 +1179,7 @@ pub fn optimize(
         warm_start: options.warm_start,
         max_seconds: options.max_seconds,
         rule: options.rule_description(curve_options.integration, grid.is_some()),
-        strategy: strategy(population, options, &curve_options.stopping),
+        strategy: strategy(population, options, &curve_options),
         search_winner: match &outcome {
             Outcome::Curves(run) => run.start.clone(),
             _ => None,

@@ -214,6 +214,9 @@ impl ShapeModel {
                 ShapeId::new(i, name)
             ))
         };
+        // Each shape's result is kept in order before the errors are looked at, so that the
+        // error reported is the first bad shape's (a parallel collect into a `Result` stops
+        // at whichever fails first in time).
         let rows: Vec<Projected> = match (&self.geometry, population) {
             (ModelGeometry::Curves { mean, modes }, Population::Curves(curves)) => curves
                 .par_iter()
@@ -246,6 +249,8 @@ impl ShapeModel {
                     let p = Projector::new(&metric, fine.control_flat(), flats)?;
                     Ok(p.project(pair[1].control_flat()))
                 })
+                .collect::<Vec<Result<_>>>()
+                .into_iter()
                 .collect::<Result<_>>()?,
             (ModelGeometry::Surfaces { mean, modes }, Population::Surfaces(surfaces)) => surfaces
                 .par_iter()
@@ -269,6 +274,8 @@ impl ShapeModel {
                     let p = Projector::new(&metric, fine.control_flat(), flats)?;
                     Ok(p.project(pair[1].control_flat()))
                 })
+                .collect::<Vec<Result<_>>>()
+                .into_iter()
                 .collect::<Result<_>>()?,
             (
                 ModelGeometry::Points {
@@ -298,6 +305,8 @@ impl ShapeModel {
                         }
                         Ok(projector.project(&s.points.concat()))
                     })
+                    .collect::<Vec<Result<_>>>()
+                    .into_iter()
                     .collect::<Result<_>>()?
             }
             _ => return Err(wrong_kind()),

@@ -106,7 +106,7 @@ fn copies_coincide(options: &OptimizeOptions) {
     assert!(
         report
             .strategy
-            .starts_with("one L-BFGS run from the start-point search"),
+            .starts_with("one BFGS run from the start-point search"),
         "{}",
         report.strategy
     );

@@ -321,7 +321,7 @@ fn the_default_search_is_one_run_where_several_starts_do_not_apply() {
             report["strategy"]
                 .as_str()
                 .unwrap()
-                .starts_with("one L-BFGS run"),
+                .starts_with("one BFGS run"),
             "{args:?}: {}",
             report["strategy"]
         );

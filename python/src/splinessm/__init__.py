@@ -519,8 +519,10 @@ def optimize(
     ``landmarks x landmarks``; ``result.report["rule"]`` says which; ``progress``
     shows the iterations on standard error. Ctrl-C stops it cleanly between iterations and
     raises ``KeyboardInterrupt``. ``search`` is ``"elastic"`` (the default: open curves
-    from the identity run twice in parallel, from the identity and from the elastic
-    registration by square-root velocity onto the medoid shape, and the lower description
+    from the identity run in parallel from the identity and from the elastic
+    registration by square-root velocity onto the medoid shape and, for small populations
+    (shapes x landmarks x dimension at most 4096), also from the tangent registration and
+    from both after a continuation from 100 lambda_cut; the lowest description
     length is kept; the progress shows the identity's run; elsewhere one run),
     ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
     elastic registrations onto the medoid, the tangent registration onto the first shape

@@ -45,10 +45,11 @@ pub enum OptMethod {
 /// `--search` of the optimization.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SearchArg {
-    /// One L-BFGS run.
+    /// One BFGS run.
     Local,
-    /// Two runs, from the identity and from the elastic registration onto the medoid, the
-    /// lower description length kept.
+    /// Runs from the identity and from the elastic registration onto the medoid (for small
+    /// populations also from the tangent registration and after continuations), the
+    /// lowest description length kept.
     Elastic,
     /// Several starts and two lambda_cut schedules, the lowest description length kept.
     Global,
@@ -121,10 +122,12 @@ pub struct Args {
     /// so far (the summary and report.json say so).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     max_seconds: Option<f64>,
-    /// How the minimum is searched for: elastic (open curves from the identity: two runs in
-    /// parallel, from the identity and from the elastic registration by square-root
-    /// velocity onto the medoid shape, the lower description length kept; one run
-    /// elsewhere), local (one L-BFGS run from the identity or the warm start) or global
+    /// How the minimum is searched for: elastic (open curves from the identity: runs in
+    /// parallel from the identity and from the elastic registration by square-root
+    /// velocity onto the medoid shape, and where shapes x landmarks x dimension is at most
+    /// 4096 also from the tangent registration and from both after a continuation from 100
+    /// lambda_cut, the lowest description length kept; one run elsewhere), local (one BFGS
+    /// run from the identity or the warm start) or global
     /// (open curves: runs from the identity, both elastic registrations onto the medoid,
     /// the tangent registration onto the first shape and --restarts random warps, each at
     /// lambda_cut and after a continuation from 100 lambda_cut, the lowest description
