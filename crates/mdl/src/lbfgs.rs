@@ -156,8 +156,13 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// The approximation `H` of the inverse Hessian that gives the search direction `-H g`.
 enum InverseHessian {
     /// The full `n x n` matrix (row-major), `None` before the first update (then
-    /// `H = I / |g|`, a unit first step).
-    Dense { n: usize, h: Option<Vec<f64>> },
+    /// `H = I / |g|`, a unit first step), and `-H g` for the gradient of the last update,
+    /// computed row by row as the update goes.
+    Dense {
+        n: usize,
+        h: Option<Vec<f64>>,
+        next: Option<Vec<f64>>,
+    },
     /// The last `memory` pairs `(s, y)` of the two-loop recursion.
     Limited {
         memory: usize,
@@ -168,7 +173,11 @@ enum InverseHessian {
 impl InverseHessian {
     fn new(n: usize, memory: Memory) -> Self {
         match memory {
-            Memory::Auto { .. } if n <= DENSE_VARIABLES => InverseHessian::Dense { n, h: None },
+            Memory::Auto { .. } if n <= DENSE_VARIABLES => InverseHessian::Dense {
+                n,
+                h: None,
+                next: None,
+            },
             Memory::Auto { pairs } | Memory::Limited { pairs } => InverseHessian::Limited {
                 memory: pairs.max(1),
                 pairs: Default::default(),
@@ -179,20 +188,24 @@ impl InverseHessian {
     /// Forgets the curvature (after a direction that does not descend).
     fn reset(&mut self) {
         match self {
-            InverseHessian::Dense { h, .. } => *h = None,
+            InverseHessian::Dense { h, next, .. } => {
+                *h = None;
+                *next = None;
+            }
             InverseHessian::Limited { pairs, .. } => pairs.clear(),
         }
     }
 
     /// `-H g`.
-    fn direction(&self, g: &[f64]) -> Vec<f64> {
+    fn direction(&mut self, g: &[f64]) -> Vec<f64> {
         let unit = || {
             let scale = 1.0 / dot(g, g).sqrt().max(1e-300);
             g.iter().map(|v| -v * scale).collect()
         };
         match self {
+            InverseHessian::Dense { next, .. } if next.is_some() => next.take().expect("checked"),
             InverseHessian::Dense { h: None, .. } => unit(),
-            InverseHessian::Dense { n, h: Some(h) } => {
+            InverseHessian::Dense { n, h: Some(h), .. } => {
                 h.chunks_exact(*n).map(|row| -dot(row, g)).collect()
             }
             InverseHessian::Limited { pairs, .. } if pairs.is_empty() => unit(),
@@ -218,10 +231,11 @@ impl InverseHessian {
         }
     }
 
-    /// The BFGS update with the step `s` and the change of gradient `y` (`s . y > 0`).
-    fn update(&mut self, s: Vec<f64>, y: Vec<f64>) {
+    /// The BFGS update with the step `s` and the change of gradient `y` (`s . y > 0`), `g`
+    /// the gradient the next direction is for.
+    fn update(&mut self, s: Vec<f64>, y: Vec<f64>, g: &[f64]) {
         match self {
-            InverseHessian::Dense { n, h } => {
+            InverseHessian::Dense { n, h, next } => {
                 let n = *n;
                 let sy = dot(&s, &y);
                 // The first update starts from H = (s.y / y.y) I (Nocedal & Wright 6.20).
@@ -235,12 +249,17 @@ impl InverseHessian {
                 let rho = 1.0 / sy;
                 let hy: Vec<f64> = h.chunks_exact(n).map(|row| dot(row, &y)).collect();
                 let c = rho + rho * rho * dot(&y, &hy);
+                // Each row, once updated, gives its component of the next direction while
+                // it is in cache: two passes over H per iteration instead of three.
+                let mut d = Vec::with_capacity(n);
                 for (row, (&hyi, &si)) in h.chunks_exact_mut(n).zip(hy.iter().zip(&s)) {
                     let (a, b) = (c * si - rho * hyi, -rho * si);
                     for ((r, &sj), &hyj) in row.iter_mut().zip(&s).zip(&hy) {
                         *r += a * sj + b * hyj;
                     }
+                    d.push(-dot(row, g));
                 }
+                *next = Some(d);
             }
             InverseHessian::Limited { memory, pairs } => {
                 pairs.push_back((s, y));
@@ -321,7 +340,7 @@ pub fn minimize(
         let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
         let y: Vec<f64> = gn.iter().zip(&g).map(|(a, b)| a - b).collect();
         if dot(&s, &y) > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() {
-            inverse.update(s, y);
+            inverse.update(s, y, &gn);
         }
         x = xn;
         fx = fnew;
