@@ -4,10 +4,12 @@
 //! Why the full matrix where it fits: the description length is far from quadratic (its
 //! eigenvalues cross `lambda_cut` and each other), and ten pairs of limited memory forget
 //! its curvature; on the far-apart line-bump family and the hands the full update takes two
-//! to five times fewer iterations to a description length as low or lower (on six 20 x 20
-//! surfaces, 46 iterations against 73, to 21.02 against 21.11). Its `n^2` numbers cost
-//! less per iteration than the evaluation of the objective on these (hands, 585 variables:
-//! about 0.4 ms against 0.7 ms).
+//! to five times fewer iterations to a description length as low or lower. Its `n^2`
+//! numbers cost less per iteration than the evaluation of the objective up to about a
+//! thousand variables (hands, 585 variables: about 0.4 ms against 0.7 ms). Above, 30 pairs
+//! of limited memory: on six 20 x 20 surfaces with 16 x 16 reparameterizations (1960
+//! variables) they take 39 iterations to 21.17 in 1.0 s, 10 pairs 72 to 21.11 in 2.0 s,
+//! the full matrix 45 to 21.02 in 1.6 s.
 //!
 //! Why not a crate's: the objective is infinite where a surface reparameterization is not
 //! certified bijective (eq. 34), and the optimizer must step back from such points instead
@@ -113,15 +115,14 @@ pub struct Minimum {
 }
 
 /// The most variables for which [`Memory::Auto`] keeps the full inverse Hessian (`n^2`
-/// numbers, 32 MB at this size: six surfaces of 16 x 16 coefficients have 1960 variables);
-/// above, the last pairs (L-BFGS).
-pub const DENSE_VARIABLES: usize = 2000;
+/// numbers, 8 MB at this size); above, the last pairs (L-BFGS).
+pub const DENSE_VARIABLES: usize = 1000;
 
 /// What [`minimize`] keeps of the curvature.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Memory {
     /// The full inverse Hessian (BFGS) up to [`DENSE_VARIABLES`] variables, the last
-    /// `pairs` steps (L-BFGS) above: the default, with 10 pairs.
+    /// `pairs` steps (L-BFGS) above: the default, with 30 pairs.
     Auto {
         /// Pairs of L-BFGS above [`DENSE_VARIABLES`] variables.
         pairs: usize,
@@ -135,7 +136,7 @@ pub enum Memory {
 
 impl Default for Memory {
     fn default() -> Self {
-        Memory::Auto { pairs: 10 }
+        Memory::Auto { pairs: 30 }
     }
 }
 

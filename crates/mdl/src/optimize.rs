@@ -40,7 +40,7 @@ pub struct CurveOptions {
     /// Stopping rules.
     pub stopping: Stopping,
     /// What the minimizer keeps of the curvature (default: the full inverse Hessian up to
-    /// [`crate::DENSE_VARIABLES`] variables, 10 pairs of L-BFGS above).
+    /// [`crate::DENSE_VARIABLES`] variables, 30 pairs of L-BFGS above).
     pub memory: Memory,
     /// One run (the default of this engine) or a search of several starts ([`Search`]; open
     /// curves only).
