@@ -181,7 +181,7 @@ def test_optimize_equals_the_command_line(line_bump, cli):
     for key in ("initial_description_length", "final_description_length", "lambda_cut"):
         assert r[key] == pytest.approx(expected[key], rel=1e-14, abs=0), key
     assert r["iterations"] == expected["iterations"]
-    # The default search keeps the lower of two runs and names it.
+    # The default search keeps the lowest of its runs and names it.
     assert r["search_winner"] == expected["search_winner"] is not None
     assert result.population == ssm.read(d / "opt" / "optimized.json")
     h = result.history
