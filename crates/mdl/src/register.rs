@@ -34,14 +34,19 @@
 //!
 //! # The reference
 //!
-//! The reference is the medoid of the population for the same cost: the shape whose
-//! registrations onto it cost least in all, on a coarse grid ([`COARSE_GRID`] cells; at
-//! most [`REFERENCE_CANDIDATES`] evenly spaced shapes are tried, each against at most
-//! [`REFERENCE_SAMPLE`] others). A shape whose feature is
-//! cut by an end of the curve (a bump that starts at the first point) registers badly onto
-//! a shape whose feature is cut by the other end, and well onto one whose feature lies
-//! inside: registering everything onto the first shape fails where that one is such a
-//! shape.
+//! The reference is the central shape of the population for the same cost: the shape
+//! whose worst registration of another onto it costs least, on a coarse grid
+//! ([`COARSE_GRID`] cells; at most [`REFERENCE_CANDIDATES`] evenly spaced shapes are tried,
+//! each against at most [`REFERENCE_SAMPLE`] others). A shape whose feature is cut by an
+//! end of the curve (a bump that starts at the first point) registers badly onto a shape
+//! whose feature is cut by the other end, and well onto one whose feature lies inside:
+//! registering everything onto the first shape fails where that one is such a shape. The
+//! worst registration, not the sum (the medoid): a reference onto which one shape
+//! registers badly leaves that shape's feature unmatched however well the others fit. On
+//! the far-apart line-bump family (members 0 to 29) the medoid left the bump centres 0.7
+//! apart in the start on three members (15, 18 and 21; on member 18 five of the seven
+//! bumps lie near the start of the line and two near its end, and the medoid is one of
+//! the five); the central shape puts them within 0.04 on all thirty.
 //!
 //! With `gamma_i` the warp of shape `i` onto the reference (`u` of the reference to the
 //! parameter of shape `i`), the start is `R_i = gamma_i o gamma_0^{-1}`: the identity for
@@ -315,10 +320,10 @@ fn table(curve: &BSplineCurve, cost: ElasticCost, n: usize) -> (Vec<f64>, usize)
     }
 }
 
-/// The reference of the registrations for `cost`: among at most [`REFERENCE_CANDIDATES`]
-/// evenly spaced shapes, the one whose registrations of the others (at most
-/// [`REFERENCE_SAMPLE`] of them, evenly spaced) onto it cost least in all, on the coarse
-/// grid (the first of equal ones; 0 for fewer than three shapes).
+/// The reference of the registrations for `cost`, the central shape: among at most
+/// [`REFERENCE_CANDIDATES`] evenly spaced shapes, the one whose worst registration of
+/// another (of at most [`REFERENCE_SAMPLE`], evenly spaced) onto it costs least, on the
+/// coarse grid (the first of equal ones; 0 for fewer than three shapes).
 ///
 /// ```
 /// use splinessm_mdl::register::{reference_shape, ElasticCost};
@@ -374,13 +379,19 @@ pub fn reference_shape(curves: &[BSplineCurve], cost: ElasticCost) -> usize {
         .par_iter()
         .map(|&(r, i)| warp(&of(r).0, &of(i).0, of(r).1, tangent, COARSE).1)
         .collect();
-    let mut totals = vec![0.0; ns];
-    for (&(r, _), c) in pairs.iter().zip(&costs) {
-        totals[r] += c;
+    // The worst registration onto each candidate (a cost that is not a number counts as
+    // the worst).
+    let mut worst = vec![0.0f64; ns];
+    for (&(r, _), &c) in pairs.iter().zip(&costs) {
+        worst[r] = if c.is_nan() {
+            f64::INFINITY
+        } else {
+            worst[r].max(c)
+        };
     }
     candidates
         .into_iter()
-        .min_by(|&a, &b| totals[a].total_cmp(&totals[b]))
+        .min_by(|&a, &b| worst[a].total_cmp(&worst[b]))
         .unwrap_or(0)
 }
 
@@ -484,7 +495,7 @@ mod tests {
     #[test]
     fn a_large_population_chooses_its_reference_among_evenly_spaced_candidates() {
         // 100 bumps whose first raised control point runs from 1 to 8: the candidates are
-        // shapes 0, 12, 25, ..., 87, and the medoid among them has its bump in the middle.
+        // shapes 0, 12, 25, ..., 87, and the central one among them has its bump in the middle.
         let starts: Vec<f64> = (0..100).map(|i| 1.0 + 7.0 * i as f64 / 99.0).collect();
         let curves = splinessm_paper::LineBumpDesign::PAPER
             .build_at(&starts)

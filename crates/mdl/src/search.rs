@@ -4,8 +4,8 @@
 //! The description length (eq. 47a) of curves whose features lie far apart along the
 //! parameter has many local minima, and one BFGS run from the identity
 //! ([`Search::Local`]) stops in the nearest. An elastic registration of the shapes onto
-//! their medoid ([`crate::register`]) puts matching features side by side wherever they
-//! lie, and a run from there finds the valley the identity's run misses.
+//! their central shape ([`crate::register`]) puts matching features side by side wherever
+//! they lie, and a run from there finds the valley the identity's run misses.
 //!
 //! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
 //!   square-root velocity, both at `lambda_cut`. Where the population is small
@@ -16,7 +16,7 @@
 //!   one after the other), so its records need not be the returned history when another
 //!   run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
-//!   onto the medoid (square-root velocity and tangent), from the tangent registration
+//!   onto the central shape (square-root velocity and tangent), from the tangent registration
 //!   onto the first shape, and from `restarts` seeded random warps
 //!   (log-increments of spread [`RESTART_SPREAD`]), each at `lambda_cut` and after a
 //!   continuation from `100 lambda_cut` (one run at the larger value, then one at
@@ -30,7 +30,7 @@
 //!
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
 //! `docs/optimization.md`) either lowers the description length reached on most members;
-//! the wide default comes within 1 % of the best found on 13 of its 15 members.
+//! the wide default comes within 1 % of the best found on 14 of its first 15 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -54,7 +54,7 @@ pub enum Search {
     #[default]
     Local,
     /// Runs from the identity and from the elastic registration by square-root velocity
-    /// onto the medoid and, for small populations ([`searches_wide`]), from the tangent
+    /// onto the central shape and, for small populations ([`searches_wide`]), from the tangent
     /// registration and after continuations; the lowest description length kept (open
     /// curves from the identity; see [`crate::search`]).
     Elastic,
@@ -76,9 +76,9 @@ pub const CONTINUATION_FACTOR: f64 = 100.0;
 /// The most sample coordinates of one evaluation (shapes x landmarks x dimension) for
 /// which [`Search::Elastic`] runs wide ([`searches_wide`]; 32 planar curves of 64
 /// landmarks). On the hands (40 curves of 126 landmarks, 10080 coordinates) a run from the
-/// identity takes 514 iterations, from the tangent registration 2679 and after a
-/// continuation about 3600: the wide search would take three times the hands' budget of
-/// 2 s, for a description length 0.002 % lower.
+/// identity takes 514 iterations, from the tangent registration 1184 and after a
+/// continuation about 3600: the wide search would take four times the hands' budget of
+/// 2 s, and end no lower.
 pub const WIDE_SAMPLES: usize = 4096;
 
 /// The unwinding payload that stops the elastic run of [`Search::Elastic`] when the
@@ -162,7 +162,7 @@ fn probe(
     )
 }
 
-/// The elastic start of `curves` by `cost` onto their medoid, and its name.
+/// The elastic start of `curves` by `cost` onto their central shape, and its name.
 fn elastic(
     curves: &[BSplineCurve],
     knots: &KnotVector,
@@ -246,8 +246,9 @@ pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> b
 type Start = Result<(String, Vec<Option<CurveReparam>>), OptimizeError>;
 
 /// The registrations [`Search::Elastic`] starts from besides the identity: by square-root
-/// velocity onto the medoid and, when `wide`, by tangent onto the medoid and onto the
-/// first shape (where the medoid is another); the registrations run in parallel.
+/// velocity onto the central shape and, when `wide`, by tangent onto the central shape
+/// and onto the first shape (where the central shape is another); the registrations run
+/// in parallel.
 fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Vec<Start> {
     let srv = || elastic(curves, knots, ElasticCost::SquareRootVelocity);
     if !wide {
@@ -259,8 +260,8 @@ fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Ve
         if reference == 0 {
             vec![onto(0)]
         } else {
-            let (medoid, first) = rayon::join(|| onto(reference), || onto(0));
-            vec![medoid, first]
+            let (central, first) = rayon::join(|| onto(reference), || onto(0));
+            vec![central, first]
         }
     };
     let (first, mut rest) = rayon::join(srv, tangent);
@@ -423,7 +424,7 @@ pub(crate) fn global_curves(
         ("the identity".into(), vec![None; curves.len()]),
         elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?,
     ];
-    // The tangent registration onto the medoid and, where that is another shape, onto
+    // The tangent registration onto the central shape and, where that is another shape, onto
     // the first: each is kept on some member of the far-apart family.
     let tangent_reference = reference_shape(&curves, ElasticCost::Tangent);
     starts.push(elastic_onto(

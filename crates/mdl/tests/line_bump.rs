@@ -121,11 +121,11 @@ fn the_global_search_brings_far_apart_bumps_together() {
 
 /// A member whose first bump starts at the line's first point and whose last runs into its
 /// last point: one run from the identity stops about 14 % higher than the run from the
-/// elastic registration onto the medoid, which the default search keeps. Registering onto
+/// elastic registration onto the central shape, which the default search keeps. Registering onto
 /// the first shape instead (whose bump the start of the line cuts) does not align the last
 /// bump.
 #[test]
-fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
+fn the_elastic_search_registers_onto_the_central_shape_and_keeps_the_lower_run() {
     use splinessm_mdl::register::{elastic_start_onto, reference_shape, ElasticCost};
     let family = splinessm_paper::LineBumpFamily::member(3).unwrap();
     let ns = family.curves.len();
@@ -159,7 +159,7 @@ fn the_elastic_search_registers_onto_the_medoid_and_keeps_the_lower_run() {
     );
     let reference = reference_shape(&family.curves, ElasticCost::SquareRootVelocity);
     assert!(reference != 0 && reference != ns - 1, "{reference}");
-    // The bump centres of the start onto the medoid agree; onto the first shape they do not.
+    // The bump centres of the start onto the central shape agree; onto the first shape they do not.
     let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
     let spread = |reparams: &[splinessm_geometry::CurveReparam]| centre_spread(&family, reparams);
     let onto =
@@ -326,4 +326,20 @@ fn the_wide_default_continues_the_registrations_of_a_small_population() {
     assert!(wide < 0.99 * two, "wide {wide} against two runs {two}");
     let winner = elastic.start.unwrap();
     assert!(winner.ends_with("after 100 lambda_cut"), "{winner}");
+}
+
+/// The reference of the registration is the shape whose worst registration costs least:
+/// on the members of the far-apart family where most bumps lie near one end and a few near
+/// the other, the start puts every bump centre within 0.05 of the others (onto the shape
+/// whose registrations cost least in sum, the few stayed about 0.7 away).
+#[test]
+fn the_central_shape_registers_every_bump() {
+    use splinessm_mdl::register::{elastic_start, ElasticCost};
+    let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
+    for m in [15, 18, 21] {
+        let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
+        let start = elastic_start(&family.curves, &knots, ElasticCost::SquareRootVelocity).unwrap();
+        let spread = centre_spread(&family, &start);
+        assert!(spread < 0.05, "member {m}: spread {spread}");
+    }
 }

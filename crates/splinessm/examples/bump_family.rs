@@ -2,14 +2,14 @@
 //! ([`splinessm_paper::LineBumpFamily`]): for each member, the description length of one
 //! run (`--search local`), of the default `optimize` (`--search elastic`), of
 //! `--search global`, and the best found from many starts (the identity, seeded random
-//! warps, the two elastic registrations of `splinessm_mdl::register` onto the medoid and
+//! warps, the two elastic registrations of `splinessm_mdl::register` onto the central shape and
 //! onto the first shape, and a bump-to-bump map built from the known bump centres), each
 //! under four `lambda_cut` schedules (continuation from up to 10^4 times the default's down
 //! to it), all at the same final `lambda_cut` and rule; and the spread of the bump centres
 //! in parameter.
 //!
-//! `cargo run --release -p splinessm --example bump_family -- [members] [restarts]`
-//! (default 15 members, 8 restarts).
+//! `cargo run --release -p splinessm --example bump_family -- [members] [restarts] [first]`
+//! (default 15 members from member 0, 8 restarts).
 //!
 //! The bump centre of a shape is the parameter at which the optimized shape reaches the
 //! x-centre of its bump's area: `R_i^{-1}(t_c)`, with `t_c` the centre on the shape as given
@@ -97,13 +97,14 @@ fn main() {
         .collect();
     let members = args.first().copied().unwrap_or(15);
     let restarts = args.get(1).copied().unwrap_or(8);
+    let from_member = args.get(2).copied().unwrap_or(0) as u64;
     println!(
         "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: one run | default | global | best | bump to bump | one run s | default s | global s | search s | default kept | global kept |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut worst, mut worst_default, mut worst_global): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let (mut within, mut within_default, mut within_global) = (0, 0, 0);
-    for m in 0..members as u64 {
+    for m in from_member..from_member + members as u64 {
         let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
         let centres = family.bump_centres();
         let population = Population::Curves(
@@ -165,13 +166,13 @@ fn main() {
                 .collect();
             lowest(runs)
         };
-        // Structured starts: the elastic registrations (onto the medoid and onto the first
+        // Structured starts: the elastic registrations (onto the central shape and onto the first
         // shape) and the bump-to-bump map.
         let mut elastic = |cost| {
-            let medoid = register::elastic_start(&family.curves, &knots, cost).unwrap();
+            let central = register::elastic_start(&family.curves, &knots, cost).unwrap();
             let first = register::elastic_start_onto(&family.curves, &knots, cost, 0).unwrap();
             lowest(
-                [medoid, first]
+                [central, first]
                     .into_iter()
                     .filter_map(|start| search(start.into_iter().map(Some).collect())),
             )

@@ -83,7 +83,7 @@ pub struct OptimizeOptions {
     pub align: Option<AlignOptions>,
     /// How the minimum is searched for (see `splinessm_mdl::search`):
     /// [`Search::Elastic`] (the default) runs from the identity and from the elastic
-    /// registration onto the medoid, in parallel, and for small populations
+    /// registration onto the central shape, in parallel, and for small populations
     /// (`splinessm_mdl::search::searches_wide`) also from the tangent registration and
     /// after continuations, and keeps the lowest description length (two or seven runs);
     /// [`Search::Global`] runs from several starts and two
@@ -272,19 +272,19 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
         Search::Local => format!("one BFGS run {start}{rounds}, at one lambda_cut, {until}"),
         Search::Elastic if wide => format!(
             "elastic search: BFGS runs from the identity and from the elastic registrations \
-             onto the medoid shape by square-root velocity and by tangent, each registration \
+             onto the central shape by square-root velocity and by tangent, each registration \
              at lambda_cut and after a continuation from {} lambda_cut, each {until}; the \
              lowest description length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR
         ),
         Search::Elastic => format!(
             "elastic search: two BFGS runs, from the identity and from the elastic \
-             registration by square-root velocity onto the medoid shape, at one lambda_cut, \
+             registration by square-root velocity onto the central shape, at one lambda_cut, \
              each {until}; the lower description length is kept"
         ),
         Search::Global { restarts } => format!(
             "global search: BFGS runs from the identity, the elastic registrations onto the \
-             medoid shape by square-root velocity and by tangent, the registration by tangent \
+             central shape by square-root velocity and by tangent, the registration by tangent \
              onto the first shape, and {restarts} seeded random warps, each at lambda_cut and \
              after a continuation from {} lambda_cut, each {until}; the lowest description \
              length is kept",

@@ -520,12 +520,12 @@ def optimize(
     shows the iterations on standard error. Ctrl-C stops it cleanly between iterations and
     raises ``KeyboardInterrupt``. ``search`` is ``"elastic"`` (the default: open curves
     from the identity run in parallel from the identity and from the elastic
-    registration by square-root velocity onto the medoid shape and, for small populations
+    registration by square-root velocity onto the central shape and, for small populations
     (shapes x landmarks x dimension at most 4096), also from the tangent registration and
     from both after a continuation from 100 lambda_cut; the lowest description
     length is kept; the progress shows the identity's run; elsewhere one run),
     ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
-    elastic registrations onto the medoid, the tangent registration onto the first shape
+    elastic registrations onto the central shape, the tangent registration onto the first shape
     and ``restarts`` seeded random warps, each at
     lambda_cut and after a continuation from 100 lambda_cut, the lowest description length
     kept; its runs go in parallel, and the progress and Ctrl-C see them only at the end).

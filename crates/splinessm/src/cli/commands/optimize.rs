@@ -47,7 +47,7 @@ pub enum OptMethod {
 pub enum SearchArg {
     /// One BFGS run.
     Local,
-    /// Runs from the identity and from the elastic registration onto the medoid (for small
+    /// Runs from the identity and from the elastic registration onto the central shape (for small
     /// populations also from the tangent registration and after continuations), the
     /// lowest description length kept.
     Elastic,
@@ -124,11 +124,11 @@ pub struct Args {
     max_seconds: Option<f64>,
     /// How the minimum is searched for: elastic (open curves from the identity: runs in
     /// parallel from the identity and from the elastic registration by square-root
-    /// velocity onto the medoid shape, and where shapes x landmarks x dimension is at most
+    /// velocity onto the central shape, and where shapes x landmarks x dimension is at most
     /// 4096 also from the tangent registration and from both after a continuation from 100
     /// lambda_cut, the lowest description length kept; one run elsewhere), local (one BFGS
     /// run from the identity or the warm start) or global
-    /// (open curves: runs from the identity, both elastic registrations onto the medoid,
+    /// (open curves: runs from the identity, both elastic registrations onto the central shape,
     /// the tangent registration onto the first shape and --restarts random warps, each at
     /// lambda_cut and after a continuation from 100 lambda_cut, the lowest description
     /// length kept; about ten to fifteen times the work of one run).
