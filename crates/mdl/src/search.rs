@@ -10,9 +10,10 @@
 //! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
 //!   square-root velocity, both at `lambda_cut`. Where the population is small
 //!   ([`searches_wide`]: one evaluation samples at most [`WIDE_SAMPLES`] coordinates), it
-//!   also runs from the tangent registration, and from both registrations after a
-//!   continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: seven runs in all instead of
-//!   two. The progress callback sees the identity's run as it goes (on one thread, all runs
+//!   also runs from the tangent registrations onto the central and the first shape, from
+//!   [`WIDE_RESTARTS`] seeded random warp, and from both registrations onto the central
+//!   shape after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: nine runs in
+//!   all instead of two. The progress callback sees the identity's run as it goes (on one thread, all runs
 //!   one after the other), so its records need not be the returned history when another
 //!   run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
@@ -55,8 +56,8 @@ pub enum Search {
     Local,
     /// Runs from the identity and from the elastic registration by square-root velocity
     /// onto the central shape and, for small populations ([`searches_wide`]), from the tangent
-    /// registration and after continuations; the lowest description length kept (open
-    /// curves from the identity; see [`crate::search`]).
+    /// registrations, a seeded random warp and after continuations; the lowest description
+    /// length kept (open curves from the identity; see [`crate::search`]).
     Elastic,
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
@@ -87,6 +88,10 @@ struct Cancelled;
 
 /// The seed of the random starts.
 const SEED: u64 = 0x5eed;
+
+/// Seeded random starts of the wide [`Search::Elastic`] (at `lambda_cut`): on the
+/// far-apart family the first brings members 16 and 23 within 1 % of the best found.
+pub const WIDE_RESTARTS: usize = 1;
 
 /// A random increasing reparameterization on `knots`: increments `exp(sigma N(0, 1))`,
 /// normalized, from `rng`.
@@ -229,8 +234,9 @@ impl Drop for CancelOnExit<'_> {
     }
 }
 
-/// Whether [`Search::Elastic`] runs wide (also from the tangent registration, and both
-/// registrations after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`): where one
+/// Whether [`Search::Elastic`] runs wide (also from the tangent registrations and a random
+/// warp, and both registrations onto the central shape after a continuation from
+/// [`CONTINUATION_FACTOR`] `lambda_cut`): where one
 /// evaluation samples at most [`WIDE_SAMPLES`] coordinates in all (mid-point rules only).
 pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> bool {
     match integration {
@@ -245,45 +251,67 @@ pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> b
 /// A named start of a search, or why it could not be made.
 type Start = Result<(String, Vec<Option<CurveReparam>>), OptimizeError>;
 
-/// The registrations [`Search::Elastic`] starts from besides the identity: by square-root
-/// velocity onto the central shape and, when `wide`, by tangent onto the central shape
-/// and onto the first shape (where the central shape is another); the registrations run
-/// in parallel.
-fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Vec<Start> {
+/// The starts of [`Search::Elastic`] besides the identity, each with whether it also runs
+/// after a continuation: the registration by square-root velocity onto the central shape
+/// (continued when `wide`) and, when `wide`, the tangent registration onto the central
+/// shape (continued) and onto the first shape (where the central shape is another), and
+/// [`WIDE_RESTARTS`] seeded random warps (those [`Search::Global`] starts from first). The
+/// registrations run in parallel.
+fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Vec<(Start, bool)> {
     let srv = || elastic(curves, knots, ElasticCost::SquareRootVelocity);
     if !wide {
-        return vec![srv()];
+        return vec![(srv(), false)];
     }
     let tangent = || {
         let reference = reference_shape(curves, ElasticCost::Tangent);
         let onto = |r| elastic_onto(curves, knots, ElasticCost::Tangent, r);
         if reference == 0 {
-            vec![onto(0)]
+            vec![(onto(0), true)]
         } else {
             let (central, first) = rayon::join(|| onto(reference), || onto(0));
-            vec![central, first]
+            vec![(central, true), (first, false)]
         }
     };
-    let (first, mut rest) = rayon::join(srv, tangent);
-    rest.insert(0, first);
-    rest
+    let (first, tangents) = rayon::join(srv, tangent);
+    let mut starts = vec![(first, true)];
+    starts.extend(tangents);
+    starts.extend(
+        random_starts(curves.len(), knots, WIDE_RESTARTS)
+            .into_iter()
+            .map(|start| (Ok(start), false)),
+    );
+    starts
 }
 
 /// The runs of [`Search::Elastic`] besides the identity's, as (start, continuation
-/// factor): the first start at `lambda_cut` and, with more starts (wide), the first two
-/// also after a continuation, and the third at `lambda_cut`.
-fn elastic_tasks(starts: usize) -> Vec<(usize, Option<f64>)> {
-    let continued = Some(CONTINUATION_FACTOR);
-    [
-        (0, None),
-        (0, continued),
-        (1, None),
-        (1, continued),
-        (2, None),
-    ]
-    .into_iter()
-    .filter(|&(s, f)| s < starts && (starts > 1 || f.is_none()))
-    .collect()
+/// factor): every start at `lambda_cut`, and those marked also after a continuation.
+fn elastic_tasks(starts: &[(Start, bool)]) -> Vec<(usize, Option<f64>)> {
+    starts
+        .iter()
+        .enumerate()
+        .flat_map(|(k, &(_, continued))| {
+            std::iter::once((k, None)).chain(continued.then_some((k, Some(CONTINUATION_FACTOR))))
+        })
+        .collect()
+}
+
+/// `count` seeded random starts ([`random_reparam`] of spread [`RESTART_SPREAD`] for every
+/// shape but the first), named "random start 1", "random start 2", ...: the same for
+/// [`Search::Elastic`] and [`Search::Global`].
+fn random_starts(
+    n_shapes: usize,
+    knots: &KnotVector,
+    count: usize,
+) -> Vec<(String, Vec<Option<CurveReparam>>)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
+    (0..count)
+        .map(|r| {
+            let start = (0..n_shapes)
+                .map(|i| (i > 0).then(|| random_reparam(&mut rng, knots, RESTART_SPREAD)))
+                .collect();
+            (format!("random start {}", r + 1), start)
+        })
+        .collect()
 }
 
 /// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]).
@@ -330,7 +358,8 @@ pub(crate) fn elastic_curves(
     let registered = || {
         stop_if_cancelled();
         let starts = elastic_starts(&curves, &knots, wide);
-        let tasks = elastic_tasks(starts.len());
+        let tasks = elastic_tasks(&starts);
+        let starts: Vec<Start> = starts.into_iter().map(|(start, _)| start).collect();
         (starts, tasks)
     };
     let run_task =
@@ -436,13 +465,7 @@ pub(crate) fn global_curves(
     if tangent_reference != 0 {
         starts.push(elastic_onto(&curves, &knots, ElasticCost::Tangent, 0)?);
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(SEED);
-    for r in 0..restarts {
-        let start = (0..curves.len())
-            .map(|i| (i > 0).then(|| random_reparam(&mut rng, &knots, RESTART_SPREAD)))
-            .collect();
-        starts.push((format!("random start {}", r + 1), start));
-    }
+    starts.extend(random_starts(curves.len(), &knots, restarts));
     let tasks: Vec<(usize, Option<f64>)> = (0..starts.len())
         .flat_map(|s| [(s, None), (s, Some(CONTINUATION_FACTOR))])
         .collect();
@@ -500,9 +523,18 @@ mod tests {
         assert!(!searches_wide(33, 2, Integration::Midpoint(64)));
         assert!(!searches_wide(4, 2, Integration::Gauss(4)));
         assert!(!searches_wide(usize::MAX, 2, Integration::Midpoint(64)));
-        assert_eq!(elastic_tasks(1), vec![(0, None)]);
+        let knots = KnotVector::uniform(2, 16).unwrap();
+        let start = |continued| (Ok(("a start".to_string(), Vec::new())), continued);
+        assert_eq!(elastic_tasks(&[start(false)]), vec![(0, None)]);
         let c = Some(CONTINUATION_FACTOR);
-        assert_eq!(elastic_tasks(2), vec![(0, None), (0, c), (1, None), (1, c)]);
-        assert_eq!(elastic_tasks(3).len(), 5);
+        assert_eq!(
+            elastic_tasks(&[start(true), start(false), start(true)]),
+            vec![(0, None), (0, c), (1, None), (2, None), (2, c)]
+        );
+        // The wide search's random start is the global search's first.
+        let wide = random_starts(4, &knots, WIDE_RESTARTS);
+        let global = random_starts(4, &knots, 2);
+        assert_eq!(wide[0], global[0]);
+        assert_eq!(wide[0].0, "random start 1");
     }
 }

@@ -84,8 +84,9 @@ pub struct OptimizeOptions {
     /// How the minimum is searched for (see `splinessm_mdl::search`):
     /// [`Search::Elastic`] (the default) runs from the identity and from the elastic
     /// registration onto the central shape, in parallel, and for small populations
-    /// (`splinessm_mdl::search::searches_wide`) also from the tangent registration and
-    /// after continuations, and keeps the lowest description length (two or seven runs);
+    /// (`splinessm_mdl::search::searches_wide`) also from the tangent registrations, a
+    /// seeded random warp and after continuations, and keeps the lowest description length
+    /// (two or up to nine runs);
     /// [`Search::Global`] runs from several starts and two
     /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
@@ -271,11 +272,13 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
     match options.search_for(population) {
         Search::Local => format!("one BFGS run {start}{rounds}, at one lambda_cut, {until}"),
         Search::Elastic if wide => format!(
-            "elastic search: BFGS runs from the identity and from the elastic registrations \
-             onto the central shape by square-root velocity and by tangent, each registration \
-             at lambda_cut and after a continuation from {} lambda_cut, each {until}; the \
-             lowest description length is kept",
-            splinessm_mdl::search::CONTINUATION_FACTOR
+            "elastic search: BFGS runs from the identity, from the elastic registrations \
+             onto the central shape by square-root velocity and by tangent, each at \
+             lambda_cut and after a continuation from {} lambda_cut, from the registration \
+             by tangent onto the first shape and from {} seeded random warp, at lambda_cut, \
+             each {until}; the lowest description length is kept",
+            splinessm_mdl::search::CONTINUATION_FACTOR,
+            splinessm_mdl::search::WIDE_RESTARTS
         ),
         Search::Elastic => format!(
             "elastic search: two BFGS runs, from the identity and from the elastic \

@@ -521,8 +521,9 @@ def optimize(
     raises ``KeyboardInterrupt``. ``search`` is ``"elastic"`` (the default: open curves
     from the identity run in parallel from the identity and from the elastic
     registration by square-root velocity onto the central shape and, for small populations
-    (shapes x landmarks x dimension at most 4096), also from the tangent registration and
-    from both after a continuation from 100 lambda_cut; the lowest description
+    (shapes x landmarks x dimension at most 4096), also from the tangent registrations,
+    a seeded random warp, and from both registrations after a continuation from 100
+    lambda_cut; the lowest description
     length is kept; the progress shows the identity's run; elsewhere one run),
     ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
     elastic registrations onto the central shape, the tangent registration onto the first shape

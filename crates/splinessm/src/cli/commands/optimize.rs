@@ -47,9 +47,9 @@ pub enum OptMethod {
 pub enum SearchArg {
     /// One BFGS run.
     Local,
-    /// Runs from the identity and from the elastic registration onto the central shape (for small
-    /// populations also from the tangent registration and after continuations), the
-    /// lowest description length kept.
+    /// Runs from the identity and from the elastic registration onto the central shape (for
+    /// small populations also from the tangent registrations, a random warp and after
+    /// continuations), the lowest description length kept.
     Elastic,
     /// Several starts and two lambda_cut schedules, the lowest description length kept.
     Global,
@@ -125,8 +125,9 @@ pub struct Args {
     /// How the minimum is searched for: elastic (open curves from the identity: runs in
     /// parallel from the identity and from the elastic registration by square-root
     /// velocity onto the central shape, and where shapes x landmarks x dimension is at most
-    /// 4096 also from the tangent registration and from both after a continuation from 100
-    /// lambda_cut, the lowest description length kept; one run elsewhere), local (one BFGS
+    /// 4096 also from the tangent registrations onto the central and the first shape, from a
+    /// seeded random warp, and from both registrations onto the central shape after a
+    /// continuation from 100 lambda_cut, the lowest description length kept; one run elsewhere), local (one BFGS
     /// run from the identity or the warm start) or global
     /// (open curves: runs from the identity, both elastic registrations onto the central shape,
     /// the tangent registration onto the first shape and --restarts random warps, each at
