@@ -388,29 +388,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn finds_the_rosenbrock_minimum_inside_the_valid_region() {
-        let stop = Stopping {
-            max_iterations: 500,
-            gradient_tolerance: 1e-10,
-            ..Stopping::default()
-        };
-        let r = minimize(
-            &Rosenbrock,
-            vec![-1.2, 1.0],
-            &stop,
-            Memory::Limited { pairs: 7 },
-            &mut |_| {},
-        );
-        assert!(
-            (r.x[0] - 1.0).abs() < 1e-6 && (r.x[1] - 1.0).abs() < 1e-6,
-            "{:?} {:?}",
-            r.x,
-            r.termination
-        );
-        assert!(r.history.windows(2).all(|w| w[1].value <= w[0].value));
-    }
-
     /// `f(x) = 1/2 sum_k c_k (x_k - 1)^2` with curvatures from 1 to 10^4.
     struct Quadratic(usize);
     impl Objective for Quadratic {
@@ -459,7 +436,7 @@ mod tests {
     }
 
     #[test]
-    fn dense_and_limited_memory_find_the_rosenbrock_minimum() {
+    fn dense_and_limited_memory_find_the_rosenbrock_minimum_inside_the_valid_region() {
         let stop = Stopping {
             max_iterations: 500,
             gradient_tolerance: 1e-10,
@@ -473,6 +450,8 @@ mod tests {
                 r.x,
                 r.termination
             );
+            // Every accepted step decreases the value.
+            assert!(r.history.windows(2).all(|w| w[1].value <= w[0].value));
         }
     }
 
