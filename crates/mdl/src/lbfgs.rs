@@ -278,7 +278,7 @@ pub fn minimize(
     f: &dyn Objective,
     x0: Vec<f64>,
     stopping: &Stopping,
-    m: Memory,
+    memory: Memory,
     progress: &mut dyn FnMut(&Record),
 ) -> Minimum {
     let start = Instant::now();
@@ -300,7 +300,7 @@ pub fn minimize(
     let first = record(0, fx, &g);
     progress(&first);
     let mut history = vec![first];
-    let mut inverse = InverseHessian::new(x.len(), m);
+    let mut inverse = InverseHessian::new(x.len(), memory);
     let mut termination = Termination::MaxIterations;
     for iteration in 1..=stopping.max_iterations {
         if stopping

@@ -338,22 +338,14 @@ pub fn reference_shape(curves: &[BSplineCurve], cost: ElasticCost) -> usize {
     }
     let n = COARSE.table_points();
     let tangent = cost == ElasticCost::Tangent;
-    let candidates: Vec<usize> = if ns <= REFERENCE_CANDIDATES {
-        (0..ns).collect()
-    } else {
-        (0..REFERENCE_CANDIDATES)
-            .map(|k| k * ns / REFERENCE_CANDIDATES)
-            .collect()
+    // At most `count` of the `ns` shapes, evenly spaced (all of them when fewer).
+    let evenly = |count: usize| -> Vec<usize> {
+        (0..count.min(ns)).map(|k| k * ns / count.min(ns)).collect()
     };
+    let candidates = evenly(REFERENCE_CANDIDATES);
     // Each candidate against every shape, or against REFERENCE_SAMPLE evenly spaced ones
     // in a large population.
-    let others: Vec<usize> = if ns <= REFERENCE_SAMPLE {
-        (0..ns).collect()
-    } else {
-        (0..REFERENCE_SAMPLE)
-            .map(|k| k * ns / REFERENCE_SAMPLE)
-            .collect()
-    };
+    let others = evenly(REFERENCE_SAMPLE);
     let pairs: Vec<(usize, usize)> = candidates
         .iter()
         .flat_map(|&r| {

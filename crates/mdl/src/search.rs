@@ -13,12 +13,12 @@
 //!   also runs from the tangent registrations onto the central and the first shape, from
 //!   [`WIDE_RESTARTS`] seeded random warp, and from both registrations onto the central
 //!   shape after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: nine runs in
-//!   all instead of two. The progress callback sees the identity's run as it goes (on one thread, all runs
-//!   one after the other), so its records need not be the returned history when another
-//!   run is kept.
+//!   all instead of two. The progress callback sees the identity's run as it goes (on one
+//!   thread, all runs one after the other), so its records need not be the returned
+//!   history when another run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
-//!   onto the central shape (square-root velocity and tangent), from the tangent registration
-//!   onto the first shape, and from `restarts` seeded random warps
+//!   onto the central shape (square-root velocity and tangent), from the tangent
+//!   registration onto the first shape, and from `restarts` seeded random warps
 //!   (log-increments of spread [`RESTART_SPREAD`]), each at `lambda_cut` and after a
 //!   continuation from `100 lambda_cut` (one run at the larger value, then one at
 //!   `lambda_cut` from its end): about ten times the work of one run.
@@ -55,9 +55,9 @@ pub enum Search {
     #[default]
     Local,
     /// Runs from the identity and from the elastic registration by square-root velocity
-    /// onto the central shape and, for small populations ([`searches_wide`]), from the tangent
-    /// registrations, a seeded random warp and after continuations; the lowest description
-    /// length kept (open curves from the identity; see [`crate::search`]).
+    /// onto the central shape and, for small populations ([`searches_wide`]), from the
+    /// tangent registrations, a seeded random warp and after continuations; the lowest
+    /// description length kept (open curves from the identity; see [`crate::search`]).
     Elastic,
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
@@ -236,8 +236,8 @@ impl Drop for CancelOnExit<'_> {
 
 /// Whether [`Search::Elastic`] runs wide (also from the tangent registrations and a random
 /// warp, and both registrations onto the central shape after a continuation from
-/// [`CONTINUATION_FACTOR`] `lambda_cut`): where one
-/// evaluation samples at most [`WIDE_SAMPLES`] coordinates in all (mid-point rules only).
+/// [`CONTINUATION_FACTOR`] `lambda_cut`): where one evaluation samples at most
+/// [`WIDE_SAMPLES`] coordinates in all (mid-point rules only).
 pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> bool {
     match integration {
         Integration::Midpoint(n) => n_shapes
@@ -251,13 +251,19 @@ pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> b
 /// A named start of a search, or why it could not be made.
 type Start = Result<(String, Vec<Option<CurveReparam>>), OptimizeError>;
 
-/// The starts of [`Search::Elastic`] besides the identity, each with whether it also runs
-/// after a continuation: the registration by square-root velocity onto the central shape
-/// (continued when `wide`) and, when `wide`, the tangent registration onto the central
-/// shape (continued) and onto the first shape (where the central shape is another), and
-/// [`WIDE_RESTARTS`] seeded random warps (those [`Search::Global`] starts from first). The
-/// registrations run in parallel.
-fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Vec<(Start, bool)> {
+/// The starts of a search besides the identity, each with whether [`Search::Elastic`] also
+/// runs it after a continuation: the registration by square-root velocity onto the central
+/// shape (continued when `wide`) and, when `wide`, the tangent registration onto the
+/// central shape (continued) and onto the first shape (where the central shape is
+/// another), and `restarts` seeded random warps ([`random_starts`]). The registrations run
+/// in parallel. [`Search::Elastic`] takes them narrow or wide with [`WIDE_RESTARTS`],
+/// [`Search::Global`] wide with its own restarts.
+fn registered_starts(
+    curves: &[BSplineCurve],
+    knots: &KnotVector,
+    wide: bool,
+    restarts: usize,
+) -> Vec<(Start, bool)> {
     let srv = || elastic(curves, knots, ElasticCost::SquareRootVelocity);
     if !wide {
         return vec![(srv(), false)];
@@ -276,7 +282,7 @@ fn elastic_starts(curves: &[BSplineCurve], knots: &KnotVector, wide: bool) -> Ve
     let mut starts = vec![(first, true)];
     starts.extend(tangents);
     starts.extend(
-        random_starts(curves.len(), knots, WIDE_RESTARTS)
+        random_starts(curves.len(), knots, restarts)
             .into_iter()
             .map(|start| (Ok(start), false)),
     );
@@ -357,7 +363,7 @@ pub(crate) fn elastic_curves(
     };
     let registered = || {
         stop_if_cancelled();
-        let starts = elastic_starts(&curves, &knots, wide);
+        let starts = registered_starts(&curves, &knots, wide, WIDE_RESTARTS);
         let tasks = elastic_tasks(&starts);
         let starts: Vec<Start> = starts.into_iter().map(|(start, _)| start).collect();
         (starts, tasks)
@@ -449,23 +455,13 @@ pub(crate) fn global_curves(
     let probe = probe(&curves, &local)?;
     let lambda_cut = probe.lambda_cut;
     let knots = reparam_knots(options)?;
-    let mut starts: Vec<(String, Vec<Option<CurveReparam>>)> = vec![
-        ("the identity".into(), vec![None; curves.len()]),
-        elastic(&curves, &knots, ElasticCost::SquareRootVelocity)?,
-    ];
-    // The tangent registration onto the central shape and, where that is another shape, onto
-    // the first: each is kept on some member of the far-apart family.
-    let tangent_reference = reference_shape(&curves, ElasticCost::Tangent);
-    starts.push(elastic_onto(
-        &curves,
-        &knots,
-        ElasticCost::Tangent,
-        tangent_reference,
-    )?);
-    if tangent_reference != 0 {
-        starts.push(elastic_onto(&curves, &knots, ElasticCost::Tangent, 0)?);
+    // The identity, the wide search's registrations and `restarts` random warps; the first
+    // registration that could not be made is the search's error.
+    let mut starts: Vec<(String, Vec<Option<CurveReparam>>)> =
+        vec![("the identity".into(), vec![None; curves.len()])];
+    for (start, _) in registered_starts(&curves, &knots, true, restarts) {
+        starts.push(start?);
     }
-    starts.extend(random_starts(curves.len(), &knots, restarts));
     let tasks: Vec<(usize, Option<f64>)> = (0..starts.len())
         .flat_map(|s| [(s, None), (s, Some(CONTINUATION_FACTOR))])
         .collect();
