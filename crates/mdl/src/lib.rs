@@ -36,6 +36,7 @@ pub mod objective;
 pub mod optimize;
 mod parallel;
 pub mod param;
+pub mod perturb;
 pub mod register;
 mod sampled;
 pub mod search;

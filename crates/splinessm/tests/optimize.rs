@@ -363,3 +363,57 @@ fn the_global_search_refuses_what_it_does_not_do() {
         "the global search is for open curves",
     );
 }
+
+#[test]
+fn perturbations_are_counted_in_the_strategy_and_refused_where_one_run_is_made() {
+    let dir = tempfile::tempdir().unwrap();
+    line_bump(dir.path());
+    let strategy = |args: &[&str], out: &str| -> String {
+        splinessm(dir.path())
+            .args(["optimize", "lb.json", "--max-iterations", "20", "-o", out])
+            .args(args)
+            .assert()
+            .success();
+        let report: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(out).join("report.json")).unwrap(),
+        )
+        .unwrap();
+        report["strategy"].as_str().unwrap().to_string()
+    };
+    // Line-bump is small: the default search runs wide and perturbs its best run 8 times.
+    assert!(strategy(&[], "default").contains("then from 8 random perturbations of the best"));
+    assert!(strategy(&["--perturbations", "2"], "two").contains("then from 2 random perturbations"));
+    assert!(!strategy(&["--perturbations", "0"], "none").contains("perturbations"));
+    assert!(
+        strategy(&["--search", "global", "--perturbations", "4"], "global")
+            .contains("then from 4 random perturbations")
+    );
+    common::refused(
+        dir.path(),
+        &[
+            "optimize",
+            "lb.json",
+            "--search",
+            "local",
+            "--perturbations",
+            "3",
+            "-o",
+            "refused",
+        ],
+        "--search local makes one run",
+    );
+    common::refused(
+        dir.path(),
+        &[
+            "optimize",
+            "lb.json",
+            "--warm-start",
+            "--perturbations",
+            "3",
+            "-o",
+            "refused",
+        ],
+        "a warm start or interleaved alignment makes one run",
+    );
+    assert!(!dir.path().join("refused").exists());
+}
