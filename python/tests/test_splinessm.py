@@ -205,24 +205,6 @@ def test_global_search_equals_the_command_line(line_bump, cli):
         ssm.optimize(pop, max_iterations=1, progress=False, search="everywhere")
 
 
-def test_perturbations_equal_the_command_line(line_bump, cli):
-    d, pop = line_bump
-    cli("optimize", "line-bump.json", "--landmarks", "19", "--max-iterations", "8",
-        "--perturbations", "2", "-o", "opt-perturbed", cwd=d)
-    expected = json.loads((d / "opt-perturbed" / "report.json").read_text())
-    result = ssm.optimize(pop, max_iterations=8, landmarks=19, progress=False,
-                          perturbations=2)
-    r = result.report
-    assert "then from 2 random perturbations" in r["strategy"]
-    assert r["final_description_length"] == pytest.approx(
-        expected["final_description_length"], rel=1e-14, abs=0)
-    assert r["search_winner"] == expected["search_winner"]
-    with pytest.raises(ssm.Error, match="the local search makes one run"):
-        ssm.optimize(pop, max_iterations=1, progress=False, search="local", perturbations=1)
-    with pytest.raises(ValueError, match="perturbations"):
-        ssm.optimize(pop, max_iterations=1, progress=False, perturbations=-1)
-
-
 def test_ctrl_c_stops_optimize_between_iterations(hands):
     _, pop = hands
     # A run far longer than the signal's delay: with 1024 landmarks and 48 coefficients

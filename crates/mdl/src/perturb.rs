@@ -7,9 +7,8 @@
 //! minima close to each other: where one run stops, a perturbation of spread
 //! [`PERTURBATION_SPREAD`] (each increment of every `R_i` scaled by `exp(0.3 N(0, 1))`)
 //! and a second run often reach a lower one nearby. On the far-apart line-bump family
-//! (`splinessm_paper::LineBumpFamily`; the study in `docs/optimization.md`) the eight of
-//! the wide search lower the best of its five runs on 27 of 30 members, by up to 5.8 %,
-//! and longer chains go lower still, in rare large steps.
+//! (`splinessm_paper::LineBumpFamily`; the study in `docs/optimization.md`) six of them
+//! lower the best of the nine starts of the wide search by up to 9 %.
 //!
 //! The perturbations run in pairs, side by side where the pool has two threads; each pair
 //! starts from the best so far, and the lower of its two results replaces it where lower.

@@ -37,7 +37,7 @@ const SCHEDULES: [&[f64]; 6] = [
 ];
 
 /// The perturbations of the chain that follows the search, one after the other.
-const CHAIN: usize = 200;
+const CHAIN: usize = 40;
 
 /// One run under `schedule` from `start`, at `lambda_cut` times each factor in turn.
 fn run_schedule(
@@ -106,14 +106,12 @@ fn main() {
     let restarts = args.get(1).copied().unwrap_or(8);
     let from_member = args.get(2).copied().unwrap_or(0) as u64;
     println!(
-        "| member | nS | touches an end | one run | default | --search global | restarts x schedules | bump to bump | chain | one run / r x s - 1 | default / r x s - 1 | global / r x s - 1 | default / global - 1 | default / chain - 1 | centre spread: one run | default | global | r x s | chain | bump to bump | one run s | default s | global s | search s | default kept |"
+        "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | bump to bump | chain | default / chain - 1 | centre spread: one run | default | global | best | bump to bump | chain | one run s | default s | global s | search s | default kept |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    // Members within 1 % of each reference, and the worst ratio to it: one run, the default
-    // and the global search against restarts x schedules; the default against the global
-    // search and against the chain.
-    let mut within = [0usize; 5];
-    let mut worst = [f64::MIN; 5];
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let (mut worst, mut worst_default, mut worst_global): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let (mut within, mut within_default, mut within_global) = (0, 0, 0);
+    let (mut within_chain, mut worst_chain) = (0, 0.0f64);
     for m in from_member..from_member + members as u64 {
         let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
         let centres = family.bump_centres();
@@ -213,19 +211,23 @@ fn main() {
         let b2b_spread = b2b
             .as_ref()
             .map_or(f64::NAN, |o| spread(&centres, &o.reparams));
-        // The search's best (restarts x schedules, the bump-to-bump map included), and the
-        // lowest of everything found as the chain's start.
-        let best = lowest(random.into_iter().chain(srv).chain(tangent).chain(b2b)).unwrap();
+        let best = lowest(
+            random
+                .into_iter()
+                .chain(srv)
+                .chain(tangent)
+                .chain(b2b)
+                .chain([run.clone(), default.clone(), global.clone()]),
+        )
+        .unwrap();
         let best_dl = best.last.description_length;
-        let found = lowest([best.clone(), run.clone(), default.clone(), global.clone()]).unwrap();
-        // The chain: perturbations of the lowest found, one after the other, each kept where
-        // lower.
+        // The chain: perturbations of the best found, each kept where lower.
         let at = CurveOptions {
             lambda_cut: Some(lambda_cut),
             ..base.clone()
         };
         let mut chain_rng = ChaCha8Rng::seed_from_u64(2000 + m);
-        let mut chain = found;
+        let mut chain = best.clone();
         for _ in 0..CHAIN {
             let start: Vec<Option<CurveReparam>> = chain
                 .reparams
@@ -245,26 +247,32 @@ fn main() {
             }
         }
         let chain_dl = chain.last.description_length;
+        let chain_ratio = default.last.description_length / chain_dl - 1.0;
+        worst_chain = worst_chain.max(chain_ratio);
+        within_chain += usize::from(chain_ratio <= 0.01);
         let (local_dl, default_dl, global_dl) = (
             run.last.description_length,
             default.last.description_length,
             global.last.description_length,
         );
-        let ratios = [
+        let (ratio, default_ratio, global_ratio) = (
             local_dl / best_dl - 1.0,
             default_dl / best_dl - 1.0,
             global_dl / best_dl - 1.0,
-            default_dl / global_dl - 1.0,
-            default_dl / chain_dl - 1.0,
-        ];
-        for (k, r) in ratios.iter().enumerate() {
-            within[k] += usize::from(*r <= 0.01);
-            worst[k] = worst[k].max(*r);
-        }
-        let [r_local, r_default, r_global, r_dg, r_dc] = ratios.map(|r| 100.0 * r);
+        );
+        worst = worst.max(ratio);
+        worst_default = worst_default.max(default_ratio);
+        worst_global = worst_global.max(global_ratio);
+        within += usize::from(ratio <= 0.01);
+        within_default += usize::from(default_ratio <= 0.01);
+        within_global += usize::from(global_ratio <= 0.01);
         println!(
-            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {b2b_dl:.3} | {chain_dl:.3} | {r_local:.1} % | {r_default:.1} % | {r_global:.1} % | {r_dg:.1} % | {r_dc:.1} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} |",
+            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {:.1} % | {:.1} % | {:.1} % | {b2b_dl:.3} | {chain_dl:.3} | {:.1} % | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} |",
             if family.touches_an_end() { "yes" } else { "no" },
+            100.0 * ratio,
+            100.0 * default_ratio,
+            100.0 * global_ratio,
+            100.0 * chain_ratio,
             spread(&centres, &run.reparams),
             spread(&centres, &default.reparams),
             spread(&centres, &global.reparams),
@@ -278,19 +286,11 @@ fn main() {
             );
         }
     }
-    let names = [
-        "one run / r x s",
-        "default / r x s",
-        "global / r x s",
-        "default / global",
-        "default / chain",
-    ];
-    for k in 0..5 {
-        println!(
-            "{}: within 1 % on {} of {members}, at most {:.1} % above",
-            names[k],
-            within[k],
-            100.0 * worst[k]
-        );
-    }
+    println!(
+        "within 1 % of the best: one run {within}, default {within_default}, global {within_global} of {members}; worst: one run {:.1} %, default {:.1} %, global {:.1} %; default within 1 % of the chain on {within_chain}, worst {:.1} %",
+        100.0 * worst,
+        100.0 * worst_default,
+        100.0 * worst_global,
+        100.0 * worst_chain
+    );
 }

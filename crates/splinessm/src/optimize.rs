@@ -246,7 +246,7 @@ fn check_perturbations(population: &Population, options: &OptimizeOptions) -> Re
         return Ok(());
     }
     let why = if options.search == Search::Local {
-        "the local search makes one run"
+        "--search local makes one run"
     } else if !matches!(population, Population::Curves(_)) {
         "closed curves and surfaces are optimized by one run"
     } else {

@@ -400,7 +400,7 @@ fn perturbations_are_counted_in_the_strategy_and_refused_where_one_run_is_made()
             "-o",
             "refused",
         ],
-        "the local search makes one run",
+        "--search local makes one run",
     );
     common::refused(
         dir.path(),
