@@ -814,7 +814,7 @@ impl PyMoments {
 
 /// The correspondence optimization by minimum description length.
 #[pyfunction]
-#[pyo3(signature = (population, formulation, method, points, landmarks, reparam_coefficients, reparam_degree, lambda_cut, max_iterations, progress, search, restarts, perturbations))]
+#[pyo3(signature = (population, formulation, method, points, landmarks, reparam_coefficients, reparam_degree, lambda_cut, max_iterations, progress, search, restarts))]
 #[allow(clippy::too_many_arguments)]
 fn optimize(
     py: Python<'_>,
@@ -830,7 +830,6 @@ fn optimize(
     progress: bool,
     search: &str,
     restarts: usize,
-    perturbations: Option<usize>,
 ) -> PyResult<PyObject> {
     let defaults = OptimizeOptions::default();
     let search = match search {
@@ -862,7 +861,6 @@ fn optimize(
         lambda_cut,
         max_iterations: max_iterations.unwrap_or(defaults.max_iterations),
         search,
-        perturbations,
         ..defaults
     };
     let pop = population.inner.clone();

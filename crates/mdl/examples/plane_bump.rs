@@ -30,7 +30,6 @@ fn main() {
         },
         memory: Memory::default(),
         search: splinessm_mdl::Search::Local,
-        perturbations: None,
     };
     let out = optimize_surfaces(surfaces, &options, &mut |r| {
         if r.iteration % 20 == 0 {

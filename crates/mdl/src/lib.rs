@@ -36,7 +36,6 @@ pub mod objective;
 pub mod optimize;
 mod parallel;
 pub mod param;
-pub mod perturb;
 pub mod register;
 mod sampled;
 pub mod search;

@@ -45,12 +45,6 @@ pub struct CurveOptions {
     /// One run (the default of this engine) or a search of several starts ([`Search`]; open
     /// curves only).
     pub search: Search,
-    /// The perturbations of the best run that a search of several starts tries after its
-    /// starts ([`crate::perturb`]); `None` for the search's own count:
-    /// [`crate::perturb::WIDE_PERTURBATIONS`] where [`Search::Elastic`] runs wide, none
-    /// where it runs narrow, [`crate::search::GLOBAL_PERTURBATIONS`] for
-    /// [`Search::Global`]. One run ([`Search::Local`]) takes none.
-    pub perturbations: Option<usize>,
 }
 
 impl Default for CurveOptions {
@@ -64,7 +58,6 @@ impl Default for CurveOptions {
             stopping: Stopping::default(),
             memory: Memory::default(),
             search: Search::Local,
-            perturbations: None,
         }
     }
 }
@@ -458,13 +451,6 @@ pub fn optimize_curves_from(
             Search::Global { restarts } => global_curves(curves, options, restarts, progress),
             _ => elastic_curves(curves, options, progress),
         };
-    }
-    if options.perturbations.is_some_and(|n| n > 0) {
-        return Err(OptimizeError::Options(
-            "perturbations of the best run follow a search of several starts (the elastic or \
-             the global search); one run takes none"
-                .into(),
-        ));
     }
     if options.reparam_coefficients < options.reparam_degree.saturating_add(1)
         || options.reparam_degree == 0

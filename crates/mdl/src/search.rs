@@ -10,31 +10,28 @@
 //! - [`Search::Elastic`] runs, in parallel, from the identity and from the registration by
 //!   square-root velocity, both at `lambda_cut`. Where the population is small
 //!   ([`searches_wide`]: one evaluation samples at most [`WIDE_SAMPLES`] coordinates), it
-//!   also runs from the tangent registrations onto the central and the first shape and
-//!   from [`WIDE_RESTARTS`] seeded random warp, and then tries
-//!   [`WIDE_PERTURBATIONS`] perturbations of the best of these five runs
-//!   ([`crate::perturb`]). The progress callback sees the identity's run as it goes, then
-//!   the first run of each pair of perturbations (on one thread, all runs one after the
-//!   other), so its records need not be the returned history when another run is kept.
+//!   also runs from the tangent registrations onto the central and the first shape, from
+//!   [`WIDE_RESTARTS`] seeded random warp, and from both registrations onto the central
+//!   shape after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: nine runs in
+//!   all instead of two. The progress callback sees the identity's run as it goes (on one
+//!   thread, all runs one after the other), so its records need not be the returned
+//!   history when another run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
 //!   onto the central shape (square-root velocity and tangent), from the tangent
 //!   registration onto the first shape, and from `restarts` seeded random warps
 //!   (log-increments of spread [`RESTART_SPREAD`]), each at `lambda_cut` and after a
-//!   continuation from [`CONTINUATION_FACTOR`] `lambda_cut` (one run at the larger value,
-//!   then one at `lambda_cut` from its end), and then tries [`GLOBAL_PERTURBATIONS`]
-//!   perturbations of the best: about twenty times the work of one run.
+//!   continuation from `100 lambda_cut` (one run at the larger value, then one at
+//!   `lambda_cut` from its end): about ten times the work of one run.
 //!
 //! Both keep the run of lowest description length at `lambda_cut` (the first of equal
 //! ones). Every run has the options' stopping rules. [`Search::Global`] gives the progress
 //! callback the winning run's history at the end. The outcome's `initial` is the
 //! objective at the identity, its history that of the winning run's last stage, and
-//! [`crate::Optimization::start`] names the winning start and the perturbations that
-//! lowered it.
+//! [`crate::Optimization::start`] names the winning start.
 //!
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
-//! `docs/optimization.md`) either lowers the description length reached on most members,
-//! and the wide default comes within 1 % of the best that many restarts under several
-//! `lambda_cut` schedules find.
+//! `docs/optimization.md`) either lowers the description length reached on most members;
+//! the wide default comes within 1 % of the best found on 14 of its first 15 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -47,7 +44,6 @@ use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 use crate::curve_objective::Integration;
 use crate::lbfgs::{Record, Stopping};
 use crate::optimize::{optimize_curves_from, CurveOptimization, CurveOptions, OptimizeError};
-use crate::perturb::{perturb_best, WIDE_PERTURBATIONS};
 use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
 
 /// How the optimizer searches. `Search::default()` is [`Search::Local`], this engine's
@@ -60,13 +56,11 @@ pub enum Search {
     Local,
     /// Runs from the identity and from the elastic registration by square-root velocity
     /// onto the central shape and, for small populations ([`searches_wide`]), from the
-    /// tangent registrations and a seeded random warp, then perturbations of the best;
-    /// the lowest description length kept (open curves from the identity; see
-    /// [`crate::search`]).
+    /// tangent registrations, a seeded random warp and after continuations; the lowest
+    /// description length kept (open curves from the identity; see [`crate::search`]).
     Elastic,
-    /// Several starts and two `lambda_cut` schedules, then perturbations of the best; the
-    /// lowest description length kept (open curves from the identity; see
-    /// [`crate::search`]).
+    /// Several starts and two `lambda_cut` schedules, the lowest description length kept
+    /// (open curves from the identity; see [`crate::search`]).
     Global {
         /// Seeded random starts besides the identity and the elastic ones.
         restarts: usize,
@@ -76,20 +70,17 @@ pub enum Search {
 /// The spread of the log-increments of the random starts of [`Search::Global`].
 pub const RESTART_SPREAD: f64 = 0.6;
 
-/// The factor of the continuation's first `lambda_cut` in [`Search::Global`].
+/// The factor of the continuation's first `lambda_cut` in [`Search::Global`] and
+/// [`Search::Elastic`].
 pub const CONTINUATION_FACTOR: f64 = 100.0;
 
 /// The most sample coordinates of one evaluation (shapes x landmarks x dimension) for
 /// which [`Search::Elastic`] runs wide ([`searches_wide`]; 32 planar curves of 64
 /// landmarks). On the hands (40 curves of 126 landmarks, 10080 coordinates) a run from the
-/// identity takes 514 iterations, from the tangent registration 1184, and a run from a
-/// perturbation of the best about 600 (1 s each on two cores; four of them lowered the
-/// description length by 0.2 % at most): the wide search would take several times the
-/// hands' budget of 2 s for next to nothing.
+/// identity takes 514 iterations, from the tangent registration 1184 and after a
+/// continuation about 3600: the wide search would take four times the hands' budget of
+/// 2 s, and end no lower.
 pub const WIDE_SAMPLES: usize = 4096;
-
-/// The perturbations of its best run that [`Search::Global`] tries ([`crate::perturb`]).
-pub const GLOBAL_PERTURBATIONS: usize = 2 * WIDE_PERTURBATIONS;
 
 /// The unwinding payload that stops the elastic run of [`Search::Elastic`] when the
 /// identity's run was interrupted.
@@ -98,8 +89,8 @@ struct Cancelled;
 /// The seed of the random starts.
 const SEED: u64 = 0x5eed;
 
-/// Seeded random starts of the wide [`Search::Elastic`] (at `lambda_cut`): the first of
-/// [`Search::Global`]'s.
+/// Seeded random starts of the wide [`Search::Elastic`] (at `lambda_cut`): on the
+/// far-apart family the first brings members 16 and 23 within 1 % of the best found.
 pub const WIDE_RESTARTS: usize = 1;
 
 /// A random increasing reparameterization on `knots`: increments `exp(sigma N(0, 1))`,
@@ -213,7 +204,6 @@ fn reparam_knots(options: &CurveOptions) -> Result<KnotVector, OptimizeError> {
 fn local_options(options: &CurveOptions) -> CurveOptions {
     CurveOptions {
         search: Search::Local,
-        perturbations: None,
         ..options.clone()
     }
 }
@@ -245,8 +235,9 @@ impl Drop for CancelOnExit<'_> {
 }
 
 /// Whether [`Search::Elastic`] runs wide (also from the tangent registrations and a random
-/// warp, then [`WIDE_PERTURBATIONS`] perturbations of the best run): where one evaluation
-/// samples at most [`WIDE_SAMPLES`] coordinates in all (mid-point rules only).
+/// warp, and both registrations onto the central shape after a continuation from
+/// [`CONTINUATION_FACTOR`] `lambda_cut`): where one evaluation samples at most
+/// [`WIDE_SAMPLES`] coordinates in all (mid-point rules only).
 pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> bool {
     match integration {
         Integration::Midpoint(n) => n_shapes
@@ -260,41 +251,54 @@ pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> b
 /// A named start of a search, or why it could not be made.
 type Start = Result<(String, Vec<Option<CurveReparam>>), OptimizeError>;
 
-/// The starts of a search besides the identity: the registration by square-root velocity
-/// onto the central shape and, when `wide`, the tangent registration onto the central
-/// shape and onto the first shape (where the central shape is another), and `restarts`
-/// seeded random warps ([`random_starts`]). The registrations run in parallel.
-/// [`Search::Elastic`] takes them narrow or wide with [`WIDE_RESTARTS`], [`Search::Global`]
-/// wide with its own restarts.
+/// The starts of a search besides the identity, each with whether [`Search::Elastic`] also
+/// runs it after a continuation: the registration by square-root velocity onto the central
+/// shape (continued when `wide`) and, when `wide`, the tangent registration onto the
+/// central shape (continued) and onto the first shape (where the central shape is
+/// another), and `restarts` seeded random warps ([`random_starts`]). The registrations run
+/// in parallel. [`Search::Elastic`] takes them narrow or wide with [`WIDE_RESTARTS`],
+/// [`Search::Global`] wide with its own restarts.
 fn registered_starts(
     curves: &[BSplineCurve],
     knots: &KnotVector,
     wide: bool,
     restarts: usize,
-) -> Vec<Start> {
+) -> Vec<(Start, bool)> {
     let srv = || elastic(curves, knots, ElasticCost::SquareRootVelocity);
     if !wide {
-        return vec![srv()];
+        return vec![(srv(), false)];
     }
     let tangent = || {
         let reference = reference_shape(curves, ElasticCost::Tangent);
         let onto = |r| elastic_onto(curves, knots, ElasticCost::Tangent, r);
         if reference == 0 {
-            vec![onto(0)]
+            vec![(onto(0), true)]
         } else {
             let (central, first) = rayon::join(|| onto(reference), || onto(0));
-            vec![central, first]
+            vec![(central, true), (first, false)]
         }
     };
     let (first, tangents) = rayon::join(srv, tangent);
-    let mut starts = vec![first];
+    let mut starts = vec![(first, true)];
     starts.extend(tangents);
     starts.extend(
         random_starts(curves.len(), knots, restarts)
             .into_iter()
-            .map(Ok),
+            .map(|start| (Ok(start), false)),
     );
     starts
+}
+
+/// The runs of [`Search::Elastic`] besides the identity's, as (start, continuation
+/// factor): every start at `lambda_cut`, and those marked also after a continuation.
+fn elastic_tasks(starts: &[(Start, bool)]) -> Vec<(usize, Option<f64>)> {
+    starts
+        .iter()
+        .enumerate()
+        .flat_map(|(k, &(_, continued))| {
+            std::iter::once((k, None)).chain(continued.then_some((k, Some(CONTINUATION_FACTOR))))
+        })
+        .collect()
 }
 
 /// `count` seeded random starts ([`random_reparam`] of spread [`RESTART_SPREAD`] for every
@@ -359,21 +363,26 @@ pub(crate) fn elastic_curves(
     };
     let registered = || {
         stop_if_cancelled();
-        registered_starts(&curves, &knots, wide, WIDE_RESTARTS)
+        let starts = registered_starts(&curves, &knots, wide, WIDE_RESTARTS);
+        let tasks = elastic_tasks(&starts);
+        let starts: Vec<Start> = starts.into_iter().map(|(start, _)| start).collect();
+        (starts, tasks)
     };
-    let run_from = |start: &Start, report: &mut dyn FnMut(&Record)| {
-        stop_if_cancelled();
-        let (name, start) = start.as_ref().map_err(Clone::clone)?;
-        optimize_curves_from(curves.clone(), start, &left(), report)
-            .map(|run| (scheduled(name, None), run))
-    };
+    let run_task =
+        |starts: &[Start], (s, factor): (usize, Option<f64>), report: &mut dyn FnMut(&Record)| {
+            stop_if_cancelled();
+            let (name, start) = starts[s].as_ref().map_err(Clone::clone)?;
+            run_schedule(&curves, start, &left(), lambda_cut, factor, report)
+                .map(|run| (scheduled(name, factor), run))
+        };
     type Runs = Vec<Result<(String, CurveOptimization), OptimizeError>>;
     let (identity, others): (_, std::thread::Result<Runs>) = if rayon::current_num_threads() < 2 {
         let identity = optimize_curves_from(curves.clone(), &[], &at, progress)?;
         let others = panic::catch_unwind(AssertUnwindSafe(|| {
-            registered()
-                .iter()
-                .map(|start| run_from(start, progress))
+            let (starts, tasks) = registered();
+            tasks
+                .into_iter()
+                .map(|task| run_task(&starts, task, progress))
                 .collect()
         }));
         (identity, others)
@@ -382,9 +391,10 @@ pub(crate) fn elastic_curves(
         let identity = rayon::in_place_scope(|scope| {
             scope.spawn(|_| {
                 others = Some(panic::catch_unwind(AssertUnwindSafe(|| {
-                    registered()
-                        .par_iter()
-                        .map(|start| run_from(start, &mut |_| stop_if_cancelled()))
+                    let (starts, tasks) = registered();
+                    tasks
+                        .into_par_iter()
+                        .map(|task| run_task(&starts, task, &mut |_| stop_if_cancelled()))
                         .collect()
                 })));
             });
@@ -427,10 +437,6 @@ pub(crate) fn elastic_curves(
             "the identity (a run from an elastic registration could not be made: {e})"
         ));
     }
-    let perturbations = options
-        .perturbations
-        .unwrap_or(if wide { WIDE_PERTURBATIONS } else { 0 });
-    best = perturb_best(&curves, best, perturbations, &left, progress);
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
     Ok(best)
@@ -453,7 +459,7 @@ pub(crate) fn global_curves(
     // registration that could not be made is the search's error.
     let mut starts: Vec<(String, Vec<Option<CurveReparam>>)> =
         vec![("the identity".into(), vec![None; curves.len()])];
-    for start in registered_starts(&curves, &knots, true, restarts) {
+    for (start, _) in registered_starts(&curves, &knots, true, restarts) {
         starts.push(start?);
     }
     let tasks: Vec<(usize, Option<f64>)> = (0..starts.len())
@@ -494,12 +500,6 @@ pub(crate) fn global_curves(
     };
     let (s, factor) = tasks[k];
     best.start = Some(scheduled(&starts[s].0, factor));
-    let at = CurveOptions {
-        lambda_cut: Some(lambda_cut),
-        ..local
-    };
-    let perturbations = options.perturbations.unwrap_or(GLOBAL_PERTURBATIONS);
-    let mut best = perturb_best(&curves, best, perturbations, &|| at.clone(), &mut |_| {});
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
     for record in &best.history {
@@ -520,6 +520,13 @@ mod tests {
         assert!(!searches_wide(4, 2, Integration::Gauss(4)));
         assert!(!searches_wide(usize::MAX, 2, Integration::Midpoint(64)));
         let knots = KnotVector::uniform(2, 16).unwrap();
+        let start = |continued| (Ok(("a start".to_string(), Vec::new())), continued);
+        assert_eq!(elastic_tasks(&[start(false)]), vec![(0, None)]);
+        let c = Some(CONTINUATION_FACTOR);
+        assert_eq!(
+            elastic_tasks(&[start(true), start(false), start(true)]),
+            vec![(0, None), (0, c), (1, None), (2, None), (2, c)]
+        );
         // The wide search's random start is the global search's first.
         let wide = random_starts(4, &knots, WIDE_RESTARTS);
         let global = random_starts(4, &knots, 2);

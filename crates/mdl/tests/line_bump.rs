@@ -53,7 +53,6 @@ fn formulation_ii_makes_the_bumps_correspond() {
         },
         memory: Memory::default(),
         search: splinessm_mdl::Search::Local,
-        perturbations: None,
     };
     let out = optimize_curves(curves.clone(), &options, &mut |_| {}).unwrap();
     assert!(
@@ -137,18 +136,17 @@ fn the_elastic_search_registers_onto_the_central_shape_and_keeps_the_lower_run()
         &mut |_| {},
     )
     .unwrap();
-    let mut records = Vec::new();
+    let mut records = 0;
     let elastic = optimize_curves(
         family.curves.clone(),
         &options(splinessm_mdl::Search::Elastic),
-        &mut |r| records.push(r.value),
+        &mut |_| records += 1,
     )
     .unwrap();
-    // The identity's run is one of the runs, with the same lambda_cut, and its progress is
-    // the first shown.
+    // The identity's run is one of the two, with the same lambda_cut, and its progress is
+    // the one shown.
     assert_eq!(elastic.lambda_cut, local.lambda_cut);
-    let identity: Vec<f64> = local.history.iter().map(|r| r.value).collect();
-    assert_eq!(records[..identity.len()], identity[..]);
+    assert_eq!(records, local.history.len());
     let (l, e) = (
         local.last.description_length,
         elastic.last.description_length,
@@ -211,11 +209,9 @@ fn the_elastic_search_contains_one_run_and_does_not_depend_on_the_threads() {
         .iter()
         .map(|r| (r.iteration, r.value))
         .collect();
-    // Two threads: the identity's run is shown first (then the first run of each pair of
-    // perturbations); one thread: every run, the identity's first.
-    assert_eq!(two_values[..local_values.len()], local_values[..]);
+    // Two threads: the identity's run is shown; one thread: both runs, the identity's first.
+    assert_eq!(two_values, local_values);
     assert_eq!(one_values[..local_values.len()], local_values[..]);
-    assert!(one_values.len() > two_values.len());
     assert!(two.last.description_length <= local.last.description_length);
     assert_eq!(one.last.description_length, two.last.description_length);
     assert_eq!(one.reparams, two.reparams);
@@ -279,45 +275,15 @@ fn an_interrupt_does_not_wait_for_the_elastic_run() {
     );
 }
 
-/// An interrupt raised while the wide default perturbs its best run propagates, with the
-/// interrupt's own payload.
+/// On a small population the default also runs from the tangent registration and after
+/// continuations from 100 lambda_cut: on member 10 of the far-apart family (4 shapes,
+/// bumps touching both ends) the run it keeps comes after a continuation, and is lower
+/// than both runs at lambda_cut of the two-run search (from the identity and from the
+/// registration by square-root velocity) by more than 1 %.
 #[test]
-fn an_interrupt_stops_the_perturbations() {
-    struct Interrupt;
-    let curves = splinessm_paper::line_bump(4).unwrap();
-    let local = optimize_curves(
-        curves.clone(),
-        &with_search(splinessm_mdl::Search::Local),
-        &mut |_| {},
-    )
-    .unwrap();
-    let after = local.history.len() + 5;
-    let mut seen = 0;
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        optimize_curves(
-            curves.clone(),
-            &with_search(splinessm_mdl::Search::Elastic),
-            &mut |_| {
-                seen += 1;
-                if seen == after {
-                    std::panic::resume_unwind(Box::new(Interrupt));
-                }
-            },
-        )
-    }));
-    let payload = outcome.expect_err("the interrupt propagates");
-    assert!(payload.downcast_ref::<Interrupt>().is_some());
-    assert_eq!(seen, after);
-}
-
-/// On a small population the default also runs from the tangent registrations and a
-/// random warp, then perturbs the best run: on member 0 of the far-apart family (4 shapes,
-/// bumps touching both ends) the perturbations end more than 3 % below every run from the
-/// identity and the registrations onto the central shape.
-#[test]
-fn the_wide_default_perturbs_its_best_run() {
-    use splinessm_mdl::register::{elastic_start_onto, reference_shape, ElasticCost};
-    let family = splinessm_paper::LineBumpFamily::member(0).unwrap();
+fn the_wide_default_continues_the_registrations_of_a_small_population() {
+    use splinessm_mdl::register::{elastic_start, ElasticCost};
+    let family = splinessm_paper::LineBumpFamily::member(10).unwrap();
     let curves = family.curves.clone();
     assert!(splinessm_mdl::search::searches_wide(
         curves.len(),
@@ -337,33 +303,29 @@ fn the_wide_default_perturbs_its_best_run() {
     )
     .unwrap();
     let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
-    let mut lowest = local.last.description_length;
-    for cost in [ElasticCost::SquareRootVelocity, ElasticCost::Tangent] {
-        let start: Vec<_> =
-            elastic_start_onto(&curves, &knots, cost, reference_shape(&curves, cost))
-                .unwrap()
-                .into_iter()
-                .map(Some)
-                .collect();
-        let registered = splinessm_mdl::optimize_curves_from(
-            curves.clone(),
-            &start,
-            &CurveOptions {
-                lambda_cut: Some(local.lambda_cut),
-                ..with_search(splinessm_mdl::Search::Local)
-            },
-            &mut |_| {},
-        )
-        .unwrap();
-        lowest = lowest.min(registered.last.description_length);
-    }
+    let start: Vec<_> = elastic_start(&curves, &knots, ElasticCost::SquareRootVelocity)
+        .unwrap()
+        .into_iter()
+        .map(Some)
+        .collect();
+    let registered = splinessm_mdl::optimize_curves_from(
+        curves,
+        &start,
+        &CurveOptions {
+            lambda_cut: Some(local.lambda_cut),
+            ..with_search(splinessm_mdl::Search::Local)
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let two = local
+        .last
+        .description_length
+        .min(registered.last.description_length);
     let wide = elastic.last.description_length;
-    assert!(
-        wide < 0.97 * lowest,
-        "wide {wide} against the starts' {lowest}"
-    );
+    assert!(wide < 0.99 * two, "wide {wide} against two runs {two}");
     let winner = elastic.start.unwrap();
-    assert!(winner.ends_with("pairs of perturbations"), "{winner}");
+    assert!(winner.ends_with("after 100 lambda_cut"), "{winner}");
 }
 
 /// The reference of the registration is the shape whose worst registration costs least:

@@ -4,10 +4,9 @@
 //! `--search global`, and the best found from many starts (the identity, seeded random
 //! warps, the two elastic registrations of `splinessm_mdl::register` onto the central shape and
 //! onto the first shape, and a bump-to-bump map built from the known bump centres), each
-//! under six `lambda_cut` schedules (continuation from up to 10^4 times the default's down
-//! to it) and with both memories of the minimizer, all at the same final `lambda_cut` and
-//! rule; then a longer chain of perturbations of the best found
-//! ([`splinessm_mdl::perturb`]); and the spread of the bump centres in parameter.
+//! under four `lambda_cut` schedules (continuation from up to 10^4 times the default's down
+//! to it), all at the same final `lambda_cut` and rule; and the spread of the bump centres
+//! in parameter.
 //!
 //! `cargo run --release -p splinessm --example bump_family -- [members] [restarts] [first]`
 //! (default 15 members from member 0, 8 restarts).
@@ -22,22 +21,16 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use splinessm::{optimize, CurveShape, OptimizeOptions, Outcome, Population, Search};
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
-use splinessm_mdl::perturb::perturbed;
 use splinessm_mdl::register::{self, ElasticCost};
 use splinessm_mdl::{optimize_curves_from, CurveOptimization, CurveOptions, Memory, Stopping};
 
 /// The `lambda_cut` schedules of the search, as multiples of the final one.
-const SCHEDULES: [&[f64]; 6] = [
+const SCHEDULES: [&[f64]; 4] = [
     &[1.0],
-    &[10.0, 1.0],
     &[100.0, 1.0],
-    &[1000.0, 1.0],
     &[1e4, 1e2, 1.0],
     &[1e4, 1e3, 1e2, 1e1, 1.0],
 ];
-
-/// The perturbations of the chain that follows the search, one after the other.
-const CHAIN: usize = 40;
 
 /// One run under `schedule` from `start`, at `lambda_cut` times each factor in turn.
 fn run_schedule(
@@ -106,12 +99,11 @@ fn main() {
     let restarts = args.get(1).copied().unwrap_or(8);
     let from_member = args.get(2).copied().unwrap_or(0) as u64;
     println!(
-        "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | bump to bump | chain | default / chain - 1 | centre spread: one run | default | global | best | bump to bump | chain | one run s | default s | global s | search s | default kept |"
+        "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: one run | default | global | best | bump to bump | one run s | default s | global s | search s | default kept | global kept |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut worst, mut worst_default, mut worst_global): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let (mut within, mut within_default, mut within_global) = (0, 0, 0);
-    let (mut within_chain, mut worst_chain) = (0, 0.0f64);
     for m in from_member..from_member + members as u64 {
         let family = splinessm_paper::LineBumpFamily::member(m).unwrap();
         let centres = family.bump_centres();
@@ -187,10 +179,11 @@ fn main() {
         };
         let srv = elastic(ElasticCost::SquareRootVelocity);
         let tangent = elastic(ElasticCost::Tangent);
-        let b2b_start: Vec<Option<CurveReparam>> = (0..ns)
-            .map(|i| Some(bump_to_bump(&knots, centres[0], centres[i])))
-            .collect();
-        let b2b = search(b2b_start);
+        let b2b = search(
+            (0..ns)
+                .map(|i| Some(bump_to_bump(&knots, centres[0], centres[i])))
+                .collect(),
+        );
         // Seeded restarts: the identity and random warps.
         let mut rng = ChaCha8Rng::seed_from_u64(1000 + m);
         let mut random = Vec::new();
@@ -207,7 +200,7 @@ fn main() {
         let dl = |o: &Option<CurveOptimization>| {
             o.as_ref().map_or(f64::NAN, |o| o.last.description_length)
         };
-        let b2b_dl = dl(&b2b);
+        let (srv_dl, tangent_dl, b2b_dl) = (dl(&srv), dl(&tangent), dl(&b2b));
         let b2b_spread = b2b
             .as_ref()
             .map_or(f64::NAN, |o| spread(&centres, &o.reparams));
@@ -221,35 +214,6 @@ fn main() {
         )
         .unwrap();
         let best_dl = best.last.description_length;
-        // The chain: perturbations of the best found, each kept where lower.
-        let at = CurveOptions {
-            lambda_cut: Some(lambda_cut),
-            ..base.clone()
-        };
-        let mut chain_rng = ChaCha8Rng::seed_from_u64(2000 + m);
-        let mut chain = best.clone();
-        for _ in 0..CHAIN {
-            let start: Vec<Option<CurveReparam>> = chain
-                .reparams
-                .iter()
-                .map(|r| {
-                    Some(perturbed(
-                        &mut chain_rng,
-                        r,
-                        splinessm_mdl::perturb::PERTURBATION_SPREAD,
-                    ))
-                })
-                .collect();
-            if let Ok(out) = optimize_curves_from(family.curves.clone(), &start, &at, &mut |_| {}) {
-                if out.last.description_length < chain.last.description_length {
-                    chain = out;
-                }
-            }
-        }
-        let chain_dl = chain.last.description_length;
-        let chain_ratio = default.last.description_length / chain_dl - 1.0;
-        worst_chain = worst_chain.max(chain_ratio);
-        within_chain += usize::from(chain_ratio <= 0.01);
         let (local_dl, default_dl, global_dl) = (
             run.last.description_length,
             default.last.description_length,
@@ -267,18 +231,17 @@ fn main() {
         within_default += usize::from(default_ratio <= 0.01);
         within_global += usize::from(global_ratio <= 0.01);
         println!(
-            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {:.1} % | {:.1} % | {:.1} % | {b2b_dl:.3} | {chain_dl:.3} | {:.1} % | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} |",
+            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {:.1} % | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} | {} |",
             if family.touches_an_end() { "yes" } else { "no" },
             100.0 * ratio,
             100.0 * default_ratio,
             100.0 * global_ratio,
-            100.0 * chain_ratio,
             spread(&centres, &run.reparams),
             spread(&centres, &default.reparams),
             spread(&centres, &global.reparams),
             spread(&centres, &best.reparams),
-            spread(&centres, &chain.reparams),
             default.start.as_deref().unwrap_or(""),
+            global.start.as_deref().unwrap_or(""),
         );
         if failed > 0 {
             println!(
@@ -287,10 +250,9 @@ fn main() {
         }
     }
     println!(
-        "within 1 % of the best: one run {within}, default {within_default}, global {within_global} of {members}; worst: one run {:.1} %, default {:.1} %, global {:.1} %; default within 1 % of the chain on {within_chain}, worst {:.1} %",
+        "within 1 % of the best: one run {within}, default {within_default}, global {within_global} of {members}; worst: one run {:.1} %, default {:.1} %, global {:.1} %",
         100.0 * worst,
         100.0 * worst_default,
-        100.0 * worst_global,
-        100.0 * worst_chain
+        100.0 * worst_global
     );
 }

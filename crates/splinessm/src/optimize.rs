@@ -84,22 +84,15 @@ pub struct OptimizeOptions {
     /// How the minimum is searched for (see `splinessm_mdl::search`):
     /// [`Search::Elastic`] (the default) runs from the identity and from the elastic
     /// registration onto the central shape, in parallel, and for small populations
-    /// (`splinessm_mdl::search::searches_wide`) also from the tangent registrations and a
-    /// seeded random warp, then perturbs the best of these runs
-    /// (`splinessm_mdl::perturb`), and keeps the lowest description length (two runs, or
-    /// five and eight perturbations); [`Search::Global`] runs from several starts and two
-    /// `lambda_cut` schedules, then perturbs the best (about twenty runs); [`Search::Local`]
-    /// is one run. Searches of
+    /// (`splinessm_mdl::search::searches_wide`) also from the tangent registrations, a
+    /// seeded random warp and after continuations, and keeps the lowest description length
+    /// (two or up to nine runs);
+    /// [`Search::Global`] runs from several starts and two
+    /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
     /// runs once elsewhere (closed curves, surfaces, warm starts, `align`), and
     /// [`Search::Global`] is refused there.
     pub search: Search,
-    /// The perturbations of the best run that the elastic or the global search tries after
-    /// its starts (`splinessm_mdl::perturb`); `None` for the search's own count (8 where
-    /// the elastic search runs wide, none where it runs two runs, 16 for the global
-    /// search). More of them reach lower description lengths on rugged objectives at the
-    /// cost of one run each; they are refused where one run is made.
-    pub perturbations: Option<usize>,
 }
 
 /// Iterations of the optimizer between two alignments of [`OptimizeOptions::align`].
@@ -120,7 +113,6 @@ impl Default for OptimizeOptions {
             max_seconds: None,
             align: None,
             search: Search::Elastic,
-            perturbations: None,
         }
     }
 }
@@ -183,7 +175,6 @@ impl OptimizeOptions {
             },
             memory: Memory::default(),
             search: self.search,
-            perturbations: self.perturbations,
         }
     }
 
@@ -237,27 +228,6 @@ fn check_global(population: &Population, options: &OptimizeOptions) -> Result<()
     Err(Error::Invalid(format!("the global search {why}")))
 }
 
-/// Refuses perturbations where one run is made: `--search local`, and the shapes or options
-/// for which the default search is one run.
-fn check_perturbations(population: &Population, options: &OptimizeOptions) -> Result<()> {
-    if options.perturbations.is_none_or(|n| n == 0)
-        || options.search_for(population) != Search::Local
-    {
-        return Ok(());
-    }
-    let why = if options.search == Search::Local {
-        "--search local makes one run"
-    } else if !matches!(population, Population::Curves(_)) {
-        "closed curves and surfaces are optimized by one run"
-    } else {
-        "a warm start or interleaved alignment makes one run"
-    };
-    Err(Error::Invalid(format!(
-        "perturbations of the best run follow the elastic or the global search of open curves \
-         from the identity, and {why}: leave out the perturbations"
-    )))
-}
-
 /// Refuses `n` landmarks per curve that the samples or `landmarks.json` could not hold.
 fn check_curve_landmarks(n: usize, population: &Population) -> Result<()> {
     crate::population::check_samples(n, population)?;
@@ -299,45 +269,29 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
         Shown(stop.gradient_tolerance),
         stop.max_iterations
     );
-    let perturbed = |count: usize| match count {
-        0 => String::new(),
-        n => format!(
-            ", then from {n} random perturbations of the best (in pairs, each pair from the \
-             best so far)"
-        ),
-    };
     match options.search_for(population) {
         Search::Local => format!("one BFGS run {start}{rounds}, at one lambda_cut, {until}"),
         Search::Elastic if wide => format!(
             "elastic search: BFGS runs from the identity, from the elastic registrations \
-             onto the central shape by square-root velocity and by tangent, from the \
-             registration by tangent onto the first shape and from {} seeded random warp, at \
-             lambda_cut{}, each {until}; the lowest description length is kept",
-            splinessm_mdl::search::WIDE_RESTARTS,
-            perturbed(
-                options
-                    .perturbations
-                    .unwrap_or(splinessm_mdl::perturb::WIDE_PERTURBATIONS)
-            )
+             onto the central shape by square-root velocity and by tangent, each at \
+             lambda_cut and after a continuation from {} lambda_cut, from the registration \
+             by tangent onto the first shape and from {} seeded random warp, at lambda_cut, \
+             each {until}; the lowest description length is kept",
+            splinessm_mdl::search::CONTINUATION_FACTOR,
+            splinessm_mdl::search::WIDE_RESTARTS
         ),
         Search::Elastic => format!(
             "elastic search: two BFGS runs, from the identity and from the elastic \
-             registration by square-root velocity onto the central shape, at one \
-             lambda_cut{}, each {until}; the lowest description length is kept",
-            perturbed(options.perturbations.unwrap_or(0))
+             registration by square-root velocity onto the central shape, at one lambda_cut, \
+             each {until}; the lower description length is kept"
         ),
         Search::Global { restarts } => format!(
             "global search: BFGS runs from the identity, the elastic registrations onto the \
              central shape by square-root velocity and by tangent, the registration by tangent \
              onto the first shape, and {restarts} seeded random warps, each at lambda_cut and \
-             after a continuation from {} lambda_cut{}, each {until}; the lowest description \
+             after a continuation from {} lambda_cut, each {until}; the lowest description \
              length is kept",
-            splinessm_mdl::search::CONTINUATION_FACTOR,
-            perturbed(
-                options
-                    .perturbations
-                    .unwrap_or(splinessm_mdl::search::GLOBAL_PERTURBATIONS)
-            )
+            splinessm_mdl::search::CONTINUATION_FACTOR
         ),
     }
 }
@@ -952,7 +906,6 @@ pub fn optimize(
     if let Search::Global { .. } = options.search {
         check_global(population, options)?;
     }
-    check_perturbations(population, options)?;
     crate::population::check(population)?;
     crate::population::check_range(population)?;
     let n = options.landmarks;

@@ -511,7 +511,6 @@ def optimize(
     lambda_cut: Optional[float] = None,
     search: str = "elastic",
     restarts: int = 2,
-    perturbations: Optional[int] = None,
 ) -> OptimizeResult:
     """Correspondence optimization by minimum description length (eq. 47), as
     ``splinessm optimize``: every shape but the first is reparameterized. ``method`` is
@@ -522,17 +521,15 @@ def optimize(
     raises ``KeyboardInterrupt``. ``search`` is ``"elastic"`` (the default: open curves
     from the identity run in parallel from the identity and from the elastic
     registration by square-root velocity onto the central shape and, for small populations
-    (shapes x landmarks x dimension at most 4096), also from the tangent registrations
-    and a seeded random warp, then from 8 random perturbations of the best; the lowest
-    description length is kept; the progress shows the identity's run and the first of
-    each pair of perturbations; elsewhere one run), ``"local"`` (one run) or ``"global"``
-    (open curves: runs from the identity, both elastic registrations onto the central
-    shape, the tangent registration onto the first shape and ``restarts`` seeded random
-    warps, each at lambda_cut and after a continuation from 100 lambda_cut, then from 16
-    random perturbations of the best, the lowest description length kept; its runs go in
-    parallel, and the progress and Ctrl-C see them only at the end). ``perturbations``
-    overrides the count of perturbations of the best run (``None``: the search's own;
-    each costs one run; refused where one run is made).
+    (shapes x landmarks x dimension at most 4096), also from the tangent registrations,
+    a seeded random warp, and from both registrations after a continuation from 100
+    lambda_cut; the lowest description
+    length is kept; the progress shows the identity's run; elsewhere one run),
+    ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
+    elastic registrations onto the central shape, the tangent registration onto the first shape
+    and ``restarts`` seeded random warps, each at
+    lambda_cut and after a continuation from 100 lambda_cut, the lowest description length
+    kept; its runs go in parallel, and the progress and Ctrl-C see them only at the end).
     ``result.report["search_winner"]`` names the run that was kept."""
     _population(pop)
     if lambda_cut is not None and not (isinstance(lambda_cut, (int, float)) and lambda_cut > 0):
@@ -550,7 +547,6 @@ def optimize(
         bool(progress),
         search,
         _count(restarts, "restarts", 0),
-        _count(perturbations, "perturbations", 0, optional=True),
     )
     return OptimizeResult(raw)
 

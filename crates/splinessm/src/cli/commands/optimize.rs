@@ -48,11 +48,10 @@ pub enum SearchArg {
     /// One BFGS run.
     Local,
     /// Runs from the identity and from the elastic registration onto the central shape (for
-    /// small populations also from the tangent registrations and a random warp, then
-    /// perturbations of the best), the lowest description length kept.
+    /// small populations also from the tangent registrations, a random warp and after
+    /// continuations), the lowest description length kept.
     Elastic,
-    /// Several starts and two lambda_cut schedules, then perturbations of the best, the
-    /// lowest description length kept.
+    /// Several starts and two lambda_cut schedules, the lowest description length kept.
     Global,
 }
 
@@ -126,26 +125,20 @@ pub struct Args {
     /// How the minimum is searched for: elastic (open curves from the identity: runs in
     /// parallel from the identity and from the elastic registration by square-root
     /// velocity onto the central shape, and where shapes x landmarks x dimension is at most
-    /// 4096 also from the tangent registrations onto the central and the first shape and
-    /// from a seeded random warp, then from 8 random perturbations of the best, the lowest
-    /// description length kept; one run elsewhere), local (one BFGS run from the identity
-    /// or the warm start) or global (open curves: runs from the identity, both elastic
-    /// registrations onto the central shape, the tangent registration onto the first shape
-    /// and --restarts random warps, each at lambda_cut and after a continuation from 100
-    /// lambda_cut, then from 16 random perturbations of the best, the lowest description
-    /// length kept; about twenty times the work of one run).
+    /// 4096 also from the tangent registrations onto the central and the first shape, from a
+    /// seeded random warp, and from both registrations onto the central shape after a
+    /// continuation from 100 lambda_cut, the lowest description length kept; one run elsewhere), local (one BFGS
+    /// run from the identity or the warm start) or global
+    /// (open curves: runs from the identity, both elastic registrations onto the central shape,
+    /// the tangent registration onto the first shape and --restarts random warps, each at
+    /// lambda_cut and after a continuation from 100 lambda_cut, the lowest description
+    /// length kept; about ten to fifteen times the work of one run).
     #[arg(long, value_enum, default_value = "elastic")]
     search: SearchArg,
     /// Seeded random starts of --search global, besides the identity and the elastic
     /// ones.
     #[arg(long, default_value_t = 2, value_name = "K")]
     restarts: usize,
-    /// Random perturbations of the best run that --search elastic or global tries after
-    /// its starts, each followed by a run and kept where lower (default: 8 where the
-    /// elastic search runs wide, none where it makes two runs, 16 for global). More reach
-    /// lower description lengths at the cost of one run each.
-    #[arg(long, value_name = "N")]
-    perturbations: Option<usize>,
     /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
     /// before the optimization and again every 25 iterations as the R_i change; the shapes
     /// in optimized.json are the aligned ones.
@@ -193,7 +186,6 @@ impl Args {
             max_seconds: None,
             search: SearchArg::Elastic,
             restarts: 2,
-            perturbations: None,
             align: false,
             scale: false,
             dir,
@@ -237,7 +229,6 @@ impl Args {
                     restarts: self.restarts,
                 },
             },
-            perturbations: self.perturbations,
         }
     }
 }
