@@ -82,6 +82,8 @@ pub struct Optimization<R> {
     /// The start that won a search of several starts ([`Search::Elastic`],
     /// [`Search::Global`]); `None` for one run.
     pub start: Option<String>,
+    /// The runs a search compared (a run after a continuation counts once; 1 for one run).
+    pub runs: usize,
 }
 
 /// The outcome of a curve optimization.
@@ -263,6 +265,7 @@ pub(crate) fn run<R>(
         lambda_cut,
         seconds: start.elapsed().as_secs_f64(),
         start: None,
+        runs: 1,
     })
 }
 

@@ -12,10 +12,14 @@
 //!   ([`searches_wide`]: one evaluation samples at most [`WIDE_SAMPLES`] coordinates), it
 //!   also runs from the tangent registrations onto the central and the first shape, from
 //!   [`WIDE_RESTARTS`] seeded random warp, and from both registrations onto the central
-//!   shape after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: nine runs in
-//!   all instead of two. The progress callback sees the identity's run as it goes (on one
-//!   thread, all runs one after the other), so its records need not be the returned
-//!   history when another run is kept.
+//!   shape after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: seven runs
+//!   (nine of the optimizer) instead of two. Where these end more than [`RUGGED_SPREAD`]
+//!   apart (the description length has separate valleys there), a second round runs
+//!   every one of those starts and [`RUGGED_RESTARTS`] random warps in all under every
+//!   schedule of [`RUGGED_FACTORS`], the random ones by L-BFGS of [`RUGGED_PAIRS`] pairs:
+//!   up to 41 runs in all. The progress callback sees the identity's run as it goes, then
+//!   the second round's first run (on one thread, all runs one after the other), so its
+//!   records need not be the returned history when another run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
 //!   onto the central shape (square-root velocity and tangent), from the tangent
 //!   registration onto the first shape, and from `restarts` seeded random warps
@@ -31,7 +35,8 @@
 //!
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
 //! `docs/optimization.md`) either lowers the description length reached on most members;
-//! the wide default comes within 1 % of the best found on 14 of its first 15 members.
+//! the wide default comes within 1 % of the best found by an expensive search (16 starts
+//! under six schedules and two memories) on all of its first 60 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -42,7 +47,7 @@ use rayon::prelude::*;
 use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 
 use crate::curve_objective::Integration;
-use crate::lbfgs::{Record, Stopping};
+use crate::lbfgs::{Memory, Record, Stopping};
 use crate::optimize::{optimize_curves_from, CurveOptimization, CurveOptions, OptimizeError};
 use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
 
@@ -93,6 +98,29 @@ const SEED: u64 = 0x5eed;
 /// far-apart family the first brings members 16 and 23 within 1 % of the best found.
 pub const WIDE_RESTARTS: usize = 1;
 
+/// The relative spread of the first round's description lengths (largest over smallest,
+/// less one) above which the wide [`Search::Elastic`] runs a second round: runs that end
+/// that far apart lie in separate valleys, and a deeper one may lie where none of them
+/// went. On the paper's line-bump (Sec. 6.4.1) the first round's runs end within 0.3 % of
+/// each other and no second round runs; on the far-apart family they spread by 1 % to 35 %
+/// on 53 of its first 60 members (the other seven are within 1 % of the best found).
+pub const RUGGED_SPREAD: f64 = 0.01;
+
+/// Seeded random warps of the second round of the wide [`Search::Elastic`], the first
+/// round's [`WIDE_RESTARTS`] included (the global search's first ones).
+pub const RUGGED_RESTARTS: usize = 6;
+
+/// The schedules of the second round of the wide [`Search::Elastic`]: at `lambda_cut`, and
+/// after a continuation from 10, 100 and 1000 times it. Every start of the round runs under
+/// each (the runs of the first round are not repeated).
+pub const RUGGED_FACTORS: [Option<f64>; 4] = [None, Some(10.0), Some(100.0), Some(1000.0)];
+
+/// The pairs of L-BFGS by which the second round of the wide [`Search::Elastic`] runs from
+/// its random warps. From the same start the limited memory often descends into another
+/// valley than the full inverse Hessian: with it the second round came within 1 % of the
+/// best found on all of the far-apart family's first 60 members, without it on 59.
+pub const RUGGED_PAIRS: usize = 10;
+
 /// A random increasing reparameterization on `knots`: increments `exp(sigma N(0, 1))`,
 /// normalized, from `rng`.
 pub fn random_reparam(rng: &mut ChaCha8Rng, knots: &KnotVector, sigma: f64) -> CurveReparam {
@@ -139,11 +167,16 @@ fn run_schedule(
     optimize_curves_from(curves.to_vec(), &from, &at(lambda_cut), report)
 }
 
-/// The name of a run of a search from the start named `start` under `factor`.
-fn scheduled(start: &str, factor: Option<f64>) -> String {
-    match factor {
+/// The name of a run of a search from the start named `start` under `factor` (and
+/// `memory`, where it is not the options' own).
+fn scheduled(start: &str, factor: Option<f64>, memory: Option<Memory>) -> String {
+    let at = match factor {
         None => format!("{start}, at lambda_cut"),
         Some(f) => format!("{start}, after {f} lambda_cut"),
+    };
+    match memory {
+        Some(Memory::Limited { pairs }) => format!("{at}, by L-BFGS of {pairs} pairs"),
+        _ => at,
     }
 }
 
@@ -248,6 +281,10 @@ pub fn searches_wide(n_shapes: usize, dim: usize, integration: Integration) -> b
     }
 }
 
+/// A run of a search: its start (an index), the factor of its continuation, and the
+/// memory of its minimizer where it is not the options' own.
+type Task = (usize, Option<f64>, Option<Memory>);
+
 /// A named start of a search, or why it could not be made.
 type Start = Result<(String, Vec<Option<CurveReparam>>), OptimizeError>;
 
@@ -320,12 +357,96 @@ fn random_starts(
         .collect()
 }
 
+/// The runs of a round of a search: each the name of its start and schedule, and its
+/// outcome.
+type Runs = Vec<Result<(String, CurveOptimization), OptimizeError>>;
+
+/// A progress callback for the runs beside the one on this thread: `None` when they run
+/// on the thread pool (where only the cancel flag is seen), the caller's own on one thread.
+type Beside<'a> = Option<&'a mut dyn FnMut(&Record)>;
+
+/// Runs `first` on this thread with `progress`, and `rest` beside it on the thread pool
+/// (given `None`); on one thread, `first` and then `rest`, both with `progress` (`rest`
+/// only when `first` succeeded). When `first` panics (an interrupt raised by `progress`),
+/// or fails and `cancel_on_error` is set, `cancel` is raised and `rest`'s runs stop at
+/// their next step.
+fn beside<A, B: Send>(
+    cancel: &AtomicBool,
+    cancel_on_error: bool,
+    progress: &mut dyn FnMut(&Record),
+    first: impl FnOnce(&mut dyn FnMut(&Record)) -> Result<A, OptimizeError>,
+    rest: impl FnOnce(Beside) -> B + Send,
+) -> (Result<A, OptimizeError>, Option<std::thread::Result<B>>) {
+    if rayon::current_num_threads() < 2 {
+        let a = first(progress);
+        if a.is_err() && cancel_on_error {
+            return (a, None);
+        }
+        let b = panic::catch_unwind(AssertUnwindSafe(|| rest(Some(progress))));
+        return (a, Some(b));
+    }
+    let mut b = None;
+    let a = rayon::in_place_scope(|scope| {
+        scope.spawn(|_| b = Some(panic::catch_unwind(AssertUnwindSafe(|| rest(None)))));
+        let mut guard = CancelOnExit {
+            flag: cancel,
+            armed: true,
+        };
+        let a = first(progress);
+        guard.armed = a.is_err() && cancel_on_error;
+        a
+    });
+    (a, b)
+}
+
+/// The relative spread of the description lengths of `runs` (largest over smallest, less
+/// one; 0 when fewer than two are numbers).
+fn spread(runs: impl IntoIterator<Item = f64>) -> f64 {
+    let (lo, hi) = runs
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo < hi && lo > 0.0 {
+        hi / lo - 1.0
+    } else {
+        0.0
+    }
+}
+
+/// The runs of the second round of the wide [`Search::Elastic`]: every start (of
+/// `n_starts`) under every schedule of [`RUGGED_FACTORS`]; those before `first_random` by
+/// the options' minimizer, less the runs in `done`, the random warps from `first_random`
+/// on by L-BFGS of [`RUGGED_PAIRS`] pairs.
+fn second_round_tasks(
+    n_starts: usize,
+    first_random: usize,
+    done: &[(usize, Option<f64>)],
+) -> Vec<Task> {
+    let limited = Memory::Limited {
+        pairs: RUGGED_PAIRS,
+    };
+    (0..n_starts)
+        .flat_map(|s| RUGGED_FACTORS.iter().map(move |&f| (s, f)))
+        .filter_map(|(s, f)| {
+            if s >= first_random {
+                Some((s, f, Some(limited)))
+            } else {
+                (!done.contains(&(s, f))).then_some((s, f, None))
+            }
+        })
+        .collect()
+}
+
 /// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]).
 ///
 /// With two threads or more, the identity's run goes on this thread with `progress`, and
 /// the registrations and their runs beside it on the thread pool; when the identity's run
 /// ends by an error or a panic (an interrupt raised by `progress`), the others stop at
-/// their next step. On one thread they run one after the other, all seen by `progress`.
+/// their next step. A second round (wide, where the first round's runs end more than
+/// [`RUGGED_SPREAD`] apart) runs its first run on this thread with `progress` and the
+/// others beside it. On one thread they run one after the other, all seen by `progress`.
 /// Either way the outcome is the same. When a registration's runs fail, the others' are
 /// compared, and where the identity's run is kept its name says why.
 pub(crate) fn elastic_curves(
@@ -361,77 +482,112 @@ pub(crate) fn elastic_curves(
         },
         ..at.clone()
     };
-    let registered = || {
-        stop_if_cancelled();
-        let starts = registered_starts(&curves, &knots, wide, WIDE_RESTARTS);
-        let tasks = elastic_tasks(&starts);
-        let starts: Vec<Start> = starts.into_iter().map(|(start, _)| start).collect();
-        (starts, tasks)
-    };
     let run_task =
-        |starts: &[Start], (s, factor): (usize, Option<f64>), report: &mut dyn FnMut(&Record)| {
+        |starts: &[Start], (s, factor, memory): Task, report: &mut dyn FnMut(&Record)| {
             stop_if_cancelled();
             let (name, start) = starts[s].as_ref().map_err(Clone::clone)?;
-            run_schedule(&curves, start, &left(), lambda_cut, factor, report)
-                .map(|run| (scheduled(name, factor), run))
-        };
-    type Runs = Vec<Result<(String, CurveOptimization), OptimizeError>>;
-    let (identity, others): (_, std::thread::Result<Runs>) = if rayon::current_num_threads() < 2 {
-        let identity = optimize_curves_from(curves.clone(), &[], &at, progress)?;
-        let others = panic::catch_unwind(AssertUnwindSafe(|| {
-            let (starts, tasks) = registered();
-            tasks
-                .into_iter()
-                .map(|task| run_task(&starts, task, progress))
-                .collect()
-        }));
-        (identity, others)
-    } else {
-        let mut others = None;
-        let identity = rayon::in_place_scope(|scope| {
-            scope.spawn(|_| {
-                others = Some(panic::catch_unwind(AssertUnwindSafe(|| {
-                    let (starts, tasks) = registered();
-                    tasks
-                        .into_par_iter()
-                        .map(|task| run_task(&starts, task, &mut |_| stop_if_cancelled()))
-                        .collect()
-                })));
-            });
-            let mut guard = CancelOnExit {
-                flag: &cancel,
-                armed: true,
+            let options = CurveOptions {
+                memory: memory.unwrap_or(at.memory),
+                ..left()
             };
-            let run = optimize_curves_from(curves.clone(), &[], &at, progress);
-            guard.armed = run.is_err();
-            run
-        });
-        (identity?, others.expect("the scope ran its task"))
+            run_schedule(&curves, start, &options, lambda_cut, factor, report)
+                .map(|run| (scheduled(name, factor, memory), run))
+        };
+    let run_tasks = |starts: &[Start], tasks: &[Task], report: Beside| -> Runs {
+        match report {
+            Some(report) => tasks
+                .iter()
+                .map(|&task| run_task(starts, task, report))
+                .collect(),
+            None => tasks
+                .par_iter()
+                .map(|&task| run_task(starts, task, &mut |_| stop_if_cancelled()))
+                .collect(),
+        }
     };
-    let mut best = CurveOptimization {
-        start: Some("the identity".into()),
-        ..identity
+    // The first round: the identity here, the registrations and their runs beside it.
+    let (identity, others) = beside(
+        &cancel,
+        true,
+        progress,
+        |report| optimize_curves_from(curves.clone(), &[], &at, report),
+        |report| {
+            stop_if_cancelled();
+            let starts = registered_starts(&curves, &knots, wide, WIDE_RESTARTS);
+            let tasks: Vec<Task> = elastic_tasks(&starts)
+                .into_iter()
+                .map(|(s, f)| (s, f, None))
+                .collect();
+            let starts: Vec<Start> = starts.into_iter().map(|(start, _)| start).collect();
+            let runs = run_tasks(&starts, &tasks, report);
+            (starts, tasks, runs)
+        },
+    );
+    let identity = identity?;
+    let (starts, tasks, runs) = match others.expect("the first round ran beside the identity") {
+        Ok(done) => done,
+        Err(payload) => panic::resume_unwind(payload),
     };
-    let mut failure = None;
-    match others {
-        Ok(runs) => {
-            for run in runs {
-                match run {
-                    Ok((name, run)) => {
-                        best = lower(
-                            best,
-                            CurveOptimization {
-                                start: Some(name),
-                                ..run
-                            },
-                        )
-                    }
-                    Err(e) => failure = failure.or(Some(e)),
-                }
+    let first_round = spread(
+        std::iter::once(identity.last.description_length).chain(
+            runs.iter()
+                .filter_map(|r| r.as_ref().ok())
+                .map(|(_, run)| run.last.description_length),
+        ),
+    );
+    let mut all: Runs = vec![Ok(("the identity".to_string(), identity))];
+    all.extend(runs);
+    if wide && first_round > RUGGED_SPREAD {
+        // The second round: the identity (start 0), the first round's starts and more
+        // random warps, under every schedule of `RUGGED_FACTORS`.
+        let mut starts2: Vec<Start> = vec![Ok(("the identity".into(), vec![None; curves.len()]))];
+        starts2.extend(starts);
+        let done: Vec<(usize, Option<f64>)> = std::iter::once((0, None))
+            .chain(tasks.iter().map(|&(s, f, _)| (s + 1, f)))
+            .collect();
+        let first_random = starts2.len() - WIDE_RESTARTS;
+        starts2.extend(
+            random_starts(curves.len(), &knots, RUGGED_RESTARTS)
+                .into_iter()
+                .skip(WIDE_RESTARTS)
+                .map(Ok),
+        );
+        let tasks2 = second_round_tasks(starts2.len(), first_random, &done);
+        if let Some((&head, tail)) = tasks2.split_first() {
+            let (first, others) = beside(
+                &cancel,
+                false,
+                progress,
+                |report| Ok(run_task(&starts2, head, report)),
+                |report| run_tasks(&starts2, tail, report),
+            );
+            all.push(first?);
+            match others.expect("the second round ran beside its first run") {
+                Ok(runs) => all.extend(runs),
+                Err(payload) => panic::resume_unwind(payload),
             }
         }
-        Err(payload) => panic::resume_unwind(payload),
     }
+    let mut best: Option<CurveOptimization> = None;
+    let mut failure = None;
+    let mut compared = 0;
+    for run in all {
+        match run {
+            Ok((name, run)) => {
+                compared += 1;
+                let run = CurveOptimization {
+                    start: Some(name),
+                    ..run
+                };
+                best = Some(match best {
+                    None => run,
+                    Some(b) => lower(b, run),
+                });
+            }
+            Err(e) => failure = failure.or(Some(e)),
+        }
+    }
+    let mut best = best.expect("the identity's run is among the runs");
     if let (Some(e), Some("the identity")) = (&failure, best.start.as_deref()) {
         best.start = Some(format!(
             "the identity (a run from an elastic registration could not be made: {e})"
@@ -439,6 +595,7 @@ pub(crate) fn elastic_curves(
     }
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
+    best.runs = compared;
     Ok(best)
 }
 
@@ -480,6 +637,7 @@ pub(crate) fn global_curves(
         .collect();
     let mut best: Option<(usize, CurveOptimization)> = None;
     let mut error = None;
+    let compared = runs.iter().filter(|r| r.is_ok()).count();
     for (k, run) in runs.into_iter().enumerate() {
         match run {
             Ok(run) => {
@@ -499,9 +657,10 @@ pub(crate) fn global_curves(
         }));
     };
     let (s, factor) = tasks[k];
-    best.start = Some(scheduled(&starts[s].0, factor));
+    best.start = Some(scheduled(&starts[s].0, factor, None));
     best.initial = probe.initial;
     best.seconds = begun.elapsed().as_secs_f64();
+    best.runs = compared;
     for record in &best.history {
         progress(record);
     }
@@ -526,6 +685,28 @@ mod tests {
         assert_eq!(
             elastic_tasks(&[start(true), start(false), start(true)]),
             vec![(0, None), (0, c), (1, None), (2, None), (2, c)]
+        );
+        // The second round: every start under every schedule, the first round's runs not
+        // repeated, the random warps (from start 2 on) by L-BFGS under all four.
+        let done = [(0, None), (1, None), (1, c)];
+        let second = second_round_tasks(3, 2, &done);
+        let limited = Some(Memory::Limited {
+            pairs: RUGGED_PAIRS,
+        });
+        assert_eq!(second.len(), 3 + 2 + 4);
+        for &(s, f, memory) in &second {
+            assert_eq!(memory.is_some(), s >= 2, "{s} {f:?}");
+            assert!(s >= 2 || !done.contains(&(s, f)), "{s} {f:?} ran twice");
+        }
+        assert!(second.contains(&(2, None, limited)));
+        assert!(second.contains(&(0, Some(1000.0), None)));
+        // The spread of the first round: largest over smallest less one, numbers only.
+        assert!((spread([2.0, 2.04, f64::NAN, 2.01]) - 0.02).abs() < 1e-12);
+        assert_eq!(spread([3.0]), 0.0);
+        assert_eq!(spread([f64::NAN, f64::INFINITY]), 0.0);
+        assert_eq!(
+            scheduled("random start 2", Some(10.0), limited),
+            "random start 2, after 10 lambda_cut, by L-BFGS of 10 pairs"
         );
         // The wide search's random start is the global search's first.
         let wide = random_starts(4, &knots, WIDE_RESTARTS);

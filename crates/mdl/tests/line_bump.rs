@@ -121,9 +121,9 @@ fn the_global_search_brings_far_apart_bumps_together() {
 
 /// A member whose first bump starts at the line's first point and whose last runs into its
 /// last point: one run from the identity stops about 14 % higher than the run from the
-/// elastic registration onto the central shape, which the default search keeps. Registering onto
-/// the first shape instead (whose bump the start of the line cuts) does not align the last
-/// bump.
+/// elastic registration onto the central shape, and the default search ends at most as
+/// high. Registering onto the first shape instead (whose bump the start of the line cuts)
+/// does not align the last bump.
 #[test]
 fn the_elastic_search_registers_onto_the_central_shape_and_keeps_the_lower_run() {
     use splinessm_mdl::register::{elastic_start_onto, reference_shape, ElasticCost};
@@ -136,34 +136,43 @@ fn the_elastic_search_registers_onto_the_central_shape_and_keeps_the_lower_run()
         &mut |_| {},
     )
     .unwrap();
-    let mut records = 0;
+    let mut values = Vec::new();
     let elastic = optimize_curves(
         family.curves.clone(),
         &options(splinessm_mdl::Search::Elastic),
-        &mut |_| records += 1,
+        &mut |r| values.push(r.value),
     )
     .unwrap();
-    // The identity's run is one of the two, with the same lambda_cut, and its progress is
-    // the one shown.
+    // The identity's run is one of the runs, with the same lambda_cut, and its progress is
+    // the one shown first (then, the runs ending far apart, the second round's first run).
     assert_eq!(elastic.lambda_cut, local.lambda_cut);
-    assert_eq!(records, local.history.len());
-    let (l, e) = (
-        local.last.description_length,
-        elastic.last.description_length,
-    );
-    assert!(e < 0.9 * l, "elastic {e} against local {l}");
-    let winner = elastic.start.clone().unwrap();
-    assert!(
-        winner.starts_with("the elastic registration by square-root velocity onto shape"),
-        "{winner}"
-    );
+    let identity: Vec<f64> = local.history.iter().map(|r| r.value).collect();
+    assert_eq!(values[..identity.len()], identity[..]);
+    assert!(elastic.runs > 7 && values.len() > identity.len());
     let reference = reference_shape(&family.curves, ElasticCost::SquareRootVelocity);
     assert!(reference != 0 && reference != ns - 1, "{reference}");
-    // The bump centres of the start onto the central shape agree; onto the first shape they do not.
     let knots = splinessm_geometry::KnotVector::uniform(2, 16).unwrap();
-    let spread = |reparams: &[splinessm_geometry::CurveReparam]| centre_spread(&family, reparams);
     let onto =
         |r| elastic_start_onto(&family.curves, &knots, ElasticCost::SquareRootVelocity, r).unwrap();
+    let registered = splinessm_mdl::optimize_curves_from(
+        family.curves.clone(),
+        &onto(reference).into_iter().map(Some).collect::<Vec<_>>(),
+        &CurveOptions {
+            lambda_cut: Some(local.lambda_cut),
+            ..options(splinessm_mdl::Search::Local)
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    let (l, r, e) = (
+        local.last.description_length,
+        registered.last.description_length,
+        elastic.last.description_length,
+    );
+    assert!(r < 0.9 * l, "registered {r} against local {l}");
+    assert!(e <= r, "elastic {e} against registered {r}");
+    // The bump centres of the start onto the central shape agree; onto the first shape they do not.
+    let spread = |reparams: &[splinessm_geometry::CurveReparam]| centre_spread(&family, reparams);
     assert!(
         spread(&onto(reference)) < 0.06,
         "{}",
@@ -216,6 +225,9 @@ fn the_elastic_search_contains_one_run_and_does_not_depend_on_the_threads() {
     assert_eq!(one.last.description_length, two.last.description_length);
     assert_eq!(one.reparams, two.reparams);
     assert_eq!(one.start, two.start);
+    // The first round's runs end within 1 % of each other: no second round (six runs: the
+    // tangent registration's central shape is the first).
+    assert_eq!((one.runs, two.runs), (6, 6));
 }
 
 /// An interrupt stops the elastic run too, and does not wait for it: with stopping rules
@@ -245,26 +257,36 @@ fn an_interrupt_does_not_wait_for_the_elastic_run() {
         .into_iter()
         .map(Some)
         .collect();
+    // On a pool of its own: the other tests' work on the global pool does not delay the
+    // search's runs.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let begun = std::time::Instant::now();
-    splinessm_mdl::optimize_curves_from(
-        family.curves.clone(),
-        &start,
-        &options(splinessm_mdl::Search::Local),
-        &mut |_| {},
-    )
+    pool.install(|| {
+        splinessm_mdl::optimize_curves_from(
+            family.curves.clone(),
+            &start,
+            &options(splinessm_mdl::Search::Local),
+            &mut |_| {},
+        )
+    })
     .unwrap();
     let alone = begun.elapsed().as_secs_f64();
     let begun = std::time::Instant::now();
-    let outcome = std::panic::catch_unwind(|| {
-        optimize_curves(
-            family.curves.clone(),
-            &options(splinessm_mdl::Search::Elastic),
-            &mut |r| {
-                if r.iteration == 5 {
-                    std::panic::resume_unwind(Box::new(Interrupt));
-                }
-            },
-        )
+    let outcome = pool.install(|| {
+        std::panic::catch_unwind(|| {
+            optimize_curves(
+                family.curves.clone(),
+                &options(splinessm_mdl::Search::Elastic),
+                &mut |r| {
+                    if r.iteration == 5 {
+                        std::panic::resume_unwind(Box::new(Interrupt));
+                    }
+                },
+            )
+        })
     });
     let interrupted = begun.elapsed().as_secs_f64();
     let payload = outcome.expect_err("the interrupt propagates");
@@ -276,8 +298,8 @@ fn an_interrupt_does_not_wait_for_the_elastic_run() {
 }
 
 /// On a small population the default also runs from the tangent registration and after
-/// continuations from 100 lambda_cut: on member 10 of the far-apart family (4 shapes,
-/// bumps touching both ends) the run it keeps comes after a continuation, and is lower
+/// continuations: on member 10 of the far-apart family (4 shapes, bumps touching both
+/// ends) the run it keeps comes after a continuation, and is lower
 /// than both runs at lambda_cut of the two-run search (from the identity and from the
 /// registration by square-root velocity) by more than 1 %.
 #[test]
@@ -325,7 +347,36 @@ fn the_wide_default_continues_the_registrations_of_a_small_population() {
     let wide = elastic.last.description_length;
     assert!(wide < 0.99 * two, "wide {wide} against two runs {two}");
     let winner = elastic.start.unwrap();
-    assert!(winner.ends_with("after 100 lambda_cut"), "{winner}");
+    assert!(winner.contains(", after "), "{winner}");
+}
+
+/// Where the first round's runs end more than 1 % apart, the wide default runs a second
+/// round: on member 6 of the far-apart family (5 shapes, bumps touching both ends) it
+/// keeps a run of that round, more than 3 % below the global search's (15 runs from the
+/// identity, both registrations, random warps, at lambda_cut and after a continuation);
+/// on one thread, where the runs go one after the other, the outcome is the same bits as
+/// on two.
+#[test]
+fn the_wide_default_runs_a_second_round_where_its_runs_disagree() {
+    let family = splinessm_paper::LineBumpFamily::member(6).unwrap();
+    let on = |threads: usize, search| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                optimize_curves(family.curves.clone(), &with_search(search), &mut |_| {}).unwrap()
+            })
+    };
+    let two = on(2, splinessm_mdl::Search::Elastic);
+    let global = on(2, splinessm_mdl::Search::Global { restarts: 2 });
+    assert!(two.runs > 7, "{} runs", two.runs);
+    let (e, g) = (two.last.description_length, global.last.description_length);
+    assert!(e < 0.97 * g, "elastic {e} against global {g}");
+    let one = on(1, splinessm_mdl::Search::Elastic);
+    assert_eq!(one.last.description_length, two.last.description_length);
+    assert_eq!(one.reparams, two.reparams);
+    assert_eq!((one.start, one.runs), (two.start, two.runs));
 }
 
 /// The reference of the registration is the shape whose worst registration costs least:

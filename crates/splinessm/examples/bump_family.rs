@@ -4,9 +4,9 @@
 //! `--search global`, and the best found from many starts (the identity, seeded random
 //! warps, the two elastic registrations of `splinessm_mdl::register` onto the central shape and
 //! onto the first shape, and a bump-to-bump map built from the known bump centres), each
-//! under four `lambda_cut` schedules (continuation from up to 10^4 times the default's down
-//! to it), all at the same final `lambda_cut` and rule; and the spread of the bump centres
-//! in parameter.
+//! under six `lambda_cut` schedules (continuation from 10, 100, 1000 and, two ways, 10^4
+//! times the default's down to it) and with both memories of the minimizer, all at the
+//! same final `lambda_cut` and rule; and the spread of the bump centres in parameter.
 //!
 //! `cargo run --release -p splinessm --example bump_family -- [members] [restarts] [first]`
 //! (default 15 members from member 0, 8 restarts).
@@ -25,9 +25,11 @@ use splinessm_mdl::register::{self, ElasticCost};
 use splinessm_mdl::{optimize_curves_from, CurveOptimization, CurveOptions, Memory, Stopping};
 
 /// The `lambda_cut` schedules of the search, as multiples of the final one.
-const SCHEDULES: [&[f64]; 4] = [
+const SCHEDULES: [&[f64]; 6] = [
     &[1.0],
+    &[10.0, 1.0],
     &[100.0, 1.0],
+    &[1000.0, 1.0],
     &[1e4, 1e2, 1.0],
     &[1e4, 1e3, 1e2, 1e1, 1.0],
 ];
@@ -99,9 +101,9 @@ fn main() {
     let restarts = args.get(1).copied().unwrap_or(8);
     let from_member = args.get(2).copied().unwrap_or(0) as u64;
     println!(
-        "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: one run | default | global | best | bump to bump | one run s | default s | global s | search s | default kept | global kept |"
+        "| member | nS | touches an end | one run | default | --search global | best found | one run / best - 1 | default / best - 1 | global / best - 1 | elastic (SRV) | elastic (tangent) | bump to bump | centre spread: one run | default | global | best | bump to bump | one run s | default s | global s | search s | default runs | default kept | global kept |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let (mut worst, mut worst_default, mut worst_global): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let (mut within, mut within_default, mut within_global) = (0, 0, 0);
     for m in from_member..from_member + members as u64 {
@@ -231,7 +233,7 @@ fn main() {
         within_default += usize::from(default_ratio <= 0.01);
         within_global += usize::from(global_ratio <= 0.01);
         println!(
-            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {:.1} % | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} | {} |",
+            "| {m} | {ns} | {} | {local_dl:.3} | {default_dl:.3} | {global_dl:.3} | {best_dl:.3} | {:.1} % | {:.1} % | {:.1} % | {srv_dl:.3} | {tangent_dl:.3} | {b2b_dl:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {b2b_spread:.3} | {local_seconds:.2} | {default_seconds:.2} | {global_seconds:.2} | {search_seconds:.0} | {} | {} | {} |",
             if family.touches_an_end() { "yes" } else { "no" },
             100.0 * ratio,
             100.0 * default_ratio,
@@ -240,6 +242,7 @@ fn main() {
             spread(&centres, &default.reparams),
             spread(&centres, &global.reparams),
             spread(&centres, &best.reparams),
+            default.runs,
             default.start.as_deref().unwrap_or(""),
             global.start.as_deref().unwrap_or(""),
         );

@@ -85,8 +85,10 @@ pub struct OptimizeOptions {
     /// [`Search::Elastic`] (the default) runs from the identity and from the elastic
     /// registration onto the central shape, in parallel, and for small populations
     /// (`splinessm_mdl::search::searches_wide`) also from the tangent registrations, a
-    /// seeded random warp and after continuations, and keeps the lowest description length
-    /// (two or up to nine runs);
+    /// seeded random warp and after continuations, with a second round from more random
+    /// warps and schedules where those runs end more than 1 % apart
+    /// (`splinessm_mdl::search::RUGGED_SPREAD`), and keeps the lowest description length
+    /// (two, up to seven, or up to 41 runs);
     /// [`Search::Global`] runs from several starts and two
     /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
@@ -275,10 +277,22 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
             "elastic search: BFGS runs from the identity, from the elastic registrations \
              onto the central shape by square-root velocity and by tangent, each at \
              lambda_cut and after a continuation from {} lambda_cut, from the registration \
-             by tangent onto the first shape and from {} seeded random warp, at lambda_cut, \
-             each {until}; the lowest description length is kept",
+             by tangent onto the first shape and from {} seeded random warp, at lambda_cut; \
+             where these end more than {} % apart, a second round from the same starts and \
+             {} more random warps (by L-BFGS of {} pairs), each at lambda_cut and after a \
+             continuation from {} lambda_cut; each run {until}; the lowest description \
+             length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR,
-            splinessm_mdl::search::WIDE_RESTARTS
+            splinessm_mdl::search::WIDE_RESTARTS,
+            100.0 * splinessm_mdl::search::RUGGED_SPREAD,
+            splinessm_mdl::search::RUGGED_RESTARTS - splinessm_mdl::search::WIDE_RESTARTS,
+            splinessm_mdl::search::RUGGED_PAIRS,
+            splinessm_mdl::search::RUGGED_FACTORS
+                .iter()
+                .flatten()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
         Search::Elastic => format!(
             "elastic search: two BFGS runs, from the identity and from the elastic \
@@ -391,6 +405,11 @@ pub struct OptimizationReport {
     /// several starts kept, elastic or global (`null` for one run).
     #[serde(default)]
     pub search_winner: Option<String>,
+    /// The runs that a search of several starts compared (a run after a continuation
+    /// counts once; `null` for one run): where the wide elastic search ran a second round,
+    /// more than its first round's seven.
+    #[serde(default)]
+    pub search_runs: Option<usize>,
 }
 
 impl OptimizationReport {
@@ -1185,6 +1204,10 @@ pub fn optimize(
         strategy: strategy(population, options, &curve_options),
         search_winner: match &outcome {
             Outcome::Curves(run) => run.start.clone(),
+            _ => None,
+        },
+        search_runs: match &outcome {
+            Outcome::Curves(run) if run.start.is_some() => Some(run.runs),
             _ => None,
         },
         lambda_cut_rule: match options.lambda_cut {

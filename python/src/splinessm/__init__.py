@@ -523,14 +523,17 @@ def optimize(
     registration by square-root velocity onto the central shape and, for small populations
     (shapes x landmarks x dimension at most 4096), also from the tangent registrations,
     a seeded random warp, and from both registrations after a continuation from 100
-    lambda_cut; the lowest description
-    length is kept; the progress shows the identity's run; elsewhere one run),
+    lambda_cut, with a second round from the same starts and 5 more random warps under
+    continuations from 10, 100 and 1000 lambda_cut where those runs end more than 1 %
+    apart; the lowest description length is kept; the progress shows the identity's run
+    and the second round's first; elsewhere one run),
     ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
     elastic registrations onto the central shape, the tangent registration onto the first shape
     and ``restarts`` seeded random warps, each at
     lambda_cut and after a continuation from 100 lambda_cut, the lowest description length
     kept; its runs go in parallel, and the progress and Ctrl-C see them only at the end).
-    ``result.report["search_winner"]`` names the run that was kept."""
+    ``result.report["search_winner"]`` names the run that was kept and
+    ``result.report["search_runs"]`` how many were compared."""
     _population(pop)
     if lambda_cut is not None and not (isinstance(lambda_cut, (int, float)) and lambda_cut > 0):
         raise ValueError(f"lambda_cut: expected a positive number, got {lambda_cut!r}")

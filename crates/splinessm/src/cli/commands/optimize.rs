@@ -49,7 +49,8 @@ pub enum SearchArg {
     Local,
     /// Runs from the identity and from the elastic registration onto the central shape (for
     /// small populations also from the tangent registrations, a random warp and after
-    /// continuations), the lowest description length kept.
+    /// continuations, and a second round where those end more than 1 % apart), the lowest
+    /// description length kept.
     Elastic,
     /// Several starts and two lambda_cut schedules, the lowest description length kept.
     Global,
@@ -127,8 +128,11 @@ pub struct Args {
     /// velocity onto the central shape, and where shapes x landmarks x dimension is at most
     /// 4096 also from the tangent registrations onto the central and the first shape, from a
     /// seeded random warp, and from both registrations onto the central shape after a
-    /// continuation from 100 lambda_cut, the lowest description length kept; one run elsewhere), local (one BFGS
-    /// run from the identity or the warm start) or global
+    /// continuation from 100 lambda_cut; where these end more than 1 % apart, a second
+    /// round from the same starts and 5 more random warps, each at lambda_cut and after
+    /// continuations from 10, 100 and 1000 lambda_cut (up to 41 runs in all); the lowest
+    /// description length kept; one run elsewhere), local (one BFGS run from the identity
+    /// or the warm start) or global
     /// (open curves: runs from the identity, both elastic registrations onto the central shape,
     /// the tangent registration onto the first shape and --restarts random warps, each at
     /// lambda_cut and after a continuation from 100 lambda_cut, the lowest description
@@ -371,7 +375,13 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
     )?;
     writeln!(out, "rule: {}", r.rule)?;
     if let Some(w) = &r.search_winner {
-        writeln!(out, "search: the lowest description length came from {w}")?;
+        let of = r
+            .search_runs
+            .map_or(String::new(), |n| format!(" (of {n} runs)"));
+        writeln!(
+            out,
+            "search: the lowest description length came from {w}{of}"
+        )?;
     }
     if let Some(a) = &r.alignment {
         writeln!(
