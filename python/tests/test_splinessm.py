@@ -183,6 +183,7 @@ def test_optimize_equals_the_command_line(line_bump, cli):
     assert r["iterations"] == expected["iterations"]
     # The default search keeps the lowest of its runs and names it.
     assert r["search_winner"] == expected["search_winner"] is not None
+    assert r["search_runs"] == expected["search_runs"] >= 2
     assert result.population == ssm.read(d / "opt" / "optimized.json")
     h = result.history
     assert set(h) == {"iteration", "description_length", "gradient_norm", "seconds"}

@@ -248,9 +248,10 @@ fn the_global_search_keeps_the_lowest_run_and_names_it() {
     run("global", "global").stdout(predicate::str::contains(
         "search: the lowest description length came from",
     ));
-    run("elastic", "elastic").stdout(predicate::str::contains(
-        "search: the lowest description length came from",
-    ));
+    run("elastic", "elastic").stdout(
+        predicate::str::contains("search: the lowest description length came from")
+            .and(predicate::str::is_match(r"\(of \d+ runs\)").unwrap()),
+    );
     let report = |out: &str| -> serde_json::Value {
         serde_json::from_str(
             &std::fs::read_to_string(dir.path().join(out).join("report.json")).unwrap(),
@@ -277,8 +278,10 @@ fn the_global_search_keeps_the_lowest_run_and_names_it() {
             .unwrap()
             .starts_with(&format!("{name} search")));
         assert!(search["search_winner"].is_string());
+        assert!(search["search_runs"].as_u64().unwrap() >= 2, "{name}");
     }
     assert!(local["search_winner"].is_null());
+    assert!(local["search_runs"].is_null());
 }
 
 #[test]
@@ -311,6 +314,9 @@ fn the_default_search_is_one_run_where_several_starts_do_not_apply() {
         .unwrap()
         .starts_with("elastic search"));
     assert!(default["search_winner"].is_string());
+    // At least the first round's six runs (the paper's line-bump: the tangent
+    // registration's central shape is the first).
+    assert!(default["search_runs"].as_u64().unwrap() >= 6);
     for (args, out) in [
         (&["--align"][..], "aligned"),
         (&["--warm-start"][..], "warm"),
