@@ -16,8 +16,8 @@
 //!   (nine of the optimizer) instead of two. Where these end more than [`RUGGED_SPREAD`]
 //!   apart (the description length has separate valleys there), a second round runs
 //!   every one of those starts and [`RUGGED_RESTARTS`] random warps in all under every
-//!   schedule of [`RUGGED_FACTORS`], the random ones by L-BFGS of [`RUGGED_PAIRS`] pairs:
-//!   up to 41 runs in all. The progress callback sees the identity's run as it goes, then
+//!   schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`] pairs, and the identity
+//!   and the registrations also by the options' minimizer: up to 57 runs in all. The progress callback sees the identity's run as it goes, then
 //!   the second round's first run (on one thread, all runs one after the other), so its
 //!   records need not be the returned history when another run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
@@ -35,8 +35,8 @@
 //!
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
 //! `docs/optimization.md`) either lowers the description length reached on most members;
-//! the wide default comes within 1 % of the best found by an expensive search (16 starts
-//! under six schedules and two memories) on all of its first 60 members.
+//! the wide default comes within 1 % of the best found by an expensive search (14 starts
+//! under six schedules and two memories, 168 runs) on 116 of its first 120 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -61,8 +61,9 @@ pub enum Search {
     Local,
     /// Runs from the identity and from the elastic registration by square-root velocity
     /// onto the central shape and, for small populations ([`searches_wide`]), from the
-    /// tangent registrations, a seeded random warp and after continuations; the lowest
-    /// description length kept (open curves from the identity; see [`crate::search`]).
+    /// tangent registrations, a seeded random warp and after continuations, with a second
+    /// round where those end more than [`RUGGED_SPREAD`] apart; the lowest description
+    /// length kept (open curves from the identity; see [`crate::search`]).
     Elastic,
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
@@ -102,8 +103,9 @@ pub const WIDE_RESTARTS: usize = 1;
 /// less one) above which the wide [`Search::Elastic`] runs a second round: runs that end
 /// that far apart lie in separate valleys, and a deeper one may lie where none of them
 /// went. On the paper's line-bump (Sec. 6.4.1) the first round's runs end within 0.3 % of
-/// each other and no second round runs; on the far-apart family they spread by 1 % to 35 %
-/// on 53 of its first 60 members (the other seven are within 1 % of the best found).
+/// each other and no second round runs; on the far-apart family they spread by more on
+/// 108 of its first 120 members (on the other twelve the first round is within 1 % of the
+/// best found).
 pub const RUGGED_SPREAD: f64 = 0.01;
 
 /// Seeded random warps of the second round of the wide [`Search::Elastic`], the first
@@ -115,10 +117,11 @@ pub const RUGGED_RESTARTS: usize = 6;
 /// each (the runs of the first round are not repeated).
 pub const RUGGED_FACTORS: [Option<f64>; 4] = [None, Some(10.0), Some(100.0), Some(1000.0)];
 
-/// The pairs of L-BFGS by which the second round of the wide [`Search::Elastic`] runs from
-/// its random warps. From the same start the limited memory often descends into another
-/// valley than the full inverse Hessian: with it the second round came within 1 % of the
-/// best found on all of the far-apart family's first 60 members, without it on 59.
+/// The pairs of L-BFGS by which the second round of the wide [`Search::Elastic`] runs
+/// every start (the identity and the registrations also by the options' minimizer, the
+/// random warps by L-BFGS only). From the same start the limited memory often descends
+/// into another valley than the full inverse Hessian (on member 34 of the far-apart
+/// family only runs by L-BFGS came within 1 % of the best found).
 pub const RUGGED_PAIRS: usize = 10;
 
 /// A random increasing reparameterization on `knots`: increments `exp(sigma N(0, 1))`,
@@ -416,25 +419,22 @@ fn spread(runs: impl IntoIterator<Item = f64>) -> f64 {
 }
 
 /// The runs of the second round of the wide [`Search::Elastic`]: every start (of
-/// `n_starts`) under every schedule of [`RUGGED_FACTORS`]; those before `first_random` by
-/// the options' minimizer, less the runs in `done`, the random warps from `first_random`
-/// on by L-BFGS of [`RUGGED_PAIRS`] pairs.
+/// `n_starts`) under every schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`]
+/// pairs, and the starts before `first_random` (the identity and the registrations) also
+/// by the options' minimizer, less the runs in `done`.
 fn second_round_tasks(
     n_starts: usize,
     first_random: usize,
     done: &[(usize, Option<f64>)],
 ) -> Vec<Task> {
-    let limited = Memory::Limited {
+    let limited = Some(Memory::Limited {
         pairs: RUGGED_PAIRS,
-    };
+    });
     (0..n_starts)
         .flat_map(|s| RUGGED_FACTORS.iter().map(move |&f| (s, f)))
-        .filter_map(|(s, f)| {
-            if s >= first_random {
-                Some((s, f, Some(limited)))
-            } else {
-                (!done.contains(&(s, f))).then_some((s, f, None))
-            }
+        .flat_map(|(s, f)| {
+            let own = (s < first_random && !done.contains(&(s, f))).then_some((s, f, None));
+            own.into_iter().chain([(s, f, limited)])
         })
         .collect()
 }
@@ -693,13 +693,20 @@ mod tests {
         let limited = Some(Memory::Limited {
             pairs: RUGGED_PAIRS,
         });
-        assert_eq!(second.len(), 3 + 2 + 4);
+        // By the options' minimizer: 3 + 2 runs of the first two starts; by L-BFGS: every
+        // start under every schedule.
+        assert_eq!(second.len(), 3 + 2 + 3 * 4);
         for &(s, f, memory) in &second {
-            assert_eq!(memory.is_some(), s >= 2, "{s} {f:?}");
-            assert!(s >= 2 || !done.contains(&(s, f)), "{s} {f:?} ran twice");
+            assert!(memory.is_some() || s < 2, "{s} {f:?}");
+            assert!(
+                memory.is_some() || !done.contains(&(s, f)),
+                "{s} {f:?} ran twice"
+            );
         }
         assert!(second.contains(&(2, None, limited)));
+        assert!(second.contains(&(0, None, limited)));
         assert!(second.contains(&(0, Some(1000.0), None)));
+        assert!(!second.contains(&(2, None, None)));
         // The spread of the first round: largest over smallest less one, numbers only.
         assert!((spread([2.0, 2.04, f64::NAN, 2.01]) - 0.02).abs() < 1e-12);
         assert_eq!(spread([3.0]), 0.0);

@@ -88,7 +88,7 @@ pub struct OptimizeOptions {
     /// seeded random warp and after continuations, with a second round from more random
     /// warps and schedules where those runs end more than 1 % apart
     /// (`splinessm_mdl::search::RUGGED_SPREAD`), and keeps the lowest description length
-    /// (two, up to seven, or up to 41 runs);
+    /// (two, up to seven, or up to 57 runs);
     /// [`Search::Global`] runs from several starts and two
     /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
@@ -279,20 +279,20 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
              lambda_cut and after a continuation from {} lambda_cut, from the registration \
              by tangent onto the first shape and from {} seeded random warp, at lambda_cut; \
              where these end more than {} % apart, a second round from the same starts and \
-             {} more random warps (by L-BFGS of {} pairs), each at lambda_cut and after a \
-             continuation from {} lambda_cut; each run {until}; the lowest description \
-             length is kept",
+             {} more random warps, each at lambda_cut and after a continuation from {} \
+             lambda_cut, by L-BFGS of {} pairs (the identity and the registrations also by \
+             BFGS); each run {until}; the lowest description length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR,
             splinessm_mdl::search::WIDE_RESTARTS,
             100.0 * splinessm_mdl::search::RUGGED_SPREAD,
             splinessm_mdl::search::RUGGED_RESTARTS - splinessm_mdl::search::WIDE_RESTARTS,
-            splinessm_mdl::search::RUGGED_PAIRS,
             splinessm_mdl::search::RUGGED_FACTORS
                 .iter()
                 .flatten()
                 .map(|f| f.to_string())
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", "),
+            splinessm_mdl::search::RUGGED_PAIRS
         ),
         Search::Elastic => format!(
             "elastic search: two BFGS runs, from the identity and from the elastic \

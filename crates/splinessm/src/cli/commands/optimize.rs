@@ -130,7 +130,8 @@ pub struct Args {
     /// seeded random warp, and from both registrations onto the central shape after a
     /// continuation from 100 lambda_cut; where these end more than 1 % apart, a second
     /// round from the same starts and 5 more random warps, each at lambda_cut and after
-    /// continuations from 10, 100 and 1000 lambda_cut (up to 41 runs in all); the lowest
+    /// continuations from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity and the
+    /// registrations also by BFGS; up to 57 runs in all); the lowest
     /// description length kept; one run elsewhere), local (one BFGS run from the identity
     /// or the warm start) or global
     /// (open curves: runs from the identity, both elastic registrations onto the central shape,
