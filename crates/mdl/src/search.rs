@@ -17,7 +17,8 @@
 //!   apart (the description length has separate valleys there), a second round runs
 //!   every one of those starts and [`RUGGED_RESTARTS`] random warps in all under every
 //!   schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`] pairs, and the identity
-//!   and the registrations also by the options' minimizer: up to 57 runs in all. The progress callback sees the identity's run as it goes, then
+//!   and the registrations also by the options' minimizer: up to 57 runs in all (where a
+//!   time limit has time left after the first round). The progress callback sees the identity's run as it goes, then
 //!   the second round's first run (on one thread, all runs one after the other), so its
 //!   records need not be the returned history when another run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
@@ -537,7 +538,11 @@ pub(crate) fn elastic_curves(
     );
     let mut all: Runs = vec![Ok(("the identity".to_string(), identity))];
     all.extend(runs);
-    if wide && first_round > RUGGED_SPREAD {
+    let time_left = at
+        .stopping
+        .max_seconds
+        .is_none_or(|t| begun.elapsed().as_secs_f64() < t);
+    if wide && first_round > RUGGED_SPREAD && time_left {
         // The second round: the identity (start 0), the first round's starts and more
         // random warps, under every schedule of `RUGGED_FACTORS`.
         let mut starts2: Vec<Start> = vec![Ok(("the identity".into(), vec![None; curves.len()]))];

@@ -379,6 +379,21 @@ fn the_wide_default_runs_a_second_round_where_its_runs_disagree() {
     assert_eq!((one.start, one.runs), (two.start, two.runs));
 }
 
+/// A time limit spent by the first round leaves out the second.
+#[test]
+fn a_spent_time_limit_leaves_out_the_second_round() {
+    let family = splinessm_paper::LineBumpFamily::member(6).unwrap();
+    let options = CurveOptions {
+        stopping: Stopping {
+            max_seconds: Some(0.0),
+            ..Stopping::default()
+        },
+        ..with_search(splinessm_mdl::Search::Elastic)
+    };
+    let run = optimize_curves(family.curves.clone(), &options, &mut |_| {}).unwrap();
+    assert!(run.runs <= 7, "{} runs", run.runs);
+}
+
 /// The reference of the registration is the shape whose worst registration costs least:
 /// on the members of the far-apart family where most bumps lie near one end and a few near
 /// the other, the start puts every bump centre within 0.05 of the others (onto the shape
