@@ -18,9 +18,10 @@
 //!   every one of those starts and [`RUGGED_RESTARTS`] random warps in all under every
 //!   schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`] pairs, and the identity
 //!   and the registrations also by the options' minimizer: up to 57 runs in all (where a
-//!   time limit has time left after the first round). The progress callback sees the identity's run as it goes, then
-//!   the second round's first run (on one thread, all runs one after the other), so its
-//!   records need not be the returned history when another run is kept.
+//!   time limit has time left after the first round). The progress callback sees the
+//!   identity's run as it goes, then the second round's first run (on one thread, all runs
+//!   one after the other), so its records need not be the returned history when another
+//!   run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
 //!   onto the central shape (square-root velocity and tangent), from the tangent
 //!   registration onto the first shape, and from `restarts` seeded random warps
@@ -529,15 +530,13 @@ pub(crate) fn elastic_curves(
         Ok(done) => done,
         Err(payload) => panic::resume_unwind(payload),
     };
-    let first_round = spread(
-        std::iter::once(identity.last.description_length).chain(
-            runs.iter()
-                .filter_map(|r| r.as_ref().ok())
-                .map(|(_, run)| run.last.description_length),
-        ),
-    );
     let mut all: Runs = vec![Ok(("the identity".to_string(), identity))];
     all.extend(runs);
+    let first_round = spread(
+        all.iter()
+            .filter_map(|r| r.as_ref().ok())
+            .map(|(_, run)| run.last.description_length),
+    );
     let time_left = at
         .stopping
         .max_seconds
