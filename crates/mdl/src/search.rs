@@ -17,11 +17,15 @@
 //!   apart (the description length has separate valleys there), a second round runs
 //!   every one of those starts and [`RUGGED_RESTARTS`] random warps in all under every
 //!   schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`] pairs, and the identity
-//!   and the registrations also by the options' minimizer: up to 57 runs in all (where a
-//!   time limit has time left after the first round). The progress callback sees the
-//!   identity's run as it goes, then the second round's first run (on one thread, all runs
-//!   one after the other), so its records need not be the returned history when another
-//!   run is kept.
+//!   and the registrations also by the options' minimizer (up to 57 runs). A third round,
+//!   a basin hopping, follows: [`HOP_BATCHES`] batches, each of [`HOP_STARTS`] random
+//!   perturbations of the lowest run so far ([`HOP_SPREAD`]), each run at `lambda_cut` by
+//!   both minimizers, a hop kept only where a finer rule confirms it
+//!   ([`HOP_CHECK_FACTOR`]): up to 153 runs in all. Each round and batch beyond the first
+//!   starts only where a time limit has time left. The progress callback sees the
+//!   identity's run as it goes, then the first run of each later round and batch (on one
+//!   thread, all runs one after the other), so its records need not be the returned
+//!   history when another run is kept.
 //! - [`Search::Global`] runs, in parallel, from the identity, from both registrations
 //!   onto the central shape (square-root velocity and tangent), from the tangent
 //!   registration onto the first shape, and from `restarts` seeded random warps
@@ -38,7 +42,8 @@
 //! On the far-apart line-bump family (`splinessm_paper::LineBumpFamily`; the study in
 //! `docs/optimization.md`) either lowers the description length reached on most members;
 //! the wide default comes within 1 % of the best found by an expensive search (14 starts
-//! under six schedules and two memories, 168 runs) on 116 of its first 120 members.
+//! under six schedules and two memories, 168 runs, or the default itself where lower) on
+//! 119 of its first 120 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -64,8 +69,9 @@ pub enum Search {
     /// Runs from the identity and from the elastic registration by square-root velocity
     /// onto the central shape and, for small populations ([`searches_wide`]), from the
     /// tangent registrations, a seeded random warp and after continuations, with a second
-    /// round where those end more than [`RUGGED_SPREAD`] apart; the lowest description
-    /// length kept (open curves from the identity; see [`crate::search`]).
+    /// round of more starts and schedules and a third of random hops from the lowest run
+    /// where those end more than [`RUGGED_SPREAD`] apart; the lowest description length
+    /// kept (open curves from the identity; see [`crate::search`]).
     Elastic,
     /// Several starts and two `lambda_cut` schedules, the lowest description length kept
     /// (open curves from the identity; see [`crate::search`]).
@@ -125,6 +131,32 @@ pub const RUGGED_FACTORS: [Option<f64>; 4] = [None, Some(10.0), Some(100.0), Som
 /// into another valley than the full inverse Hessian (on member 34 of the far-apart
 /// family only runs by L-BFGS came within 1 % of the best found).
 pub const RUGGED_PAIRS: usize = 10;
+
+/// Batches of the third round of the wide [`Search::Elastic`], a basin hopping: each batch
+/// perturbs the run of lowest description length so far [`HOP_STARTS`] ways (every shape
+/// but the first through its own random warp of spread [`HOP_SPREAD`]) and runs each
+/// perturbation at `lambda_cut` by the options' minimizer and by L-BFGS of
+/// [`RUGGED_PAIRS`] pairs; a hop replaces the lowest run where a finer rule confirms it
+/// ([`HOP_CHECK_FACTOR`]), and the next batch starts from the lowest run then. It runs
+/// where the second round does, after it. On the far-apart family it lowers the
+/// description length on 99 of the 108 members where it runs, and brings three more
+/// within 1 % of the best found (119 of 120).
+pub const HOP_BATCHES: usize = 12;
+
+/// The perturbations of one batch of the third round of the wide [`Search::Elastic`]
+/// ([`HOP_BATCHES`]).
+pub const HOP_STARTS: usize = 4;
+
+/// The spread of the log-increments of the random warps ([`random_reparam`]) by which the
+/// third round of the wide [`Search::Elastic`] perturbs the lowest run: larger than the
+/// random starts' [`RESTART_SPREAD`], as a hop must leave the valley it starts in (on the
+/// hard members of the far-apart family 0.6 brought fewer within 1 % than 1.0).
+pub const HOP_SPREAD: f64 = 1.0;
+
+/// The share of the identity's coefficients (the Greville abscissae) in a hop's start
+/// ([`hop_starts`]): it keeps the coefficients strictly increasing where the lowest run's
+/// have nearly equal neighbours.
+const HOP_IDENTITY_SHARE: f64 = 1e-3;
 
 /// A random increasing reparameterization on `knots`: increments `exp(sigma N(0, 1))`,
 /// normalized, from `rng`.
@@ -441,16 +473,152 @@ fn second_round_tasks(
         .collect()
 }
 
+/// The `count` starts of batch `batch` of the third round of the wide [`Search::Elastic`]
+/// ([`HOP_BATCHES`]) from `from`, the reparameterizations of the lowest run so far: every
+/// shape but the first gets the coefficients `b_k` of its `R_i` mapped through its own
+/// random warp `w` ([`random_reparam`] of spread [`HOP_SPREAD`], drawn from `rng`), as
+/// `(1 - s) w(b_k) + s g_k` with `g_k` the Greville abscissae and `s` a thousandth, which
+/// keeps them strictly increasing from 0 to 1 (eq. 32). Named "hop B.K" (from 1).
+fn hop_starts(
+    from: &[CurveReparam],
+    knots: &KnotVector,
+    rng: &mut ChaCha8Rng,
+    batch: usize,
+    count: usize,
+) -> Vec<Start> {
+    (0..count)
+        .map(|k| {
+            let start = from
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    if i == 0 {
+                        return Ok(Some(r.clone()));
+                    }
+                    let warp = random_reparam(rng, knots, HOP_SPREAD);
+                    let coefficients: Vec<f64> = r
+                        .coefficients()
+                        .iter()
+                        .zip(r.knots().greville())
+                        .map(|(&b, g)| {
+                            (1.0 - HOP_IDENTITY_SHARE) * warp.eval(b) + HOP_IDENTITY_SHARE * g
+                        })
+                        .collect();
+                    CurveReparam::try_new(r.knots().clone(), coefficients)
+                        .map(Some)
+                        .map_err(|e| OptimizeError::Options(e.to_string()))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok((
+                format!(
+                    "hop {}.{} (a random warp of the lowest run so far)",
+                    batch + 1,
+                    k + 1
+                ),
+                start,
+            ))
+        })
+        .collect()
+}
+
+/// The runs of a batch of the third round of the wide [`Search::Elastic`]: each of
+/// `count` starts at `lambda_cut`, by the options' minimizer and by L-BFGS of
+/// [`RUGGED_PAIRS`] pairs.
+fn hop_tasks(count: usize) -> Vec<Task> {
+    let limited = Some(Memory::Limited {
+        pairs: RUGGED_PAIRS,
+    });
+    (0..count)
+        .flat_map(|k| [(k, None, None), (k, None, limited)])
+        .collect()
+}
+
+/// The description length and the reparameterizations of the run of lowest description
+/// length in `runs` (the first of equal ones; numbers only).
+fn lowest_run(runs: &Runs) -> Option<(f64, Vec<CurveReparam>)> {
+    let mut best: Option<&CurveOptimization> = None;
+    for (_, run) in runs.iter().filter_map(|r| r.as_ref().ok()) {
+        let dl = run.last.description_length;
+        if dl.is_finite() && best.is_none_or(|b| dl < b.last.description_length) {
+            best = Some(run);
+        }
+    }
+    best.map(|b| (b.last.description_length, b.reparams.clone()))
+}
+
+/// The hop of `runs` that replaces the lowest run so far (of description length `dl`, and
+/// `checked` by the finer rule of [`HOP_CHECK_FACTOR`]), with its own description length
+/// by `check`: the lowest of those below `dl` that `check` also puts below `checked` (the
+/// first of equal ones); `check` is evaluated in that order until one passes.
+fn confirmed_hop(
+    runs: Vec<(String, CurveOptimization)>,
+    dl: f64,
+    checked: f64,
+    check: impl Fn(&[CurveReparam]) -> f64,
+) -> Option<((String, CurveOptimization), f64)> {
+    let mut lower: Vec<(String, CurveOptimization)> = runs
+        .into_iter()
+        .filter(|(_, run)| run.last.description_length < dl)
+        .collect();
+    lower.sort_by(|a, b| {
+        a.1.last
+            .description_length
+            .total_cmp(&b.1.last.description_length)
+    });
+    lower
+        .into_iter()
+        .map(|run| {
+            let confirmed = check(&run.1.reparams);
+            (run, confirmed)
+        })
+        .find(|(_, confirmed)| *confirmed < checked)
+}
+
+/// The finer rule by which a hop of the third round of the wide [`Search::Elastic`] is
+/// confirmed: the options' mid-point rule with this many times its landmarks. A hop can
+/// squeeze a feature of a shape between the rule's landmarks, where the rule no longer
+/// sees it, and its description length falls for that reason alone: on member 43 of the
+/// far-apart family such a run ended 4 % below the first two rounds' result by the
+/// default 64 landmarks and 10 % above it by the error-controlled covariance. A hop is
+/// kept only where the finer rule also ranks it below the lowest run so far.
+pub const HOP_CHECK_FACTOR: usize = 16;
+
+/// The description length of `curves` under `reparams` at `at`'s `lambda_cut` by the
+/// finer rule of [`HOP_CHECK_FACTOR`] (`at`'s own rule where it is not a mid-point rule);
+/// NaN where it cannot be evaluated.
+fn checked_description_length(
+    curves: &[BSplineCurve],
+    reparams: &[CurveReparam],
+    at: &CurveOptions,
+) -> f64 {
+    let integration = match at.integration {
+        Integration::Midpoint(n) => Integration::Midpoint(n.saturating_mul(HOP_CHECK_FACTOR)),
+        other => other,
+    };
+    let from: Vec<Option<CurveReparam>> = reparams.iter().cloned().map(Some).collect();
+    let options = CurveOptions {
+        integration,
+        stopping: Stopping {
+            max_iterations: 0,
+            ..at.stopping
+        },
+        ..at.clone()
+    };
+    optimize_curves_from(curves.to_vec(), &from, &options, &mut |_| {})
+        .map_or(f64::NAN, |run| run.last.description_length)
+}
+
 /// [`Search::Elastic`] of `curves` from the identity (see [`crate::search`]).
 ///
 /// With two threads or more, the identity's run goes on this thread with `progress`, and
 /// the registrations and their runs beside it on the thread pool; when the identity's run
 /// ends by an error or a panic (an interrupt raised by `progress`), the others stop at
 /// their next step. A second round (wide, where the first round's runs end more than
-/// [`RUGGED_SPREAD`] apart) runs its first run on this thread with `progress` and the
-/// others beside it. On one thread they run one after the other, all seen by `progress`.
-/// Either way the outcome is the same. When a registration's runs fail, the others' are
-/// compared, and where the identity's run is kept its name says why.
+/// [`RUGGED_SPREAD`] apart) and each batch of the third run their first run on this
+/// thread with `progress` and the others beside it. On one thread they run one after the
+/// other, all seen by `progress`. Either way the outcome is the same. When a
+/// registration's runs fail, the others' are compared, and where the identity's run is
+/// kept its name says why.
 pub(crate) fn elastic_curves(
     curves: Vec<BSplineCurve>,
     options: &CurveOptions,
@@ -537,11 +705,36 @@ pub(crate) fn elastic_curves(
             .filter_map(|r| r.as_ref().ok())
             .map(|(_, run)| run.last.description_length),
     );
-    let time_left = at
-        .stopping
-        .max_seconds
-        .is_none_or(|t| begun.elapsed().as_secs_f64() < t);
-    if wide && first_round > RUGGED_SPREAD && time_left {
+    let time_left = || {
+        at.stopping
+            .max_seconds
+            .is_none_or(|t| begun.elapsed().as_secs_f64() < t)
+    };
+    // A round beyond the first: its first run here with `progress`, the others beside it.
+    let round = |starts: &[Start], tasks: &[Task], progress: &mut dyn FnMut(&Record)| {
+        let Some((&head, tail)) = tasks.split_first() else {
+            return Ok(Vec::new());
+        };
+        let (first, others) = beside(
+            &cancel,
+            false,
+            progress,
+            |report| Ok(run_task(starts, head, report)),
+            |report| run_tasks(starts, tail, report),
+        );
+        let mut runs: Runs = vec![first?];
+        match others.expect("the round ran beside its first run") {
+            Ok(rest) => runs.extend(rest),
+            Err(payload) => panic::resume_unwind(payload),
+        }
+        Ok::<Runs, OptimizeError>(runs)
+    };
+    let rugged = wide && first_round > RUGGED_SPREAD;
+    // The third round's runs that were compared but not kept among `all`, and the first
+    // error of its runs.
+    let mut unlisted = 0;
+    let mut failure = None;
+    if rugged && time_left() {
         // The second round: the identity (start 0), the first round's starts and more
         // random warps, under every schedule of `RUGGED_FACTORS`.
         let mut starts2: Vec<Start> = vec![Ok(("the identity".into(), vec![None; curves.len()]))];
@@ -557,24 +750,52 @@ pub(crate) fn elastic_curves(
                 .map(Ok),
         );
         let tasks2 = second_round_tasks(starts2.len(), first_random, &done);
-        if let Some((&head, tail)) = tasks2.split_first() {
-            let (first, others) = beside(
-                &cancel,
-                false,
-                progress,
-                |report| Ok(run_task(&starts2, head, report)),
-                |report| run_tasks(&starts2, tail, report),
-            );
-            all.push(first?);
-            match others.expect("the second round ran beside its first run") {
-                Ok(runs) => all.extend(runs),
-                Err(payload) => panic::resume_unwind(payload),
+        let runs = round(&starts2, &tasks2, progress)?;
+        all.extend(runs);
+        // The third round: batches of hops from the lowest run so far, a hop kept only where
+        // the finer rule confirms it.
+        let check = |reparams: &[CurveReparam]| checked_description_length(&curves, reparams, &at);
+        let mut rng = ChaCha8Rng::seed_from_u64(SEED + 1);
+        let mut lowest = lowest_run(&all).map(|(dl, reparams)| {
+            let checked = check(&reparams);
+            (dl, reparams, checked)
+        });
+        for batch in 0..HOP_BATCHES {
+            // (No hop can be confirmed where the finer rule cannot evaluate the lowest run.)
+            let Some((dl, from, checked)) = lowest
+                .as_ref()
+                .filter(|(_, _, checked)| checked.is_finite() && time_left())
+            else {
+                break;
+            };
+            let starts3 = hop_starts(from, &knots, &mut rng, batch, HOP_STARTS);
+            let runs = round(&starts3, &hop_tasks(HOP_STARTS), progress)?;
+            let finished: Vec<(String, CurveOptimization)> = runs
+                .into_iter()
+                .filter_map(|run| match run {
+                    Ok(run) => {
+                        unlisted += 1;
+                        Some(run)
+                    }
+                    Err(e) => {
+                        failure = failure.take().or(Some(e));
+                        None
+                    }
+                })
+                .collect();
+            if let Some((run, confirmed)) = confirmed_hop(finished, *dl, *checked, check) {
+                lowest = Some((
+                    run.1.last.description_length,
+                    run.1.reparams.clone(),
+                    confirmed,
+                ));
+                unlisted -= 1;
+                all.push(Ok(run));
             }
         }
     }
     let mut best: Option<CurveOptimization> = None;
-    let mut failure = None;
-    let mut compared = 0;
+    let mut compared = unlisted;
     for run in all {
         match run {
             Ok((name, run)) => {
@@ -719,10 +940,132 @@ mod tests {
             scheduled("random start 2", Some(10.0), limited),
             "random start 2, after 10 lambda_cut, by L-BFGS of 10 pairs"
         );
+        // The third round: every hop start at lambda_cut by both memories.
+        assert_eq!(
+            hop_tasks(2),
+            vec![
+                (0, None, None),
+                (0, None, limited),
+                (1, None, None),
+                (1, None, limited)
+            ]
+        );
         // The wide search's random start is the global search's first.
         let wide = random_starts(4, &knots, WIDE_RESTARTS);
         let global = random_starts(4, &knots, 2);
         assert_eq!(wide[0], global[0]);
         assert_eq!(wide[0].0, "random start 1");
+    }
+
+    #[test]
+    fn hops_perturb_every_shape_but_the_first_into_increasing_maps_by_the_seed() {
+        let knots = KnotVector::uniform(2, 16).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        // A lowest run with nearly equal neighbouring coefficients.
+        let mut b = knots.greville();
+        b[5] = b[4] + 1e-15;
+        let squeezed = CurveReparam::try_new(knots.clone(), b).unwrap();
+        let from = vec![
+            CurveReparam::identity(2, 16).unwrap(),
+            squeezed.clone(),
+            squeezed,
+        ];
+        let starts = hop_starts(&from, &knots, &mut rng, 2, 3);
+        assert_eq!(starts.len(), 3);
+        let mut seen = Vec::new();
+        for (k, start) in starts.iter().enumerate() {
+            let (name, start) = start.as_ref().unwrap();
+            assert!(name.starts_with(&format!("hop 3.{}", k + 1)), "{name}");
+            assert_eq!(start.len(), 3);
+            assert_eq!(
+                start[0].as_ref(),
+                Some(&from[0]),
+                "the first shape keeps its map"
+            );
+            for r in start.iter().skip(1) {
+                let c = r.as_ref().unwrap().coefficients();
+                assert_eq!((c[0], c[c.len() - 1]), (0.0, 1.0));
+                let least = c
+                    .windows(2)
+                    .map(|w| w[1] - w[0])
+                    .fold(f64::INFINITY, f64::min);
+                // At least a thousandth of the identity's increments (1 / 14 here).
+                assert!(least >= 0.999e-3 / 14.0, "{least}");
+                seen.push(c.to_vec());
+            }
+        }
+        // Every shape of every start has its own warp.
+        for (i, a) in seen.iter().enumerate() {
+            for b in &seen[i + 1..] {
+                assert_ne!(a, b);
+            }
+        }
+        // The same seed, the same starts.
+        let again = hop_starts(&from, &knots, &mut ChaCha8Rng::seed_from_u64(7), 2, 3);
+        assert_eq!(format!("{again:?}"), format!("{starts:?}"));
+        // The lowest run: the first of equal ones, numbers only.
+        let run = |dl: f64, r: &CurveReparam| Ok(("a run".to_string(), outcome(dl, r)));
+        let runs: Runs = vec![
+            run(f64::NAN, &from[0]),
+            run(2.0, &from[1]),
+            Err(OptimizeError::Options("no".into())),
+            run(2.0, &from[0]),
+            run(3.0, &from[0]),
+        ];
+        assert_eq!(lowest_run(&runs), Some((2.0, vec![from[1].clone()])));
+        assert_eq!(lowest_run(&Vec::new()), None);
+    }
+
+    /// A run that ended at `dl` with `r` for its one shape.
+    fn outcome(dl: f64, r: &CurveReparam) -> CurveOptimization {
+        let at = crate::curve_objective::Evaluation {
+            description_length: dl,
+            eigenvalues: Vec::new(),
+            gradient: None,
+        };
+        CurveOptimization {
+            reparams: vec![r.clone()],
+            initial: at.clone(),
+            last: at,
+            history: Vec::new(),
+            termination: crate::lbfgs::Termination::Gradient,
+            lambda_cut: 1.0,
+            seconds: 0.0,
+            start: None,
+            runs: 1,
+        }
+    }
+
+    #[test]
+    fn a_hop_is_kept_only_where_the_finer_rule_confirms_it() {
+        // Each run's finer description length is ten times its first shape's second
+        // coefficient (the test's stand-in for the finer rule), counted as evaluated.
+        let knots = KnotVector::uniform(2, 4).unwrap();
+        let with =
+            |fine: f64| CurveReparam::try_new(knots.clone(), vec![0.0, fine / 10.0, 0.5, 1.0]);
+        let evaluated = std::cell::Cell::new(0);
+        let check = |reparams: &[CurveReparam]| {
+            evaluated.set(evaluated.get() + 1);
+            10.0 * reparams[0].coefficients()[1]
+        };
+        let runs = |list: &[(f64, f64)]| -> Vec<(String, CurveOptimization)> {
+            list.iter()
+                .enumerate()
+                .map(|(k, &(dl, fine))| (format!("hop {k}"), outcome(dl, &with(fine).unwrap())))
+                .collect()
+        };
+        // The lowest (1.0) squeezes a feature past the rule: 1.4 by the finer rule, above
+        // the lowest run's 1.2. The next (1.5, confirmed at 1.1) replaces it; the one above
+        // the lowest run's 2.0 is not looked at.
+        let list = [(2.5, 0.1), (1.0, 1.4), (1.5, 1.1), (1.5, 1.05)];
+        let (kept, fine) = confirmed_hop(runs(&list), 2.0, 1.2, check).unwrap();
+        assert_eq!(kept.0, "hop 2");
+        assert!((fine - 1.1).abs() < 1e-12, "{fine}");
+        assert_eq!(evaluated.get(), 2);
+        // None lower by the rule, or none confirmed: the lowest run stays.
+        assert!(confirmed_hop(runs(&[(2.0, 0.1), (3.0, 0.1)]), 2.0, 1.2, check).is_none());
+        assert!(confirmed_hop(runs(&[(1.0, 1.3), (1.9, 1.2)]), 2.0, 1.2, check).is_none());
+        // A check that cannot be evaluated (NaN) confirms nothing.
+        assert!(confirmed_hop(runs(&[(1.0, 0.5)]), 2.0, f64::NAN, check).is_none());
     }
 }

@@ -409,3 +409,41 @@ fn the_central_shape_registers_every_bump() {
         assert!(spread < 0.05, "member {m}: spread {spread}");
     }
 }
+
+/// The third round's hops are kept only where a rule of 16 times the landmarks confirms
+/// them: on member 43 of the far-apart family the first two rounds end at 26.991 by the
+/// default 64 landmarks (28.188 by 1024), and unchecked hops reached 25.92 by 64 landmarks
+/// by squeezing bumps between them, 31.15 by 1024. The search keeps a hop lower by both.
+#[test]
+fn the_hops_are_kept_only_where_a_finer_rule_confirms_them() {
+    let family = splinessm_paper::LineBumpFamily::member(43).unwrap();
+    let run = optimize_curves(
+        family.curves.clone(),
+        &with_search(splinessm_mdl::Search::Elastic),
+        &mut |_| {},
+    )
+    .unwrap();
+    let fine = splinessm_mdl::optimize_curves_from(
+        family.curves.clone(),
+        &run.reparams.iter().cloned().map(Some).collect::<Vec<_>>(),
+        &CurveOptions {
+            integration: Integration::Midpoint(64 * splinessm_mdl::search::HOP_CHECK_FACTOR),
+            lambda_cut: Some(run.lambda_cut),
+            stopping: Stopping {
+                max_iterations: 0,
+                ..Stopping::default()
+            },
+            ..CurveOptions::default()
+        },
+        &mut |_| {},
+    )
+    .unwrap()
+    .last
+    .description_length;
+    let dl = run.last.description_length;
+    let start = run.start.unwrap_or_default();
+    assert_eq!(run.runs, 153);
+    assert!(start.starts_with("hop "), "{start}");
+    assert!(dl < 26.991, "{dl}");
+    assert!(fine < 28.188, "{fine} by 1024 landmarks");
+}

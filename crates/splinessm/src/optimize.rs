@@ -86,9 +86,10 @@ pub struct OptimizeOptions {
     /// registration onto the central shape, in parallel, and for small populations
     /// (`splinessm_mdl::search::searches_wide`) also from the tangent registrations, a
     /// seeded random warp and after continuations, with a second round from more random
-    /// warps and schedules where those runs end more than 1 % apart
+    /// warps and schedules and a third of random hops from the lowest run
+    /// (`splinessm_mdl::search::HOP_BATCHES`) where those runs end more than 1 % apart
     /// (`splinessm_mdl::search::RUGGED_SPREAD`), and keeps the lowest description length
-    /// (two, up to seven, or up to 57 runs);
+    /// (two, up to seven, or up to 153 runs);
     /// [`Search::Global`] runs from several starts and two
     /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
@@ -281,7 +282,9 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
              where these end more than {} % apart, a second round from the same starts and \
              {} more random warps, each at lambda_cut and after a continuation from {} \
              lambda_cut, by L-BFGS of {} pairs (the identity and the registrations also by \
-             BFGS); each run {until}; the lowest description length is kept",
+             BFGS), then {} batches of {} random warps of the lowest run so far (spread {}), \
+             each at lambda_cut by BFGS and by L-BFGS, a hop kept where it is lower also by \
+             {} times the landmarks; each run {until}; the lowest description length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR,
             splinessm_mdl::search::WIDE_RESTARTS,
             100.0 * splinessm_mdl::search::RUGGED_SPREAD,
@@ -292,7 +295,11 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
                 .map(|f| f.to_string())
                 .collect::<Vec<_>>()
                 .join(", "),
-            splinessm_mdl::search::RUGGED_PAIRS
+            splinessm_mdl::search::RUGGED_PAIRS,
+            splinessm_mdl::search::HOP_BATCHES,
+            splinessm_mdl::search::HOP_STARTS,
+            splinessm_mdl::search::HOP_SPREAD,
+            splinessm_mdl::search::HOP_CHECK_FACTOR
         ),
         Search::Elastic => format!(
             "elastic search: two BFGS runs, from the identity and from the elastic \
@@ -406,8 +413,9 @@ pub struct OptimizationReport {
     #[serde(default)]
     pub search_winner: Option<String>,
     /// The runs that a search of several starts compared (a run after a continuation
-    /// counts once; `null` for one run): where the wide elastic search ran a second round,
-    /// more than its first round's seven.
+    /// counts once; `null` for one run): where the wide elastic search ran its second and
+    /// third rounds, more than its first round's seven (the third round's hops included,
+    /// kept or not).
     #[serde(default)]
     pub search_runs: Option<usize>,
 }

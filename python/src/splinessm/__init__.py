@@ -525,9 +525,11 @@ def optimize(
     a seeded random warp, and from both registrations after a continuation from 100
     lambda_cut, with a second round from the same starts and 5 more random warps under
     continuations from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity and the
-    registrations also by BFGS), where those runs end more than 1 % apart; the lowest
-    description length is kept; the progress shows the identity's run
-    and the second round's first; elsewhere one run),
+    registrations also by BFGS), and a third of 12 batches of 4 random perturbations of
+    the lowest run so far (a hop kept where 16 times the landmarks confirm it), where
+    those runs end more than 1 % apart; the lowest description length is kept; the
+    progress shows the identity's run and the first of each later round and batch;
+    elsewhere one run),
     ``"local"`` (one run) or ``"global"`` (open curves: runs from the identity, both
     elastic registrations onto the central shape, the tangent registration onto the first shape
     and ``restarts`` seeded random warps, each at

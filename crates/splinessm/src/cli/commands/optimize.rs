@@ -49,7 +49,8 @@ pub enum SearchArg {
     Local,
     /// Runs from the identity and from the elastic registration onto the central shape (for
     /// small populations also from the tangent registrations, a random warp and after
-    /// continuations, and a second round where those end more than 1 % apart), the lowest
+    /// continuations, and where those end more than 1 % apart a second round of more starts
+    /// and schedules and a third of random hops from the lowest run), the lowest
     /// description length kept.
     Elastic,
     /// Several starts and two lambda_cut schedules, the lowest description length kept.
@@ -131,7 +132,9 @@ pub struct Args {
     /// continuation from 100 lambda_cut; where these end more than 1 % apart, a second
     /// round from the same starts and 5 more random warps, each at lambda_cut and after
     /// continuations from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity and the
-    /// registrations also by BFGS; up to 57 runs in all); the lowest
+    /// registrations also by BFGS), then 12 batches of 4 random perturbations of the
+    /// lowest run so far, each at lambda_cut by BFGS and L-BFGS, a hop kept where a rule of
+    /// 16 times the landmarks confirms it (up to 153 runs in all); the lowest
     /// description length kept; one run elsewhere), local (one BFGS run from the identity
     /// or the warm start) or global
     /// (open curves: runs from the identity, both elastic registrations onto the central shape,
