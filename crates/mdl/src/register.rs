@@ -466,9 +466,137 @@ pub fn elastic_start_onto(
         .collect()
 }
 
+/// Samples of the least-squares fit of [`two_piece_start`].
+pub const TWO_PIECE_SAMPLES: usize = 256;
+
+/// Candidate breakpoints of [`two_piece_start`] (`c = k / TWO_PIECE_BREAKS`, `k` from 1).
+pub const TWO_PIECE_BREAKS: usize = 128;
+
+/// `start` with every map but the first replaced by its least-squares fit (at
+/// [`TWO_PIECE_SAMPLES`] mid-points) among the increasing piecewise-linear maps of two
+/// pieces, through `(0, 0)`, `(c, d)` and `(1, 1)`: one feature moved from `c` to `d`, and
+/// the rest of the parameter stretched evenly on either side. For each candidate `c` the
+/// best `d` is linear least squares (the fit is `a(u) + d h(u)` with `h` the hat function
+/// on `0, c, 1`), kept in `[1 / TWO_PIECE_BREAKS, 1 - 1 / TWO_PIECE_BREAKS]`. Written on
+/// `knots` by its values at their Greville abscissae, as [`elastic_start_onto`] does.
+///
+/// A registration matches what the shapes show and leaves their flat parts parameterized
+/// as its grid's path happened to go; where one feature dominates, the even stretch of the
+/// fit can lie in a deeper valley of the description length (on member 81 of the
+/// far-apart line-bump family, the fit of the tangent registration onto the central shape
+/// descends to within 0.1 % of a bump-to-bump map built from the known bump centres,
+/// where the runs from the registrations themselves end 1.9 % above it or more).
+///
+/// # Errors
+/// [`ReparamError`] only if a fit's coefficients are not increasing (they are by
+/// construction).
+pub fn two_piece_start(
+    start: &[CurveReparam],
+    knots: &KnotVector,
+) -> Result<Vec<CurveReparam>, ReparamError> {
+    let samples: Vec<f64> = (0..TWO_PIECE_SAMPLES)
+        .map(|k| (k as f64 + 0.5) / TWO_PIECE_SAMPLES as f64)
+        .collect();
+    let greville = knots.greville();
+    let lo = 1.0 / TWO_PIECE_BREAKS as f64;
+    let piece = |c: f64, d: f64, u: f64| {
+        if u <= c {
+            u / c * d
+        } else {
+            d + (u - c) / (1.0 - c) * (1.0 - d)
+        }
+    };
+    start
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if i == 0 {
+                return Ok(r.clone());
+            }
+            let values: Vec<f64> = samples.iter().map(|&u| r.eval(u)).collect();
+            let mut best = (f64::INFINITY, 0.5, 0.5);
+            for k in 1..TWO_PIECE_BREAKS {
+                let c = k as f64 / TWO_PIECE_BREAKS as f64;
+                // The fit is a(u) + d h(u): a = 0 left of c, (u - c) / (1 - c) right of it.
+                let (mut hv, mut hh) = (0.0, 0.0);
+                for (&u, &v) in samples.iter().zip(&values) {
+                    let (a, h) = if u <= c {
+                        (0.0, u / c)
+                    } else {
+                        ((u - c) / (1.0 - c), (1.0 - u) / (1.0 - c))
+                    };
+                    hv += h * (v - a);
+                    hh += h * h;
+                }
+                let d = (hv / hh).clamp(lo, 1.0 - lo);
+                let error: f64 = samples
+                    .iter()
+                    .zip(&values)
+                    .map(|(&u, &v)| (piece(c, d, u) - v).powi(2))
+                    .sum();
+                if error < best.0 {
+                    best = (error, c, d);
+                }
+            }
+            let (_, c, d) = best;
+            let mut b: Vec<f64> = greville.iter().map(|&g| piece(c, d, g)).collect();
+            b[0] = 0.0;
+            *b.last_mut().expect("coefficients") = 1.0;
+            CurveReparam::try_new(knots.clone(), b)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_two_piece_fit_recovers_a_two_piece_map_and_keeps_the_first() {
+        let knots = KnotVector::uniform(2, 16).unwrap();
+        let piece = |c: f64, d: f64| {
+            let b: Vec<f64> = knots
+                .greville()
+                .into_iter()
+                .map(|g| {
+                    if g <= c {
+                        g / c * d
+                    } else {
+                        d + (g - c) / (1.0 - c) * (1.0 - d)
+                    }
+                })
+                .collect();
+            CurveReparam::try_new(knots.clone(), b).unwrap()
+        };
+        // A two-piece map, and one bent further by a wiggle: both fit to the map of the
+        // feature moved from 0.25 to 0.65.
+        let wiggled: Vec<f64> = piece(0.25, 0.65)
+            .coefficients()
+            .iter()
+            .zip(knots.greville())
+            .map(|(&b, g)| b + 0.01 * (std::f64::consts::TAU * 3.0 * g).sin())
+            .collect();
+        let wiggled = CurveReparam::try_new(knots.clone(), wiggled).unwrap();
+        let first = piece(0.5, 0.4);
+        let fit = two_piece_start(&[first.clone(), piece(0.25, 0.65), wiggled], &knots).unwrap();
+        assert_eq!(fit[0], first, "the first shape keeps its map");
+        let target = piece(0.25, 0.65);
+        for r in &fit[1..] {
+            let c = r.coefficients();
+            assert_eq!((c[0], c[c.len() - 1]), (0.0, 1.0));
+            assert!(c.windows(2).all(|w| w[1] > w[0]));
+            let off = c
+                .iter()
+                .zip(target.coefficients())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(off < 0.01, "{off}");
+        }
+        // An end-to-end squeeze keeps d inside (0, 1).
+        let steep = piece(0.02, 0.98);
+        let fit = two_piece_start(&[first, steep], &knots).unwrap();
+        assert!(fit[1].coefficients().windows(2).all(|w| w[1] > w[0]));
+    }
 
     #[test]
     fn a_curve_registers_onto_itself_by_the_identity() {

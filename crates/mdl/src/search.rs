@@ -15,13 +15,16 @@
 //!   shape after a continuation from [`CONTINUATION_FACTOR`] `lambda_cut`: seven runs
 //!   (nine of the optimizer) instead of two. Where these end more than [`RUGGED_SPREAD`]
 //!   apart (the description length has separate valleys there), a second round runs
-//!   every one of those starts and [`RUGGED_RESTARTS`] random warps in all under every
-//!   schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`] pairs, and the identity
-//!   and the registrations also by the options' minimizer (up to 57 runs). A third round,
+//!   every one of those starts, [`RUGGED_RESTARTS`] random warps in all and the two-piece
+//!   fits of both registrations onto the central shape
+//!   ([`crate::register::two_piece_start`]) under every schedule of [`RUGGED_FACTORS`] by
+//!   L-BFGS of [`RUGGED_PAIRS`] pairs, and the identity, the registrations and the fits
+//!   also by the options' minimizer (up to 73 runs), a fit's run kept only where a finer
+//!   rule confirms it ([`HOP_CHECK_FACTOR`]). A third round,
 //!   a basin hopping, follows: [`HOP_BATCHES`] batches, each of [`HOP_STARTS`] random
 //!   perturbations of the lowest run so far ([`HOP_SPREAD`]), each run at `lambda_cut` by
 //!   both minimizers, a hop kept only where a finer rule confirms it
-//!   ([`HOP_CHECK_FACTOR`]): up to 153 runs in all. Each round and batch beyond the first
+//!   ([`HOP_CHECK_FACTOR`]): up to 169 runs in all. Each round and batch beyond the first
 //!   starts only where a time limit has time left. The progress callback sees the
 //!   identity's run as it goes, then the first run of each later round and batch (on one
 //!   thread, all runs one after the other), so its records need not be the returned
@@ -43,7 +46,7 @@
 //! `docs/optimization.md`) either lowers the description length reached on most members;
 //! the wide default comes within 1 % of the best found by an expensive search (14 starts
 //! under six schedules and two memories, 168 runs, or the default itself where lower) on
-//! 119 of its first 120 members.
+//! all of its first 120 members.
 
 use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,7 +59,7 @@ use splinessm_geometry::{BSplineCurve, CurveReparam, KnotVector};
 use crate::curve_objective::Integration;
 use crate::lbfgs::{Memory, Record, Stopping};
 use crate::optimize::{optimize_curves_from, CurveOptimization, CurveOptions, OptimizeError};
-use crate::register::{elastic_start_onto, reference_shape, ElasticCost};
+use crate::register::{elastic_start_onto, reference_shape, two_piece_start, ElasticCost};
 
 /// How the optimizer searches. `Search::default()` is [`Search::Local`], this engine's
 /// default; the library facade (`splinessm::OptimizeOptions`) and the command line default
@@ -138,9 +141,10 @@ pub const RUGGED_PAIRS: usize = 10;
 /// perturbation at `lambda_cut` by the options' minimizer and by L-BFGS of
 /// [`RUGGED_PAIRS`] pairs; a hop replaces the lowest run where a finer rule confirms it
 /// ([`HOP_CHECK_FACTOR`]), and the next batch starts from the lowest run then. It runs
-/// where the second round does, after it. On the far-apart family it lowers the
-/// description length on 99 of the 108 members where it runs, and brings three more
-/// within 1 % of the best found (119 of 120).
+/// where the second round does, after it. On the far-apart family it and the second
+/// round's two-piece fits lower the description length on 100 of the 108 members where
+/// they run, and bring the four that the first two rounds left more than 1 % above the
+/// best found within 1 % (all 120).
 pub const HOP_BATCHES: usize = 12;
 
 /// The perturbations of one batch of the third round of the wide [`Search::Elastic`]
@@ -452,13 +456,28 @@ fn spread(runs: impl IntoIterator<Item = f64>) -> f64 {
     }
 }
 
+/// The two-piece fit ([`two_piece_start`]) of the registration start `start` named `name`,
+/// and its name.
+fn two_piece(name: &str, start: &[Option<CurveReparam>], knots: &KnotVector) -> Start {
+    let maps: Vec<CurveReparam> = start
+        .iter()
+        .cloned()
+        .collect::<Option<_>>()
+        .ok_or_else(|| OptimizeError::Options(format!("{name} leaves a shape without a map")))?;
+    let fit = two_piece_start(&maps, knots).map_err(|e| OptimizeError::Options(e.to_string()))?;
+    Ok((
+        format!("the two-piece fit of {name}"),
+        fit.into_iter().map(Some).collect(),
+    ))
+}
+
 /// The runs of the second round of the wide [`Search::Elastic`]: every start (of
 /// `n_starts`) under every schedule of [`RUGGED_FACTORS`] by L-BFGS of [`RUGGED_PAIRS`]
-/// pairs, and the starts before `first_random` (the identity and the registrations) also
-/// by the options' minimizer, less the runs in `done`.
+/// pairs, and the starts not in `random` (the identity, the registrations and their
+/// fits) also by the options' minimizer, less the runs in `done`.
 fn second_round_tasks(
     n_starts: usize,
-    first_random: usize,
+    random: &[usize],
     done: &[(usize, Option<f64>)],
 ) -> Vec<Task> {
     let limited = Some(Memory::Limited {
@@ -467,7 +486,7 @@ fn second_round_tasks(
     (0..n_starts)
         .flat_map(|s| RUGGED_FACTORS.iter().map(move |&f| (s, f)))
         .flat_map(|(s, f)| {
-            let own = (s < first_random && !done.contains(&(s, f))).then_some((s, f, None));
+            let own = (!random.contains(&s) && !done.contains(&(s, f))).then_some((s, f, None));
             own.into_iter().chain([(s, f, limited)])
         })
         .collect()
@@ -735,31 +754,63 @@ pub(crate) fn elastic_curves(
     let mut unlisted = 0;
     let mut failure = None;
     if rugged && time_left() {
-        // The second round: the identity (start 0), the first round's starts and more
-        // random warps, under every schedule of `RUGGED_FACTORS`.
+        // The second round: the identity (start 0), the first round's starts, more random
+        // warps and the two-piece fits of the registrations onto the central shape (those
+        // the first round continued), under every schedule of `RUGGED_FACTORS`.
         let mut starts2: Vec<Start> = vec![Ok(("the identity".into(), vec![None; curves.len()]))];
+        let fits: Vec<Start> = tasks
+            .iter()
+            .filter(|&&(_, factor, _)| factor.is_some())
+            .filter_map(|&(s, _, _)| starts[s].as_ref().ok())
+            .map(|(name, start)| two_piece(name, start, &knots))
+            .collect();
         starts2.extend(starts);
         let done: Vec<(usize, Option<f64>)> = std::iter::once((0, None))
             .chain(tasks.iter().map(|&(s, f, _)| (s + 1, f)))
             .collect();
-        let first_random = starts2.len() - WIDE_RESTARTS;
+        let mut random: Vec<usize> = vec![starts2.len() - WIDE_RESTARTS];
+        let fitted = starts2.len()..starts2.len() + fits.len();
+        starts2.extend(fits);
+        random.extend(starts2.len()..starts2.len() + RUGGED_RESTARTS - WIDE_RESTARTS);
         starts2.extend(
             random_starts(curves.len(), &knots, RUGGED_RESTARTS)
                 .into_iter()
                 .skip(WIDE_RESTARTS)
                 .map(Ok),
         );
-        let tasks2 = second_round_tasks(starts2.len(), first_random, &done);
+        let tasks2 = second_round_tasks(starts2.len(), &random, &done);
         let runs = round(&starts2, &tasks2, progress)?;
-        all.extend(runs);
-        // The third round: batches of hops from the lowest run so far, a hop kept only where
-        // the finer rule confirms it.
+        // The fits' runs are kept, as the third round's hops, only where the finer rule
+        // confirms them.
+        let mut fit_runs = Vec::new();
+        for (task, run) in tasks2.iter().zip(runs) {
+            match run {
+                Ok(run) if fitted.contains(&task.0) => {
+                    unlisted += 1;
+                    fit_runs.push(run);
+                }
+                run => all.push(run),
+            }
+        }
         let check = |reparams: &[CurveReparam]| checked_description_length(&curves, reparams, &at);
-        let mut rng = ChaCha8Rng::seed_from_u64(SEED + 1);
         let mut lowest = lowest_run(&all).map(|(dl, reparams)| {
             let checked = check(&reparams);
             (dl, reparams, checked)
         });
+        if let Some((dl, _, checked)) = lowest.as_ref().filter(|(_, _, c)| c.is_finite()) {
+            if let Some((run, confirmed)) = confirmed_hop(fit_runs, *dl, *checked, check) {
+                lowest = Some((
+                    run.1.last.description_length,
+                    run.1.reparams.clone(),
+                    confirmed,
+                ));
+                unlisted -= 1;
+                all.push(Ok(run));
+            }
+        }
+        // The third round: batches of hops from the lowest run so far, a hop kept only where
+        // the finer rule confirms it.
+        let mut rng = ChaCha8Rng::seed_from_u64(SEED + 1);
         for batch in 0..HOP_BATCHES {
             // (No hop can be confirmed where the finer rule cannot evaluate the lowest run.)
             let Some((dl, from, checked)) = lowest
@@ -914,7 +965,7 @@ mod tests {
         // The second round: every start under every schedule, the first round's runs not
         // repeated, the random warps (from start 2 on) by L-BFGS under all four.
         let done = [(0, None), (1, None), (1, c)];
-        let second = second_round_tasks(3, 2, &done);
+        let second = second_round_tasks(3, &[2], &done);
         let limited = Some(Memory::Limited {
             pairs: RUGGED_PAIRS,
         });

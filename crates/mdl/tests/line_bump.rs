@@ -442,7 +442,7 @@ fn the_hops_are_kept_only_where_a_finer_rule_confirms_them() {
     .description_length;
     let dl = run.last.description_length;
     let start = run.start.unwrap_or_default();
-    assert_eq!(run.runs, 153);
+    assert_eq!(run.runs, 169);
     assert!(start.starts_with("hop "), "{start}");
     assert!(dl < 26.991, "{dl}");
     assert!(fine < 28.188, "{fine} by 1024 landmarks");

@@ -89,7 +89,7 @@ pub struct OptimizeOptions {
     /// warps and schedules and a third of random hops from the lowest run
     /// (`splinessm_mdl::search::HOP_BATCHES`) where those runs end more than 1 % apart
     /// (`splinessm_mdl::search::RUGGED_SPREAD`), and keeps the lowest description length
-    /// (two, up to seven, or up to 153 runs);
+    /// (two, up to seven, or up to 169 runs);
     /// [`Search::Global`] runs from several starts and two
     /// `lambda_cut` schedules (about ten runs); [`Search::Local`] is one run. Searches of
     /// several starts apply to open curves from the identity without `align`: the default
@@ -279,12 +279,14 @@ fn strategy(population: &Population, options: &OptimizeOptions, run: &CurveOptio
              onto the central shape by square-root velocity and by tangent, each at \
              lambda_cut and after a continuation from {} lambda_cut, from the registration \
              by tangent onto the first shape and from {} seeded random warp, at lambda_cut; \
-             where these end more than {} % apart, a second round from the same starts and \
-             {} more random warps, each at lambda_cut and after a continuation from {} \
-             lambda_cut, by L-BFGS of {} pairs (the identity and the registrations also by \
-             BFGS), then {} batches of {} random warps of the lowest run so far (spread {}), \
-             each at lambda_cut by BFGS and by L-BFGS, a hop kept where it is lower also by \
-             {} times the landmarks; each run {until}; the lowest description length is kept",
+             where these end more than {} % apart, a second round from the same starts, \
+             {} more random warps and the two-piece fits of both registrations onto the \
+             central shape, each at lambda_cut and after a continuation from {} \
+             lambda_cut, by L-BFGS of {} pairs (the identity, the registrations and the \
+             fits also by BFGS), then {} batches of {} random warps of the lowest run so far \
+             (spread {}), each at lambda_cut by BFGS and by L-BFGS, a fit's run or a hop \
+             kept where it is lower also by {} times the landmarks; each run {until}; the \
+             lowest description length is kept",
             splinessm_mdl::search::CONTINUATION_FACTOR,
             splinessm_mdl::search::WIDE_RESTARTS,
             100.0 * splinessm_mdl::search::RUGGED_SPREAD,

@@ -523,9 +523,10 @@ def optimize(
     registration by square-root velocity onto the central shape and, for small populations
     (shapes x landmarks x dimension at most 4096), also from the tangent registrations,
     a seeded random warp, and from both registrations after a continuation from 100
-    lambda_cut, with a second round from the same starts and 5 more random warps under
-    continuations from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity and the
-    registrations also by BFGS), and a third of 12 batches of 4 random perturbations of
+    lambda_cut, with a second round from the same starts, 5 more random warps and the
+    two-piece fits of both registrations onto the central shape under continuations
+    from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity, the registrations and the
+    fits also by BFGS), and a third of 12 batches of 4 random perturbations of
     the lowest run so far (a hop kept where 16 times the landmarks confirm it), where
     those runs end more than 1 % apart; the lowest description length is kept; the
     progress shows the identity's run and the first of each later round and batch;

@@ -130,11 +130,12 @@ pub struct Args {
     /// 4096 also from the tangent registrations onto the central and the first shape, from a
     /// seeded random warp, and from both registrations onto the central shape after a
     /// continuation from 100 lambda_cut; where these end more than 1 % apart, a second
-    /// round from the same starts and 5 more random warps, each at lambda_cut and after
-    /// continuations from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity and the
-    /// registrations also by BFGS), then 12 batches of 4 random perturbations of the
+    /// round from the same starts, 5 more random warps and the two-piece fits of both
+    /// registrations onto the central shape, each at lambda_cut and after continuations
+    /// from 10, 100 and 1000 lambda_cut, by L-BFGS (the identity, the registrations and
+    /// the fits also by BFGS; a fit's run kept where the finer rule below confirms it), then 12 batches of 4 random perturbations of the
     /// lowest run so far, each at lambda_cut by BFGS and L-BFGS, a hop kept where a rule of
-    /// 16 times the landmarks confirms it (up to 153 runs in all); the lowest
+    /// 16 times the landmarks confirms it (up to 169 runs in all); the lowest
     /// description length kept; one run elsewhere), local (one BFGS run from the identity
     /// or the warm start) or global
     /// (open curves: runs from the identity, both elastic registrations onto the central shape,
