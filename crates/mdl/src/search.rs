@@ -593,6 +593,37 @@ fn confirmed_hop(
         .find(|(_, confirmed)| *confirmed < checked)
 }
 
+/// The lowest run so far of the wide [`Search::Elastic`]: its description length, its
+/// reparameterizations, and its description length by the finer rule of
+/// [`HOP_CHECK_FACTOR`].
+type Lowest = (f64, Vec<CurveReparam>, f64);
+
+/// Keeps the run of `candidates` (the runs of the two-piece fits, or of a batch of hops)
+/// that [`confirmed_hop`] picks against `lowest`: it joins `all` and becomes the lowest.
+/// Nothing is kept where `lowest` is unknown or the finer rule could not evaluate it.
+/// Returns how many candidates were left out (compared, but not among `all`).
+fn keep_confirmed(
+    lowest: &mut Option<Lowest>,
+    candidates: Vec<(String, CurveOptimization)>,
+    check: impl Fn(&[CurveReparam]) -> f64,
+    all: &mut Runs,
+) -> usize {
+    let count = candidates.len();
+    let Some(&(dl, _, checked)) = lowest.as_ref().filter(|(_, _, c)| c.is_finite()) else {
+        return count;
+    };
+    let Some((run, confirmed)) = confirmed_hop(candidates, dl, checked, check) else {
+        return count;
+    };
+    *lowest = Some((
+        run.1.last.description_length,
+        run.1.reparams.clone(),
+        confirmed,
+    ));
+    all.push(Ok(run));
+    count - 1
+}
+
 /// The finer rule by which a hop of the third round of the wide [`Search::Elastic`] is
 /// confirmed: the options' mid-point rule with this many times its landmarks. A hop can
 /// squeeze a feature of a shape between the rule's landmarks, where the rule no longer
@@ -785,10 +816,7 @@ pub(crate) fn elastic_curves(
         let mut fit_runs = Vec::new();
         for (task, run) in tasks2.iter().zip(runs) {
             match run {
-                Ok(run) if fitted.contains(&task.0) => {
-                    unlisted += 1;
-                    fit_runs.push(run);
-                }
+                Ok(run) if fitted.contains(&task.0) => fit_runs.push(run),
                 run => all.push(run),
             }
         }
@@ -797,23 +825,13 @@ pub(crate) fn elastic_curves(
             let checked = check(&reparams);
             (dl, reparams, checked)
         });
-        if let Some((dl, _, checked)) = lowest.as_ref().filter(|(_, _, c)| c.is_finite()) {
-            if let Some((run, confirmed)) = confirmed_hop(fit_runs, *dl, *checked, check) {
-                lowest = Some((
-                    run.1.last.description_length,
-                    run.1.reparams.clone(),
-                    confirmed,
-                ));
-                unlisted -= 1;
-                all.push(Ok(run));
-            }
-        }
+        unlisted += keep_confirmed(&mut lowest, fit_runs, check, &mut all);
         // The third round: batches of hops from the lowest run so far, a hop kept only where
         // the finer rule confirms it.
         let mut rng = ChaCha8Rng::seed_from_u64(SEED + 1);
         for batch in 0..HOP_BATCHES {
             // (No hop can be confirmed where the finer rule cannot evaluate the lowest run.)
-            let Some((dl, from, checked)) = lowest
+            let Some((_, from, _)) = lowest
                 .as_ref()
                 .filter(|(_, _, checked)| checked.is_finite() && time_left())
             else {
@@ -824,25 +842,14 @@ pub(crate) fn elastic_curves(
             let finished: Vec<(String, CurveOptimization)> = runs
                 .into_iter()
                 .filter_map(|run| match run {
-                    Ok(run) => {
-                        unlisted += 1;
-                        Some(run)
-                    }
+                    Ok(run) => Some(run),
                     Err(e) => {
                         failure = failure.take().or(Some(e));
                         None
                     }
                 })
                 .collect();
-            if let Some((run, confirmed)) = confirmed_hop(finished, *dl, *checked, check) {
-                lowest = Some((
-                    run.1.last.description_length,
-                    run.1.reparams.clone(),
-                    confirmed,
-                ));
-                unlisted -= 1;
-                all.push(Ok(run));
-            }
+            unlisted += keep_confirmed(&mut lowest, finished, check, &mut all);
         }
     }
     let mut best: Option<CurveOptimization> = None;
