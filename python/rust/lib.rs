@@ -529,23 +529,72 @@ fn fit(
             splinessm::fit(&pop, &options)
         }
     })?;
+    let mut report = fitted.report_json();
+    report["warnings"] = serde_json::json!(fitted.warnings());
     Ok(PyPopulation {
-        report: Some(fitted.report_json()),
+        report: Some(report),
         inner: fitted.population,
     })
 }
 
-/// Generalized Procrustes alignment.
+/// Generalized Procrustes alignment (`reference`: `"mean"` or `"first"`), or onto the first
+/// shape of `onto`; closed outlines with their start points (`start`: `"free"` or
+/// `"keep"`) and one orientation (`orientation`: `"unify"` or `"keep"`). Returns the
+/// population and the notes.
 #[pyfunction]
-fn align(py: Python<'_>, population: &PyPopulation, scale: bool) -> PyResult<PyPopulation> {
+#[pyo3(signature = (population, scale, reference = "mean", onto = None, start = "free", orientation = "unify"))]
+fn align(
+    py: Python<'_>,
+    population: &PyPopulation,
+    scale: bool,
+    reference: &str,
+    onto: Option<&PyPopulation>,
+    start: &str,
+    orientation: &str,
+) -> PyResult<(PyPopulation, Vec<String>)> {
     let pop = population.inner.clone();
+    let reference = match reference {
+        "mean" => splinessm::Reference::Mean,
+        "first" => splinessm::Reference::First,
+        r => {
+            return Err(PyValueError::new_err(format!(
+                "reference {r:?}: expected \"mean\", \"first\", a Population or a ShapeModel"
+            )))
+        }
+    };
+    let free_start = match start {
+        "free" => true,
+        "keep" => false,
+        s => {
+            return Err(PyValueError::new_err(format!(
+                "start {s:?}: expected \"free\" or \"keep\""
+            )))
+        }
+    };
+    let orientation = match orientation {
+        "unify" => splinessm::Orientation::Unify,
+        "keep" => splinessm::Orientation::Keep,
+        o => {
+            return Err(PyValueError::new_err(format!(
+                "orientation {o:?}: expected \"unify\" or \"keep\""
+            )))
+        }
+    };
     let options = AlignOptions {
         scale,
+        reference,
+        free_start,
+        orientation,
         ..AlignOptions::default()
     };
-    Ok(PyPopulation::new(run(py, move || {
-        splinessm::align(&pop, &options)
-    })?))
+    if let Some(onto) = onto {
+        let target = onto.inner.clone();
+        let moved = run(py, move || splinessm::align_onto(&pop, &target, scale))?;
+        return Ok((PyPopulation::new(moved), Vec::new()));
+    }
+    let report = run(py, move || splinessm::align_report(&pop, &options))?;
+    let notes = report.notes();
+    Ok((PyPopulation::new(report.population), notes))
 }
 
 /// The covariance summary (as `splinessm covariance --json`) with the matrix.
@@ -677,21 +726,32 @@ impl PyModel {
         ))
     }
 
-    /// `(scores (nS, n_modes), residuals (nS,))` of the shapes of `population`.
+    /// `(scores (nS, n_modes), residuals (nS,))` of the shapes of `population`, moved
+    /// into the model's frame first with `align`.
+    #[pyo3(signature = (population, align = false))]
     fn project<'py>(
         &self,
         py: Python<'py>,
         population: &PyPopulation,
+        align: bool,
     ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArray1<f64>>)> {
         let pop = population.inner.clone();
         let model = &self.inner;
-        let scores = run(py, move || model.project(&pop))?;
+        let options = splinessm::ProjectOptions { align };
+        let scores = run(py, move || model.project_with(&pop, &options))?;
         let m = model.n_modes();
         let flat: Vec<f64> = scores.scores.iter().flatten().copied().collect();
         Ok((
             PyArray1::from_vec(py, flat).reshape(vec![scores.scores.len(), m])?,
             PyArray1::from_vec(py, scores.residuals),
         ))
+    }
+
+    /// The shapes of `population` moved into the model's frame.
+    fn to_frame(&self, py: Python<'_>, population: &PyPopulation) -> PyResult<PyPopulation> {
+        let pop = population.inner.clone();
+        let model = &self.inner;
+        Ok(PyPopulation::new(run(py, move || model.to_frame(&pop))?))
     }
 
     /// The shapes of the rows of `scores` (nS, k), k at most n_modes.
@@ -972,6 +1032,18 @@ fn defaults(py: Python<'_>) -> PyResult<PyObject> {
     d.set_item("evaluate_landmarks", splinessm::DEFAULT_LANDMARKS)?;
     d.set_item("evaluate_samples", splinessm::DEFAULT_SAMPLES)?;
     d.set_item("evaluate_seed", splinessm::DEFAULT_SEED)?;
+    let f = FitOptions::default();
+    d.set_item("fit_degree", f.degree)?;
+    d.set_item("fit_control_points", f.n_control)?;
+    d.set_item("fit_parameterization", match f.parameterization {
+        Parameterization::Uniform => "uniform",
+        Parameterization::ChordLength => "chord",
+        Parameterization::Centripetal => "centripetal",
+    })?;
+    d.set_item("fit_knots", match f.knots {
+        KnotPlacement::Uniform => "uniform",
+        KnotPlacement::Average => "average",
+    })?;
     d.set_item("version", env!("CARGO_PKG_VERSION"))?;
     Ok(d.into_any().unbind())
 }

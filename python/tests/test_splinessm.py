@@ -296,3 +296,78 @@ def test_closed_fit_makes_closed_curves():
     assert report["summary"]["max"] < 1e-2
     with pytest.raises(ssm.Error, match="uniform periodic knots"):
         ssm.fit(ssm.points(outlines), control_points=12, knots="average", closed=True)
+
+
+def _posed(control, angle, shift, scale=1.0):
+    """Control points (nS, n, 2) of every shape turned by its own angle, moved and scaled."""
+    out = []
+    for i, c in enumerate(control):
+        a = angle * (i + 1)
+        r = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        out.append(scale * c @ r.T + shift * (i + 1))
+    return np.stack(out)
+
+
+def test_an_aligned_models_transform_measures_shapes_in_its_frame(hands, cli):
+    d, pop = hands
+    for scale in (False, True):
+        model = ssm.ShapeModel(formulation="II", align=True, scale=scale)
+        scores = model.fit_transform(pop)
+        # fit_transform is scores_; transform of the same shapes gives them back.
+        assert np.array_equal(scores, model.scores_)
+        close(model.transform(pop), model.scores_, tol=1e-8)
+        assert np.all(model.residuals(pop) < 1e-8)
+        # Moved, turned (and resized) copies get the same scores.
+        knots = pop.knots()[0]
+        moved = ssm.curves(
+            _posed(pop.control_points(), 0.7, np.array([0.3, -1.1]), 1.7 if scale else 1.0),
+            knots,
+            3,
+            names=pop.names,
+        )
+        close(model.transform(moved), model.scores_, tol=1e-8)
+    # The command line's project --align gives the same scores.
+    cli("model", "hands.json", "--formulation", "II", "--align", "-o", "model-a.json", cwd=d)
+    cli("project", "model-a.json", "hands.json", "--align", "-o", "scores-a.csv", cwd=d)
+    loaded = ssm.ShapeModel.load(d / "model-a.json")
+    table = np.genfromtxt(d / "scores-a.csv", delimiter=",", names=True, dtype=None, encoding=None)
+    cli_scores = np.column_stack([table[f"b{m + 1}"] for m in range(loaded.n_modes_)])
+    close(loaded.transform(pop), cli_scores, tol=1e-12)
+
+
+def test_fit_takes_the_librarys_defaults_and_warns_as_the_command_line(tmp_path, cli):
+    pts = ssm.read(HANDS)
+    cli("fit", HANDS, "-o", tmp_path / "default.json", cwd=tmp_path)
+    assert ssm.fit(pts) == ssm.read(tmp_path / "default.json")
+    # Too many control points for 56 points: the command line's warning, as a warning.
+    with pytest.warns(UserWarning, match="swing between the points"):
+        ssm.fit(pts, control_points=50)
+
+
+def test_closed_outlines_in_any_start_and_pose_align_and_project():
+    t = np.linspace(0.0, 2.0 * np.pi, 48, endpoint=False)
+    outlines, messy = [], []
+    rng = np.random.default_rng(4)
+    for i in range(8):
+        a = 0.15 + 0.02 * i
+        r = 1.0 + a * np.cos(5 * t) + 0.1 * np.sin(2 * t)
+        pts = np.stack([r * np.cos(t), r * np.sin(t)], axis=-1)
+        outlines.append(pts)
+        roll = np.roll(pts, int(rng.integers(48)), axis=0)
+        if i % 3 == 1:
+            roll = roll[::-1]
+        ang = rng.uniform(-np.pi, np.pi)
+        rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+        messy.append(roll @ rot.T + rng.uniform(-2, 2, size=2))
+    with pytest.warns(UserWarning, match="reversed"):
+        fitted = ssm.fit(ssm.points(np.stack(messy)), control_points=16, closed=True)
+    clean = ssm.fit(ssm.points(np.stack(outlines)), control_points=16, closed=True)
+    model = ssm.ShapeModel(align=True).fit(clean)
+    # Outlines started elsewhere, turned and moved, measured in the model's frame.
+    close(model.transform(fitted), model.scores_, tol=5e-3)
+    assert np.all(model.residuals(fitted) < 5e-3)
+    # Alignment onto the model's frame and onto a given shape.
+    framed = ssm.align(fitted, reference=model)
+    assert len(framed) == 8
+    onto = ssm.align(fitted, reference=clean)
+    assert len(onto) == 8

@@ -42,6 +42,14 @@ pub struct AlignOptions {
     pub tolerance: f64,
     /// Stop after this many iterations at most.
     pub max_iterations: usize,
+    /// Closed outlines: choose each outline's start point together with its rotation
+    /// ([`crate::closed_start`]), so that the alignment does not depend on where each
+    /// outline starts (default `true`). Open curves, surfaces and points have no start to
+    /// choose.
+    pub free_start: bool,
+    /// Closed planar outlines that run the other way round: reversed to one orientation
+    /// (the default) or refused ([`crate::closed_start::Orientation`]).
+    pub orientation: crate::closed_start::Orientation,
 }
 
 impl Default for AlignOptions {
@@ -51,6 +59,8 @@ impl Default for AlignOptions {
             reference: Reference::Mean,
             tolerance: 1e-12,
             max_iterations: 100,
+            free_start: true,
+            orientation: crate::closed_start::Orientation::Unify,
         }
     }
 }
@@ -65,6 +75,8 @@ pub struct Metric {
 
 enum MetricKind {
     Identity,
+    Diagonal(Vec<f64>),
+    Band(crate::banded::SymmetricBand),
     Curve(Mat<f64>),
     Surface(Mat<f64>, Mat<f64>),
 }
@@ -75,6 +87,33 @@ impl Metric {
         Self {
             kind: MetricKind::Identity,
             centroid_weights: vec![1.0 / n as f64; n],
+        }
+    }
+
+    /// A weight per point: the samples of a quadrature rule with the rule's weights, so
+    /// that `<P, Q> = sum_g w_g P_g . Q_g` is the rule's integral of `P . Q`.
+    pub fn weighted(weights: Vec<f64>) -> Self {
+        Self {
+            kind: MetricKind::Diagonal(weights.clone()),
+            centroid_weights: weights,
+        }
+    }
+
+    /// The mass matrix of a curve basis as its band ([`crate::mass::mass_band`]): the
+    /// metric of [`Metric::curve`] in memory and time linear in the control points.
+    pub fn band(m: crate::banded::SymmetricBand) -> Self {
+        let n = m.n();
+        let b = m.bandwidth();
+        let w = (0..n)
+            .map(|j| {
+                (j.saturating_sub(b)..(j + b + 1).min(n))
+                    .map(|k| m.get(j, k))
+                    .sum()
+            })
+            .collect();
+        Self {
+            kind: MetricKind::Band(m),
+            centroid_weights: w,
         }
     }
 
@@ -112,6 +151,24 @@ impl Metric {
         let n = p.len() / dim;
         match &self.kind {
             MetricKind::Identity => p.to_vec(),
+            MetricKind::Band(m) => {
+                let b = m.bandwidth();
+                let mut out = vec![0.0; p.len()];
+                for j in 0..n {
+                    for k in j.saturating_sub(b)..(j + b + 1).min(n) {
+                        let w = m.get(j, k);
+                        for c in 0..dim {
+                            out[j * dim + c] += w * p[k * dim + c];
+                        }
+                    }
+                }
+                out
+            }
+            MetricKind::Diagonal(w) => p
+                .chunks(dim)
+                .zip(w)
+                .flat_map(|(x, w)| x.iter().map(move |v| v * w))
+                .collect(),
             MetricKind::Curve(m) => {
                 let mut out = vec![0.0; p.len()];
                 for j in 0..n {
@@ -336,6 +393,40 @@ fn transform(p: &[f64], r: MatRef<'_, f64>, s: f64, dim: usize) -> Vec<f64> {
 
 fn mean(shapes: &[Vec<f64>]) -> Vec<f64> {
     splinessm_stats::mean_of_shapes(shapes)
+}
+
+/// The similarity that best maps `shape` onto `target` (flat `n x dim` arrays on one
+/// basis, or landmark sets) in the metric: the centroid onto the target's, then the
+/// rotation (and, with `scale`, the scale) of least distance, as one ordinary Procrustes
+/// step of [`align`]. The target stays where it is.
+///
+/// # Errors
+/// [`CovarianceError::Unsupported`] if the SVD fails (not expected for finite input).
+pub fn fit_onto(
+    shape: &[f64],
+    target: &[f64],
+    dim: usize,
+    metric: &Metric,
+    scale: bool,
+) -> Result<Similarity, CovarianceError> {
+    let (cs, ct) = (metric.centroid(shape, dim), metric.centroid(target, dim));
+    let (mut p, mut q) = (shape.to_vec(), target.to_vec());
+    translate(&mut p, &cs);
+    translate(&mut q, &ct);
+    let (r, s) = procrustes(metric, &p, &q, dim, scale)?;
+    let mut m = Similarity::identity(dim);
+    m.translation = cs.iter().map(|c| -c).collect();
+    let mut m = m.then(r.as_ref(), s);
+    m.translation.iter_mut().zip(&ct).for_each(|(t, c)| *t += c);
+    Ok(m)
+}
+
+/// The size `|P - centroid|` of a flat array in the metric (the size that generalized
+/// Procrustes with scale brings its reference to, 1).
+pub fn size(shape: &[f64], dim: usize, metric: &Metric) -> f64 {
+    let mut p = shape.to_vec();
+    translate(&mut p, &metric.centroid(shape, dim));
+    inner(metric, &p, &p, dim).sqrt()
 }
 
 /// Generalized Procrustes alignment of shapes given as flat `n x dim` control arrays on one

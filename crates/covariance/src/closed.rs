@@ -502,55 +502,133 @@ pub fn common_closed_basis(curves: &[ClosedCurve]) -> Result<Vec<ClosedCurve>, C
         )));
     }
     // Union with multiplicities: the largest count of each interior value.
-    let mut union: Vec<(f64, usize)> = Vec::new();
+    let mut all: Vec<(f64, usize)> = Vec::new();
     for c in curves {
-        for b in c.knots().breakpoints() {
-            if b <= 0.0 || b >= 1.0 {
-                continue;
+        let k = c.knots().knots();
+        let mut i = 1;
+        while i + 1 < k.len() {
+            let mut j = i;
+            while j + 1 < k.len() - 1 && k[j + 1] == k[i] {
+                j += 1;
             }
-            let m = c.knots().multiplicity(b);
-            match union.iter_mut().find(|(v, _)| *v == b) {
-                Some((_, have)) => *have = (*have).max(m),
-                None => union.push((b, m)),
-            }
+            all.push((k[i], j + 1 - i));
+            i = j + 1;
         }
     }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
+    let mut union: Vec<(f64, usize)> = Vec::new();
+    for (v, m) in all {
+        match union.last_mut() {
+            Some((w, have)) if *w == v => *have = (*have).max(m),
+            _ => union.push((v, m)),
+        }
+    }
+    // The union knots of one period, then every curve on them at once (blossoms; a
+    // refinement knot by knot costs the square of the knots).
+    let mut knots = vec![0.0];
+    for &(v, m) in &union {
+        knots.extend(std::iter::repeat_n(v, m));
+    }
+    knots.push(1.0);
+    let target = PeriodicKnots::try_new(p, knots)
+        .map_err(|e| CovarianceError::Unsupported(format!("closed curves: {e}")))?;
     curves
         .iter()
         .map(|c| {
-            let mut add = Vec::new();
-            for &(v, m) in &union {
-                let have = c.knots().multiplicity(v);
-                add.extend(std::iter::repeat_n(v, m.saturating_sub(have)));
-            }
-            c.refine(&add)
+            c.on_knots(&target)
                 .map_err(|e| CovarianceError::Unsupported(format!("closed curves: {e}")))
         })
         .collect()
 }
 
+/// Closed outlines after [`align_closed`].
+#[derive(Debug, Clone)]
+pub struct ClosedAlignment {
+    /// The aligned outlines, on one periodic basis.
+    pub curves: Vec<ClosedCurve>,
+    /// Procrustes iterations done.
+    pub iterations: usize,
+    /// The outlines that were reversed to the population's orientation
+    /// ([`crate::closed_start::orient`]).
+    pub reversed: Vec<usize>,
+    /// Each outline's new start, as a parameter of the outline as given (after reversal):
+    /// the aligned outline is `C_i(u + shifts[i])`, moved.
+    pub shifts: Vec<f64>,
+}
+
 /// Generalized Procrustes alignment of closed curves in the metric of the integrated
-/// squared distance over one period: on one periodic basis ([`common_closed_basis`]), by
-/// their open forms (a similarity moves control points, so the aligned open forms are
-/// those of the moved closed curves, read back exactly). Returns the aligned curves and
-/// the iterations done.
+/// squared distance over one period. Planar outlines are first brought to one orientation
+/// (`options.orientation`, [`crate::closed_start::orient`]) and, with `options.free_start`,
+/// each outline's start point is chosen with its rotation
+/// ([`crate::closed_start::start_shifts`]); then the outlines, on one periodic basis
+/// ([`common_closed_basis`]), are aligned by their open forms (a similarity moves control
+/// points, so each motion found on an open form moves the closed curve's control points
+/// alike).
 ///
 /// # Errors
-/// As [`common_closed_basis`] and [`crate::model::align_curves`].
+/// As [`common_closed_basis`] and [`crate::model::align_curves`];
+/// [`CovarianceError::Orientation`] for outlines of both orientations that were to be
+/// kept; [`CovarianceError::Size`] for a common basis of the started outlines beyond
+/// [`splinessm_geometry::limits::MAX_COORDINATES`] numbers.
 pub fn align_closed(
     curves: Vec<ClosedCurve>,
     options: &crate::align::AlignOptions,
-) -> Result<(Vec<ClosedCurve>, usize), CovarianceError> {
+) -> Result<ClosedAlignment, CovarianceError> {
+    use crate::closed_start::{orient, start_shifts, started};
+    let n = curves.len();
+    let (curves, reversed) = orient(curves, options.orientation)?;
+    let (curves, shifts) = if options.free_start && n > 1 {
+        let (shifts, _) = start_shifts(&curves)?;
+        (started(&curves, &shifts)?, shifts)
+    } else {
+        (curves, vec![0.0; n])
+    };
+    check_closed_basis(&curves)?;
     let common = common_closed_basis(&curves)?;
-    let knots = common[0].knots().clone();
-    let open: Vec<_> = common.iter().map(|c| c.to_open().clone()).collect();
-    let (aligned, iterations) = crate::model::align_curves(open, options)?;
-    let closed = aligned
+    // The motions from the open forms (whose integrals over [0, 1] are the period's), in
+    // the band of their mass matrix, applied to the closed control points.
+    let dim = common[0].dim();
+    let open: Vec<Vec<f64>> = common
         .iter()
-        .map(|o| ClosedCurve::from_open(knots.clone(), o))
+        .map(|c| c.to_open().control_flat().to_vec())
+        .collect();
+    let metric = crate::align::Metric::band(crate::mass::mass_band(common[0].to_open().knots()));
+    let out = crate::align::align(&open, dim, &metric, options)?;
+    let iterations = out.iterations;
+    let closed = common
+        .iter()
+        .zip(&out.transforms)
+        .map(|(c, m)| ClosedCurve::from_flat(c.knots().clone(), dim, m.apply(c.control_flat())))
         .collect::<Result<_, _>>()
         .map_err(|e| CovarianceError::Unsupported(format!("closed curves: {e}")))?;
-    Ok((closed, iterations))
+    Ok(ClosedAlignment {
+        curves: closed,
+        iterations,
+        reversed,
+        shifts,
+    })
+}
+
+/// Refuses closed curves whose common periodic basis would hold more than
+/// [`splinessm_geometry::limits::MAX_COORDINATES`] numbers for all of them, before it is
+/// built.
+fn check_closed_basis(curves: &[ClosedCurve]) -> Result<(), CovarianceError> {
+    let max = splinessm_geometry::limits::MAX_COORDINATES;
+    let spans = union_breaks(curves.iter().map(|c| c.knots().breakpoints()), (0.0, 1.0))
+        .len()
+        .saturating_sub(1);
+    let dim = curves.first().map_or(1, ClosedCurve::dim);
+    let total = spans.saturating_mul(dim).saturating_mul(curves.len());
+    if total > max {
+        return Err(CovarianceError::Size(format!(
+            "the {} outlines, each started at its own point, have {spans} knot spans on \
+             their common basis: {total} coordinates in all, more than {max}; fit them on \
+             one set of uniform knots (their starts then share a grid), or keep the starts \
+             (--start keep)",
+            curves.len()
+        )));
+    }
+    Ok(())
 }
 
 /// The shape model of a closed population (eq. 6, 9): the curves on one periodic basis
@@ -572,14 +650,16 @@ pub fn closed_model(
         ));
     }
     let dim = pop.dim();
-    let mut common = common_closed_basis(pop.curves())?;
-    let knots = common[0].knots().clone();
     let mut align_iterations = None;
-    if let Some(a) = &opts.align {
-        let (aligned, iterations) = align_closed(common, a)?;
-        common = aligned;
-        align_iterations = Some(iterations);
-    }
+    let common = match &opts.align {
+        Some(a) => {
+            let aligned = align_closed(pop.curves().to_vec(), a)?;
+            align_iterations = Some(aligned.iterations);
+            aligned.curves
+        }
+        None => common_closed_basis(pop.curves())?,
+    };
+    let knots = common[0].knots().clone();
     let pop = ClosedPopulation::try_new(common, Vec::new())?;
     let cov = closed_covariance(&pop, &opts.covariance)?;
     let controls: Vec<&[f64]> = pop.curves().iter().map(ClosedCurve::control_flat).collect();

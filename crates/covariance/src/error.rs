@@ -96,6 +96,16 @@ pub enum CovarianceError {
         #[source]
         source: splinessm_geometry::ComposeError,
     },
+    /// Closed outlines that run both ways, where their orientation was to be kept.
+    #[error("shape {shape} runs the other way round from the rest ({against} of {shapes} outlines do): closed outlines of one model run one way; reverse them, or let the alignment unify the orientation (--orientation unify)")]
+    Orientation {
+        /// The first outline of the smaller orientation.
+        shape: usize,
+        /// How many outlines run that way.
+        against: usize,
+        /// Outlines in all.
+        shapes: usize,
+    },
     /// The statistics layer failed.
     #[error(transparent)]
     Stats(#[from] splinessm_stats::StatsError),

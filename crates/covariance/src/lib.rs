@@ -58,6 +58,7 @@ pub mod align;
 pub mod analytic;
 pub mod banded;
 pub mod closed;
+pub mod closed_start;
 pub mod coefficient;
 mod error;
 pub mod family;
@@ -71,6 +72,7 @@ pub mod projection;
 pub mod quality;
 mod reparam_analytic;
 pub mod rule;
+pub mod sampled_align;
 pub mod weights;
 
 pub use adaptive::{QuadratureEstimate, DEFAULT_TOLERANCE};

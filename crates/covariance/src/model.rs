@@ -305,7 +305,12 @@ pub fn align_curves(
     let dim = common[0].dim();
     let knots = common[0].knots().clone();
     let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-    let out = align(&flat, dim, &Metric::curve(mass_matrix(&knots)?), options)?;
+    let out = align(
+        &flat,
+        dim,
+        &Metric::band(crate::mass::mass_band(&knots)),
+        options,
+    )?;
     let aligned = out
         .shapes
         .into_iter()
@@ -329,7 +334,7 @@ pub fn curve_motions(
     let common = common_basis_curves(&composed_curves(pop)?)?;
     let dim = common[0].dim();
     let flat: Vec<Vec<f64>> = common.iter().map(|c| c.control_flat().to_vec()).collect();
-    let metric = Metric::curve(mass_matrix(common[0].knots())?);
+    let metric = Metric::band(crate::mass::mass_band(common[0].knots()));
     let out = align(&flat, dim, &metric, options)?;
     Ok((out.transforms, out.iterations))
 }

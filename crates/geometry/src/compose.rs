@@ -61,6 +61,9 @@ pub enum ComposeError {
     /// The composed pieces did not make a valid B-spline (not expected).
     #[error(transparent)]
     Geometry(#[from] GeometryError),
+    /// A closed composition's origin or pieces were refused ([`crate::compose_closed`]).
+    #[error("{0}")]
+    Invalid(String),
 }
 
 /// Sorted breakpoints of `all` in `[a, b]`, the ends included, with values closer than

@@ -12,9 +12,14 @@
 //! ```
 //!
 //! * With a header (a first row in which no field is a number), the columns are read by
-//!   name, in any order: `shape`, `x`, `y`, `z` (then `c4`, `c5`, ... for more dimensions),
-//!   case-insensitive. A column of another name is refused with its name, and so are a
-//!   column given twice, a missing `shape` and a gap (`z` without `y`).
+//!   name, in any order, case-insensitive: the shape column ([`SHAPE_COLUMNS`]: `shape`,
+//!   `specimen`, `id`, `subject` or `name`, or the column the caller names), `x`, `y`, `z`
+//!   (then `c4`, `c5`, ... for more dimensions), and optionally a landmark index
+//!   ([`INDEX_COLUMNS`]: `landmark`, `point` or `index`) that orders each shape's points.
+//!   Any other column is ignored with a note naming it ([`parse_table_noted`]). A column
+//!   given twice, a missing shape column, two columns that could both name the shape
+//!   (`shape` itself wins over the others), a gap (`z` without `y`) and a landmark index
+//!   given twice in one shape are refused by name.
 //! * Without a header the columns are `shape,x,y` or `shape,x,y,z` by position. A row of
 //!   more than four fields is refused as a wide table ([`CsvError::Wide`]), with a hint to
 //!   read it with a wide layout: a table of one row per shape would otherwise be read as
@@ -49,6 +54,14 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::population::{PointShape, Population};
+
+/// The names a long table's shape column may have (case-insensitive); `shape` wins where
+/// several are there.
+pub const SHAPE_COLUMNS: [&str; 5] = ["shape", "specimen", "id", "subject", "name"];
+
+/// The names of a long table's landmark index column (case-insensitive): each shape's
+/// points are taken in its order.
+pub const INDEX_COLUMNS: [&str; 3] = ["landmark", "point", "index"];
 
 /// How the numbers of a table make shapes (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -145,16 +158,27 @@ pub enum CsvError {
         /// Its number of columns.
         expected: usize,
     },
-    /// A header column that is none of `shape`, `x`, `y`, `z`, `c4`, ...
-    #[error(
-        "row {row}: unknown column {name:?}: a table of landmarks has the columns shape, x, \
-         y and z (c4, c5, ... beyond three dimensions), in any order"
-    )]
-    UnknownColumn {
+    /// Two header columns that could both name the shape.
+    #[error("row {row}: the columns {first:?} and {second:?} could both name the shape: choose one (--shape-column NAME)")]
+    AmbiguousShape {
         /// The header's line.
         row: u64,
-        /// The column's name.
-        name: String,
+        /// The first candidate.
+        first: String,
+        /// The second.
+        second: String,
+    },
+    /// A landmark index given twice in one shape.
+    #[error("row {row}: shape {shape:?} has landmark {index} already (row {first_row}): each landmark index occurs once per shape")]
+    DuplicateIndex {
+        /// The line, from 1.
+        row: u64,
+        /// The shape.
+        shape: String,
+        /// The index.
+        index: String,
+        /// The row that gave it first.
+        first_row: u64,
     },
     /// A header column given twice.
     #[error("row {row}: column {name:?} is given twice")]
@@ -360,20 +384,47 @@ pub fn parse_table(
     separator: Separator,
     layout: Layout,
 ) -> Result<Population, CsvError> {
+    Ok(parse_table_noted(bytes, separator, layout, None)?.0)
+}
+
+/// [`parse_table`], with the shape column of a long table named by `shape_column` (any
+/// header name, case-insensitive; `None`: one of [`SHAPE_COLUMNS`]), and the notes the
+/// reader should see (the columns that were ignored).
+///
+/// ```
+/// use splinessm_io::{parse_table_noted, Layout, Population, Separator};
+/// let text = b"specimen,landmark,x,y,weight\nb,2,5,5,1\nb,1,4,4,1\na,1,0,0,1\n";
+/// let (pop, notes) = parse_table_noted(text, Separator::Comma, Layout::Long, None).unwrap();
+/// let Population::Points(s) = pop else { unreachable!() };
+/// assert_eq!(s[0].name.as_deref(), Some("b"));
+/// assert_eq!(s[0].points, vec![vec![4.0, 4.0], vec![5.0, 5.0]]); // by landmark
+/// assert_eq!(notes.len(), 1);
+/// assert!(notes[0].contains("\"weight\""), "{}", notes[0]);
+/// ```
+///
+/// # Errors
+/// As [`parse_table`]; [`CsvError::MissingColumn`] for a `shape_column` the header lacks.
+pub fn parse_table_noted(
+    bytes: &[u8],
+    separator: Separator,
+    layout: Layout,
+    shape_column: Option<&str>,
+) -> Result<(Population, Vec<String>), CsvError> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let records = match separator {
         Separator::Comma => comma_records(bytes)?,
         Separator::Whitespace => whitespace_records(bytes)?,
     };
+    let mut notes = Vec::new();
     let shapes = match layout {
-        Layout::Long => long(&records)?,
+        Layout::Long => long(&records, shape_column, &mut notes)?,
         Layout::Wide { dim, order } => wide(&records, dim, order)?,
         Layout::Columns { dim, order } => columns(&records, dim, order)?,
     };
     if shapes.is_empty() {
         return Err(CsvError::Empty);
     }
-    Ok(Population::Points(shapes))
+    Ok((Population::Points(shapes), notes))
 }
 
 /// One row of a table: its line (from 1) and its trimmed fields.
@@ -486,7 +537,11 @@ fn number(field: &str, row: u64, column: impl Fn() -> String) -> Result<f64, Csv
 }
 
 /// The long layout: one row per landmark.
-fn long(records: &[Record]) -> Result<Vec<PointShape>, CsvError> {
+fn long(
+    records: &[Record],
+    shape_column: Option<&str>,
+    notes: &mut Vec<String>,
+) -> Result<Vec<PointShape>, CsvError> {
     let Some(first) = records.first() else {
         return Ok(Vec::new());
     };
@@ -497,9 +552,28 @@ fn long(records: &[Record]) -> Result<Vec<PointShape>, CsvError> {
         });
     }
     // Where the shape and each coordinate are, and the columns' names.
-    let (shape_at, coordinate_at, names, data) = if is_header(first) {
-        let (shape_at, coordinate_at) = header_columns(first)?;
-        (shape_at, coordinate_at, first.fields.clone(), &records[1..])
+    let (shape_at, coordinate_at, index_at, names, data) = if is_header(first) {
+        let h = header_columns(first, shape_column)?;
+        if !h.ignored.is_empty() {
+            notes.push(format!(
+                "row {}: column{} {} ignored: a table of landmarks reads the shape, x, y, z \
+                 (c4, ...) and a landmark index",
+                first.row,
+                if h.ignored.len() > 1 { "s" } else { "" },
+                h.ignored
+                    .iter()
+                    .map(|n| format!("{n:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        (
+            h.shape,
+            h.coordinates,
+            h.index,
+            first.fields.clone(),
+            &records[1..],
+        )
     } else {
         let n = first.fields.len();
         if n > 4 {
@@ -511,12 +585,14 @@ fn long(records: &[Record]) -> Result<Vec<PointShape>, CsvError> {
         let names = std::iter::once("shape".to_owned())
             .chain((0..n - 1).map(coordinate_name))
             .collect();
-        (0, (1..n).collect(), names, records)
+        (0, (1..n).collect(), None, names, records)
     };
     let expected = names.len();
     let first_row = first.row;
     let mut index: HashMap<&str, usize> = HashMap::new();
     let mut shapes: Vec<PointShape> = Vec::new();
+    // Per shape, the landmark index, row and text of each point (with an index column).
+    let mut order: Vec<Vec<(f64, u64, String)>> = Vec::new();
     for record in data {
         let row = record.row;
         if record.fields.len() != expected {
@@ -552,40 +628,116 @@ fn long(records: &[Record]) -> Result<Vec<PointShape>, CsvError> {
                 points: Vec::new(),
                 grid: None,
             });
+            order.push(Vec::new());
+        }
+        if let Some(k) = index_at {
+            let key = number(&record.fields[k], row, || names[k].clone())?;
+            order[at].push((key, row, record.fields[k].clone()));
         }
         shapes[at].points.push(point);
+    }
+    if index_at.is_some() {
+        for (shape, keys) in shapes.iter_mut().zip(&order) {
+            let mut by: Vec<usize> = (0..keys.len()).collect();
+            by.sort_by(|&a, &b| keys[a].0.total_cmp(&keys[b].0));
+            for w in by.windows(2) {
+                if keys[w[0]].0 == keys[w[1]].0 {
+                    let (first, second) = if keys[w[0]].1 < keys[w[1]].1 {
+                        (&keys[w[0]], &keys[w[1]])
+                    } else {
+                        (&keys[w[1]], &keys[w[0]])
+                    };
+                    return Err(CsvError::DuplicateIndex {
+                        row: second.1,
+                        shape: shape.name.clone().unwrap_or_default(),
+                        index: second.2.clone(),
+                        first_row: first.1,
+                    });
+                }
+            }
+            shape.points = by.iter().map(|&i| shape.points[i].clone()).collect();
+        }
     }
     Ok(shapes)
 }
 
-/// The shape column and the column of each coordinate (in coordinate order) of a header.
-fn header_columns(header: &Record) -> Result<(usize, Vec<usize>), CsvError> {
+/// The columns of a long table's header.
+struct Header {
+    /// The shape column.
+    shape: usize,
+    /// The column of each coordinate, in coordinate order.
+    coordinates: Vec<usize>,
+    /// The landmark index column, if any.
+    index: Option<usize>,
+    /// The names of the columns that are ignored.
+    ignored: Vec<String>,
+}
+
+/// The shape column, the column of each coordinate (in coordinate order), the landmark
+/// index column and the ignored columns of a header; the shape column named
+/// `shape_column`, or one of [`SHAPE_COLUMNS`].
+fn header_columns(header: &Record, shape_column: Option<&str>) -> Result<Header, CsvError> {
     let row = header.row;
-    let mut shape_at = None;
+    let mut shapes: Vec<usize> = Vec::new();
+    let mut index_at = None;
+    let mut ignored = Vec::new();
     let mut by_coordinate: HashMap<usize, usize> = HashMap::new();
+    let duplicate = |name: &str| CsvError::DuplicateColumn {
+        row,
+        name: name.to_owned(),
+    };
     for (k, name) in header.fields.iter().enumerate() {
         let lower = name.to_ascii_lowercase();
-        let taken = if lower == "shape" {
-            shape_at.replace(k).is_some()
-        } else if let Some(c) = coordinate_of(&lower) {
-            by_coordinate.insert(c, k).is_some()
-        } else {
-            return Err(CsvError::UnknownColumn {
-                row,
-                name: name.clone(),
-            });
+        let is_shape = match shape_column {
+            Some(chosen) => lower == chosen.to_ascii_lowercase(),
+            None => SHAPE_COLUMNS.contains(&lower.as_str()),
         };
-        if taken {
-            return Err(CsvError::DuplicateColumn {
-                row,
-                name: name.clone(),
-            });
+        if is_shape {
+            if shapes
+                .iter()
+                .any(|&j| header.fields[j].to_ascii_lowercase() == lower)
+            {
+                return Err(duplicate(name));
+            }
+            shapes.push(k);
+        } else if let Some(c) = coordinate_of(&lower) {
+            if by_coordinate.insert(c, k).is_some() {
+                return Err(duplicate(name));
+            }
+        } else if INDEX_COLUMNS.contains(&lower.as_str()) {
+            if index_at.replace(k).is_some() {
+                return Err(duplicate(name));
+            }
+        } else {
+            ignored.push(name.clone());
         }
     }
     let missing =
         |name: String, after: Option<String>| CsvError::MissingColumn { row, name, after };
-    let Some(shape_at) = shape_at else {
-        return Err(missing("shape".into(), None));
+    // `shape` itself wins over the other names; two others are ambiguous.
+    let shape_at = match shapes.as_slice() {
+        [] => return Err(missing(shape_column.unwrap_or("shape").to_owned(), None)),
+        [k] => *k,
+        many => match many
+            .iter()
+            .find(|&&k| header.fields[k].eq_ignore_ascii_case("shape"))
+        {
+            Some(&k) => {
+                ignored.extend(
+                    many.iter()
+                        .filter(|&&j| j != k)
+                        .map(|&j| header.fields[j].clone()),
+                );
+                k
+            }
+            None => {
+                return Err(CsvError::AmbiguousShape {
+                    row,
+                    first: header.fields[many[0]].clone(),
+                    second: header.fields[many[1]].clone(),
+                })
+            }
+        },
     };
     let dim = by_coordinate.keys().max().map_or(0, |&c| c + 1);
     if dim == 0 {
@@ -601,7 +753,13 @@ fn header_columns(header: &Record) -> Result<(usize, Vec<usize>), CsvError> {
             }
         }
     }
-    Ok((shape_at, coordinate_at))
+    ignored.sort_by_key(|n| header.fields.iter().position(|f| f == n));
+    Ok(Header {
+        shape: shape_at,
+        coordinates: coordinate_at,
+        index: index_at,
+        ignored,
+    })
 }
 
 /// Point `j` of `n` in `values` (`n * dim` of them) in `order`.

@@ -65,8 +65,8 @@ pub const MAX_COORDINATE: f64 = 1e100;
 
 pub use closed::ClosedShape;
 pub use csv::{
-    coordinate_name, parse_csv_points, parse_table, read_csv_points, read_table, CsvError, Layout,
-    Order, Separator,
+    coordinate_name, parse_csv_points, parse_table, parse_table_noted, read_csv_points, read_table,
+    CsvError, Layout, Order, Separator, INDEX_COLUMNS, SHAPE_COLUMNS,
 };
 pub use error::{PopulationError, ShapeId, ShapeKind, ShapeProblem};
 pub use format::{list as list_formats, Direction, Format, FormatError};
@@ -76,7 +76,9 @@ pub use npz::{
     npz_chunk_shapes, read_npz_population, write_npz, NpzBasis, NpzError, NpzLayout, NpzReader,
     NpzWriter, NPZ_CHUNK_BYTES,
 };
-pub use points::{read_input, read_input_with, read_points, PointsError, ReadOptions};
+pub use points::{
+    read_input, read_input_noted, read_input_with, read_points, PointsError, ReadOptions,
+};
 pub use population::{unit_knots, CurveShape, PointShape, Population, SurfaceShape};
 pub use read::{parse_population, population_from_json, read_population};
 pub use save::{save_population, write_atomic, write_population_as};

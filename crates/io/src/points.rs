@@ -18,7 +18,7 @@ use std::path::Path;
 
 use thiserror::Error;
 
-use crate::csv::{read_table, CsvError, Layout, Separator};
+use crate::csv::{parse_table_noted, CsvError, Layout, Separator};
 use crate::error::{PopulationError, ShapeKind};
 use crate::format::{Format, FormatError};
 use crate::npy::{read_npy_points, NpyError};
@@ -27,11 +27,14 @@ use crate::population::Population;
 use crate::read::read_population;
 
 /// How a file is read.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ReadOptions {
     /// How the numbers of a `.csv` or `.txt` table make shapes (see [`crate::parse_table`]);
     /// only [`Layout::Long`] for the other formats.
     pub layout: Layout,
+    /// The header name of a long table's shape column (case-insensitive); `None` for one of
+    /// [`crate::SHAPE_COLUMNS`].
+    pub shape_column: Option<String>,
 }
 
 /// Why point data could not be read.
@@ -110,7 +113,7 @@ pub fn read_input(path: impl AsRef<Path>) -> Result<Population, PointsError> {
 /// let err = splinessm_io::read_input(&path).unwrap_err().to_string();
 /// assert!(err.contains("looks like a wide table"), "{err}");
 /// let layout = Layout::Wide { dim: 2, order: Order::Blocks };
-/// let pop = read_input_with(&path, &ReadOptions { layout }).unwrap();
+/// let pop = read_input_with(&path, &ReadOptions { layout, ..Default::default() }).unwrap();
 /// let Population::Points(s) = pop else { unreachable!() };
 /// assert_eq!(s[1].points, vec![vec![5.0, 15.0], vec![6.0, 16.0], vec![7.0, 17.0]]);
 /// // An extension that names no format is refused with the list of those that are.
@@ -126,6 +129,18 @@ pub fn read_input_with(
     path: impl AsRef<Path>,
     options: &ReadOptions,
 ) -> Result<Population, PointsError> {
+    Ok(read_input_noted(path, options)?.0)
+}
+
+/// [`read_input_with`], with the notes the reader should see (a table's columns that were
+/// ignored).
+///
+/// # Errors
+/// As [`read_input_with`].
+pub fn read_input_noted(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+) -> Result<(Population, Vec<String>), PointsError> {
     let path = path.as_ref();
     let format = Format::for_input(path)?;
     if options.layout != Layout::Long && !matches!(format, Format::Csv | Format::Txt) {
@@ -134,15 +149,27 @@ pub fn read_input_with(
             format,
         });
     }
-    let population = match format {
-        Format::Npy => read_npy_points(path)?,
-        Format::Csv => read_table(path, Separator::Comma, options.layout)?,
-        Format::Txt => read_table(path, Separator::Whitespace, options.layout)?,
-        Format::Npz => read_npz_population(path)?,
-        _ => return Ok(read_population(path)?),
+    let table = |separator: Separator| -> Result<(Population, Vec<String>), PointsError> {
+        let bytes = std::fs::read(path).map_err(|source| CsvError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        Ok(parse_table_noted(
+            &bytes,
+            separator,
+            options.layout,
+            options.shape_column.as_deref(),
+        )?)
+    };
+    let (population, notes) = match format {
+        Format::Npy => (read_npy_points(path)?, Vec::new()),
+        Format::Csv => table(Separator::Comma)?,
+        Format::Txt => table(Separator::Whitespace)?,
+        Format::Npz => (read_npz_population(path)?, Vec::new()),
+        _ => return Ok((read_population(path)?, Vec::new())),
     };
     population.validate()?;
-    Ok(population)
+    Ok((population, notes))
 }
 
 /// Reads point data from a `.npy`, `.csv`, `.txt` or population file (see the module docs).

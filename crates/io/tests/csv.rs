@@ -1,7 +1,10 @@
 //! CSV landmark tables: with and without a header, in 2-D and 3-D, shapes by name or index,
 //! and every refusal with the row and the column it names.
 
-use splinessm_io::{parse_csv_points, read_csv_points, CsvError, PointShape, Population};
+use splinessm_io::{
+    parse_csv_points, parse_table_noted, read_csv_points, CsvError, Layout, PointShape, Population,
+    Separator,
+};
 
 fn shapes(text: &str) -> Vec<PointShape> {
     match parse_csv_points(text.as_bytes()).unwrap() {
@@ -166,14 +169,80 @@ fn header_columns_are_read_by_name_in_any_order() {
     assert_eq!(s[0].points, vec![vec![1.0, 2.0, 3.0, 4.0]]);
 }
 
+/// The shapes of a long table read with its notes, the shape column named `shape_column`.
+fn noted(text: &str, shape_column: Option<&str>) -> (Vec<PointShape>, Vec<String>) {
+    let (pop, notes) = parse_table_noted(
+        text.as_bytes(),
+        Separator::Comma,
+        Layout::Long,
+        shape_column,
+    )
+    .unwrap();
+    let Population::Points(s) = pop else {
+        panic!("points")
+    };
+    (s, notes)
+}
+
 #[test]
-fn header_columns_that_are_unknown_repeated_or_missing_are_refused_by_name() {
+fn exported_tables_are_read_by_their_names_with_the_other_columns_noted() {
+    // The shape column under the names exports give it.
+    for name in ["specimen", "id", "Subject", "NAME", "shape"] {
+        let (s, notes) = noted(&format!("{name},x,y\na,0,0\na,1,0\nb,0,1\n"), None);
+        assert_eq!(s.len(), 2, "{name}");
+        assert!(notes.is_empty(), "{notes:?}");
+    }
+    // `shape` wins over another candidate, which is ignored with a note.
+    let (s, notes) = noted("id,shape,x,y\n1,a,0,0\n2,b,0,1\n", None);
+    assert_eq!(s[0].name.as_deref(), Some("a"));
+    assert_eq!(notes.len(), 1);
+    assert!(notes[0].contains("\"id\""), "{notes:?}");
+    // A landmark index orders the points; other columns are ignored, named.
+    let text =
+        "specimen,landmark,x,y,weight,sex\nb,3,3,0,1,m\nb,1,1,0,1,m\nb,2,2,0,1,m\na,1,0,0,2,f\n";
+    let (s, notes) = noted(text, None);
+    assert_eq!(s[0].name.as_deref(), Some("b"));
     assert_eq!(
-        error("shape,x,y,weight\na,0,0,1\n"),
-        "row 1: unknown column \"weight\": a table of landmarks has the columns shape, x, y \
-         and z (c4, c5, ... beyond three dimensions), in any order"
+        s[0].points,
+        vec![vec![1.0, 0.0], vec![2.0, 0.0], vec![3.0, 0.0]]
     );
-    assert!(error("id,x,y\na,0,0\n").starts_with("row 1: unknown column \"id\""));
+    assert_eq!(
+        notes,
+        vec![
+            "row 1: columns \"weight\", \"sex\" ignored: a table of landmarks reads the shape, \
+              x, y, z (c4, ...) and a landmark index"
+                .to_string()
+        ]
+    );
+    // A chosen shape column of any name; the candidates are then ordinary columns.
+    let (s, notes) = noted("id,individual,x,y\n1,a,0,0\n2,a,1,0\n", Some("Individual"));
+    assert_eq!(s.len(), 1);
+    assert_eq!(notes.len(), 1);
+    let err = parse_table_noted(
+        b"id,x,y\n1,0,0\n",
+        Separator::Comma,
+        Layout::Long,
+        Some("animal"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert_eq!(err, "row 1: the header has no column \"animal\"");
+}
+
+#[test]
+fn header_columns_that_are_repeated_missing_or_ambiguous_are_refused_by_name() {
+    // Two columns that could both name the shape, neither of them `shape`.
+    assert_eq!(
+        error("id,name,x,y\na,b,0,0\n"),
+        "row 1: the columns \"id\" and \"name\" could both name the shape: choose one \
+         (--shape-column NAME)"
+    );
+    // A landmark index twice in one shape.
+    assert_eq!(
+        error("shape,landmark,x,y\na,1,0,0\na,2,1,0\na,1,2,0\n"),
+        "row 4: shape \"a\" has landmark 1 already (row 2): each landmark index occurs once per \
+         shape"
+    );
     assert_eq!(
         error("shape,x,y,X\na,0,0,1\n"),
         "row 1: column \"X\" is given twice"

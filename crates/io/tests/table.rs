@@ -41,6 +41,7 @@ fn the_hands_raw_file_read_by_columns_is_the_population_file() {
     );
     let options = ReadOptions {
         layout: columns(2, Order::Blocks),
+        ..ReadOptions::default()
     };
     let from_raw = shapes(read_input_with(&raw, &options).unwrap());
     let json = shapes(read_input(data("hands/hands.points.json")).unwrap());
@@ -53,6 +54,7 @@ fn the_hands_raw_file_read_by_columns_is_the_population_file() {
     // Interleaved is another reading of the same numbers: not the hands.
     let options = ReadOptions {
         layout: columns(2, Order::Interleaved),
+        ..ReadOptions::default()
     };
     let other = shapes(read_input_with(&raw, &options).unwrap());
     assert_eq!(
@@ -71,6 +73,7 @@ fn the_worms_raw_file_is_refused_as_wide_and_read_with_the_wide_layout() {
     assert!(err.contains("--layout wide --dim D"), "{err}");
     let options = ReadOptions {
         layout: wide(2, Order::Blocks),
+        ..ReadOptions::default()
     };
     let worms = shapes(read_input_with(&raw, &options).unwrap());
     assert_eq!(worms.len(), 6376);
@@ -199,6 +202,7 @@ fn a_wide_layout_is_for_tables_only() {
     .unwrap();
     let options = ReadOptions {
         layout: wide(2, Order::Blocks),
+        ..ReadOptions::default()
     };
     let err = read_input_with(&path, &options).unwrap_err();
     assert_eq!(

@@ -1,10 +1,10 @@
 //! Generalized Procrustes alignment of a population, written out as a population.
 
 pub use splinessm_covariance::align::{AlignOptions, Reference, Similarity};
-use splinessm_covariance::model::{
-    align_curves, align_points, align_surfaces, curve_motions, surface_motions,
-};
-use splinessm_geometry::{BSplineCurve, BSplineSurface};
+use splinessm_covariance::model::{align_curves, align_points, align_surfaces, surface_motions};
+use splinessm_covariance::sampled_align::{exact_count, sampled_motions};
+use splinessm_covariance::{ClosedFamily, CurveFamily};
+use splinessm_geometry::{BSplineCurve, BSplineSurface, ClosedCurve};
 
 use crate::error::{Error, Result};
 use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, SurfaceShape};
@@ -19,15 +19,24 @@ use crate::population::{shapes, CurveShape, PointShape, Population, Shapes, Surf
 /// `options.scale` and the mean as reference), so aligning an aligned population leaves
 /// it as it is.
 ///
-/// Reparameterized shapes are aligned through their composition: the shapes
-/// `S_i(R_i(u))` are composed exactly into B-splines (eq. 38-41) and aligned as such, and
-/// each motion is applied to the control points of `S_i`, which moves `S_i(R_i(u))` by it
-/// (`R_i` acts on the parameter, the motion on the points). Such shapes come back on their
-/// own knots with their reparameterizations kept.
+/// Closed outlines are first brought to one orientation ([`AlignOptions::orientation`])
+/// and, with [`AlignOptions::free_start`] (the default), each outline's start point is
+/// chosen with its rotation, so that the alignment does not depend on where each outline
+/// starts: the outline started at `s_i` is `C_i(u + s_i)`, exactly
+/// ([`splinessm_covariance::closed_start`]).
+///
+/// Reparameterized shapes are aligned through the samples of `S_i(R_i(u))` on a Gauss
+/// rule exact for their products (`p d + 1` points per span of the inverse-mapped breaks,
+/// eq. 45; [`splinessm_covariance::sampled_align`]; surfaces through their exact
+/// composition, eq. 38-41), and each motion is applied to the control points of `S_i`,
+/// which moves `S_i(R_i(u))` by it (`R_i` acts on the parameter, the motion on the
+/// points). Such shapes come back on their own knots with their reparameterizations kept;
+/// a reparameterized closed outline keeps the start its `R_i` gives it.
 ///
 /// # Errors
 /// [`Error::Covariance`] from the composition (a surface whose `S_i(R_i)` is no
-/// tensor-product B-spline) or the alignment.
+/// tensor-product B-spline), the orientation (outlines of both orientations under
+/// [`splinessm_covariance::closed_start::Orientation::Keep`]) or the alignment.
 ///
 /// ```
 /// use splinessm::{align, AlignOptions};
@@ -42,28 +51,91 @@ pub fn align(population: &Population, options: &AlignOptions) -> Result<Populati
 }
 
 /// [`align`] with the number of Procrustes iterations.
+pub fn align_counted(
+    population: &Population,
+    options: &AlignOptions,
+) -> Result<(Population, usize)> {
+    let report = align_report(population, options)?;
+    Ok((report.population, report.iterations))
+}
+
+/// A population after [`align_report`], with what the alignment did.
+#[derive(Debug, Clone)]
+pub struct Alignment {
+    /// The aligned population.
+    pub population: Population,
+    /// Procrustes iterations done.
+    pub iterations: usize,
+    /// The closed outlines reversed to the population's orientation
+    /// ([`AlignOptions::orientation`]).
+    pub reversed: Vec<usize>,
+}
+
+impl Alignment {
+    /// What the user should be told of the alignment besides the shapes (outlines
+    /// reversed), one line each.
+    pub fn notes(&self) -> Vec<String> {
+        reversal_note(&self.population, &self.reversed)
+            .into_iter()
+            .collect()
+    }
+}
+
+/// The note that names the closed outlines reversed to one orientation, if any.
+pub(crate) fn reversal_note(population: &Population, reversed: &[usize]) -> Option<String> {
+    if reversed.is_empty() {
+        return None;
+    }
+    let shown: Vec<String> = reversed
+        .iter()
+        .take(5)
+        .map(|&i| crate::population::ShapeId::new(i, population.name(i)).to_string())
+        .collect();
+    let more = reversed.len().saturating_sub(5);
+    Some(format!(
+        "{} of {} closed outlines ran the other way round and were reversed to the others' \
+         orientation ({}{}); --orientation keep refuses mixed orientations instead",
+        reversed.len(),
+        population.len(),
+        shown.join(", "),
+        if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        }
+    ))
+}
+
+/// [`align`] with the number of Procrustes iterations and the outlines reversed.
 ///
 /// Coordinates far from 1 in magnitude (below `1e-50` or above `1e50`) are aligned on the
 /// population scaled by a power of two, which is exact, and scaled back: the squared
 /// distances of shapes of size 1e-200 underflow float64, and their alignment came back as
 /// zeros. With scale and the mean as reference the result does not depend on the input's
 /// size (the mean is brought to size 1), and it is not scaled back.
-pub fn align_counted(
-    population: &Population,
-    options: &AlignOptions,
-) -> Result<(Population, usize)> {
+///
+/// # Errors
+/// As [`align`].
+pub fn align_report(population: &Population, options: &AlignOptions) -> Result<Alignment> {
     crate::population::check(population)?;
     let top = crate::population::largest_coordinate(population);
-    if top > 0.0 && !(1e-50..=1e50).contains(&top) {
+    let (aligned, iterations, reversed) = if top > 0.0 && !(1e-50..=1e50).contains(&top) {
         let e = top.log2().round() as i32;
         let down = scaled(population, 2f64.powi(-e))?;
-        let (aligned, iterations) = align_unscaled(&down, options)?;
+        let (aligned, iterations, reversed) = align_unscaled(&down, options)?;
         if options.scale && options.reference == Reference::Mean {
-            return Ok((aligned, iterations));
+            (aligned, iterations, reversed)
+        } else {
+            (scaled(&aligned, 2f64.powi(e))?, iterations, reversed)
         }
-        return Ok((scaled(&aligned, 2f64.powi(e))?, iterations));
-    }
-    align_unscaled(population, options)
+    } else {
+        align_unscaled(population, options)?
+    };
+    Ok(Alignment {
+        population: aligned,
+        iterations,
+        reversed,
+    })
 }
 
 /// `population` with every coordinate multiplied by `factor` (a power of two: exact).
@@ -136,13 +208,32 @@ fn scaled(population: &Population, factor: f64) -> Result<Population> {
     })
 }
 
-/// [`align_counted`] without the scaling.
-fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Population, usize)> {
+/// [`align_report`] without the scaling: the population, the iterations and the closed
+/// outlines reversed.
+fn align_unscaled(
+    population: &Population,
+    options: &AlignOptions,
+) -> Result<(Population, usize, Vec<usize>)> {
     let names = crate::population::names(population);
     let shapes = shapes(population)?;
     Ok(match shapes {
         Shapes::Curves(p) if p.is_reparameterized() => {
-            let (motions, iterations) = curve_motions(&p, options)?;
+            let family = CurveFamily::new(p.curves().to_vec())?;
+            let reparams: Vec<_> = p.reparams().iter().map(Option::as_ref).collect();
+            let degree = p
+                .curves()
+                .iter()
+                .map(BSplineCurve::degree)
+                .max()
+                .unwrap_or(1);
+            let d = reparams
+                .iter()
+                .flatten()
+                .map(|r| r.degree())
+                .max()
+                .unwrap_or(1);
+            let (motions, iterations) =
+                sampled_motions(&family, &reparams, exact_count(degree, d), options)?;
             let shapes = p
                 .curves()
                 .iter()
@@ -157,7 +248,7 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
                     Ok(CurveShape::new(name, moved, r.clone())?)
                 })
                 .collect::<Result<_>>()?;
-            (Population::Curves(shapes), iterations)
+            (Population::Curves(shapes), iterations, Vec::new())
         }
         Shapes::Surfaces(p) if p.is_reparameterized() => {
             let (motions, iterations) = surface_motions(&p, options)?;
@@ -179,7 +270,7 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
                     Ok(SurfaceShape::new(name, moved, r.clone())?)
                 })
                 .collect::<Result<_>>()?;
-            (Population::Surfaces(shapes), iterations)
+            (Population::Surfaces(shapes), iterations, Vec::new())
         }
         Shapes::Curves(p) => {
             let (curves, iterations) = align_curves(p.curves().to_vec(), options)?;
@@ -188,15 +279,51 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
                 .zip(names)
                 .map(|(c, name)| CurveShape::new(name, c, None))
                 .collect::<Result<_, _>>()?;
-            (Population::Curves(shapes), iterations)
+            (Population::Curves(shapes), iterations, Vec::new())
+        }
+        Shapes::Closed(p) if p.is_reparameterized() => {
+            // The starts are the reparameterizations' (their shifts): only the motions.
+            let family = ClosedFamily::new(p.curves().to_vec())?;
+            let reparams: Vec<_> = p.reparams().iter().map(Option::as_ref).collect();
+            let degree = p
+                .curves()
+                .iter()
+                .map(ClosedCurve::degree)
+                .max()
+                .unwrap_or(1);
+            let d = reparams
+                .iter()
+                .flatten()
+                .map(|r| r.degree())
+                .max()
+                .unwrap_or(1);
+            let (motions, iterations) =
+                sampled_motions(&family, &reparams, exact_count(degree, d), options)?;
+            let shapes = p
+                .curves()
+                .iter()
+                .zip(p.reparams())
+                .zip(motions.iter().zip(names))
+                .map(|((c, r), (m, name))| {
+                    let curve = ClosedCurve::from_flat(
+                        c.knots().clone(),
+                        c.dim(),
+                        m.apply(c.control_flat()),
+                    )
+                    .map_err(|e| Error::Invalid(e.to_string()))?;
+                    Ok(crate::population::ClosedShape {
+                        name,
+                        curve,
+                        reparam: r.clone(),
+                    })
+                })
+                .collect::<Result<_>>()?;
+            (Population::Closed(shapes), iterations, Vec::new())
         }
         Shapes::Closed(p) => {
-            if p.is_reparameterized() {
-                return Err(reparameterized());
-            }
-            let (curves, iterations) =
-                splinessm_covariance::align_closed(p.curves().to_vec(), options)?;
-            let shapes = curves
+            let aligned = splinessm_covariance::align_closed(p.curves().to_vec(), options)?;
+            let shapes = aligned
+                .curves
                 .into_iter()
                 .zip(names)
                 .map(|(curve, name)| crate::population::ClosedShape {
@@ -205,7 +332,11 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
                     reparam: None,
                 })
                 .collect();
-            (Population::Closed(shapes), iterations)
+            (
+                Population::Closed(shapes),
+                aligned.iterations,
+                aligned.reversed,
+            )
         }
         Shapes::Surfaces(p) => {
             let (surfaces, iterations) = align_surfaces(p.surfaces().to_vec(), options)?;
@@ -214,7 +345,7 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
                 .zip(names)
                 .map(|(s, name)| SurfaceShape::new(name, s, None))
                 .collect::<Result<_, _>>()?;
-            (Population::Surfaces(shapes), iterations)
+            (Population::Surfaces(shapes), iterations, Vec::new())
         }
         Shapes::Points(p) => {
             let (aligned, iterations) = align_points(&p, options)?;
@@ -229,15 +360,7 @@ fn align_unscaled(population: &Population, options: &AlignOptions) -> Result<(Po
                     grid: aligned.grid(),
                 })
                 .collect();
-            (Population::Points(shapes), iterations)
+            (Population::Points(shapes), iterations, Vec::new())
         }
     })
-}
-
-/// Closed curves with a reparameterization (a start point and speed per shape) are aligned
-/// through their samples.
-fn reparameterized() -> Error {
-    Error::Invalid(
-        "alignment of reparameterized closed curves is not supported: align their samples".into(),
-    )
 }

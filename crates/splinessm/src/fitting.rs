@@ -11,6 +11,7 @@ pub use splinessm_fit::{CurveFitOptions as FitOptions, KnotPlacement, Parameteri
 
 use crate::error::{Error, Result};
 use crate::population::{ClosedShape, CurveShape, PointShape, Population, ShapeId, SurfaceShape};
+use crate::Orientation;
 
 /// A fit swings between the points when its distance from the data polygon between the
 /// points exceeds this share of the shape's size (the diagonal of the points' bounding
@@ -88,6 +89,8 @@ pub struct Fitted {
     pub options: FitOptions,
     /// Whether the shapes were fitted as closed curves ([`fit_closed`]).
     pub closed: bool,
+    /// The closed outlines reversed to the others' orientation ([`fit_closed_with`]).
+    pub reversed: Vec<usize>,
 }
 
 /// The diagonal of the bounding box of `points`.
@@ -222,7 +225,39 @@ pub fn fit(points: &Population, options: &FitOptions) -> Result<Fitted> {
 /// # Ok::<(), splinessm::Error>(())
 /// ```
 pub fn fit_closed(points: &Population, options: &FitOptions) -> Result<Fitted> {
-    fit_points(points, options, true)
+    fit_closed_with(points, options, Orientation::Unify)
+}
+
+/// [`fit_closed`], with the outlines that run the other way round from the rest reversed
+/// to one orientation ([`Orientation::Unify`], exact: [`splinessm_geometry::ClosedCurve::reversed`];
+/// named in [`Fitted::reversed`] and [`Fitted::warnings`]) or refused
+/// ([`Orientation::Keep`]).
+///
+/// # Errors
+/// As [`fit_closed`]; [`Error::Covariance`] for outlines of both orientations under
+/// [`Orientation::Keep`].
+pub fn fit_closed_with(
+    points: &Population,
+    options: &FitOptions,
+    orientation: Orientation,
+) -> Result<Fitted> {
+    let mut fitted = fit_points(points, options, true)?;
+    if let Population::Closed(shapes) = &fitted.population {
+        let curves = shapes.iter().map(|s| s.curve.clone()).collect();
+        let (curves, reversed) = splinessm_covariance::closed_start::orient(curves, orientation)?;
+        let shapes = shapes
+            .iter()
+            .zip(curves)
+            .map(|(s, curve)| ClosedShape {
+                name: s.name.clone(),
+                curve,
+                reparam: None,
+            })
+            .collect();
+        fitted.population = Population::Closed(shapes);
+        fitted.reversed = reversed;
+    }
+    Ok(fitted)
 }
 
 /// Fits every shape of `shapes` by `fit_one` in parallel; the error is that of the first
@@ -353,6 +388,7 @@ fn fit_points(points: &Population, options: &FitOptions, closed: bool) -> Result
         shapes: fits,
         options: *options,
         closed,
+        reversed: Vec::new(),
     })
 }
 
@@ -376,6 +412,39 @@ impl Fitted {
             "summary": self.summary,
             "shapes": self.shapes,
         })
+    }
+
+    /// What the user should be told of the fit, one line each: fits that swing between the
+    /// points (too many control points for them), and closed outlines reversed to one
+    /// orientation.
+    pub fn warnings(&self) -> Vec<String> {
+        let fits = &self.shapes;
+        let id = |i: usize| ShapeId::new(i, fits[i].name.as_deref());
+        let condition = |c: Option<f64>| c.unwrap_or(f64::INFINITY);
+        let mut out = Vec::new();
+        let worst = fits
+            .iter()
+            .filter(|f| f.swings)
+            .max_by(|a, b| (a.between / a.size).total_cmp(&(b.between / b.size)));
+        if let Some(f) = worst {
+            out.push(format!(
+                "{} shape(s) swing between the points, the worst {}: {:.3e} from the data \
+                 polygon (max error at the points {:.3e}, shape size {:.3e}, condition number \
+                 {:.1e}): too many control points for the points; use fewer control points \
+                 (--control-points, or --knots average)",
+                self.summary.swinging_shapes,
+                id(f.index),
+                f.between,
+                f.max,
+                f.size,
+                condition(f.condition)
+            ));
+        }
+        out.extend(crate::align::reversal_note(
+            &self.population,
+            &self.reversed,
+        ));
+        out
     }
 
     /// `"curves"`, `"surfaces"` or `"closed"`.

@@ -59,6 +59,7 @@ mod evaluate;
 mod examples;
 mod figures;
 mod fitting;
+mod frame;
 mod model;
 mod moments;
 mod optimize;
@@ -68,7 +69,9 @@ pub mod progress;
 mod projection;
 pub mod studies;
 
-pub use align::{align, align_counted, AlignOptions, Reference, Similarity};
+pub use align::{
+    align, align_counted, align_report, AlignOptions, Alignment, Reference, Similarity,
+};
 pub use covariance::{
     covariance, formulation_name, method_name, Covariance, CovarianceOptions, CovarianceSummary,
     Formulation, Method, Par, QuadratureEstimate, DEFAULT_TOLERANCE, MATRIX_UP_TO,
@@ -82,9 +85,10 @@ pub use evaluate::{
 pub use examples::{example_population, ExampleName, SamplingScheme};
 pub use figures::{model_figure, optimization_figures, quality_figure, FigureStyle};
 pub use fitting::{
-    fit, fit_closed, FitOptions, FitSummary, Fitted, KnotPlacement, Parameterization, ShapeFit,
-    SWING_OVER_MAX, SWING_SHARE,
+    fit, fit_closed, fit_closed_with, FitOptions, FitSummary, Fitted, KnotPlacement,
+    Parameterization, ShapeFit, SWING_OVER_MAX, SWING_SHARE,
 };
+pub use frame::{align_onto, ProjectOptions};
 pub use model::{ModelOptions, Provenance, ShapeModel};
 pub use moments::{Moments, MOMENTS_MAGIC, MOMENTS_VERSION};
 pub use optimize::{
@@ -94,11 +98,12 @@ pub use optimize::{
     LANDMARKS_PER_SPAN, MAX_DEFAULT_RULE_LANDMARKS, MAX_SURFACE_LANDMARKS,
 };
 pub use population::{
-    check_population, example, names, read, read_with, sample, write, write_to, ClosedShape,
-    CurveShape, Direction, Format, FormatError, Layout, MeshOptions, Order, PointShape, Population,
-    ReadOptions, Scheme, ShapeId, ShapeKind, SurfaceShape,
+    check_population, example, names, read, read_noted, read_with, sample, write, write_to,
+    ClosedShape, CurveShape, Direction, Format, FormatError, Layout, MeshOptions, Order,
+    PointShape, Population, ReadOptions, Scheme, ShapeId, ShapeKind, SurfaceShape,
 };
 pub use projection::Scores;
+pub use splinessm_covariance::closed_start::Orientation;
 
 /// The layers below the facade.
 pub mod layers {

@@ -56,6 +56,24 @@ pub struct Provenance {
     pub aligned: bool,
     /// Procrustes iterations, when aligned.
     pub align_iterations: Option<usize>,
+    /// Whether the alignment also scaled the shapes (`--scale`): new shapes are then
+    /// scaled too when they are moved into the model's frame ([`ShapeModel::to_frame`]).
+    /// `false` in model files written before it was recorded.
+    #[serde(default)]
+    pub scaled: bool,
+    /// A model of reparameterized closed outlines (the optimizer's output) reads every
+    /// outline from this origin: its mean and modes are `F(v) = C(R(v + o))`, the closed
+    /// B-splines of degree `p d` that hold `C_i(R_i)` exactly
+    /// ([`splinessm_geometry::compose_closed`]; a common shift of the parameter changes no
+    /// integral over the period). Shapes projected on it are read from the same origin.
+    /// `null` for every other model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed_origin: Option<f64>,
+    /// Whether the alignment chose each closed outline's start point
+    /// ([`crate::AlignOptions::free_start`] on plain closed outlines): new outlines are then
+    /// started at their best point too when they are moved into the model's frame.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub free_start: bool,
     /// The version of splinessm that built the model.
     pub splinessm_version: String,
 }
@@ -96,9 +114,25 @@ impl ShapeModel {
     /// # Errors
     /// [`Error::Covariance`] as [`crate::covariance`], and for reparameterized shapes.
     pub fn fit(population: &Population, options: &ModelOptions) -> Result<Self> {
+        // Reparameterized closed outlines are modelled as their exact compositions, read
+        // from one origin; their starts are their R_i's.
+        let (composed, origin) = crate::frame::closed_composed(population)?;
+        let population = composed.as_ref().unwrap_or(population);
+        let mut options = *options;
+        if let (Some(a), true) = (options.align.as_mut(), origin.is_some()) {
+            a.free_start = false;
+        }
+        let options = &options;
         let shapes = shapes(population)?;
         crate::population::check_range(population)?;
         check_options(&shapes, &options.covariance)?;
+        // Closed outlines that the alignment reverses to one orientation are named.
+        let reversed = match (&shapes, &options.align) {
+            (Shapes::Closed(p), Some(a)) if !p.is_reparameterized() => {
+                splinessm_covariance::closed_start::orient(p.curves().to_vec(), a.orientation)?.1
+            }
+            _ => Vec::new(),
+        };
         let inner = match &shapes {
             Shapes::Curves(p) => curve_model(p, options)?,
             Shapes::Closed(p) => closed_model(p, options)?,
@@ -117,10 +151,16 @@ impl ShapeModel {
                     .quadrature
                     .and_then(|q| q.warning())
                     .into_iter()
+                    .chain(crate::align::reversal_note(population, &reversed))
                     .collect(),
                 n_shapes: inner.covariance.n_shapes(),
                 aligned: inner.align_iterations.is_some(),
                 align_iterations: inner.align_iterations,
+                scaled: inner.align_iterations.is_some() && options.align.is_some_and(|a| a.scale),
+                closed_origin: origin,
+                free_start: matches!(population, Population::Closed(_))
+                    && inner.align_iterations.is_some()
+                    && options.align.is_some_and(|a| a.free_start),
                 splinessm_version: env!("CARGO_PKG_VERSION").into(),
             },
             eigenvalues: inner.eigenvalues,

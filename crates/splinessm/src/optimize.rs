@@ -74,7 +74,8 @@ pub struct OptimizeOptions {
     /// is the best so far and the report's termination says so. Default none.
     pub max_seconds: Option<f64>,
     /// Procrustes alignment interleaved with the correspondence (as Davies and Thodberg
-    /// do): the shapes `S_i(R_i)` are aligned through their exact composition, the motion
+    /// do): the shapes `S_i(R_i)` are aligned (closed outlines first with their start
+    /// points and orientation, as [`crate::align`] does), the motion
     /// is applied to `S_i`, the optimizer runs [`ALIGN_ROUND_ITERATIONS`] iterations, and
     /// the shapes are aligned again under the new `R_i`, until the optimizer converges
     /// (its value rule is applied over the rounds) or the iterations or the time run out;
@@ -96,6 +97,11 @@ pub struct OptimizeOptions {
     /// runs once elsewhere (closed curves, surfaces, warm starts, `align`), and
     /// [`Search::Global`] is refused there.
     pub search: Search,
+    /// Closed planar outlines that run both ways: reversed to one orientation (the
+    /// default, with a note in the report) or refused
+    /// ([`splinessm_covariance::closed_start::Orientation`]); with `align`, the alignment's
+    /// orientation rules. A warm start takes the curves as they are.
+    pub orientation: splinessm_covariance::closed_start::Orientation,
 }
 
 /// Iterations of the optimizer between two alignments of [`OptimizeOptions::align`].
@@ -116,6 +122,7 @@ impl Default for OptimizeOptions {
             max_seconds: None,
             align: None,
             search: Search::Elastic,
+            orientation: splinessm_covariance::closed_start::Orientation::Unify,
         }
     }
 }
@@ -420,6 +427,10 @@ pub struct OptimizationReport {
     /// kept or not).
     #[serde(default)]
     pub search_runs: Option<usize>,
+    /// What the reader should know about the input as it was taken (closed outlines
+    /// reversed to one orientation), one line each.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 impl OptimizationReport {
@@ -938,6 +949,7 @@ pub fn optimize(
     crate::population::check(population)?;
     crate::population::check_range(population)?;
     let n = options.landmarks;
+    let mut notes = Vec::new();
     let (optimized, before, after, grid, outcome, curve_options, sizes, alignment) =
         match population {
             Population::Points(_) => {
@@ -946,39 +958,81 @@ pub fn optimize(
                 ))
             }
             Population::Closed(shapes) => {
-                if options.align.is_some() {
-                    return Err(Error::Invalid(
-                        "closed curves are optimized without interleaved alignment: align them \
-                         first (splinessm align), then optimize the aligned curves"
-                            .into(),
-                    ));
-                }
                 check_curve_landmarks(n, population)?;
-                let curves: Vec<ClosedCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
+                let given: Vec<ClosedCurve> = shapes.iter().map(|s| s.curve.clone()).collect();
+                // One orientation, and with alignment the starts and poses of the outlines
+                // as `align` chooses them; a warm start keeps the curves its R_i belong to.
+                let (curves, reversed) = if options.warm_start {
+                    (given, Vec::new())
+                } else {
+                    let orientation = options.align.map_or(options.orientation, |a| a.orientation);
+                    splinessm_covariance::closed_start::orient(given, orientation)?
+                };
+                if let Some(note) = crate::align::reversal_note(population, &reversed) {
+                    notes.push(note);
+                }
+                // With alignment, each outline started where it fits the others best (on
+                // its own knots); the rounds below turn them.
+                let curves = match options.align {
+                    Some(a) if !options.warm_start && a.free_start => {
+                        use splinessm_covariance::closed_start::{start_shifts, started};
+                        started(&curves, &start_shifts(&curves)?.0)?
+                    }
+                    _ => curves,
+                };
                 let p = curves.iter().map(ClosedCurve::degree).max().unwrap_or(1);
                 let spans = finest_spans(curves.iter().map(|c| c.knots().breakpoints()));
                 let curve_options = options.curve_options(p, false, spans);
                 let start: Vec<Option<ClosedReparam>> = if options.warm_start {
                     shapes.iter().map(|s| s.reparam.clone()).collect()
                 } else {
-                    Vec::new()
+                    vec![None; shapes.len()]
                 };
-                let result =
-                    optimize_closed_from(curves.clone(), &start, &curve_options, progress)?;
+                let kind = Kind {
+                    motions: &|c: &[ClosedCurve], r: &[Option<ClosedReparam>], a: &AlignOptions| {
+                        let family = splinessm_covariance::ClosedFamily::new(c.to_vec())?;
+                        let reparams: Vec<_> = r.iter().map(Option::as_ref).collect();
+                        let p = c.iter().map(ClosedCurve::degree).max().unwrap_or(1);
+                        let d = reparams
+                            .iter()
+                            .flatten()
+                            .map(|r| r.degree())
+                            .max()
+                            .unwrap_or(1);
+                        let count = splinessm_covariance::sampled_align::exact_count(p, d);
+                        Ok(splinessm_covariance::sampled_align::sampled_motions(
+                            &family, &reparams, count, a,
+                        )?)
+                    },
+                    apply: &|c: &ClosedCurve, m: &Similarity| {
+                        ClosedCurve::from_flat(
+                            c.knots().clone(),
+                            c.dim(),
+                            m.apply(c.control_flat()),
+                        )
+                        .map_err(|e| Error::Invalid(e.to_string()))
+                    },
+                    flat: &|c: &ClosedCurve| c.control_flat(),
+                    run: &|c, r, o, progress| Ok(optimize_closed_from(c, r, o, progress)?),
+                };
+                let rounds = run_rounds(curves, start, options, &curve_options, &kind, progress)?;
+                let result = rounds.result;
+                let curves = rounds.shapes_end;
                 let optimized = Population::Closed(
                     shapes
                         .iter()
+                        .zip(&curves)
                         .zip(&result.reparams)
-                        .map(|(s, r)| ClosedShape {
+                        .map(|((s, c), r)| ClosedShape {
                             name: s.name.clone(),
-                            curve: s.curve.clone(),
+                            curve: c.clone(),
                             reparam: Some(r.clone()),
                         })
                         .collect(),
                 );
                 // The initial correspondence: every curve from its own start point (the
                 // search for the best start point is part of the optimization).
-                let before = closed_landmarks(&curves, &vec![None; curves.len()], n);
+                let before = closed_landmarks(&rounds.shapes_start, &vec![None; curves.len()], n);
                 let after = closed_landmarks(
                     &curves,
                     &result
@@ -999,7 +1053,7 @@ pub fn optimize(
                     Outcome::Closed(result),
                     curve_options,
                     sizes,
-                    None,
+                    rounds.alignment,
                 )
             }
             Population::Curves(shapes) => {
@@ -1228,6 +1282,7 @@ pub fn optimize(
             ),
         },
         alignment,
+        notes,
     };
     Ok(Optimized {
         population: optimized,

@@ -51,7 +51,7 @@ pub fn read(path: impl AsRef<Path>) -> Result<Population> {
 /// let path = dir.path().join("shapes.txt");
 /// std::fs::write(&path, "1 2 3\n4 5 6\n7 8 9\n10 11 12\n")?;
 /// let layout = Layout::Columns { dim: 2, order: Order::Blocks };
-/// let pop = read_with(&path, &ReadOptions { layout })?;
+/// let pop = read_with(&path, &ReadOptions { layout, ..Default::default() })?;
 /// let splinessm::Population::Points(s) = &pop else { unreachable!() };
 /// assert_eq!(s.len(), 3);
 /// assert_eq!(s[0].points, vec![vec![1.0, 7.0], vec![4.0, 10.0]]);
@@ -61,8 +61,33 @@ pub fn read(path: impl AsRef<Path>) -> Result<Population> {
 /// # Errors
 /// As [`read`]; a wide layout for a file that is not a table.
 pub fn read_with(path: impl AsRef<Path>, options: &ReadOptions) -> Result<Population> {
+    Ok(read_noted(path, options)?.0)
+}
+
+/// [`read_with`], with the notes the reader should see: the columns of a table that were
+/// ignored (a long table reads its shape column, by default the one named `shape`,
+/// `specimen`, `id`, `subject` or `name` or the one [`ReadOptions::shape_column`] names, the
+/// coordinates, and a `landmark`, `point` or `index` column that orders each shape's
+/// points).
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// let path = dir.path().join("export.csv");
+/// std::fs::write(&path, "specimen,landmark,x,y,sex\na,2,1,0,f\na,1,0,0,f\nb,1,0,1,m\nb,2,1,1,m\n")?;
+/// let (pop, notes) = splinessm::read_noted(&path, &splinessm::ReadOptions::default())?;
+/// assert_eq!(pop.len(), 2);
+/// assert!(notes[0].contains("\"sex\" ignored"), "{notes:?}");
+/// # Ok::<(), splinessm::Error>(())
+/// ```
+///
+/// # Errors
+/// As [`read_with`].
+pub fn read_noted(
+    path: impl AsRef<Path>,
+    options: &ReadOptions,
+) -> Result<(Population, Vec<String>)> {
     let path = path.as_ref();
-    splinessm_io::read_input_with(path, options).map_err(|e| Error::from(e).in_file(path))
+    splinessm_io::read_input_noted(path, options).map_err(|e| Error::from(e).in_file(path))
 }
 
 /// Writes `population` to `path` in the format of its extension, atomically: a reader

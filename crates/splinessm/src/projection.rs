@@ -20,7 +20,9 @@ use splinessm_covariance::projection::{
     curve_metric, point_metric, surface_metric, ModelMetric, Projected, Projector,
 };
 use splinessm_covariance::{Formulation, Method};
-use splinessm_geometry::{common_basis_curves, common_basis_surfaces};
+use splinessm_geometry::{
+    common_basis_curves, common_basis_surfaces, compose_curve, compose_surface,
+};
 
 use crate::error::{Error, Result};
 use crate::model::{merge, ShapeModel};
@@ -68,13 +70,6 @@ impl ShapeModel {
 
     /// The metric of the model's covariance on the basis of its mean.
     fn metric(&self) -> Result<ModelMetric> {
-        if matches!(self.geometry, ModelGeometry::Closed { .. }) {
-            return Err(Error::Invalid(
-                "projection onto a model of closed curves is not available: sample the \
-                 shapes with a common start point and project them on a model of the points"
-                    .into(),
-            ));
-        }
         let (formulation, method) = self.roads()?;
         let points = self.provenance.points;
         Ok(match (&self.geometry, method) {
@@ -82,6 +77,21 @@ impl ShapeModel {
                 let spread = self.spread_curves(mean, modes)?;
                 curve_metric(
                     mean,
+                    formulation,
+                    m,
+                    points,
+                    self.provenance.quadrature_tolerance,
+                    &spread,
+                )?
+            }
+            (ModelGeometry::Closed { mean, modes }, Some(m)) => {
+                // On one period a closed curve is its open form, and a closed mode's open
+                // form is the open form of the displacement: the closed model's metric is
+                // the open one of the mean's open form.
+                let open: Vec<_> = modes.iter().map(|c| c.to_open().clone()).collect();
+                let spread = self.spread_curves(mean.to_open(), &open)?;
+                curve_metric(
+                    mean.to_open(),
                     formulation,
                     m,
                     points,
@@ -176,7 +186,24 @@ impl ShapeModel {
     pub fn project(&self, population: &Population) -> Result<Scores> {
         check(population)?;
         let metric = self.metric()?;
-        let (mean, modes) = self.geometry.flats();
+        // A closed model is measured on the open forms of its mean and modes.
+        let open_forms = match &self.geometry {
+            ModelGeometry::Closed { mean, modes } => Some((
+                mean.to_open().clone(),
+                modes
+                    .iter()
+                    .map(|m| m.to_open().clone())
+                    .collect::<Vec<_>>(),
+            )),
+            _ => None,
+        };
+        let (mean, modes) = match &open_forms {
+            Some((mean, modes)) => (
+                mean.control_flat(),
+                modes.iter().map(|m| m.control_flat()).collect(),
+            ),
+            None => self.geometry.flats(),
+        };
         let projector = Projector::new(&metric, mean, modes)?;
         let (formulation, method) = self.roads()?;
         let points = self.provenance.points;
@@ -198,15 +225,11 @@ impl ShapeModel {
             }
             Ok(())
         };
-        let unreparameterized = |i: usize, name: Option<&str>, has: bool| -> Result<()> {
-            if has {
-                return Err(Error::Invalid(format!(
-                    "{}: field \"reparameterization\": a reparameterized shape cannot be \
-                     projected; sample it and project the points on a model of points",
-                    ShapeId::new(i, name)
-                )));
-            }
-            Ok(())
+        let composition = |i: usize, name: Option<&str>, e: splinessm_geometry::ComposeError| {
+            Error::Invalid(format!(
+                "{}: field \"reparameterization\": {e}",
+                ShapeId::new(i, name)
+            ))
         };
         let on_domain = |i: usize, name: Option<&str>, e: splinessm_geometry::GeometryError| {
             Error::Invalid(format!(
@@ -223,9 +246,15 @@ impl ShapeModel {
                 .enumerate()
                 .map(|(i, s)| {
                     let name = s.name.as_deref();
-                    unreparameterized(i, name, s.reparam.is_some())?;
                     dim_of(i, name, s.curve.dim(), "control_points")?;
-                    let pair = common_basis_curves(&[mean.clone(), s.curve.clone()])
+                    // A reparameterized shape is the B-spline S_i(R_i(u)), composed exactly.
+                    let curve = match &s.reparam {
+                        None => s.curve.clone(),
+                        Some(r) => {
+                            compose_curve(&s.curve, r).map_err(|e| composition(i, name, e))?
+                        }
+                    };
+                    let pair = common_basis_curves(&[mean.clone(), curve])
                         .map_err(|e| on_domain(i, name, e))?;
                     if pair[0].knots() == mean.knots() {
                         return Ok(projector.project(pair[1].control_flat()));
@@ -257,9 +286,14 @@ impl ShapeModel {
                 .enumerate()
                 .map(|(i, s)| {
                     let name = s.name.as_deref();
-                    unreparameterized(i, name, s.reparam.is_some())?;
                     dim_of(i, name, s.surface.dim(), "control_points")?;
-                    let pair = common_basis_surfaces(&[mean.clone(), s.surface.clone()])
+                    let surface = match &s.reparam {
+                        None => s.surface.clone(),
+                        Some(r) => {
+                            compose_surface(&s.surface, r).map_err(|e| composition(i, name, e))?
+                        }
+                    };
+                    let pair = common_basis_surfaces(&[mean.clone(), surface])
                         .map_err(|e| on_domain(i, name, e))?;
                     if pair[0].knots_u() == mean.knots_u() && pair[0].knots_v() == mean.knots_v() {
                         return Ok(projector.project(pair[1].control_flat()));
@@ -273,6 +307,56 @@ impl ShapeModel {
                     let flats = modes.iter().map(|m| m.control_flat()).collect();
                     let p = Projector::new(&metric, fine.control_flat(), flats)?;
                     Ok(p.project(pair[1].control_flat()))
+                })
+                .collect::<Vec<Result<_>>>()
+                .into_iter()
+                .collect::<Result<_>>()?,
+            (ModelGeometry::Closed { mean, modes }, Population::Closed(curves)) => curves
+                .par_iter()
+                .enumerate()
+                .map(|(i, s)| {
+                    let name = s.name.as_deref();
+                    dim_of(i, name, s.curve.dim(), "control_points")?;
+                    // Read from the model's origin (a model of reparameterized outlines).
+                    let origin = self.provenance.closed_origin.unwrap_or(0.0);
+                    let curve = crate::frame::closed_at(
+                        &s.curve,
+                        s.reparam.as_ref(),
+                        origin,
+                        mean.degree(),
+                    )
+                    .map_err(|e| Error::Invalid(format!("{}: {e}", ShapeId::new(i, name))))?;
+                    let pair = splinessm_covariance::common_closed_basis(&[mean.clone(), curve])
+                        .map_err(|e| Error::Invalid(format!("{}: {e}", ShapeId::new(i, name))))?;
+                    if pair[0].knots() == mean.knots() {
+                        return Ok(projector.project(pair[1].to_open().control_flat()));
+                    }
+                    // A finer periodic basis than the model's: the modes and metric on it.
+                    let fine = &pair[0];
+                    let modes = modes
+                        .iter()
+                        .map(|m| {
+                            Ok(splinessm_covariance::common_closed_basis(&[
+                                fine.clone(),
+                                m.clone(),
+                            ])?
+                            .remove(1)
+                            .to_open()
+                            .clone())
+                        })
+                        .collect::<Result<Vec<_>>>()?;
+                    let spread = self.spread_curves(fine.to_open(), &modes)?;
+                    let metric = curve_metric(
+                        fine.to_open(),
+                        formulation,
+                        method_or(method)?,
+                        points,
+                        self.provenance.quadrature_tolerance,
+                        &spread,
+                    )?;
+                    let flats = modes.iter().map(|m| m.control_flat()).collect();
+                    let p = Projector::new(&metric, fine.to_open().control_flat(), flats)?;
+                    Ok(p.project(pair[1].to_open().control_flat()))
                 })
                 .collect::<Vec<Result<_>>>()
                 .into_iter()

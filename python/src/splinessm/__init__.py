@@ -21,6 +21,7 @@ raises ``TypeError`` or ``ValueError`` before any work.
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
@@ -157,12 +158,15 @@ def points(array: Any, names: Optional[Sequence[Optional[str]]] = None) -> Popul
     return _core.points(a, _names(names, a.shape[0]))
 
 
+_DEFAULTS = _core.defaults()
+
+
 def fit(
     points: Union[Population, Any],
-    degree: int = 3,
-    control_points: int = 20,
-    parameterization: str = "chord",
-    knots: str = "uniform",
+    degree: Optional[int] = None,
+    control_points: Optional[int] = None,
+    parameterization: Optional[str] = None,
+    knots: Optional[str] = None,
     interpolate_ends: bool = False,
     closed: bool = False,
 ) -> Population:
@@ -172,18 +176,30 @@ def fit(
     every point list is a closed outline, fitted by a closed B-spline on periodic uniform
     knots (as ``splinessm fit --closed``: a last point that repeats the first is dropped;
     not for grids, ``knots="average"`` or ``interpolate_ends``). The fit report (RMS and
-    maximum error per shape, as ``splinessm fit --report``) is ``result.fit_report``."""
+    maximum error per shape, as ``splinessm fit --report``) is ``result.fit_report``.
+
+    Every default is the library's, as ``splinessm fit`` has them (``degree=3``,
+    ``control_points=10``, ``"chord"``, ``"uniform"``). The command line's warnings (fits
+    that swing between the points; closed outlines reversed to one orientation) are
+    emitted as Python warnings (``UserWarning``)."""
     if not isinstance(points, Population):
         points = globals()["points"](points)
-    return _core.fit(
+    result = _core.fit(
         points,
-        _count(degree, "degree", 1),
-        _count(control_points, "control_points", 1),
-        parameterization,
-        knots,
+        _count(_DEFAULTS["fit_degree"] if degree is None else degree, "degree", 1),
+        _count(
+            _DEFAULTS["fit_control_points"] if control_points is None else control_points,
+            "control_points",
+            1,
+        ),
+        _DEFAULTS["fit_parameterization"] if parameterization is None else parameterization,
+        _DEFAULTS["fit_knots"] if knots is None else knots,
         bool(interpolate_ends),
         bool(closed),
     )
+    for w in (result.fit_report or {}).get("warnings", []):
+        warnings.warn(w, UserWarning, stacklevel=2)
+    return result
 
 
 class Covariance:
@@ -318,23 +334,35 @@ class ShapeModel:
         return self._model
 
     def fit_transform(self, pop: Population, y: Any = None) -> np.ndarray:
-        """``fit(pop)`` then the scores of ``pop`` (its own scores, ``scores_``)."""
-        return self.fit(pop).transform(pop)
+        """``fit(pop)`` then the scores of the shapes it was fitted on: ``scores_``."""
+        return np.array(self.fit(pop).scores_, copy=True)
 
     def transform(self, pop: Population) -> np.ndarray:
         """The scores ``(nS, n_modes)`` of the shapes of ``pop``, in standard deviations
         (``x = mean + sum_m b_m sqrt(lambda_m) phi_m + residual``, in the metric of the
-        model's covariance)."""
-        return self._fitted().project(_population(pop))[0]
+        model's covariance). A model fitted with ``align=True`` measures every shape in its
+        frame: each is first moved rigidly onto the model's mean (with scale where
+        ``scale=True``; a closed outline also to the mean's orientation and best start
+        point), as ``splinessm project --align`` does, so a moved copy of a shape gets that
+        shape's scores."""
+        return self.project(pop)[0]
 
     def residuals(self, pop: Population) -> np.ndarray:
         """Each shape's distance from the model's span (``(nS,)``), in the metric of the
-        model's covariance (the root of the integrated squared distance in formulation I)."""
-        return self._fitted().project(_population(pop))[1]
+        model's covariance (the root of the integrated squared distance in formulation I),
+        in the model's frame as :meth:`transform` takes it."""
+        return self.project(pop)[1]
 
     def project(self, pop: Population):
-        """``(scores, residuals)`` of the shapes of ``pop`` (``splinessm project``)."""
-        return self._fitted().project(_population(pop))
+        """``(scores, residuals)`` of the shapes of ``pop`` (``splinessm project``, with
+        ``--align`` for a model fitted with ``align=True``)."""
+        return self._fitted().project(_population(pop), bool(self.align))
+
+    def to_frame(self, pop: Population) -> Population:
+        """The shapes of ``pop`` moved into the model's frame: rigidly onto the model's
+        mean (with scale where the model was aligned with scale), closed outlines also to
+        its orientation and best start point (``splinessm align --reference MODEL``)."""
+        return self._fitted().to_frame(_population(pop))
 
     def inverse_transform(
         self, scores: Any, names: Optional[Sequence[Optional[str]]] = None
@@ -372,7 +400,8 @@ class ShapeModel:
         inner = _core._Model.load(_path(path))
         p = inner.provenance
         method = None if p["method"] == "discrete" else p["method"]
-        model = cls(formulation=p["formulation"], align=p["aligned"], method=method,
+        model = cls(formulation=p["formulation"], align=p["aligned"],
+                    scale=bool(p.get("scaled", False)), method=method,
                     points=p["points"] if method in ("gauss", "midpoint") else None)
         model._model = inner
         model._publish()
@@ -473,10 +502,38 @@ def moments(pop: Union[Population, PathLike]) -> Moments:
     raise TypeError(f"moments takes a Population or a path, not {type(pop).__name__}")
 
 
-def align(pop: Population, scale: bool = False) -> Population:
+def align(
+    pop: Population,
+    scale: bool = False,
+    reference: Union[str, Population, "ShapeModel"] = "mean",
+    start: str = "free",
+    orientation: str = "unify",
+) -> Population:
     """Generalized Procrustes alignment of the continuous shapes (rotation and
-    translation, and scale with ``scale``), names kept (``splinessm align``)."""
-    return _core.align(_population(pop), bool(scale))
+    translation, and scale with ``scale``), names kept (``splinessm align``).
+
+    ``reference`` is ``"mean"`` (generalized Procrustes, iterated), ``"first"`` (every
+    shape onto the first, once), a Population (every shape onto its first shape, which
+    does not move) or a fitted ShapeModel (every shape into the model's frame, scaled
+    where the model was aligned with scale; ``scale`` is then the model's). Closed
+    outlines: ``start="free"`` chooses each outline's start point with its rotation
+    (``"keep"`` keeps them); ``orientation="unify"`` reverses outlines that run the other
+    way round, with a warning (``"keep"`` refuses them)."""
+    _population(pop)
+    if isinstance(reference, ShapeModel):
+        return reference.to_frame(pop)
+    if isinstance(reference, Population):
+        moved, notes = _core.align(pop, bool(scale), "mean", reference, start, orientation)
+    elif isinstance(reference, str):
+        moved, notes = _core.align(pop, bool(scale), reference, None, start, orientation)
+    else:
+        raise TypeError(
+            "reference: expected \"mean\", \"first\", a Population or a ShapeModel, got "
+            f"{type(reference).__name__}"
+        )
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=2)
+    return moved
 
 
 class OptimizeResult:

@@ -50,10 +50,10 @@ def curves(
 def points(array: ArrayLike, names: Optional[Sequence[Optional[str]]] = ...) -> Population: ...
 def fit(
     points: Union[Population, ArrayLike],
-    degree: int = ...,
-    control_points: int = ...,
-    parameterization: str = ...,
-    knots: str = ...,
+    degree: Optional[int] = ...,
+    control_points: Optional[int] = ...,
+    parameterization: Optional[str] = ...,
+    knots: Optional[str] = ...,
     interpolate_ends: bool = ...,
     closed: bool = ...,
 ) -> Population: ...
@@ -105,6 +105,7 @@ class ShapeModel:
     def transform(self, pop: Population) -> np.ndarray: ...
     def residuals(self, pop: Population) -> np.ndarray: ...
     def project(self, pop: Population) -> Tuple[np.ndarray, np.ndarray]: ...
+    def to_frame(self, pop: Population) -> Population: ...
     def inverse_transform(
         self, scores: ArrayLike, names: Optional[Sequence[Optional[str]]] = ...
     ) -> Population: ...
@@ -136,7 +137,13 @@ class Moments:
 
 def moments(pop: Union[Population, PathLike]) -> Moments: ...
 
-def align(pop: Population, scale: bool = ...) -> Population: ...
+def align(
+    pop: Population,
+    scale: bool = ...,
+    reference: Union[str, Population, "ShapeModel"] = ...,
+    start: str = ...,
+    orientation: str = ...,
+) -> Population: ...
 
 class OptimizeResult:
     population: Population

@@ -40,6 +40,62 @@ impl ReferenceArg {
     }
 }
 
+/// `--start` of an alignment of closed outlines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum StartArg {
+    /// Choose each outline's start point with its rotation: the alignment does not depend
+    /// on where each outline starts.
+    #[default]
+    Free,
+    /// Keep every outline's start point as given.
+    Keep,
+}
+
+/// `--orientation` of closed outlines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum OrientationArg {
+    /// Reverse the outlines that run the other way round from the rest, with a note.
+    #[default]
+    Unify,
+    /// Take the outlines as they run; refuse outlines that run both ways.
+    Keep,
+}
+
+impl OrientationArg {
+    /// The library's orientation.
+    pub fn orientation(self) -> splinessm::Orientation {
+        match self {
+            OrientationArg::Unify => splinessm::Orientation::Unify,
+            OrientationArg::Keep => splinessm::Orientation::Keep,
+        }
+    }
+}
+
+/// What an alignment does with closed outlines: where each starts and which way it runs.
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub struct OutlineArgs {
+    /// Closed outlines: `free` chooses each outline's start point together with its
+    /// rotation, so that the alignment does not depend on where each outline starts;
+    /// `keep` keeps the starts as given.
+    #[arg(long, value_enum, default_value = "free")]
+    pub start: StartArg,
+    /// Closed planar outlines that run both ways (clockwise and counter-clockwise):
+    /// `unify` reverses those against the rest, with a note; `keep` refuses them.
+    #[arg(long, value_enum, default_value = "unify")]
+    pub orientation: OrientationArg,
+}
+
+impl OutlineArgs {
+    /// `options` with these choices.
+    pub fn apply(self, options: splinessm::AlignOptions) -> splinessm::AlignOptions {
+        splinessm::AlignOptions {
+            free_start: self.start == StartArg::Free,
+            orientation: self.orientation.orientation(),
+            ..options
+        }
+    }
+}
+
 /// `--method`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MethodArg {

@@ -42,6 +42,11 @@ pub struct LayoutArgs {
     /// all y) or interleaved (x1, y1, x2, y2, ...).
     #[arg(long, value_enum, default_value = "blocks")]
     pub order: OrderArg,
+    /// The header name of a long table's shape column (default: the column named shape,
+    /// specimen, id, subject or name). A landmark, point or index column orders each
+    /// shape's points; other columns are ignored, with a note.
+    #[arg(long, value_name = "NAME")]
+    pub shape_column: Option<String>,
 }
 
 impl LayoutArgs {
@@ -69,7 +74,15 @@ impl LayoutArgs {
         if layout == Layout::Long && self.order != OrderArg::Blocks {
             bail!("--order is for --layout wide or columns");
         }
-        Ok(ReadOptions { layout })
+        if self.shape_column.is_some() && layout != Layout::Long {
+            bail!(
+                "--shape-column is for --layout long (a wide or columns table has no shape column)"
+            );
+        }
+        Ok(ReadOptions {
+            layout,
+            shape_column: self.shape_column.clone(),
+        })
     }
 }
 
@@ -80,7 +93,11 @@ pub fn load(path: &Path) -> Result<Population> {
 
 /// Reads and checks the population at `path`, a table in the layout of `layout`.
 pub fn load_with(path: &Path, layout: &LayoutArgs) -> Result<Population> {
-    Ok(splinessm::read_with(path, &layout.options()?)?)
+    let (population, notes) = splinessm::read_noted(path, &layout.options()?)?;
+    for note in notes {
+        eprintln!("note: {}: {note}", path.display());
+    }
+    Ok(population)
 }
 
 /// Reads the population at `path` (a table in the layout of `layout`) for a computation on

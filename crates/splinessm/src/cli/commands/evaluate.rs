@@ -65,6 +65,8 @@ pub struct Args {
     /// With --align, also scale the shapes (the mean is kept at size 1).
     #[arg(long, requires = "align")]
     scale: bool,
+    #[command(flatten)]
+    outlines: crate::convert::OutlineArgs,
     /// Also draw the three measures against the number of modes as an SVG here.
     #[arg(long, value_name = "QUALITY.svg")]
     plot: Option<PathBuf>,
@@ -212,10 +214,12 @@ pub fn run(args: Args) -> Result<()> {
             seed: args.seed,
             max_modes: args.modes,
         },
-        align: args.align.then_some(splinessm::AlignOptions {
-            scale: args.scale,
-            ..splinessm::AlignOptions::default()
-        }),
+        align: args
+            .align
+            .then_some(args.outlines.apply(splinessm::AlignOptions {
+                scale: args.scale,
+                ..splinessm::AlignOptions::default()
+            })),
     };
     let watch = LeaveOneOut::new();
     let q = evaluate_with_progress(&pop, &options, &|done, total| watch.update(done, total));

@@ -21,8 +21,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use splinessm::{
-    fit, fit_closed, FitOptions, Fitted, Format, KnotPlacement, MeshOptions, Parameterization,
-    ShapeId,
+    fit, FitOptions, Fitted, Format, KnotPlacement, MeshOptions, Parameterization, ShapeId,
 };
 
 use crate::convert::ThreadsArgs;
@@ -65,6 +64,11 @@ pub struct Args {
     /// --interpolate-ends.
     #[arg(long)]
     closed: bool,
+    /// With --closed, planar outlines that run both ways (clockwise and
+    /// counter-clockwise): `unify` reverses those against the rest, with a warning;
+    /// `keep` refuses them.
+    #[arg(long, value_enum, default_value = "unify", requires = "closed")]
+    orientation: crate::convert::OrientationArg,
     /// Also write every shape's fitting error (RMS, max, worst point) to this JSON file.
     #[arg(long, value_name = "FILE.json")]
     report: Option<PathBuf>,
@@ -136,7 +140,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let points = input::load_points(&args.points, &args.layout)?;
     let fitted = if args.closed {
-        fit_closed(&points, &options)
+        splinessm::fit_closed_with(&points, &options, args.orientation.orientation())
     } else {
         fit(&points, &options)
     }
@@ -242,22 +246,7 @@ fn print_errors(fitted: &Fitted) {
             id(s.worst_condition_shape),
         );
     }
-    let worst = fits
-        .iter()
-        .filter(|f| f.swings)
-        .max_by(|a, b| (a.between / a.size).total_cmp(&(b.between / b.size)));
-    if let Some(f) = worst {
-        eprintln!(
-            "warning: {} shape(s) swing between the points, the worst {}: {:.3e} from the \
-             data polygon (max error at the points {:.3e}, shape size {:.3e}, condition \
-             number {:.1e}): too many control points for the points; use fewer \
-             --control-points (or --knots average)",
-            fitted.summary.swinging_shapes,
-            id(f.index),
-            f.between,
-            f.max,
-            f.size,
-            condition(f.condition)
-        );
+    for warning in fitted.warnings() {
+        eprintln!("warning: {warning}");
     }
 }

@@ -38,6 +38,8 @@ pub struct Args {
     /// With --align, also scale the shapes.
     #[arg(long, requires = "align")]
     scale: bool,
+    #[command(flatten)]
+    outlines: crate::convert::OutlineArgs,
     /// Keep at most this many modes (default: all with a nonzero eigenvalue).
     #[arg(long, value_name = "M")]
     modes: Option<usize>,
@@ -223,10 +225,10 @@ pub fn run(args: Args) -> Result<()> {
         } else {
             let pop = input::load_population(path, &args.layout)?;
             check_variations(matches!(pop, Population::Points(_)), pop.kind().as_str())?;
-            let align = args.align.then_some(AlignOptions {
+            let align = args.align.then_some(args.outlines.apply(AlignOptions {
                 scale: args.scale,
                 ..AlignOptions::default()
-            });
+            }));
             (build(&pop, &args.compute, align, args.modes)?, path.clone())
         }
     } else {

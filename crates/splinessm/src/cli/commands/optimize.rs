@@ -156,6 +156,8 @@ pub struct Args {
     /// With --align, also scale the shapes (the mean is kept at size 1).
     #[arg(long, requires = "align")]
     scale: bool,
+    #[command(flatten)]
+    outlines: crate::convert::OutlineArgs,
     /// Output folder (created; refused if not empty, unless --force).
     #[arg(short = 'o', long = "output", value_name = "DIR")]
     dir: PathBuf,
@@ -197,6 +199,7 @@ impl Args {
             restarts: 2,
             align: false,
             scale: false,
+            outlines: crate::convert::OutlineArgs::default(),
             dir,
             force,
             quiet: false,
@@ -227,10 +230,13 @@ impl Args {
             max_iterations: self.max_iterations,
             warm_start: self.warm_start,
             max_seconds: self.max_seconds,
-            align: self.align.then_some(splinessm::AlignOptions {
-                scale: self.scale,
-                ..splinessm::AlignOptions::default()
-            }),
+            align: self
+                .align
+                .then_some(self.outlines.apply(splinessm::AlignOptions {
+                    scale: self.scale,
+                    ..splinessm::AlignOptions::default()
+                })),
+            orientation: self.outlines.orientation.orientation(),
             search: match self.search {
                 SearchArg::Local => splinessm::Search::Local,
                 SearchArg::Elastic => splinessm::Search::Elastic,
@@ -346,6 +352,9 @@ pub fn run(args: Args) -> Result<()> {
     let result = optimize(&pop, &options, &mut |r: &Record| progress.update(r));
     progress.finish();
     let mut result = result?;
+    for note in &result.report.notes {
+        eprintln!("note: {note}");
+    }
     result.report.population = Some(args.population.display().to_string());
     result.write_files(stage.path())?;
     let meshes = match args.mesh {

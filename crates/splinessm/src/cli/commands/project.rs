@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use splinessm::{Format, ShapeModel};
+use splinessm::{Format, ProjectOptions, ShapeModel};
 
 use crate::input;
 use crate::output::{format_of, OutputArgs};
@@ -19,6 +19,12 @@ pub struct Args {
     /// Population to project (curves, surfaces or points of the model's kind).
     #[arg(value_name = "POP.json")]
     population: PathBuf,
+    /// Move each shape into the model's frame first: rigidly onto the model's mean (with
+    /// scale where the model was aligned with scale), closed outlines also to the mean's
+    /// orientation and their best start point. For shapes in their own poses, projected
+    /// on a model built with --align.
+    #[arg(long)]
+    align: bool,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -30,7 +36,7 @@ pub fn run(args: Args) -> Result<()> {
     let model = ShapeModel::load(&args.model)?;
     let pop = input::load(&args.population)?;
     let scores = model
-        .project(&pop)
+        .project_with(&pop, &ProjectOptions { align: args.align })
         .with_context(|| format!("projecting {}", args.population.display()))?;
     let worst = scores.residuals.iter().fold(0.0f64, |a, &b| a.max(b));
     let mean = scores.residuals.iter().sum::<f64>() / scores.residuals.len().max(1) as f64;
@@ -41,6 +47,21 @@ pub fn run(args: Args) -> Result<()> {
         pop.kind().as_str(),
         model.n_modes()
     );
+    // A residual beyond the model's own spread (the root of its total variance) on a
+    // model of aligned shapes is what shapes in another pose give.
+    let spread = model
+        .eigenvalues
+        .iter()
+        .map(|l| l.max(0.0))
+        .sum::<f64>()
+        .sqrt();
+    if model.provenance.aligned && !args.align && mean > spread {
+        eprintln!(
+            "note: the mean residual is larger than the model's spread ({spread:.3e}): the \
+             model was built from aligned shapes, and shapes in their own poses need --align \
+             to be measured in its frame"
+        );
+    }
     if format == Format::Npy {
         eprintln!("the .npy holds the scores only; .json and .csv also hold the residuals");
     }
