@@ -1035,15 +1035,21 @@ fn defaults(py: Python<'_>) -> PyResult<PyObject> {
     let f = FitOptions::default();
     d.set_item("fit_degree", f.degree)?;
     d.set_item("fit_control_points", f.n_control)?;
-    d.set_item("fit_parameterization", match f.parameterization {
-        Parameterization::Uniform => "uniform",
-        Parameterization::ChordLength => "chord",
-        Parameterization::Centripetal => "centripetal",
-    })?;
-    d.set_item("fit_knots", match f.knots {
-        KnotPlacement::Uniform => "uniform",
-        KnotPlacement::Average => "average",
-    })?;
+    d.set_item(
+        "fit_parameterization",
+        match f.parameterization {
+            Parameterization::Uniform => "uniform",
+            Parameterization::ChordLength => "chord",
+            Parameterization::Centripetal => "centripetal",
+        },
+    )?;
+    d.set_item(
+        "fit_knots",
+        match f.knots {
+            KnotPlacement::Uniform => "uniform",
+            KnotPlacement::Average => "average",
+        },
+    )?;
     d.set_item("version", env!("CARGO_PKG_VERSION"))?;
     Ok(d.into_any().unbind())
 }

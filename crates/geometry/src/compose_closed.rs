@@ -188,7 +188,8 @@ pub fn compose_closed(
         .collect();
     breaks.sort_by(f64::total_cmp);
     breaks.dedup();
-    if breaks.first() == Some(&0.0) {
+    // A break at the origin, to rounding (R^{-1} is found by bisection).
+    if breaks.iter().any(|&b| b.min(1.0 - b) <= 1e-12) {
         return Err(ComposeError::Invalid(format!(
             "the origin {origin} is a breakpoint of C(R(u)): choose one inside a piece"
         )));

@@ -79,11 +79,20 @@ fn measure_panel(area: &Area<'_>, panel: &MeasurePanel) -> Result<(), String> {
         .y_label_area_size(64)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
+    // The number of modes is an integer: ticks at integers only, labelled as such.
+    let integers = ((x1.floor() - x0.ceil()).max(0.0) as usize + 1).clamp(2, 12);
     ctx.configure_mesh()
         .x_desc("modes")
         .y_desc(&panel.y_label)
         .label_style(("sans-serif", 13))
-        .x_label_formatter(&|v| tick(*v))
+        .x_labels(integers)
+        .x_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-9 {
+                format!("{}", v.round() as i64)
+            } else {
+                String::new()
+            }
+        })
         .y_label_formatter(&|v| tick(*v))
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(215, 215, 215))

@@ -487,6 +487,26 @@ impl OptimizationReport {
                 ));
             }
         }
+        // Smaller is better for all three; say why one can rise.
+        let rises = |b: &BeforeAfter<Vec<crate::evaluate::Measure>>| {
+            shown.iter().any(|&m| {
+                matches!((at(&b.before, m), at(&b.after, m)), (Some(x), Some(y)) if y.value > x.value)
+            })
+        };
+        if rises(&self.compactness) {
+            out.push_str(
+                "note: compactness (the variance the first modes hold) can rise: the description \
+                 length rewards fewer modes above lambda_cut, and moving landmarks to corresponding \
+                 places can spread the variance of the modes that remain over a larger total\n",
+            );
+        }
+        if rises(&self.generalization) || rises(&self.specificity) {
+            out.push_str(
+                "note: a measure that rises after the optimization is measured on landmarks at \
+                 uniform parameters, which the optimized R_i move along the shapes; the \
+                 description length and these measures need not agree\n",
+            );
+        }
         out
     }
 }

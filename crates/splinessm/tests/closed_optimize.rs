@@ -200,13 +200,32 @@ fn optimize_writes_shifted_periodic_reparameterizations() {
     ] {
         assert!(dir.path().join("out").join(f).exists(), "{f}");
     }
-    // Interleaved alignment is not offered: a clear refusal and no output.
-    common::refused(
-        dir.path(),
-        &["optimize", "tri.json", "-o", "aligned", "--align"],
-        "align them first",
+    // Interleaved alignment: the outlines started and turned, then aligned in rounds.
+    let out = common::splinessm(dir.path())
+        .args([
+            "optimize",
+            "tri.json",
+            "-o",
+            "aligned",
+            "--align",
+            "--max-iterations",
+            "60",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
-    assert!(!dir.path().join("aligned").exists());
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("aligned/report.json")).unwrap())
+            .unwrap();
+    assert!(report["alignment"]["rounds"].as_u64().unwrap() >= 2);
+    assert!(
+        report["final_description_length"].as_f64().unwrap()
+            <= report["initial_description_length"].as_f64().unwrap()
+    );
     // Landmarks that no file could hold are refused before any work.
     common::refused(
         dir.path(),

@@ -299,11 +299,16 @@ fn optimized_shapes_are_projected_through_their_composition() {
     let scores = model.project(&optimized.population).unwrap();
     assert!(worst(&scores.scores, &model.scores) < 1e-7);
     assert!(scores.residuals.iter().all(|r| *r < 1e-7));
-    // With the frame too.
-    let framed = model
-        .project_with(&optimized.population, &ProjectOptions { align: true })
+    // A model of the aligned optimized shapes measures moved copies in its frame.
+    let aligned = aligned_model(&optimized.population, false);
+    let framed = aligned
+        .project_with(
+            &posed(&optimized.population, false),
+            &ProjectOptions { align: true },
+        )
         .unwrap();
-    assert!(framed.residuals.iter().all(|r| *r < 1e-6));
+    assert!(worst(&framed.scores, &aligned.scores) < 1e-7);
+    assert!(framed.residuals.iter().all(|r| *r < 1e-7));
 }
 
 #[test]
