@@ -71,8 +71,10 @@ impl ShapeModel {
     /// Each shape of `population` moved onto the model's mean (see the module docs):
     /// rotation and translation, scale where the model was aligned with scale
     /// ([`crate::Provenance::scaled`]); a closed outline is reversed to the mean's
-    /// orientation where it runs the other way and started at the point that fits the mean
-    /// best. Reparameterized shapes are moved through their exact composition `S_i(R_i)`
+    /// orientation where it runs the other way and, where it has no reparameterization and
+    /// the model's outlines had their starts chosen (by the alignment,
+    /// [`crate::Provenance::free_start`], or by the optimizer), started at the point that
+    /// fits the mean best. Reparameterized shapes are moved through their exact composition `S_i(R_i)`
     /// and keep their `R_i`; names are kept.
     ///
     /// # Errors
@@ -170,9 +172,15 @@ impl ShapeModel {
                             let plain =
                                 closed_at(&s.curve, s.reparam.as_ref(), origin, mean.degree())
                                     .map_err(|e| at(i, &s.name, e))?;
-                            let curve =
-                                closed_into_frame(&plain, mean, target, self.provenance.free_start)
-                                    .map_err(|e| at(i, &s.name, e))?;
+                            // A plain outline starts wherever it was traced: where the
+                            // model's outlines have chosen starts (aligned with free starts,
+                            // or optimized), it is started at its best point; an
+                            // outline with R_i starts where R_i says.
+                            let search = s.reparam.is_none()
+                                && (self.provenance.free_start
+                                    || self.provenance.closed_origin.is_some());
+                            let curve = closed_into_frame(&plain, mean, target, search)
+                                .map_err(|e| at(i, &s.name, e))?;
                             // Read from the model's origin, the outline is given back
                             // as the curve it is there, started at -origin: projected
                             // again it is read where it lies now.

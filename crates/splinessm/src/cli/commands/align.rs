@@ -127,5 +127,5 @@ fn is_model_file(path: &std::path::Path) -> bool {
     std::fs::read(path)
         .ok()
         .and_then(|bytes| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
-        .is_some_and(|v| v.get("eigenvalues").is_some() && v.get("provenance").is_some())
+        .is_some_and(|v| v.get("eigenvalues").is_some() && v.get("mean").is_some())
 }
