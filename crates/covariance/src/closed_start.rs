@@ -123,7 +123,7 @@ fn best_rotation(a: &[f64], dim: usize) -> Result<(f64, Vec<f64>), CovarianceErr
             })?;
             let (u, v, s) = (svd.U(), svd.V(), svd.S().column_vector());
             // tr(R U S V^T) is largest at R = V D U^T, D = diag(1, .., det(V U^T)).
-            let vu = &v * u.transpose();
+            let vu = v * u.transpose();
             let det = vu.determinant().signum();
             let mut d = vec![1.0; dim];
             d[dim - 1] = det;
@@ -426,7 +426,7 @@ mod tests {
             .collect();
         let (shifts, _) = start_shifts(&curves).unwrap();
         for (s, want) in shifts.iter().zip(&starts) {
-            let want = (-want as f64).rem_euclid(1.0);
+            let want = (-want).rem_euclid(1.0);
             let d = (s - want).rem_euclid(1.0);
             assert!(d.min(1.0 - d) < 1e-12, "shift {s}, want {want}");
         }

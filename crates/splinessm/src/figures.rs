@@ -236,12 +236,29 @@ pub fn optimization_figures(
             .map(|r| (r.iteration as f64, r.value))
             .collect(),
     );
+    // The run kept by a search may start elsewhere than the shapes as given: the plot
+    // names it and draws the shapes' own value.
+    let last = result.history.last().map_or(0.0, |r| r.iteration as f64);
+    let initial = result.report.initial_description_length;
+    let (title, series) = match (result.history_note(), &result.report.search_winner) {
+        (Some(_), winner) => (
+            format!(
+                "Description length (eq. 47a) of the run kept, from {}",
+                winner.as_deref().unwrap_or("another start")
+            ),
+            vec![
+                dl,
+                Series::new("the shapes as given", vec![(0.0, initial), (last, initial)]),
+            ],
+        ),
+        (None, _) => ("Description length (eq. 47a)".to_string(), vec![dl]),
+    };
     line_chart(
         &dir.join("dl.svg"),
-        "Description length (eq. 47a)",
+        &title,
         "iteration",
         "DL",
-        &[dl],
+        &series,
         false,
     )?;
     quality_figure(

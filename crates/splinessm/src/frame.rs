@@ -406,7 +406,7 @@ fn lift(
         }
         return Ok(None);
     }
-    if degree % p != 0 {
+    if !degree.is_multiple_of(p) {
         return Err(Error::Invalid(format!(
             "field \"degree\": an outline of degree {p} cannot be written with the model's \
              degree {degree}"

@@ -552,6 +552,29 @@ pub struct Optimized {
 }
 
 impl Optimized {
+    /// Where the history (`history.csv`, `dl.svg`) does not start from the shapes as given:
+    /// the run kept by a search started elsewhere (a registration, a random warp, a
+    /// continuation), so its first value is not the report's initial description length.
+    /// `None` where it starts there.
+    pub fn history_note(&self) -> Option<String> {
+        let first = self.history.first()?.value;
+        let initial = self.report.initial_description_length;
+        if (first - initial).abs() <= 1e-9 * (1.0 + initial.abs()) {
+            return None;
+        }
+        let from = self
+            .report
+            .search_winner
+            .clone()
+            .unwrap_or_else(|| "another start".into());
+        Some(format!(
+            "the history shows the run kept, from {from}: it starts at {} where the shapes as \
+             given have {}",
+            Shown(first),
+            Shown(initial)
+        ))
+    }
+
     /// `history.csv`: a header `iteration,description_length,gradient_norm,seconds` and one
     /// row per iteration.
     pub fn history_csv(&self) -> String {

@@ -388,6 +388,9 @@ fn print_summary(args: &Args, o: &Optimized, meshes: &str, plots: &str) -> Resul
         r.wall_seconds
     )?;
     writeln!(out, "rule: {}", r.rule)?;
+    if let Some(note) = o.history_note() {
+        writeln!(out, "history: {note}")?;
+    }
     if let Some(w) = &r.search_winner {
         let of = r
             .search_runs
