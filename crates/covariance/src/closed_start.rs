@@ -29,7 +29,7 @@ pub const START_ROUNDS: usize = 20;
 /// uniform knots: the shifted outlines then share the knots of that grid, so their common
 /// basis has at most this many times the knot spans of one outline, whatever the count of
 /// outlines.
-pub const SHIFT_STEPS_PER_SPAN: usize = 8;
+pub const SHIFT_STEPS_PER_SPAN: usize = 32;
 
 /// What alignment does with closed planar outlines that run the other way round.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -312,10 +312,13 @@ pub fn start_shifts(curves: &[ClosedCurve]) -> Result<(Vec<f64>, usize), Covaria
 }
 
 /// `curve` started at the point that best fits it, turned, onto `target`: a new outline
-/// in a model's frame. Where the outline has uniform knots whose grid of
+/// in a model's frame: the best of the uniform samples' starts, refined between them by a
+/// golden-section search. Where the outline has uniform knots whose grid of
 /// [`SHIFT_STEPS_PER_SPAN`] steps per span holds the target's knots (as a model's mean of
-/// outlines started on that grid does), the start is on that grid and the started
-/// outline's knots are the grid's, so it has no knot the target lacks.
+/// outlines started on that grid does), the start is rounded to that grid, as the model's
+/// outlines' were; otherwise the outline gets one knot the target may lack, and a
+/// projection measures it on the finer basis, exactly. Where the start as given fits as
+/// well to rounding (a shape of the model), it is kept, and with it the outline's knots.
 ///
 /// # Errors
 /// [`CovarianceError::Unsupported`] should an SVD fail (not for finite outlines).
@@ -327,6 +330,34 @@ pub fn started_onto(
     let x = centred_samples(curve, k, 0.0);
     let y = centred_samples(target, k, 0.0);
     let s = best_shift(&x, &y, curve.dim())?;
+    let trace = |s: f64| -> Result<f64, CovarianceError> {
+        let x = centred_samples(curve, k, s);
+        Ok(best_rotation(&cross(&x, &y, curve.dim()), curve.dim())?.0)
+    };
+    // The start between the samples: golden-section search of the best fit within one
+    // sample of the grid's best.
+    let (mut lo, mut hi) = (s - 1.0 / k as f64, s + 1.0 / k as f64);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut fa, mut fb) = (trace(a)?, trace(b)?);
+    for _ in 0..40 {
+        if fa > fb {
+            hi = b;
+            (b, fb) = (a, fa);
+            a = hi - g * (hi - lo);
+            fa = trace(a)?;
+        } else {
+            lo = a;
+            (a, fa) = (b, fb);
+            b = lo + g * (hi - lo);
+            fb = trace(b)?;
+        }
+    }
+    let s = (0.5 * (lo + hi)).rem_euclid(1.0);
+    let s = if s >= 1.0 { 0.0 } else { s };
+    // On the grid of the outline's uniform knots where the target's knots lie on it (as a
+    // model's mean of outlines started on that grid does): started as the model's own
+    // outlines were, the outline has no knot the target lacks.
     let grid = shift_grid(std::slice::from_ref(curve)).filter(|&g| {
         target.knots().knots().iter().all(|&t| {
             let x = t * g as f64;
@@ -336,12 +367,6 @@ pub fn started_onto(
     let s = match grid {
         Some(g) => ((s * g as f64).round() / g as f64).rem_euclid(1.0),
         None => s,
-    };
-    // The start as given where it fits as well (to rounding): an outline that is already
-    // in place (a shape of the model) keeps its knots, and so the target's basis.
-    let trace = |s: f64| -> Result<f64, CovarianceError> {
-        let x = centred_samples(curve, k, s);
-        Ok(best_rotation(&cross(&x, &y, curve.dim()), curve.dim())?.0)
     };
     let s = if s != 0.0 && trace(0.0)? >= trace(s)? * (1.0 - 1e-12) {
         0.0
@@ -417,7 +442,7 @@ mod tests {
     #[test]
     fn the_start_points_of_rotated_copies_are_found() {
         let n = 40;
-        // Starts on the grid of 8 steps per span: found exactly.
+        // Starts on the grid of 32 steps per span: found exactly.
         let starts = [0.0, 0.25, 0.6125, 0.9];
         let curves: Vec<_> = starts
             .iter()

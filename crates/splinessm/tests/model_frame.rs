@@ -311,11 +311,52 @@ fn optimized_shapes_are_projected_through_their_composition() {
     assert!(framed.residuals.iter().all(|r| *r < 1e-7));
 }
 
+/// Twelve outlines with two bumps, the second at its own place along the outline (so that
+/// no start point and rotation matches them: the correspondence must), each traced from
+/// its own start, turned, every third run clockwise.
+fn two_bumps() -> Population {
+    let n = 40;
+    Population::Closed(
+        (0..12)
+            .map(|i| {
+                let place = 1.6 + 0.08 * i as f64;
+                let pts: Vec<Vec<f64>> = (0..n)
+                    .map(|j| {
+                        let mut t = std::f64::consts::TAU * (j as f64 / n as f64 + 0.07 * i as f64);
+                        if i % 3 == 1 {
+                            t = -t;
+                        }
+                        let bump = |c: f64| {
+                            let d = (t - c + std::f64::consts::PI)
+                                .rem_euclid(std::f64::consts::TAU)
+                                - std::f64::consts::PI;
+                            0.3 * (-d * d / 0.08).exp()
+                        };
+                        let r = 1.0 + bump(0.0) + bump(place);
+                        let turn = 0.5 * i as f64;
+                        let (x, y) = (r * t.cos(), r * t.sin());
+                        vec![
+                            turn.cos() * x - turn.sin() * y,
+                            turn.sin() * x + turn.cos() * y,
+                        ]
+                    })
+                    .collect();
+                ClosedShape {
+                    name: Some(format!("bumps-{i}")),
+                    curve: ClosedCurve::try_new(PeriodicKnots::uniform(3, n).unwrap(), &pts)
+                        .unwrap(),
+                    reparam: None,
+                }
+            })
+            .collect(),
+    )
+}
+
 #[test]
 fn closed_outlines_are_optimized_with_alignment() {
-    let messy = stars(true);
+    let messy = two_bumps();
     let options = splinessm::OptimizeOptions {
-        max_iterations: 40,
+        max_iterations: 400,
         landmarks: 48,
         align: Some(AlignOptions::default()),
         ..Default::default()
@@ -325,6 +366,15 @@ fn closed_outlines_are_optimized_with_alignment() {
     assert!(report.alignment.is_some());
     assert_eq!(report.notes.len(), 1, "{:?}", report.notes);
     assert!(report.final_description_length <= report.initial_description_length);
+    // The route generalizes better, and its random shapes are closer to the outlines, than
+    // the outlines as aligned.
+    for m in [1, 2, 3] {
+        let at = |v: &[splinessm::Measure]| v.iter().find(|x| x.modes == m).unwrap().value;
+        let g = &report.generalization;
+        let s = &report.specificity;
+        assert!(at(&g.after) < at(&g.before), "generalization at {m} modes");
+        assert!(at(&s.after) < at(&s.before), "specificity at {m} modes");
+    }
     // The optimized outlines are modelled and projected in the model's frame.
     let model = aligned_model(&done.population, false);
     assert_eq!(model.provenance.n_shapes, 12);
