@@ -13,9 +13,11 @@
 //! [`crate::model::curve_motions`].
 
 use crate::align::{align, AlignOptions, Metric, Similarity};
+use crate::closed::ClosedFamily;
 use crate::error::CovarianceError;
-use crate::family::{Integration, Needs, ShapeFamily};
+use crate::family::{CurveFamily, Integration, Needs, ShapeFamily};
 use splinessm_geometry::quadrature::MAX_GAUSS_COUNT;
+use splinessm_geometry::{BSplineCurve, ClosedCurve, ClosedReparam, CurveReparam};
 
 /// The Gauss count per span that integrates products of shapes of degree `p` under
 /// reparameterizations of degree `d` exactly: `p d + 1` (capped at [`MAX_GAUSS_COUNT`]).
@@ -52,4 +54,48 @@ pub fn sampled_motions<F: ShapeFamily>(
         .collect();
     let out = align(&samples, family.dim(), &Metric::weighted(weights), options)?;
     Ok((out.transforms, out.iterations))
+}
+
+/// [`sampled_motions`] of open curves under their reparameterizations, on the exact rule
+/// ([`exact_count`] of the largest degrees).
+///
+/// # Errors
+/// As [`sampled_motions`].
+pub fn curve_motions(
+    curves: &[BSplineCurve],
+    reparams: &[Option<CurveReparam>],
+    options: &AlignOptions,
+) -> Result<(Vec<Similarity>, usize), CovarianceError> {
+    let family = CurveFamily::new(curves.to_vec())?;
+    let reparams: Vec<_> = reparams.iter().map(Option::as_ref).collect();
+    let p = curves.iter().map(BSplineCurve::degree).max().unwrap_or(1);
+    let d = reparams
+        .iter()
+        .flatten()
+        .map(|r| r.degree())
+        .max()
+        .unwrap_or(1);
+    sampled_motions(&family, &reparams, exact_count(p, d), options)
+}
+
+/// [`sampled_motions`] of closed curves under their periodic reparameterizations, on the
+/// exact rule.
+///
+/// # Errors
+/// As [`sampled_motions`].
+pub fn closed_motions(
+    curves: &[ClosedCurve],
+    reparams: &[Option<ClosedReparam>],
+    options: &AlignOptions,
+) -> Result<(Vec<Similarity>, usize), CovarianceError> {
+    let family = ClosedFamily::new(curves.to_vec())?;
+    let reparams: Vec<_> = reparams.iter().map(Option::as_ref).collect();
+    let p = curves.iter().map(ClosedCurve::degree).max().unwrap_or(1);
+    let d = reparams
+        .iter()
+        .flatten()
+        .map(|r| r.degree())
+        .max()
+        .unwrap_or(1);
+    sampled_motions(&family, &reparams, exact_count(p, d), options)
 }

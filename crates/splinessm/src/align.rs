@@ -2,8 +2,7 @@
 
 pub use splinessm_covariance::align::{AlignOptions, Reference, Similarity};
 use splinessm_covariance::model::{align_curves, align_points, align_surfaces, surface_motions};
-use splinessm_covariance::sampled_align::{exact_count, sampled_motions};
-use splinessm_covariance::{ClosedFamily, CurveFamily};
+use splinessm_covariance::sampled_align::{closed_motions, curve_motions};
 use splinessm_geometry::{BSplineCurve, BSplineSurface, ClosedCurve};
 
 use crate::error::{Error, Result};
@@ -218,22 +217,7 @@ fn align_unscaled(
     let shapes = shapes(population)?;
     Ok(match shapes {
         Shapes::Curves(p) if p.is_reparameterized() => {
-            let family = CurveFamily::new(p.curves().to_vec())?;
-            let reparams: Vec<_> = p.reparams().iter().map(Option::as_ref).collect();
-            let degree = p
-                .curves()
-                .iter()
-                .map(BSplineCurve::degree)
-                .max()
-                .unwrap_or(1);
-            let d = reparams
-                .iter()
-                .flatten()
-                .map(|r| r.degree())
-                .max()
-                .unwrap_or(1);
-            let (motions, iterations) =
-                sampled_motions(&family, &reparams, exact_count(degree, d), options)?;
+            let (motions, iterations) = curve_motions(p.curves(), p.reparams(), options)?;
             let shapes = p
                 .curves()
                 .iter()
@@ -283,22 +267,7 @@ fn align_unscaled(
         }
         Shapes::Closed(p) if p.is_reparameterized() => {
             // The starts are the reparameterizations' (their shifts): only the motions.
-            let family = ClosedFamily::new(p.curves().to_vec())?;
-            let reparams: Vec<_> = p.reparams().iter().map(Option::as_ref).collect();
-            let degree = p
-                .curves()
-                .iter()
-                .map(ClosedCurve::degree)
-                .max()
-                .unwrap_or(1);
-            let d = reparams
-                .iter()
-                .flatten()
-                .map(|r| r.degree())
-                .max()
-                .unwrap_or(1);
-            let (motions, iterations) =
-                sampled_motions(&family, &reparams, exact_count(degree, d), options)?;
+            let (motions, iterations) = closed_motions(p.curves(), p.reparams(), options)?;
             let shapes = p
                 .curves()
                 .iter()

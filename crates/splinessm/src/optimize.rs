@@ -1033,18 +1033,8 @@ pub fn optimize(
                 };
                 let kind = Kind {
                     motions: &|c: &[ClosedCurve], r: &[Option<ClosedReparam>], a: &AlignOptions| {
-                        let family = splinessm_covariance::ClosedFamily::new(c.to_vec())?;
-                        let reparams: Vec<_> = r.iter().map(Option::as_ref).collect();
-                        let p = c.iter().map(ClosedCurve::degree).max().unwrap_or(1);
-                        let d = reparams
-                            .iter()
-                            .flatten()
-                            .map(|r| r.degree())
-                            .max()
-                            .unwrap_or(1);
-                        let count = splinessm_covariance::sampled_align::exact_count(p, d);
-                        Ok(splinessm_covariance::sampled_align::sampled_motions(
-                            &family, &reparams, count, a,
+                        Ok(splinessm_covariance::sampled_align::closed_motions(
+                            c, r, a,
                         )?)
                     },
                     apply: &|c: &ClosedCurve, m: &Similarity| {
@@ -1115,9 +1105,7 @@ pub fn optimize(
                 };
                 let kind = Kind {
                     motions: &|c: &[BSplineCurve], r: &[Option<CurveReparam>], a: &AlignOptions| {
-                        let pop =
-                            splinessm_covariance::CurvePopulation::try_new(c.to_vec(), r.to_vec())?;
-                        Ok(splinessm_covariance::model::curve_motions(&pop, a)?)
+                        Ok(splinessm_covariance::sampled_align::curve_motions(c, r, a)?)
                     },
                     apply: &|c: &BSplineCurve, m: &Similarity| {
                         Ok(BSplineCurve::from_flat(
