@@ -28,8 +28,8 @@ pub struct EvaluateOptions {
     /// Random shapes, seed and modes of the measures.
     pub quality: QualityOptions,
     /// Procrustes alignment of the continuous shapes before the landmarks are taken
-    /// ([`crate::align`]: reparameterized shapes through their composition), or none (the
-    /// default).
+    /// ([`crate::align`]: reparameterized shapes through their samples on an exact rule),
+    /// or none (the default).
     pub align: Option<AlignOptions>,
 }
 

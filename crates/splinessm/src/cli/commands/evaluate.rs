@@ -59,7 +59,7 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Align the continuous shapes first (Procrustes to their mean: translation and
-    /// rotation; reparameterized shapes through their composition S_i(R_i)).
+    /// rotation; reparameterized shapes S_i(R_i) through their samples on an exact rule; closed outlines with their start points and one orientation).
     #[arg(long)]
     align: bool,
     /// With --align, also scale the shapes (the mean is kept at size 1).

@@ -148,9 +148,10 @@ pub struct Args {
     /// ones.
     #[arg(long, default_value_t = 2, value_name = "K")]
     restarts: usize,
-    /// Align the shapes S_i(R_i) (Procrustes to their mean, through the exact composition)
-    /// before the optimization and again every 25 iterations as the R_i change; the shapes
-    /// in optimized.json are the aligned ones.
+    /// Align the shapes S_i(R_i) (Procrustes to their mean, from their samples on an exact
+    /// rule; closed outlines first started at their best points) before the optimization
+    /// and again every 25 iterations as the R_i change; the shapes in optimized.json are
+    /// the aligned ones.
     #[arg(long)]
     align: bool,
     /// With --align, also scale the shapes (the mean is kept at size 1).
