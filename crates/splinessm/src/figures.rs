@@ -244,7 +244,10 @@ pub fn optimization_figures(
         (Some(_), winner) => (
             format!(
                 "Description length (eq. 47a) of the run kept, from {}",
-                winner.as_deref().unwrap_or("another start")
+                winner.as_deref().unwrap_or(match result.outcome {
+                    Outcome::Closed(_) => "the start-point search",
+                    _ => "another start",
+                })
             ),
             vec![
                 dl,

@@ -562,11 +562,13 @@ impl Optimized {
         if (first - initial).abs() <= 1e-9 * (1.0 + initial.abs()) {
             return None;
         }
-        let from = self
-            .report
-            .search_winner
-            .clone()
-            .unwrap_or_else(|| "another start".into());
+        let from = match (&self.report.search_winner, &self.outcome) {
+            (Some(w), _) => w.clone(),
+            (None, Outcome::Closed(_)) => {
+                "the start-point search (each closed outline at its best shift)".into()
+            }
+            (None, _) => "another start".into(),
+        };
         Some(format!(
             "the history shows the run kept, from {from}: it starts at {} where the shapes as \
              given have {}",
