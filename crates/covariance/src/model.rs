@@ -323,7 +323,9 @@ pub fn align_curves(
 /// are composed exactly ([`composed_curves`]) and aligned on their common basis
 /// ([`align_curves`]); motion `i` applied to the control points of `S_i` moves
 /// `S_i(R_i(u))` onto its aligned place, `R_i` unchanged. Returns the motions and the
-/// iterations done.
+/// iterations done. The commands take the cheaper road of the same integrals,
+/// [`crate::sampled_align::curve_motions`] (samples on an exact rule); this one is its
+/// independent check (`tests/sampled_motions.rs`: equal to 1e-10).
 ///
 /// # Errors
 /// As [`composed_curves`] and [`align_curves`].

@@ -99,7 +99,7 @@ impl ShapeModel {
         let wrong_kind = || {
             Error::Invalid(format!(
                 "the model is of {}s, but the population holds {}s",
-                self.kind_label(),
+                self.kind_name(),
                 population.kind().as_str()
             ))
         };
@@ -230,16 +230,6 @@ impl ShapeModel {
             }
             _ => return Err(wrong_kind()),
         })
-    }
-
-    /// `curve`, `surface`, `closed curve` or `points`: the model's kind in messages.
-    pub(crate) fn kind_label(&self) -> &'static str {
-        match &self.geometry {
-            ModelGeometry::Curves { .. } => "curve",
-            ModelGeometry::Surfaces { .. } => "surface",
-            ModelGeometry::Points { .. } => "points",
-            ModelGeometry::Closed { .. } => "closed curve",
-        }
     }
 }
 

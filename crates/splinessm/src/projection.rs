@@ -145,7 +145,8 @@ impl ShapeModel {
         Ok(out)
     }
 
-    fn kind_name(&self) -> &'static str {
+    /// `curve`, `surface`, `closed curve` or `points`: the model's kind in messages.
+    pub(crate) fn kind_name(&self) -> &'static str {
         match &self.geometry {
             ModelGeometry::Curves { .. } => "curve",
             ModelGeometry::Surfaces { .. } => "surface",
